@@ -1,0 +1,16 @@
+# Compiler flags shared by every mogras target, as interface targets (no global flag edits).
+add_library(mogras_warnings INTERFACE)
+target_compile_options(mogras_warnings INTERFACE
+  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+  -Wcast-align -Woverloaded-virtual -Wnull-dereference>)
+
+add_library(mogras_options INTERFACE)
+target_link_libraries(mogras_options INTERFACE mogras_warnings)
+if(MOGRAS_NATIVE)
+  target_compile_options(mogras_options INTERFACE -march=native)
+endif()
+if(MOGRAS_SANITIZE)
+  target_compile_options(mogras_options INTERFACE
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(mogras_options INTERFACE -fsanitize=address,undefined)
+endif()

@@ -1,0 +1,30 @@
+# One static library per module; mogras_core is the umbrella that tests and the app link.
+# Module dependencies point one way: core <- parallel <- config; core <- geometry <- io <-
+# scene <- dataset; h5 sits beside io.
+function(mogras_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${M_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/include
+                                            ${PROJECT_BINARY_DIR}/generated)
+  target_link_libraries(${name} PUBLIC ${M_DEPS} PRIVATE mogras_options)
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(parallel)
+#add_subdirectory(config)
+add_subdirectory(geometry)
+#add_subdirectory(io)
+#add_subdirectory(io/h5)
+#add_subdirectory(scene)
+#add_subdirectory(dataset)
+
+add_library(mogras_core INTERFACE)
+foreach(m IN ITEMS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5
+               mogras_scene mogras_dataset)
+  if(TARGET ${m})
+    target_link_libraries(mogras_core INTERFACE ${m})
+  endif()
+endforeach()
+
+#add_subdirectory(app)

@@ -1,0 +1,4 @@
+mogras_module(mogras_config
+  SOURCES config.cpp
+  DEPS mogras_base mogras_parallel)
+target_link_libraries(mogras_config PRIVATE tomlplusplus::tomlplusplus)

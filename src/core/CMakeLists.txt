@@ -1,0 +1,3 @@
+mogras_module(mogras_base
+  SOURCES error.cpp log.cpp rng.cpp version.cpp
+  DEPS Eigen3::Eigen)

@@ -1,0 +1,4 @@
+mogras_module(mogras_parallel
+  SOURCES comm.cpp partition.cpp
+  DEPS mogras_base)
+target_link_libraries(mogras_parallel PRIVATE MPI::MPI_CXX)

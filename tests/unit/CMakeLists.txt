@@ -1,0 +1,7 @@
+add_subdirectory(core)
+add_subdirectory(parallel)
+add_subdirectory(config)
+add_subdirectory(geometry)
+add_subdirectory(io)
+add_subdirectory(scene)
+add_subdirectory(dataset)

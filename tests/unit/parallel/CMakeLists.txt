@@ -1,0 +1,1 @@
+mogras_unit_test(test_partition SOURCES test_partition.cpp LIBS mogras_parallel)
