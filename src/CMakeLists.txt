@@ -12,7 +12,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(parallel)
-#add_subdirectory(config)
+add_subdirectory(config)
 add_subdirectory(geometry)
 #add_subdirectory(io)
 #add_subdirectory(io/h5)

@@ -1,1 +1,1 @@
-
+mogras_unit_test(test_config SOURCES test_config.cpp LIBS mogras_config)

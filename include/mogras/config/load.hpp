@@ -1,0 +1,26 @@
+#pragma once
+// Reading, overriding, validating and distributing the run configuration.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mogras/config/run_config.hpp"
+#include "mogras/parallel/comm.hpp"
+
+namespace mogras::config {
+
+/// Parses TOML text (`origin` names it in errors), applies `section.key=value` overrides in
+/// order, validates every key and value, and returns the typed configuration with its
+/// canonical effective TOML. Throws ConfigError naming the file, line, key, value and what
+/// is allowed; unknown keys suggest the nearest valid one.
+RunConfig parse_config(const std::string& toml_text, const std::string& origin,
+                       const std::vector<std::string>& overrides = {});
+/// Reads the file and calls parse_config. A missing or unreadable file is a ConfigError.
+RunConfig load_config_file(const std::filesystem::path& path,
+                           const std::vector<std::string>& overrides = {});
+/// Rank 0 loads and validates; the effective text (or the error) is broadcast and every rank
+/// builds the same RunConfig. On error every rank throws the same ConfigError.
+RunConfig load_config_collective(const parallel::Comm& comm, const std::filesystem::path& path,
+                                 const std::vector<std::string>& overrides = {});
+
+}  // namespace mogras::config

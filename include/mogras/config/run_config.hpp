@@ -1,0 +1,65 @@
+#pragma once
+// The typed run configuration. Defaults live in the member initialisers below; the schema
+// (config/schema.hpp) documents, ranges and binds every key to one of these members.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mogras::config {
+
+struct RunConfig {
+  struct Run {
+    std::int64_t seed = 1;                ///< root of every random stream
+    std::string output = "output/run.h5";  ///< HDF5 file written at the end of the run
+    std::string on_error = "skip";        ///< "skip" a bad scene (reason recorded) or "stop"
+    bool overwrite = true;                ///< replace an existing output file on success
+    double progress_interval = 5.0;       ///< seconds between progress lines on rank 0
+  } run;
+
+  struct Scenes {
+    std::string source = "procedural";  ///< "procedural" or "scannet"
+    std::int64_t count = 8;             ///< procedural: number of rooms
+    std::string root;                   ///< scannet: folder holding scene*/ folders
+    std::string list;                   ///< scannet: optional file of scene ids to use
+    std::string labels = "nyu40";       ///< scannet: "nyu40" or "tsv:<path>"
+    bool apply_axis_alignment = false;  ///< scannet: apply axisAlignment from <id>.txt
+    bool center_on_floor = true;        ///< translate by minus the mean floor vertex
+    std::int64_t max_scenes = 0;        ///< use at most this many scenes (0 = all)
+    std::string export_dir;             ///< if set, write each loaded scene there (ScanNet layout)
+  } scenes;
+
+  struct Procedural {
+    double min_room_size = 3.0;       ///< m, shorter room side lower bound
+    double max_room_size = 8.0;       ///< m, longer room side upper bound
+    double warp_amplitude = 0.02;     ///< m, amplitude scale of the low-frequency floor warp
+    double max_tilt = 0.015;          ///< rad, floor tilt upper bound
+    double step_probability = 0.3;    ///< probability that a room has a floor step or ramp
+    double noise_sigma = 0.004;       ///< m, sensor noise on vertex z
+    double floor_resolution = 0.08;   ///< m, floor tessellation spacing
+  } procedural;
+
+  struct Collision {
+    double voxel_size = 0.02;     ///< m
+    double padding = 0.10;        ///< m around the scene's bounding box
+    bool column_fill = true;      ///< voxels below occupied voxels are occupied
+    bool signed_distance = true;  ///< compute the signed distance field
+  } collision;
+
+  struct Receptacles {
+    std::vector<std::int64_t> labels = {7, 12, 14, 15, 17, 32, 3};  ///< NYU40 ids
+    double max_tilt = 0.2;      ///< rad between a surface normal and +Z
+    double min_area = 0.04;     ///< m^2
+    double min_height = 0.2;    ///< m above the floor
+    double max_height = 2.0;    ///< m above the floor
+  } receptacles;
+
+  struct Output {
+    std::int64_t compression = 4;      ///< deflate level 0-9 (0 = none)
+    std::int64_t chunk_rows = 1024;    ///< rows per chunk of per-scene tables
+  } output;
+
+  /// The effective configuration (every key, after overrides) as canonical TOML text.
+  std::string effective_toml;
+};
+
+}  // namespace mogras::config

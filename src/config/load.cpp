@@ -1,0 +1,245 @@
+#include "mogras/config/load.hpp"
+
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "mogras/config/schema.hpp"
+#include "mogras/core/error.hpp"
+
+namespace mogras::config {
+
+namespace {
+
+std::string where(const std::string& origin, const toml::source_region& src) {
+  std::ostringstream os;
+  os << origin;
+  if (src.begin.line > 0) os << ":" << src.begin.line;
+  return os.str();
+}
+
+std::string describe(const toml::node& n) {
+  std::ostringstream os;
+  switch (n.type()) {
+    case toml::node_type::string: os << "string \"" << n.as_string()->get() << "\""; break;
+    case toml::node_type::integer: os << "integer " << n.as_integer()->get(); break;
+    case toml::node_type::floating_point: os << "number " << n.as_floating_point()->get(); break;
+    case toml::node_type::boolean: os << "boolean " << (n.as_boolean()->get() ? "true" : "false"); break;
+    case toml::node_type::array: os << "array"; break;
+    case toml::node_type::table: os << "table"; break;
+    default: os << "date/time value"; break;
+  }
+  return os.str();
+}
+
+[[noreturn]] void unknown_key(const std::string& key, const std::string& at) {
+  throw ConfigError(at + ": unknown configuration key '" + key + "'; did you mean '" +
+                    nearest_key(key) + "'? (all keys: docs/configuration.md)");
+}
+
+std::string expected(const KeySpec& k) {
+  std::string s = "expected " + type_name(k.type);
+  if (!k.unit.empty()) s += " (" + k.unit + ")";
+  return s;
+}
+
+std::string allowed_text(const KeySpec& k) {
+  std::ostringstream os;
+  if (!k.choices.empty()) {
+    os << "one of";
+    for (const auto& c : k.choices) os << " '" << c << (c.back() == ':' ? "<...>'" : "'");
+  } else {
+    os << "[" << (k.min ? std::to_string(*k.min) : "-inf") << ", "
+       << (k.max ? std::to_string(*k.max) : "inf") << "]";
+    if (!k.unit.empty()) os << " " << k.unit;
+  }
+  return os.str();
+}
+
+Value to_value(const KeySpec& k, const toml::node& n, const std::string& at) {
+  const auto bad = [&]() -> Value {
+    throw ConfigError(at + ": key '" + k.key + "': " + expected(k) + ", got " + describe(n));
+  };
+  switch (k.type) {
+    case ValueType::boolean:
+      if (auto b = n.as_boolean()) return Value(**b);
+      return bad();
+    case ValueType::integer:
+      if (auto i = n.as_integer()) return Value(static_cast<std::int64_t>(**i));
+      return bad();
+    case ValueType::real:
+      if (auto f = n.as_floating_point()) return Value(**f);
+      if (auto i = n.as_integer()) return Value(static_cast<double>(**i));
+      return bad();
+    case ValueType::string:
+      if (auto s = n.as_string()) return Value(**s);
+      return bad();
+    case ValueType::integer_list: {
+      auto a = n.as_array();
+      if (!a) return bad();
+      std::vector<std::int64_t> out;
+      for (const auto& item : *a) {
+        auto i = item.as_integer();
+        if (!i)
+          throw ConfigError(at + ": key '" + k.key + "': expected a list of integers, got an item " +
+                            describe(item));
+        out.push_back(**i);
+      }
+      return Value(out);
+    }
+  }
+  return bad();
+}
+
+void check_range(const KeySpec& k, const Value& v, const std::string& at) {
+  const auto out_of_range = [&](const std::string& shown) {
+    throw ConfigError(at + ": key '" + k.key + "' = " + shown + " is out of range; allowed " +
+                      allowed_text(k));
+  };
+  const auto check_num = [&](double x, const std::string& shown) {
+    if (!std::isfinite(x) || (k.min && x < *k.min) || (k.max && x > *k.max)) out_of_range(shown);
+  };
+  if (auto* d = std::get_if<double>(&v)) check_num(*d, format_value(v));
+  if (auto* i = std::get_if<std::int64_t>(&v)) check_num(static_cast<double>(*i), format_value(v));
+  if (auto* l = std::get_if<std::vector<std::int64_t>>(&v))
+    for (auto x : *l) check_num(static_cast<double>(x), std::to_string(x) + " (in " + format_value(v) + ")");
+  if (auto* s = std::get_if<std::string>(&v); s && !k.choices.empty()) {
+    bool ok = false;
+    for (const auto& c : k.choices)
+      ok = ok || (c.back() == ':' ? (s->size() > c.size() && s->rfind(c, 0) == 0) : *s == c);
+    if (!ok)
+      throw ConfigError(at + ": key '" + k.key + "' = " + format_value(v) + " is not allowed; " +
+                        allowed_text(k));
+  }
+}
+
+/// Cross-key rules that a single key's range cannot express.
+void check_consistency(const RunConfig& c, const std::string& origin) {
+  const auto fail = [&](const std::string& m) { throw ConfigError(origin + ": " + m); };
+  if (c.procedural.min_room_size > c.procedural.max_room_size)
+    fail("procedural.min_room_size (" + format_value(c.procedural.min_room_size) +
+         ") must not exceed procedural.max_room_size (" + format_value(c.procedural.max_room_size) +
+         ")");
+  if (c.receptacles.min_height >= c.receptacles.max_height)
+    fail("receptacles.min_height must be below receptacles.max_height");
+  if (c.scenes.source == "scannet" && c.scenes.root.empty())
+    fail("scenes.source = \"scannet\" needs scenes.root (the folder holding scene*/ folders)");
+  if (c.run.output.empty()) fail("run.output must name the output file");
+}
+
+std::string canonical_toml(const RunConfig& c) {
+  std::ostringstream os;
+  os << "# mogras effective configuration (every key, after overrides)\n";
+  std::string section;
+  for (const auto& k : schema()) {
+    const auto dot = k.key.find('.');
+    const auto sec = k.key.substr(0, dot);
+    if (sec != section) {
+      os << (section.empty() ? "" : "\n") << "[" << sec << "]\n";
+      section = sec;
+    }
+    os << k.key.substr(dot + 1) << " = " << format_value(k.get(c)) << "\n";
+  }
+  return os.str();
+}
+
+/// Parses an override's right-hand side as a TOML value; a bare word becomes a string.
+toml::table parse_override_value(const std::string& value) {
+  try {
+    return toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    toml::table t;
+    t.insert("v", value);
+    return t;
+  }
+}
+
+}  // namespace
+
+RunConfig parse_config(const std::string& toml_text, const std::string& origin,
+                       const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << origin << ":" << e.source().begin.line << ":" << e.source().begin.column
+       << ": TOML syntax error: " << e.description();
+    throw ConfigError(os.str());
+  }
+
+  RunConfig cfg;
+  std::map<std::string, std::string> seen;  // key -> where it was set
+  const auto assign = [&](const std::string& key, const toml::node& n, const std::string& at) {
+    const KeySpec* k = find_key(key);
+    if (!k) unknown_key(key, at);
+    const Value v = to_value(*k, n, at);
+    check_range(*k, v, at);
+    k->set(cfg, v);
+    seen[key] = at;
+  };
+
+  for (const auto& [sec_name, sec_node] : root) {
+    const std::string sec(sec_name.str());
+    const auto* table = sec_node.as_table();
+    if (!table) unknown_key(sec, where(origin, sec_node.source()));
+    for (const auto& [key_name, node] : *table) {
+      const std::string key = sec + "." + std::string(key_name.str());
+      if (node.is_table()) unknown_key(key, where(origin, node.source()));
+      assign(key, node, where(origin, node.source()));
+    }
+  }
+
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError("--set '" + o + "': expected section.key=value");
+    const std::string key = o.substr(0, eq);
+    const std::string at = "--set " + key;
+    if (!find_key(key)) unknown_key(key, at);
+    auto t = parse_override_value(o.substr(eq + 1));
+    const toml::node& n = *t.get("v");
+    // A string key takes the text verbatim even if it happens to look like a number.
+    if (find_key(key)->type == ValueType::string && !n.is_string()) {
+      toml::table s;
+      s.insert("v", o.substr(eq + 1));
+      assign(key, *s.get("v"), at);
+    } else {
+      assign(key, n, at);
+    }
+  }
+
+  check_consistency(cfg, origin);
+  cfg.effective_toml = canonical_toml(cfg);
+  return cfg;
+}
+
+RunConfig load_config_file(const std::filesystem::path& path,
+                           const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path.string() + ": cannot open configuration file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), path.string(), overrides);
+}
+
+RunConfig load_config_collective(const parallel::Comm& comm, const std::filesystem::path& path,
+                                 const std::vector<std::string>& overrides) {
+  std::string payload;  // "ok\n<effective toml>" or "error\n<message>"
+  if (comm.is_root()) {
+    try {
+      payload = "ok\n" + load_config_file(path, overrides).effective_toml;
+    } catch (const ConfigError& e) {
+      payload = std::string("error\n") + e.what();
+    }
+  }
+  comm.broadcast(payload);
+  const auto nl = payload.find('\n');
+  const std::string status = payload.substr(0, nl), body = payload.substr(nl + 1);
+  if (status != "ok") throw ConfigError(body);
+  // Every rank rebuilds the typed configuration from the same validated text.
+  return parse_config(body, path.string() + " (effective)");
+}
+
+}  // namespace mogras::config
