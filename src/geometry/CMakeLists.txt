@@ -1,3 +1,4 @@
 mogras_module(mogras_geometry
-  SOURCES mesh.cpp
+  SOURCES mesh.cpp ray_caster.cpp mesh_predicates.cpp
   DEPS mogras_base OpenMP::OpenMP_CXX)
+target_link_libraries(mogras_geometry PRIVATE embree CGAL::CGAL)

@@ -1,1 +1,2 @@
 
+mogras_unit_test(test_geometry_wrappers SOURCES test_wrappers.cpp LIBS mogras_geometry)
