@@ -147,11 +147,15 @@ struct RayCaster::Impl {
 
 namespace {
 
-void to_embree(const Ray& r, RTCRay& e) {
+void check_ray(const Ray& r) {
   MOGRAS_CHECK(r.origin.allFinite() && r.direction.allFinite() && r.direction.squaredNorm() > 0,
                "ray needs a finite origin and a finite non-zero direction, got origin "
                    << r.origin.transpose() << " direction " << r.direction.transpose());
   MOGRAS_CHECK(r.tnear >= 0 && !std::isnan(r.tfar), "ray needs tnear >= 0 and tfar not NaN");
+}
+
+/// Converts a ray already accepted by check_ray (no throwing: used inside OpenMP regions).
+void to_embree(const Ray& r, RTCRay& e) {
   e.org_x = static_cast<float>(r.origin.x());
   e.org_y = static_cast<float>(r.origin.y());
   e.org_z = static_cast<float>(r.origin.z());
@@ -248,6 +252,7 @@ RayHit from_embree(const MeshView& m, const RTCRayHit& e) {
 }  // namespace
 
 RayHit RayCaster::intersect(const Ray& ray) const {
+  check_ray(ray);
   RTCRayHit e;
   to_embree(ray, e);
   RTCIntersectContext ctx;
@@ -257,6 +262,7 @@ RayHit RayCaster::intersect(const Ray& ray) const {
 }
 
 std::vector<RayHit> RayCaster::intersect(std::span<const Ray> rays) const {
+  for (const auto& r : rays) check_ray(r);  // before the parallel region: no throw inside
   std::vector<RayHit> out(rays.size());
   const std::size_t nb = (rays.size() + kBatch - 1) / kBatch;
   const auto nbatches = static_cast<std::ptrdiff_t>(nb);
@@ -278,6 +284,7 @@ std::vector<RayHit> RayCaster::intersect(std::span<const Ray> rays) const {
 }
 
 bool RayCaster::occluded(const Ray& ray) const {
+  check_ray(ray);
   RTCRay e;
   to_embree(ray, e);
   RTCIntersectContext ctx;
@@ -287,6 +294,7 @@ bool RayCaster::occluded(const Ray& ray) const {
 }
 
 std::vector<std::uint8_t> RayCaster::occluded(std::span<const Ray> rays) const {
+  for (const auto& r : rays) check_ray(r);
   std::vector<std::uint8_t> out(rays.size());
   const auto nbatches = static_cast<std::ptrdiff_t>((rays.size() + kBatch - 1) / kBatch);
 #pragma omp parallel

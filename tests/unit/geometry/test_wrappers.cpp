@@ -172,6 +172,11 @@ TEST(RayCaster, RejectsBadRaysAndMeshes) {
   const RayCaster rc(unit_cube());
   EXPECT_THROW(rc.intersect(Ray{{0, 0, 0}, {0, 0, 0}}), Error);
   EXPECT_THROW(rc.intersect(Ray{{NAN, 0, 0}, {1, 0, 0}}), Error);
+  // A bad ray inside a batch is reported, not lost inside the parallel region.
+  std::vector<Ray> batch(600);
+  batch[450].direction = Vec3d::Zero();
+  EXPECT_THROW(rc.intersect(batch), Error);
+  EXPECT_THROW(rc.occluded(batch), Error);
   TriMesh bad = unit_cube();
   bad.faces.push_back({0, 1, 99});
   EXPECT_THROW(RayCaster{bad}, InputError);
