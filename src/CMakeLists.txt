@@ -16,7 +16,7 @@ add_subdirectory(config)
 add_subdirectory(geometry)
 #add_subdirectory(io)
 #add_subdirectory(io/h5)
-#add_subdirectory(scene)
+add_subdirectory(scene)
 #add_subdirectory(dataset)
 
 add_library(mogras_core INTERFACE)

@@ -1,1 +1,2 @@
 
+mogras_unit_test(test_scenes SOURCES test_floor_warp.cpp test_procedural.cpp test_scannet.cpp LIBS mogras_scene)
