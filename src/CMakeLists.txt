@@ -15,7 +15,7 @@ add_subdirectory(parallel)
 add_subdirectory(config)
 add_subdirectory(geometry)
 #add_subdirectory(io)
-#add_subdirectory(io/h5)
+add_subdirectory(io/h5)
 add_subdirectory(scene)
 #add_subdirectory(dataset)
 

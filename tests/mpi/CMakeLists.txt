@@ -1,2 +1,3 @@
 
 mogras_mpi_test(test_comm SOURCES test_comm.cpp LIBS mogras_parallel RANKS 1 2 3)
+mogras_mpi_test(test_h5 SOURCES test_h5.cpp LIBS mogras_h5 RANKS 1 2 3)
