@@ -1,1 +1,2 @@
-
+mogras_unit_test(test_mesh_io SOURCES test_ply.cpp test_obj.cpp test_real_meshes.cpp
+                 LIBS mogras_io)
