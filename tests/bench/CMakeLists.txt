@@ -1,3 +1,5 @@
 
 add_executable(bench_io bench_io.cpp)
 target_link_libraries(bench_io PRIVATE mogras_io benchmark::benchmark mogras_options)
+add_executable(bench_voxel bench_voxel.cpp)
+target_link_libraries(bench_voxel PRIVATE mogras_geometry benchmark::benchmark mogras_options)
