@@ -1,0 +1,100 @@
+#include "mogras/scene/collision.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "mogras/core/error.hpp"
+#include "mogras/core/timer.hpp"
+#include "mogras/geometry/rasterize.hpp"
+
+namespace mogras::scene {
+
+bool is_collision_face(const Scene& scene, std::size_t face) {
+  const Face& f = scene.mesh.faces[face];
+  const int n = int(is_collision_occupied(scene.labels[f[0]])) +
+                int(is_collision_occupied(scene.labels[f[1]])) +
+                int(is_collision_occupied(scene.labels[f[2]]));
+  return n >= 2;
+}
+
+namespace {
+
+std::string scene_name(const Scene& s) {
+  if (!s.source.empty()) return s.source;
+  return s.id.empty() ? std::string("scene") : s.id;
+}
+
+void validate(const Scene& scene, const CollisionOptions& o) {
+  if (!(std::isfinite(o.voxel_size) && o.voxel_size > 0))
+    throw ConfigError("collision voxel_size = " + std::to_string(o.voxel_size) +
+                      ": must be a positive number of metres");
+  if (!(std::isfinite(o.padding) && o.padding >= 0))
+    throw ConfigError("collision padding = " + std::to_string(o.padding) +
+                      ": must be a non-negative number of metres");
+  const std::string name = scene_name(scene);
+  if (scene.mesh.faces.empty()) throw InputError(name, "mesh", "no faces to voxelise");
+  scene.mesh.validate(name);
+  if (scene.labels.size() != scene.mesh.num_vertices())
+    throw InputError(name, "labels",
+                     std::to_string(scene.labels.size()) + " labels for " +
+                         std::to_string(scene.mesh.num_vertices()) + " vertices");
+}
+
+}  // namespace
+
+CollisionFields build_collision_fields(const Scene& scene, const CollisionOptions& options) {
+  const Stopwatch total;
+  validate(scene, options);
+  CollisionFields out;
+
+  // Grid extent.
+  const Box3d bounds = scene.mesh.bounds();
+  double floor_z = std::numeric_limits<double>::infinity();
+  for (std::size_t v = 0; v < scene.labels.size(); ++v)
+    if (is_floor(scene.labels[v])) floor_z = std::min(floor_z, double(scene.mesh.vertices[v].z()));
+  if (!std::isfinite(floor_z)) floor_z = bounds.lo.z();
+  out.floor_z = floor_z;
+  Box3d box;
+  box.lo = bounds.lo - Vec3d::Constant(options.padding);
+  box.hi = bounds.hi + Vec3d::Constant(options.padding);
+  box.lo.z() = floor_z - options.padding;
+  const Vec3d n = (box.hi - box.lo) / options.voxel_size;
+  const double voxels = std::max(1.0, std::ceil(n.x())) * std::max(1.0, std::ceil(n.y())) *
+                        std::max(1.0, std::ceil(n.z()));
+  if (voxels > double(options.max_voxels))
+    throw ConfigError(
+        "collision grid of " + scene_name(scene) + " would have " + std::to_string(voxels) +
+        " voxels (" + std::to_string(box.size().x()) + " x " + std::to_string(box.size().y()) +
+        " x " + std::to_string(box.size().z()) + " m at " + std::to_string(options.voxel_size) +
+        " m), above max_voxels = " + std::to_string(options.max_voxels));
+  out.occupancy = geometry::VoxelGrid::covering(box, options.voxel_size);
+
+  // Occupied faces, rasterised.
+  Stopwatch sw;
+  std::vector<Face> faces;
+  faces.reserve(scene.mesh.faces.size());
+  for (std::size_t f = 0; f < scene.mesh.faces.size(); ++f)
+    if (is_collision_face(scene, f)) faces.push_back(scene.mesh.faces[f]);
+  out.occupied_faces = faces.size();
+  geometry::rasterize_triangles(scene.mesh.vertices, faces, out.occupancy);
+  out.rasterize_seconds = sw.seconds();
+  out.surface_voxels = out.occupancy.count_occupied_voxels();
+
+  sw.reset();
+  if (options.column_fill) geometry::fill_columns_below(out.occupancy);
+  out.column_fill_seconds = sw.seconds();
+  out.occupied_voxels =
+      options.column_fill ? out.occupancy.count_occupied_voxels() : out.surface_voxels;
+  out.occupied_fraction = double(out.occupied_voxels) / double(out.occupancy.num_voxels());
+
+  sw.reset();
+  if (options.signed_distance) out.sdf = geometry::signed_distance_field(out.occupancy);
+  out.sdf_seconds = sw.seconds();
+  out.build_seconds = total.seconds();
+  return out;
+}
+
+}  // namespace mogras::scene

@@ -1,0 +1,170 @@
+// Collision fields of a small hand-made scene: floor, a wall, a table top, a ceiling and a few
+// mixed-label triangles.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "mogras/core/error.hpp"
+#include "mogras/geometry/rasterize.hpp"
+#include "mogras/scene/collision.hpp"
+
+using namespace mogras;
+using namespace mogras::scene;
+
+namespace {
+
+constexpr double kH = 0.05;
+
+void add_tri(Scene& s, const Vec3d& a, const Vec3d& b, const Vec3d& c, Label la, Label lb,
+             Label lc) {
+  const auto n = static_cast<std::uint32_t>(s.mesh.vertices.size());
+  for (const Vec3d* p : {&a, &b, &c}) s.mesh.vertices.push_back(p->cast<float>());
+  s.labels.insert(s.labels.end(), {la, lb, lc});
+  s.mesh.faces.push_back({n, n + 1, n + 2});
+}
+
+// Quad a, a + u, a + u + v, a + v with one label.
+void add_quad(Scene& s, const Vec3d& a, const Vec3d& u, const Vec3d& v, Label l) {
+  add_tri(s, a, a + u, a + u + v, l, l, l);
+  add_tri(s, a, a + u + v, a + v, l, l, l);
+}
+
+// Room [0, 2] x [0, 2], floor at z = 0.013, ceiling at 2.5, a wall at x = 0.03, a table top at
+// z = 0.71 over [0.52, 1.31] x [0.61, 1.19], and two mixed-label triangles at z = 1.6.
+Scene room() {
+  Scene s;
+  s.id = "hand_made";
+  add_quad(s, {0, 0, 0.013}, {2, 0, 0}, {0, 2, 0}, nyu40::floor);
+  add_quad(s, {0, 0, 2.5}, {0, 2, 0}, {2, 0, 0}, nyu40::ceiling);
+  add_quad(s, {0.03, 0, 0.013}, {0, 2, 0}, {0, 0, 2.4}, nyu40::wall);
+  add_quad(s, {0.52, 0.61, 0.71}, {0.79, 0, 0}, {0, 0.58, 0}, nyu40::table);
+  // Two of three vertices occupied-class: rasterised; one of three: not.
+  add_tri(s, {1.5, 0.2, 1.6}, {1.8, 0.2, 1.6}, {1.5, 0.5, 1.6}, nyu40::lamp, nyu40::lamp,
+          nyu40::unlabeled);
+  add_tri(s, {1.5, 1.5, 1.6}, {1.8, 1.5, 1.6}, {1.5, 1.8, 1.6}, nyu40::lamp, nyu40::floor,
+          nyu40::ceiling);
+  return s;
+}
+
+CollisionOptions opts(bool fill = true, bool sdf = true) {
+  CollisionOptions o;
+  o.voxel_size = kH;
+  o.column_fill = fill;
+  o.signed_distance = sdf;
+  return o;
+}
+
+bool occ_at(const geometry::VoxelGrid& g, double x, double y, double z) {
+  return g.occupied(Vec3f(float(x), float(y), float(z)));
+}
+
+}  // namespace
+
+TEST(CollisionFields, FaceRuleIsTwoOfThreeVertices) {
+  const Scene s = room();
+  const std::size_t nf = s.mesh.faces.size();
+  EXPECT_FALSE(is_collision_face(s, 0));       // floor
+  EXPECT_FALSE(is_collision_face(s, 2));       // ceiling
+  EXPECT_TRUE(is_collision_face(s, 4));        // wall
+  EXPECT_TRUE(is_collision_face(s, 6));        // table
+  EXPECT_TRUE(is_collision_face(s, nf - 2));   // lamp, lamp, unlabeled
+  EXPECT_FALSE(is_collision_face(s, nf - 1));  // lamp, floor, ceiling
+}
+
+TEST(CollisionFields, GridCoversSceneWithPadding) {
+  const Scene s = room();
+  const CollisionFields f = build_collision_fields(s, opts());
+  const Box3d b = f.occupancy.bounds();
+  EXPECT_DOUBLE_EQ(f.floor_z, double(0.013f));
+  EXPECT_NEAR(b.lo.z(), double(0.013f) - 0.1, 1e-12);
+  EXPECT_NEAR(b.lo.x(), -0.1, 1e-7);
+  EXPECT_NEAR(b.lo.y(), -0.1, 1e-7);
+  EXPECT_GE(b.hi.x(), 2.1 - 1e-7);
+  EXPECT_GE(b.hi.z(), 2.6 - 1e-7);
+  EXPECT_LT(b.hi.z(), 2.6 + kH);
+  EXPECT_DOUBLE_EQ(f.occupancy.voxel_size(), kH);
+  EXPECT_EQ(f.occupied_faces, 2u + 2u + 1u);  // wall, table, one mixed triangle
+  EXPECT_EQ(f.occupied_voxels, f.occupancy.count_occupied_voxels());
+  EXPECT_DOUBLE_EQ(f.occupied_fraction,
+                   double(f.occupied_voxels) / double(f.occupancy.num_voxels()));
+  EXPECT_GE(f.build_seconds, f.rasterize_seconds);
+}
+
+TEST(CollisionFields, TableTopShadowsFloorAfterColumnFill) {
+  const Scene s = room();
+  const CollisionFields filled = build_collision_fields(s, opts(true, false));
+  const CollisionFields surface = build_collision_fields(s, opts(false, false));
+  const auto& g = filled.occupancy;
+  const auto& g0 = surface.occupancy;
+  EXPECT_TRUE(filled.sdf.empty());
+  // The table top itself in both.
+  EXPECT_TRUE(occ_at(g0, 0.9, 0.9, 0.71));
+  EXPECT_TRUE(occ_at(g, 0.9, 0.9, 0.71));
+  // Under it: free without column fill, occupied with it, down to the bottom of the grid.
+  for (double z : {0.6, 0.3, 0.05, 0.0}) {
+    EXPECT_FALSE(occ_at(g0, 0.9, 0.9, z)) << z;
+    EXPECT_TRUE(occ_at(g, 0.9, 0.9, z)) << z;
+  }
+  // Open floor next to the table, and the space above it: free in both (floor and ceiling
+  // faces are not obstacles).
+  for (double z : {-0.05, 0.0, 0.013, 0.03, 1.0, 2.5}) {
+    EXPECT_FALSE(occ_at(g, 1.6, 1.0, z)) << z;
+    EXPECT_FALSE(occ_at(g0, 1.6, 1.0, z)) << z;
+  }
+  // Above the table top: free.
+  EXPECT_FALSE(occ_at(g, 0.9, 0.9, 0.8));
+  // Wall: occupied; the majority-lamp triangle too, with its column below it.
+  EXPECT_TRUE(occ_at(g0, 0.03, 1.0, 1.2));
+  EXPECT_TRUE(occ_at(g0, 1.6, 0.3, 1.6));
+  EXPECT_TRUE(occ_at(g, 1.6, 0.3, 0.5));
+  EXPECT_FALSE(occ_at(g, 1.6, 1.6, 1.6));  // the minority-lamp triangle is not rasterised
+  EXPECT_GT(filled.occupied_voxels, surface.occupied_voxels);
+  EXPECT_EQ(filled.surface_voxels, surface.occupied_voxels);
+}
+
+TEST(CollisionFields, OccupancyEqualsReferenceRasterisation) {
+  const Scene s = room();
+  const CollisionFields f = build_collision_fields(s, opts(true, false));
+  geometry::VoxelGrid ref(f.occupancy.origin(), kH, f.occupancy.dims());
+  std::vector<Face> faces;
+  for (std::size_t q = 0; q < s.mesh.faces.size(); ++q)
+    if (is_collision_face(s, q)) faces.push_back(s.mesh.faces[q]);
+  geometry::rasterize_triangles_ref(s.mesh.vertices, faces, ref);
+  geometry::fill_columns_below(ref);
+  EXPECT_TRUE(std::equal(ref.data().begin(), ref.data().end(), f.occupancy.data().begin()));
+}
+
+TEST(CollisionFields, SignedDistanceAroundTheTable) {
+  const Scene s = room();
+  const CollisionFields f = build_collision_fields(s, opts());
+  ASSERT_FALSE(f.sdf.empty());
+  EXPECT_EQ(f.sdf.dims(), f.occupancy.dims());
+  // 0.3 m above the middle of the table top (well inside the table's footprint).
+  EXPECT_NEAR(f.sdf.value(Vec3d(0.9, 0.9, 1.01)), 0.3, kH);
+  // Under the table top the body is inside the filled column: negative.
+  EXPECT_LT(f.sdf.value(Vec3d(0.9, 0.9, 0.4)), -0.1);
+  // Over open floor, 0.4 m from the wall plane and 0.5 m from the table's edge.
+  EXPECT_NEAR(f.sdf.value(Vec3d(0.43, 1.8, 0.3)), 0.4, kH);
+}
+
+TEST(CollisionFields, RejectsBadInput) {
+  Scene s = room();
+  s.labels.pop_back();
+  EXPECT_THROW(build_collision_fields(s, opts()), InputError);
+  s = room();
+  s.mesh.faces.push_back({0, 1, 999});
+  EXPECT_THROW(build_collision_fields(s, opts()), InputError);
+  s = room();
+  CollisionOptions o = opts();
+  o.voxel_size = 0;
+  EXPECT_THROW(build_collision_fields(s, o), ConfigError);
+  o = opts();
+  o.padding = -1;
+  EXPECT_THROW(build_collision_fields(s, o), ConfigError);
+  o = opts();
+  o.max_voxels = 1000;
+  EXPECT_THROW(build_collision_fields(s, o), ConfigError);
+  Scene empty;
+  EXPECT_THROW(build_collision_fields(empty, opts()), InputError);
+}
