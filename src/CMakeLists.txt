@@ -17,7 +17,7 @@ add_subdirectory(geometry)
 add_subdirectory(io)
 add_subdirectory(io/h5)
 add_subdirectory(scene)
-#add_subdirectory(dataset)
+add_subdirectory(dataset)
 
 add_library(mogras_core INTERFACE)
 foreach(m IN ITEMS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5
@@ -27,4 +27,4 @@ foreach(m IN ITEMS mogras_base mogras_parallel mogras_config mogras_geometry mog
   endif()
 endforeach()
 
-#add_subdirectory(app)
+add_subdirectory(app)

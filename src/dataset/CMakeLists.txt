@@ -1,3 +1,4 @@
 mogras_module(mogras_dataset
-  SOURCES
+  SOURCES scene_catalog.cpp scene_record.cpp scene_stage.cpp stage_options.cpp redistribute.cpp
+          output.cpp pipeline.cpp
   DEPS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5 mogras_scene)

@@ -12,6 +12,7 @@
 
 #include "mogras/core/error.hpp"
 #include "mogras/io/ply.hpp"
+#include "mogras/scene/centering.hpp"
 
 namespace mogras::scene {
 
@@ -481,23 +482,7 @@ Scene read_scannet_scene(const fs::path& dir, const ScanNetOptions& opt) {
       s.floor_truth = std::move(w);
     }
   }
-  if (opt.center_on_floor) {
-    Vec3d sum = Vec3d::Zero();
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < V; ++i)
-      if (is_floor(s.labels[i])) {
-        sum += s.mesh.vertices[i].cast<double>();
-        ++n;
-      }
-    if (n > 0) {
-      const Vec3d t = -sum / static_cast<double>(n);
-      Mat4d T = Mat4d::Identity();
-      T.topRightCorner<3, 1>() = t;
-      apply_transform(s.mesh, T);
-      s.translation_applied = t;
-      if (s.floor_truth) s.floor_truth = transform_floor_warp(*s.floor_truth, T);
-    }
-  }
+  if (opt.center_on_floor) center_on_floor(s);
   return s;
 }
 

@@ -1,1 +1,13 @@
-
+# End-to-end runs of the executable (need /usr/bin/python3 with h5py: python3-h5py).
+string(REPLACE ";" " " _preflags "${MOGRAS_MPIEXEC_PREFLAGS}")
+add_test(NAME e2e.demo_np1_vs_np2
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_demo.sh $<TARGET_FILE:mogras>
+                 ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_demo)
+set_tests_properties(e2e.demo_np1_vs_np2 PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2)
+add_test(NAME e2e.scannet_roundtrip_and_bad_input
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_scannet.sh $<TARGET_FILE:mogras>
+                 ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_scannet)
+set_tests_properties(e2e.scannet_roundtrip_and_bad_input PROPERTIES LABELS e2e TIMEOUT 600
+                     PROCESSORS 2 ENVIRONMENT "OMP_NUM_THREADS=1")

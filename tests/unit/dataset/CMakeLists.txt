@@ -1,1 +1,1 @@
-
+mogras_unit_test(test_dataset SOURCES test_scene_record.cpp LIBS mogras_dataset)

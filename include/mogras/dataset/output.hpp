@@ -1,0 +1,39 @@
+#pragma once
+// The run's HDF5 file (layout: docs/output-format.md). Written collectively by all ranks at
+// the end of the run: each rank holds the results of a contiguous block of catalogue indices
+// (see redistribute.hpp) and writes them as one hyperslab per dataset, offsets by exscan.
+// The file is written under a temporary name and renamed only when complete, so an existing
+// output file is never half-overwritten.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mogras/dataset/scene_record.hpp"
+#include "mogras/parallel/comm.hpp"
+
+namespace mogras::dataset {
+
+inline constexpr int kSchemaVersion = 1;
+
+struct RunInfo {
+  std::string config_toml;  ///< effective configuration
+  int ranks = 1, threads = 1;
+  std::string start_time, end_time;  ///< ISO 8601 UTC
+  double wall_seconds = 0;
+  std::int64_t catalogue_size = 0;
+  std::string scene_source;
+};
+
+struct OutputOptions {
+  int deflate = 4;
+  std::int64_t chunk_rows = 1024;
+};
+
+/// Collective. `local` holds this rank's block of results in increasing catalogue index,
+/// blocks in rank order. Writes `<path>.tmp-<stamp>` and renames it to `path` on success; on
+/// failure the temporary file is removed and `path` is untouched.
+void write_run_output(const std::filesystem::path& path, const parallel::Comm& comm,
+                      const std::vector<SceneResult>& local, const RunInfo& info,
+                      const OutputOptions& options);
+
+}  // namespace mogras::dataset

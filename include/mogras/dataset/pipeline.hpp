@@ -1,0 +1,24 @@
+#pragma once
+// The SPMD driver of `mogras run`: catalogue -> partition across ranks (longest first by
+// estimated cost) -> per-scene stages -> redistribution into catalogue order -> collective
+// HDF5 output -> summary.
+#include <cstdint>
+#include <string>
+
+#include "mogras/config/run_config.hpp"
+#include "mogras/parallel/comm.hpp"
+
+namespace mogras::dataset {
+
+struct RunSummary {
+  std::int64_t scenes = 0, processed = 0, skipped = 0;
+  double wall_seconds = 0;
+  /// Sum over scenes of the per-scene time; and the busiest / least busy rank's share.
+  double scene_seconds = 0, max_rank_seconds = 0, min_rank_seconds = 0;
+  std::string output;
+};
+
+/// Collective over `comm`.
+RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm);
+
+}  // namespace mogras::dataset

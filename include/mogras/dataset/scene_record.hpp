@@ -1,0 +1,66 @@
+#pragma once
+// What the pipeline records per scene at this stage, as plain rows: a deterministic scene
+// summary, its receptacles, the timing of its stages, or the reason it was skipped. Results are
+// keyed by the scene's catalogue index and serialised for exchange between ranks.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "mogras/scene/labels.hpp"
+#include "mogras/scene/scene.hpp"
+
+namespace mogras::dataset {
+
+struct SceneSummary {
+  std::int64_t num_vertices = 0, num_faces = 0, num_instances = 0;
+  std::array<std::int64_t, scene::nyu40::num_classes> label_histogram{};
+  std::int64_t invalid_labels = 0;  ///< out-of-range label ids (treated as unlabeled)
+  std::int64_t floor_vertices = 0;
+  double floor_z_mean = 0, floor_z_std = 0, floor_abs_z_mean = 0, floor_z_min = 0, floor_z_max = 0;
+  std::array<double, 3> bbox_min{}, bbox_max{};
+  std::array<double, 3> translation{};  ///< translation applied on load (centring)
+};
+
+/// Label histogram, floor statistics (z of floor-labelled vertices) and bounds of a scene.
+SceneSummary summarize_scene(const scene::Scene& s);
+
+struct CollisionSummary {
+  double voxel_size = 0;
+  std::array<double, 3> origin{};
+  std::array<std::int64_t, 3> dims{};
+  std::int64_t occupied_voxels = 0;
+  double occupied_fraction = 0;
+  double sdf_min = 0, sdf_max = 0;  ///< m (0 if the SDF is disabled)
+};
+
+struct ReceptacleRow {
+  std::int64_t instance = -1;
+  std::int32_t label = 0;
+  double height = 0, area = 0;
+  std::array<double, 3> centroid{}, bbox_min{}, bbox_max{};
+};
+
+struct StageTimes {
+  double load = 0, collision = 0, receptacles = 0, total = 0;  ///< seconds
+  std::int32_t rank = 0, threads = 1;
+};
+
+/// The outcome of one scene: processed (summary, collision, receptacles) or skipped (reason).
+struct SceneResult {
+  std::int64_t index = 0;
+  std::string id, source;
+  bool skipped = false;
+  std::string skip_stage, skip_reason;
+  SceneSummary summary;
+  CollisionSummary collision;
+  std::vector<ReceptacleRow> receptacles;
+  StageTimes times;
+};
+
+void serialize(const SceneResult& r, std::vector<std::uint8_t>& out);
+/// Reads consecutive results from `bytes` (the concatenation of serialize() outputs).
+std::vector<SceneResult> deserialize_results(std::span<const std::uint8_t> bytes);
+
+}  // namespace mogras::dataset

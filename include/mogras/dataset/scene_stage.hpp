@@ -1,0 +1,15 @@
+#pragma once
+// The per-scene pipeline at this stage: load -> validate -> summarise -> collision fields ->
+// receptacles (-> optional export). OpenMP threads share the work inside each step.
+#include "mogras/config/run_config.hpp"
+#include "mogras/dataset/scene_catalog.hpp"
+#include "mogras/dataset/scene_record.hpp"
+
+namespace mogras::dataset {
+
+/// Processes one scene. A failure is recorded as a skipped result naming the stage and the
+/// reason, unless run.on_error = "stop", in which case the error propagates (with the scene
+/// id in its message).
+SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int rank);
+
+}  // namespace mogras::dataset

@@ -1,0 +1,20 @@
+#pragma once
+// Each subcommand lives in its own file under src/app/commands/ and registers itself here:
+// it adds a CLI11 subcommand and, when chosen, stores the function to run in `action`.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+#include "mogras/parallel/comm.hpp"
+
+namespace mogras::app {
+
+struct Context {
+  parallel::Comm comm;
+  std::function<int()> action;  ///< set by the chosen subcommand's callback
+};
+
+void add_run_command(CLI::App& app, Context& ctx);
+void add_config_command(CLI::App& app, Context& ctx);
+void add_synth_scenes_command(CLI::App& app, Context& ctx);
+
+}  // namespace mogras::app

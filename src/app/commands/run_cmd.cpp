@@ -1,0 +1,42 @@
+// `mogras run CONFIG.toml [--set section.key=value ...]`: the SPMD pipeline.
+#include <cstdio>
+
+#include "../command.hpp"
+#include "mogras/config/load.hpp"
+#include "mogras/core/log.hpp"
+#include "mogras/dataset/pipeline.hpp"
+
+namespace mogras::app {
+
+void add_run_command(CLI::App& app, Context& ctx) {
+  auto* cmd = app.add_subcommand("run", "Run the pipeline on the scenes of a configuration");
+  struct Opts {
+    std::string file;
+    std::vector<std::string> overrides;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("CONFIG", o->file, "TOML configuration (see docs/configuration.md)")
+      ->required();
+  cmd->add_option("--set", o->overrides,
+                  "Override a configuration key: section.key=value (repeatable)");
+  cmd->footer(
+      "Example: mpirun -n 2 mogras run input/demo.toml --set scenes.count=4\n"
+      "OMP_NUM_THREADS sets the threads per rank.");
+  cmd->callback([&ctx, o] {
+    ctx.action = [&ctx, o] {
+      const auto cfg = config::load_config_collective(ctx.comm, o->file, o->overrides);
+      const auto s = dataset::run_pipeline(cfg, ctx.comm);
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "done: %lld scenes (%lld processed, %lld skipped) in %.2f s wall; scene work "
+                    "%.2f s, per rank %.2f-%.2f s; output %s",
+                    static_cast<long long>(s.scenes), static_cast<long long>(s.processed),
+                    static_cast<long long>(s.skipped), s.wall_seconds, s.scene_seconds,
+                    s.min_rank_seconds, s.max_rank_seconds, s.output.c_str());
+      log::info(line);
+      return 0;
+    };
+  });
+}
+
+}  // namespace mogras::app

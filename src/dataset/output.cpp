@@ -1,0 +1,293 @@
+#include "mogras/dataset/output.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <functional>
+
+#include "mogras/core/error.hpp"
+#include "mogras/core/log.hpp"
+#include "mogras/core/version.hpp"
+#include "mogras/io/h5/attribute.hpp"
+#include "mogras/io/h5/file.hpp"
+#include "mogras/io/h5/group.hpp"
+#include "mogras/io/h5/write.hpp"
+#include "mogras/scene/labels.hpp"
+
+namespace mogras::dataset {
+
+namespace h5 = io::h5;
+
+namespace {
+
+/// Writes the columns of one table: each column a dataset whose rows are this rank's rows.
+template <class Row>
+class TableWriter {
+ public:
+  TableWriter(const parallel::Comm& comm, h5::Group group, const std::vector<const Row*>& rows,
+              const OutputOptions& o)
+      : comm_(comm), group_(std::move(group)), rows_(rows), opt_(o) {}
+
+  /// `get(row, out)` appends `ncols` values (one for a 1-D column).
+  template <class T>
+  void column(const std::string& name, std::int64_t ncols, const std::string& units,
+              const std::string& description,
+              const std::function<void(const Row&, std::vector<T>&)>& get) {
+    std::vector<T> values;
+    values.reserve(rows_.size() * static_cast<std::size_t>(std::max<std::int64_t>(ncols, 1)));
+    for (const Row* r : rows_) get(*r, values);
+    h5::DatasetOptions d;
+    d.deflate = opt_.deflate;
+    d.chunk_rows = opt_.chunk_rows;
+    d.units = units;
+    d.description = description;
+    auto w = h5::write_distributed(comm_, group_, name, values, ncols, d);
+    check_collective(w.report, name);
+  }
+
+  void strings(const std::string& name, const std::string& description,
+               const std::function<std::string(const Row&)>& get) {
+    std::vector<std::string> values;
+    for (const Row* r : rows_) values.push_back(get(*r));
+    h5::DatasetOptions d;
+    d.deflate = opt_.deflate;
+    d.chunk_rows = opt_.chunk_rows;
+    d.description = description;
+    auto w = h5::write_distributed_strings(comm_, group_, name, values, d);
+    check_collective(w.report, name);
+  }
+
+  const h5::Group& group() const { return group_; }
+
+ private:
+  void check_collective(const h5::WriteReport& rep, const std::string& name) {
+    if (!rep.collective() && rep.mode != h5::IoMode::serial)
+      log::debug("dataset ", name, " was not written collectively: ", rep.describe());
+  }
+  const parallel::Comm& comm_;
+  h5::Group group_;
+  const std::vector<const Row*>& rows_;
+  OutputOptions opt_;
+};
+
+template <class T, std::size_t N>
+void append(std::vector<T>& out, const std::array<T, N>& a) {
+  out.insert(out.end(), a.begin(), a.end());
+}
+
+void write_scenes(const parallel::Comm& comm, const h5::Group& root,
+                  const std::vector<const SceneResult*>& rows, const OutputOptions& o) {
+  TableWriter<SceneResult> t(comm, root.create_group("scenes"), rows, o);
+  using R = SceneResult;
+  using I = std::int64_t;
+  t.column<I>("index", h5::one_dim, "", "catalogue index of the scene (position in sorted id order)",
+              [](const R& r, auto& v) { v.push_back(r.index); });
+  t.strings("id", "scene id", [](const R& r) { return r.id; });
+  t.strings("source", "folder the scene was read from, or 'procedural'",
+            [](const R& r) { return r.source; });
+  t.column<I>("num_vertices", h5::one_dim, "", "mesh vertices",
+              [](const R& r, auto& v) { v.push_back(r.summary.num_vertices); });
+  t.column<I>("num_faces", h5::one_dim, "", "mesh triangles",
+              [](const R& r, auto& v) { v.push_back(r.summary.num_faces); });
+  t.column<I>("num_instances", h5::one_dim, "", "object instances (ScanNet aggregation segGroups)",
+              [](const R& r, auto& v) { v.push_back(r.summary.num_instances); });
+  t.column<I>("label_histogram", scene::nyu40::num_classes, "",
+              "vertices per NYU40 class id 0..40 (column = class id)",
+              [](const R& r, auto& v) { append(v, r.summary.label_histogram); });
+  t.column<I>("invalid_labels", h5::one_dim, "",
+              "vertices whose label was outside 0..40 (counted as unlabeled)",
+              [](const R& r, auto& v) { v.push_back(r.summary.invalid_labels); });
+  t.column<I>("floor_vertices", h5::one_dim, "", "vertices labelled floor (2) or floor mat (20)",
+              [](const R& r, auto& v) { v.push_back(r.summary.floor_vertices); });
+  t.column<double>("floor_z_mean", h5::one_dim, "m", "mean z of floor vertices",
+                   [](const R& r, auto& v) { v.push_back(r.summary.floor_z_mean); });
+  t.column<double>("floor_z_std", h5::one_dim, "m", "standard deviation of floor-vertex z",
+                   [](const R& r, auto& v) { v.push_back(r.summary.floor_z_std); });
+  t.column<double>("floor_abs_z_mean", h5::one_dim, "m", "mean |z| of floor vertices",
+                   [](const R& r, auto& v) { v.push_back(r.summary.floor_abs_z_mean); });
+  t.column<double>("floor_z_min", h5::one_dim, "m", "lowest floor-vertex z",
+                   [](const R& r, auto& v) { v.push_back(r.summary.floor_z_min); });
+  t.column<double>("floor_z_max", h5::one_dim, "m", "highest floor-vertex z",
+                   [](const R& r, auto& v) { v.push_back(r.summary.floor_z_max); });
+  t.column<double>("bbox_min", 3, "m", "axis-aligned bounding box, min corner (x, y, z)",
+                   [](const R& r, auto& v) { append(v, r.summary.bbox_min); });
+  t.column<double>("bbox_max", 3, "m", "axis-aligned bounding box, max corner (x, y, z)",
+                   [](const R& r, auto& v) { append(v, r.summary.bbox_max); });
+  t.column<double>("translation", 3, "m",
+                   "translation applied on load (minus the mean floor vertex when centring)",
+                   [](const R& r, auto& v) { append(v, r.summary.translation); });
+  t.column<double>("voxel_size", h5::one_dim, "m", "edge of the occupancy voxels",
+                   [](const R& r, auto& v) { v.push_back(r.collision.voxel_size); });
+  t.column<double>("voxel_origin", 3, "m", "min corner of the voxel grid",
+                   [](const R& r, auto& v) { append(v, r.collision.origin); });
+  t.column<I>("voxel_dims", 3, "", "voxel grid size (nx, ny, nz)",
+              [](const R& r, auto& v) { append(v, r.collision.dims); });
+  t.column<I>("occupied_voxels", h5::one_dim, "",
+              "occupied voxels after rasterisation and column fill",
+              [](const R& r, auto& v) { v.push_back(r.collision.occupied_voxels); });
+  t.column<double>("occupied_fraction", h5::one_dim, "1", "occupied voxels / all voxels",
+                   [](const R& r, auto& v) { v.push_back(r.collision.occupied_fraction); });
+  t.column<double>("sdf_min", h5::one_dim, "m", "smallest signed distance (deepest inside)",
+                   [](const R& r, auto& v) { v.push_back(r.collision.sdf_min); });
+  t.column<double>("sdf_max", h5::one_dim, "m", "largest signed distance (farthest from anything)",
+                   [](const R& r, auto& v) { v.push_back(r.collision.sdf_max); });
+  t.column<I>("receptacle_count", h5::one_dim, "", "receptacle surface patches",
+              [](const R& r, auto& v) { v.push_back(static_cast<I>(r.receptacles.size())); });
+  t.column<double>("receptacle_area", h5::one_dim, "m^2", "total area of the receptacle patches",
+                   [](const R& r, auto& v) {
+                     double a = 0;
+                     for (const auto& p : r.receptacles) a += p.area;
+                     v.push_back(a);
+                   });
+  // Row of the scene's first receptacle in /receptacles (CSR offsets, with the exscan of the
+  // receptacle counts of lower ranks).
+  I local_total = 0;
+  for (const auto* r : rows) local_total += static_cast<I>(r->receptacles.size());
+  I running = comm.exscan(local_total);
+  t.column<I>("receptacle_offset", h5::one_dim, "",
+              "row of the scene's first receptacle in /receptacles",
+              [&running](const R& r, auto& v) {
+                v.push_back(running);
+                running += static_cast<I>(r.receptacles.size());
+              });
+}
+
+struct ReceptacleRef {
+  const SceneResult* scene;
+  std::int64_t scene_row;
+  const ReceptacleRow* row;
+};
+
+void write_receptacles(const parallel::Comm& comm, const h5::Group& root,
+                       const std::vector<const SceneResult*>& scenes, const OutputOptions& o) {
+  const std::int64_t first_row = comm.exscan(static_cast<std::int64_t>(scenes.size()));
+  std::vector<ReceptacleRef> refs;
+  for (std::size_t i = 0; i < scenes.size(); ++i)
+    for (const auto& rc : scenes[i]->receptacles)
+      refs.push_back({scenes[i], first_row + static_cast<std::int64_t>(i), &rc});
+  std::vector<const ReceptacleRef*> rows;
+  for (const auto& r : refs) rows.push_back(&r);
+  TableWriter<ReceptacleRef> t(comm, root.create_group("receptacles"), rows, o);
+  using R = ReceptacleRef;
+  using I = std::int64_t;
+  t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
+              [](const R& r, auto& v) { v.push_back(r.scene_row); });
+  t.column<I>("scene_index", h5::one_dim, "", "catalogue index of the scene",
+              [](const R& r, auto& v) { v.push_back(r.scene->index); });
+  t.column<I>("instance", h5::one_dim, "",
+              "instance index in the scene (-1: from label connectivity, no aggregation)",
+              [](const R& r, auto& v) { v.push_back(r.row->instance); });
+  t.column<std::int32_t>("label", h5::one_dim, "", "NYU40 class id",
+                         [](const R& r, auto& v) { v.push_back(r.row->label); });
+  t.column<double>("height", h5::one_dim, "m", "area-weighted mean z of the surface",
+                   [](const R& r, auto& v) { v.push_back(r.row->height); });
+  t.column<double>("area", h5::one_dim, "m^2", "surface area",
+                   [](const R& r, auto& v) { v.push_back(r.row->area); });
+  t.column<double>("centroid", 3, "m", "area-weighted centroid",
+                   [](const R& r, auto& v) { append(v, r.row->centroid); });
+  t.column<double>("bbox_min", 3, "m", "bounding box of the surface, min corner",
+                   [](const R& r, auto& v) { append(v, r.row->bbox_min); });
+  t.column<double>("bbox_max", 3, "m", "bounding box of the surface, max corner",
+                   [](const R& r, auto& v) { append(v, r.row->bbox_max); });
+}
+
+void write_skipped(const parallel::Comm& comm, const h5::Group& root,
+                   const std::vector<const SceneResult*>& rows, const OutputOptions& o) {
+  TableWriter<SceneResult> t(comm, root.create_group("skipped"), rows, o);
+  using R = SceneResult;
+  t.column<std::int64_t>("index", h5::one_dim, "", "catalogue index of the scene",
+                         [](const R& r, auto& v) { v.push_back(r.index); });
+  t.strings("id", "scene id", [](const R& r) { return r.id; });
+  t.strings("source", "folder the scene was read from, or 'procedural'",
+            [](const R& r) { return r.source; });
+  t.strings("stage", "pipeline stage that failed (load, validate, collision, receptacles, export)",
+            [](const R& r) { return r.skip_stage; });
+  t.strings("reason", "error message naming the file, the place and what was expected",
+            [](const R& r) { return r.skip_reason; });
+}
+
+void write_timing(const parallel::Comm& comm, const h5::Group& root,
+                  const std::vector<const SceneResult*>& rows, const OutputOptions& o) {
+  TableWriter<SceneResult> t(comm, root.create_group("timing"), rows, o);
+  using R = SceneResult;
+  h5::write_attribute(t.group(), "description",
+                      "per-scene timing and placement, rows as /scenes then /skipped order "
+                      "merged by catalogue index; varies between runs (not part of the dataset)");
+  t.column<std::int64_t>("index", h5::one_dim, "", "catalogue index of the scene",
+                         [](const R& r, auto& v) { v.push_back(r.index); });
+  t.column<std::int32_t>("rank", h5::one_dim, "", "MPI rank that processed the scene",
+                         [](const R& r, auto& v) { v.push_back(r.times.rank); });
+  t.column<std::int32_t>("threads", h5::one_dim, "", "OpenMP threads of that rank",
+                         [](const R& r, auto& v) { v.push_back(r.times.threads); });
+  t.column<double>("load", h5::one_dim, "s", "load and summary time",
+                   [](const R& r, auto& v) { v.push_back(r.times.load); });
+  t.column<double>("collision", h5::one_dim, "s", "voxelisation, column fill and distance field",
+                   [](const R& r, auto& v) { v.push_back(r.times.collision); });
+  t.column<double>("receptacles", h5::one_dim, "s", "receptacle extraction",
+                   [](const R& r, auto& v) { v.push_back(r.times.receptacles); });
+  t.column<double>("total", h5::one_dim, "s", "whole scene",
+                   [](const R& r, auto& v) { v.push_back(r.times.total); });
+}
+
+void write_root_attributes(const h5::Group& root, const RunInfo& info, std::int64_t processed,
+                           std::int64_t skipped) {
+  h5::write_attribute(root, "schema_version", static_cast<std::int64_t>(kSchemaVersion));
+  h5::write_attribute(root, "mogras_version", version());
+  h5::write_attribute(root, "mogras_commit", git_commit());
+  h5::write_attribute(root, "config", info.config_toml);
+  h5::write_attribute(root, "units", "metres, radians, seconds; +Z up; right-handed");
+  h5::write_attribute(root, "scene_source", info.scene_source);
+  h5::write_attribute(root, "catalogue_size", info.catalogue_size);
+  h5::write_attribute(root, "scenes_processed", processed);
+  h5::write_attribute(root, "scenes_skipped", skipped);
+  h5::write_attribute(root, "ranks", static_cast<std::int64_t>(info.ranks));
+  h5::write_attribute(root, "threads", static_cast<std::int64_t>(info.threads));
+  h5::write_attribute(root, "start_time", info.start_time);
+  h5::write_attribute(root, "end_time", info.end_time);
+  h5::write_attribute(root, "wall_seconds", info.wall_seconds);
+}
+
+}  // namespace
+
+void write_run_output(const std::filesystem::path& path, const parallel::Comm& comm,
+                      const std::vector<SceneResult>& local, const RunInfo& info,
+                      const OutputOptions& options) {
+  // One temporary name for all ranks, chosen by rank 0.
+  std::string tmp;
+  if (comm.is_root()) {
+    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+    tmp = path.string() + ".tmp-" + std::to_string(::getpid());
+  }
+  comm.broadcast(tmp);
+
+  std::vector<const SceneResult*> done, skipped, all;
+  for (const auto& r : local) {
+    (r.skipped ? skipped : done).push_back(&r);
+    all.push_back(&r);
+  }
+  const std::int64_t n_done = comm.allreduce(static_cast<std::int64_t>(done.size()), parallel::Op::sum);
+  const std::int64_t n_skipped = comm.allreduce(static_cast<std::int64_t>(skipped.size()), parallel::Op::sum);
+
+  try {
+    auto file = h5::File::create_parallel(tmp, comm);
+    {
+      const h5::Group& root = file.root();
+      write_root_attributes(root, info, n_done, n_skipped);
+      write_scenes(comm, root, done, options);
+      write_receptacles(comm, root, done, options);
+      write_skipped(comm, root, skipped, options);
+      write_timing(comm, root, all, options);
+    }
+    file.close();
+  } catch (...) {
+    // No collective here: the failure may be local to this rank (main then aborts the run).
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  comm.barrier();
+  if (comm.is_root()) std::filesystem::rename(tmp, path);
+  comm.barrier();
+}
+
+}  // namespace mogras::dataset

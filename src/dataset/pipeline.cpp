@@ -1,0 +1,94 @@
+#include "mogras/dataset/pipeline.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+
+#include "mogras/core/error.hpp"
+#include "mogras/core/log.hpp"
+#include "mogras/core/timer.hpp"
+#include "mogras/dataset/output.hpp"
+#include "mogras/dataset/redistribute.hpp"
+#include "mogras/dataset/scene_catalog.hpp"
+#include "mogras/dataset/scene_stage.hpp"
+#include "mogras/parallel/partition.hpp"
+#include "mogras/parallel/progress.hpp"
+
+namespace mogras::dataset {
+
+namespace {
+std::string utc_now() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+}  // namespace
+
+RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm) {
+  Stopwatch wall;
+  RunInfo info;
+  info.start_time = utc_now();
+  info.config_toml = cfg.effective_toml;
+  info.ranks = comm.size();
+  info.threads = omp_get_max_threads();
+
+  // Refuse before any work if the output may not be replaced.
+  std::int64_t exists = 0;
+  if (comm.is_root()) exists = std::filesystem::exists(cfg.run.output) ? 1 : 0;
+  comm.broadcast(exists);
+  if (exists && !cfg.run.overwrite)
+    throw ConfigError(cfg.run.output + ": output file exists and run.overwrite = false");
+
+  const SceneCatalog cat = build_catalog_collective(cfg, comm);
+  info.catalogue_size = static_cast<std::int64_t>(cat.scenes.size());
+  info.scene_source = cat.source;
+  log::info("run: ", comm.size(), " ranks x ", info.threads, " threads; ", cat.scenes.size(),
+            " ", cat.source, " scenes -> ", cfg.run.output);
+
+  std::vector<double> costs;
+  for (const auto& s : cat.scenes) costs.push_back(std::max(s.cost, 1.0));
+  const auto owner = parallel::partition_longest_first(costs, comm.size());
+  auto mine = parallel::owned_items(owner, comm.rank());
+  // Longest first within the rank as well (the order does not affect the output).
+  std::stable_sort(mine.begin(), mine.end(),
+                   [&](std::size_t a, std::size_t b) { return costs[a] > costs[b]; });
+
+  parallel::ProgressReporter progress(comm, static_cast<std::int64_t>(cat.scenes.size()), "scenes",
+                                      cfg.run.progress_interval);
+  std::vector<SceneResult> computed;
+  double busy = 0;
+  for (std::size_t i : mine) {
+    computed.push_back(process_scene(cat.scenes[i], cfg, comm.rank()));
+    busy += computed.back().times.total;
+    progress.completed();
+  }
+  progress.finish();
+
+  RunSummary sum;
+  sum.scenes = static_cast<std::int64_t>(cat.scenes.size());
+  std::int64_t local_skipped = 0;
+  for (const auto& r : computed) local_skipped += r.skipped ? 1 : 0;
+  sum.skipped = comm.allreduce(local_skipped, parallel::Op::sum);
+  sum.processed = sum.scenes - sum.skipped;
+  sum.scene_seconds = comm.allreduce(busy, parallel::Op::sum);
+  sum.max_rank_seconds = comm.allreduce(busy, parallel::Op::max);
+  sum.min_rank_seconds = comm.allreduce(busy, parallel::Op::min);
+
+  auto block = redistribute_to_blocks(comm, std::move(computed), cat.scenes.size());
+  info.end_time = utc_now();
+  info.wall_seconds = wall.seconds();
+  OutputOptions out;
+  out.deflate = static_cast<int>(cfg.output.compression);
+  out.chunk_rows = cfg.output.chunk_rows;
+  write_run_output(cfg.run.output, comm, block, info, out);
+  sum.wall_seconds = wall.seconds();
+  sum.output = cfg.run.output;
+  return sum;
+}
+
+}  // namespace mogras::dataset

@@ -1,0 +1,88 @@
+#include "mogras/dataset/scene_record.hpp"
+
+#include <cmath>
+
+#include "mogras/core/bytes.hpp"
+
+namespace mogras::dataset {
+
+SceneSummary summarize_scene(const scene::Scene& s) {
+  SceneSummary out;
+  out.num_vertices = static_cast<std::int64_t>(s.mesh.num_vertices());
+  out.num_faces = static_cast<std::int64_t>(s.mesh.num_faces());
+  out.num_instances = static_cast<std::int64_t>(s.instances.size());
+  out.invalid_labels = static_cast<std::int64_t>(s.invalid_label_count);
+  const Box3d b = s.mesh.bounds();
+  for (int k = 0; k < 3; ++k) {
+    out.bbox_min[k] = b.empty() ? 0.0 : b.lo[k];
+    out.bbox_max[k] = b.empty() ? 0.0 : b.hi[k];
+    out.translation[k] = s.translation_applied[k];
+  }
+  // Floor statistics in double with a two-pass variance (exact to rounding, order-fixed).
+  double sum = 0, sum_abs = 0, zmin = INFINITY, zmax = -INFINITY;
+  std::int64_t n = 0;
+  for (std::size_t i = 0; i < s.labels.size(); ++i) {
+    const auto l = s.labels[i];
+    if (scene::is_valid_label(l)) ++out.label_histogram[l];
+    if (!scene::is_floor(l)) continue;
+    const double z = s.mesh.vertices[i].z();
+    sum += z;
+    sum_abs += std::abs(z);
+    zmin = std::min(zmin, z);
+    zmax = std::max(zmax, z);
+    ++n;
+  }
+  out.floor_vertices = n;
+  if (n > 0) {
+    const double mean = sum / static_cast<double>(n);
+    double ss = 0;
+    for (std::size_t i = 0; i < s.labels.size(); ++i)
+      if (scene::is_floor(s.labels[i])) {
+        const double d = s.mesh.vertices[i].z() - mean;
+        ss += d * d;
+      }
+    out.floor_z_mean = mean;
+    out.floor_z_std = std::sqrt(ss / static_cast<double>(n));
+    out.floor_abs_z_mean = sum_abs / static_cast<double>(n);
+    out.floor_z_min = zmin;
+    out.floor_z_max = zmax;
+  }
+  return out;
+}
+
+void serialize(const SceneResult& r, std::vector<std::uint8_t>& out) {
+  ByteWriter w;
+  w.put(r.index);
+  w.put(r.id);
+  w.put(r.source);
+  w.put<std::uint8_t>(r.skipped ? 1 : 0);
+  w.put(r.skip_stage);
+  w.put(r.skip_reason);
+  w.put(r.summary);
+  w.put(r.collision);
+  w.put(r.receptacles);
+  w.put(r.times);
+  out.insert(out.end(), w.bytes().begin(), w.bytes().end());
+}
+
+std::vector<SceneResult> deserialize_results(std::span<const std::uint8_t> bytes) {
+  std::vector<SceneResult> out;
+  ByteReader rd(bytes);
+  while (!rd.done()) {
+    SceneResult r;
+    r.index = rd.get<std::int64_t>();
+    rd.get(r.id);
+    rd.get(r.source);
+    r.skipped = rd.get<std::uint8_t>() != 0;
+    rd.get(r.skip_stage);
+    rd.get(r.skip_reason);
+    r.summary = rd.get<SceneSummary>();
+    r.collision = rd.get<CollisionSummary>();
+    rd.get(r.receptacles);
+    r.times = rd.get<StageTimes>();
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace mogras::dataset

@@ -1,0 +1,112 @@
+#include "mogras/dataset/scene_stage.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+
+#include "mogras/core/error.hpp"
+#include "mogras/core/log.hpp"
+#include "mogras/core/timer.hpp"
+#include "mogras/dataset/stage_options.hpp"
+#include "mogras/scene/collision.hpp"
+#include "mogras/scene/receptacles.hpp"
+#include "mogras/scene/scannet.hpp"
+
+namespace mogras::dataset {
+
+namespace {
+
+/// Thrown (and caught below) when a scene is usable as data but not for the pipeline.
+struct SceneRejected : Error {
+  using Error::Error;
+};
+
+CollisionSummary summarize(const scene::CollisionFields& f) {
+  CollisionSummary c;
+  const auto& g = f.occupancy;
+  c.voxel_size = g.voxel_size();
+  for (int k = 0; k < 3; ++k) {
+    c.origin[k] = g.origin()[k];
+    c.dims[k] = g.dims()[k];
+  }
+  c.occupied_voxels = static_cast<std::int64_t>(f.occupied_voxels);
+  c.occupied_fraction = f.occupied_fraction;
+  if (!f.sdf.empty()) {
+    const auto v = f.sdf.values();
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    c.sdf_min = *lo;
+    c.sdf_max = *hi;
+  }
+  return c;
+}
+
+}  // namespace
+
+SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int rank) {
+  log::SceneScope scope(ref.id);
+  SceneResult r;
+  r.index = static_cast<std::int64_t>(ref.index);
+  r.id = ref.id;
+  r.source = ref.location;
+  r.times.rank = rank;
+  r.times.threads = omp_get_max_threads();
+  Stopwatch total;
+  std::string stage = "load";
+  try {
+    Stopwatch t;
+    const scene::Scene s = load_scene(ref, cfg);
+    s.mesh.validate(ref.location);
+    MOGRAS_CHECK(s.labels.size() == s.mesh.num_vertices(),
+                 "label count " << s.labels.size() << " differs from vertex count "
+                                << s.mesh.num_vertices());
+    r.summary = summarize_scene(s);
+    r.times.load = t.seconds();
+    if (s.invalid_label_count > 0)
+      log::warn(s.invalid_label_count, " vertices carry label ids outside NYU40 0..40 "
+                "(treated as unlabeled)");
+    stage = "validate";
+    if (r.summary.floor_vertices == 0)
+      throw SceneRejected("no floor vertices (NYU40 labels 2 floor, 20 floor mat)");
+    if (r.summary.num_faces == 0) throw SceneRejected("mesh has no faces");
+
+    stage = "collision";
+    t.reset();
+    const auto fields = scene::build_collision_fields(s, collision_options(cfg));
+    r.collision = summarize(fields);
+    r.times.collision = t.seconds();
+
+    stage = "receptacles";
+    t.reset();
+    for (const auto& rc : scene::extract_receptacles(s, receptacle_options(cfg))) {
+      ReceptacleRow row;
+      row.instance = rc.instance;
+      row.label = rc.label;
+      row.height = rc.height;
+      row.area = rc.area;
+      for (int k = 0; k < 3; ++k) {
+        row.centroid[k] = rc.centroid[k];
+        row.bbox_min[k] = rc.bounds.lo[k];
+        row.bbox_max[k] = rc.bounds.hi[k];
+      }
+      r.receptacles.push_back(row);
+    }
+    r.times.receptacles = t.seconds();
+
+    if (!cfg.scenes.export_dir.empty()) {
+      stage = "export";
+      scene::write_scannet_scene(s, cfg.scenes.export_dir);
+    }
+  } catch (const std::exception& e) {
+    if (cfg.run.on_error == "stop")
+      throw Error("scene " + ref.id + " (" + stage + "): " + e.what());
+    log::warn("skipped at stage '", stage, "': ", e.what());
+    r.skipped = true;
+    r.skip_stage = stage;
+    r.skip_reason = e.what();
+    r.receptacles.clear();
+  }
+  r.times.total = total.seconds();
+  return r;
+}
+
+}  // namespace mogras::dataset

@@ -1,0 +1,155 @@
+#!/usr/bin/python3
+"""Checks a mogras run file (h5py) and, given two files, that their datasets are identical.
+
+usage: check_output.py FILE [OTHER_FILE] [--expect-scenes N] [--expect-skipped N]
+Exit status 0 when every check passes; each failure is printed.
+"""
+import sys
+
+import h5py
+import numpy as np
+
+failures = []
+
+
+def check(cond, msg):
+    if not cond:
+        failures.append(msg)
+
+
+# Attributes that legitimately differ between runs of the same configuration.
+RUN_DEPENDENT_ATTRS = {"start_time", "end_time", "wall_seconds", "ranks", "threads"}
+
+
+def config_without_output(text):
+    return "\n".join(l for l in text.splitlines() if not l.startswith("output = "))
+
+
+def text(v):
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def check_file(path, expect_scenes=None, expect_skipped=None):
+    f = h5py.File(path, "r")
+    a = {k: (text(v) if isinstance(v, (bytes, str)) else v) for k, v in f.attrs.items()}
+    for key in ["schema_version", "mogras_version", "mogras_commit", "config", "units",
+                "scenes_processed", "scenes_skipped", "ranks", "threads", "start_time",
+                "end_time", "catalogue_size"]:
+        check(key in a, f"{path}: root attribute {key} missing")
+    check(a["schema_version"] == 1, "schema_version != 1")
+    check("[collision]" in a["config"] and "voxel_size" in a["config"],
+          "config attribute lacks the effective configuration")
+    n = int(a["scenes_processed"])
+    k = int(a["scenes_skipped"])
+    check(n + k == int(a["catalogue_size"]), "processed + skipped != catalogue size")
+    if expect_scenes is not None:
+        check(n == expect_scenes, f"expected {expect_scenes} processed scenes, got {n}")
+    if expect_skipped is not None:
+        check(k == expect_skipped, f"expected {expect_skipped} skipped scenes, got {k}")
+
+    s = f["scenes"]
+    for name, ds in s.items():
+        check(ds.shape[0] == n, f"/scenes/{name} has {ds.shape[0]} rows, expected {n}")
+        check("description" in ds.attrs, f"/scenes/{name} lacks a description attribute")
+    idx = s["index"][:]
+    check(np.all(np.diff(idx) > 0), "/scenes/index not strictly increasing")
+    hist = s["label_histogram"][:]
+    check(hist.shape == (n, 41), f"label_histogram shape {hist.shape}")
+    check(np.array_equal(hist.sum(axis=1), s["num_vertices"][:]),
+          "label histogram rows do not sum to the vertex count")
+    check(np.array_equal(s["floor_vertices"][:], hist[:, 2] + hist[:, 20]),
+          "floor_vertices != histogram[2] + histogram[20]")
+    dims = s["voxel_dims"][:]
+    total = dims.prod(axis=1)
+    check(np.all(total > 0), "empty voxel grids")
+    check(np.allclose(s["occupied_fraction"][:] * total, s["occupied_voxels"][:], atol=0.5),
+          "occupied_fraction * voxels != occupied_voxels")
+    check(np.all(s["occupied_voxels"][:] > 0), "a scene with no occupied voxel")
+    check(np.all(s["sdf_min"][:] < 0) and np.all(s["sdf_max"][:] > 0),
+          "signed distance field lacks inside or outside values")
+    bmin, bmax = s["bbox_min"][:], s["bbox_max"][:]
+    check(np.all(bmax > bmin), "degenerate bounding boxes")
+    origin = s["voxel_origin"][:]
+    h = s["voxel_size"][:][:, None]
+    check(np.all(origin <= bmin + 1e-9) and np.all(origin + dims * h >= bmax - 1e-9),
+          "voxel grid does not cover the scene bounding box")
+    ids = [x.decode() if isinstance(x, bytes) else x for x in s["id"][:]]
+    check(len(set(ids)) == n, "duplicate scene ids")
+
+    r = f["receptacles"]
+    cnt = s["receptacle_count"][:]
+    off = s["receptacle_offset"][:]
+    m = int(cnt.sum())
+    for name, ds in r.items():
+        check(ds.shape[0] == m, f"/receptacles/{name} has {ds.shape[0]} rows, expected {m}")
+    check(np.array_equal(off, np.concatenate([[0], np.cumsum(cnt)[:-1]]) if n else off),
+          "receptacle_offset is not the exclusive prefix sum of receptacle_count")
+    if m:
+        rows = r["scene_row"][:]
+        check(np.array_equal(rows, np.repeat(np.arange(n), cnt)), "receptacle scene_row mismatch")
+        check(np.array_equal(r["scene_index"][:], idx[rows]), "receptacle scene_index mismatch")
+        check(np.all(r["area"][:] > 0), "receptacle with non-positive area")
+        areas = np.bincount(rows, weights=r["area"][:], minlength=n)
+        check(np.allclose(areas, s["receptacle_area"][:]), "receptacle_area != sum of areas")
+        cfg = a["config"]
+        check(np.all(np.isin(r["label"][:], [7, 12, 14, 15, 17, 32, 3])) or "labels = [7" not in cfg,
+              "receptacle with a label outside the configured set")
+
+    sk = f["skipped"]
+    for name, ds in sk.items():
+        check(ds.shape[0] == k, f"/skipped/{name} has {ds.shape[0]} rows, expected {k}")
+    t = f["timing"]
+    check(t["index"].shape[0] == n + k, "/timing rows != processed + skipped")
+    check(np.all(t["total"][:] >= 0), "negative timings")
+    all_idx = np.sort(np.concatenate([idx, sk["index"][:]]))
+    check(np.array_equal(all_idx, np.arange(n + k)), "scenes and skipped do not cover the catalogue")
+    return f
+
+
+def compare(fa, fb):
+    def visit(g1, g2, path):
+        check(sorted(g1.keys()) == sorted(g2.keys()), f"{path}: members differ")
+        for key in g1.keys():
+            p = f"{path}/{key}"
+            if p == "/timing" or key not in g2:
+                continue
+            x, y = g1[key], g2[key]
+            if isinstance(x, h5py.Group):
+                visit(x, y, p)
+            else:
+                check(x.dtype == y.dtype and x.shape == y.shape, f"{p}: dtype/shape differ")
+                if x.shape == y.shape:
+                    check(np.array_equal(x[()], y[()]), f"{p}: values differ")
+
+    visit(fa, fb, "")
+    for key in fa.attrs:
+        if key in RUN_DEPENDENT_ATTRS:
+            continue
+        va, vb = fa.attrs[key], fb.attrs.get(key)
+        if isinstance(va, bytes):
+            va, vb = text(va), text(vb)
+        if key == "config":
+            va, vb = config_without_output(va), config_without_output(vb)
+        check(np.array_equal(va, vb), f"root attribute {key} differs: {va!r} vs {vb!r}")
+
+
+def main():
+    args = sys.argv[1:]
+    opts = {}
+    for flag in ["--expect-scenes", "--expect-skipped"]:
+        if flag in args:
+            i = args.index(flag)
+            opts[flag] = int(args[i + 1])
+            del args[i:i + 2]
+    fa = check_file(args[0], opts.get("--expect-scenes"), opts.get("--expect-skipped"))
+    if len(args) > 1:
+        fb = check_file(args[1], opts.get("--expect-scenes"), opts.get("--expect-skipped"))
+        compare(fa, fb)
+    for msg in failures:
+        print("FAIL:", msg)
+    print(f"check_output: {len(failures)} failures")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# End-to-end: `mogras run input/demo.toml` at 1 rank x 2 threads and 2 ranks x 1 thread must
+# both produce a valid file and identical datasets. Also checks --version/--help and that a
+# bad configuration fails cleanly without touching an existing output file.
+# usage: run_demo.sh MOGRAS MPIEXEC "PREFLAGS" SOURCE_DIR WORK_DIR
+set -euo pipefail
+mogras=$1 mpiexec=$2 preflags=$3 src=$4 work=$5
+rm -rf "$work" && mkdir -p "$work" && cd "$work"
+py=/usr/bin/python3
+
+# shellcheck disable=SC2086
+OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" run "$src/input/demo.toml" \
+  --set run.output="$work/np1.h5" --set run.progress_interval=0
+# shellcheck disable=SC2086
+OMP_NUM_THREADS=1 $mpiexec -n 2 $preflags "$mogras" run "$src/input/demo.toml" \
+  --set run.output="$work/np2.h5"
+$py "$src/tests/regression/check_output.py" np1.h5 np2.h5 --expect-skipped 0
+
+# The CLI answers --version and --help.
+"$mogras" --version | grep -q "mogras [0-9]"
+"$mogras" run --help | grep -q "CONFIG"
+
+# A bad key fails with a suggestion, and leaves an existing output file untouched.
+cp np1.h5 keep.h5
+sum_before=$(md5sum keep.h5 | cut -d' ' -f1)
+if "$mogras" run "$src/input/demo.toml" --set run.output="$work/keep.h5" \
+     --set collision.voxel_sise=0.1 2> err.txt; then
+  echo "FAIL: bad configuration accepted"; exit 1
+fi
+grep -q "did you mean 'collision.voxel_size'" err.txt || { echo "FAIL: no suggestion"; cat err.txt; exit 1; }
+[ "$(md5sum keep.h5 | cut -d' ' -f1)" = "$sum_before" ] || { echo "FAIL: output modified"; exit 1; }
+echo "run_demo: all checks passed"

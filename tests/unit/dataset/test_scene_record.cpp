@@ -1,0 +1,84 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mogras/dataset/scene_record.hpp"
+
+using namespace mogras;
+
+namespace {
+scene::Scene tiny_scene() {
+  scene::Scene s;
+  s.id = "tiny";
+  // Four floor vertices at z = -0.01, 0.01, 0.03, -0.03 and two table vertices.
+  const float zs[4] = {-0.01f, 0.01f, 0.03f, -0.03f};
+  for (int i = 0; i < 4; ++i) {
+    s.mesh.vertices.emplace_back(static_cast<float>(i), 0.0f, zs[i]);
+    s.labels.push_back(i == 3 ? scene::nyu40::floor_mat : scene::nyu40::floor);
+  }
+  s.mesh.vertices.emplace_back(0.0f, 1.0f, 0.75f);
+  s.mesh.vertices.emplace_back(1.0f, 1.0f, 0.75f);
+  s.labels.push_back(scene::nyu40::table);
+  s.labels.push_back(scene::nyu40::table);
+  s.mesh.faces = {{0, 1, 4}, {1, 5, 4}};
+  return s;
+}
+}  // namespace
+
+TEST(SceneSummary, FloorStatisticsAndHistogram) {
+  const auto sum = dataset::summarize_scene(tiny_scene());
+  EXPECT_EQ(sum.num_vertices, 6);
+  EXPECT_EQ(sum.num_faces, 2);
+  EXPECT_EQ(sum.label_histogram[2], 3);
+  EXPECT_EQ(sum.label_histogram[20], 1);
+  EXPECT_EQ(sum.label_histogram[7], 2);
+  EXPECT_EQ(sum.floor_vertices, 4);
+  EXPECT_NEAR(sum.floor_z_mean, 0.0, 1e-8);
+  EXPECT_NEAR(sum.floor_z_std, std::sqrt((1e-4 + 1e-4 + 9e-4 + 9e-4) / 4), 1e-7);
+  EXPECT_NEAR(sum.floor_abs_z_mean, 0.02, 1e-8);
+  EXPECT_NEAR(sum.floor_z_min, -0.03, 1e-7);
+  EXPECT_NEAR(sum.floor_z_max, 0.03, 1e-7);
+  EXPECT_NEAR(sum.bbox_max[2], 0.75, 1e-7);
+  EXPECT_NEAR(sum.bbox_min[2], -0.03, 1e-7);
+}
+
+TEST(SceneSummary, NoFloorGivesZeroCount) {
+  auto s = tiny_scene();
+  for (auto& l : s.labels) l = scene::nyu40::wall;
+  const auto sum = dataset::summarize_scene(s);
+  EXPECT_EQ(sum.floor_vertices, 0);
+  EXPECT_EQ(sum.label_histogram[1], 6);
+}
+
+TEST(SceneResult, SerializationRoundTrip) {
+  std::vector<std::uint8_t> bytes;
+  dataset::SceneResult a;
+  a.index = 3;
+  a.id = "scene0003_00";
+  a.source = "/data/scene0003_00";
+  a.summary = dataset::summarize_scene(tiny_scene());
+  a.collision.dims = {4, 5, 6};
+  a.receptacles.push_back({2, 7, 0.75, 1.2, {1, 2, 3}, {0, 0, 0}, {2, 2, 1}});
+  dataset::SceneResult b;
+  b.index = 9;
+  b.id = "broken";
+  b.skipped = true;
+  b.skip_stage = "load";
+  b.skip_reason = "x.ply: vertex 12: coordinate is not finite";
+  dataset::serialize(a, bytes);
+  dataset::serialize(b, bytes);
+  const auto back = dataset::deserialize_results(bytes);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].id, a.id);
+  EXPECT_EQ(back[0].source, a.source);
+  EXPECT_EQ(back[0].summary.label_histogram, a.summary.label_histogram);
+  EXPECT_EQ(back[0].collision.dims, a.collision.dims);
+  ASSERT_EQ(back[0].receptacles.size(), 1u);
+  EXPECT_DOUBLE_EQ(back[0].receptacles[0].area, 1.2);
+  EXPECT_TRUE(back[1].skipped);
+  EXPECT_EQ(back[1].skip_reason, b.skip_reason);
+  EXPECT_EQ(back[1].index, 9);
+  // Truncated input is an error, not garbage.
+  bytes.pop_back();
+  EXPECT_THROW(dataset::deserialize_results(bytes), mogras::Error);
+}
