@@ -15,6 +15,8 @@ void distance_transform_1d(std::uint32_t* f, int n, int* v, std::int64_t* zn, st
   // end). The intersection of parabolas q > r is ((f[q] + q^2) - (f[r] + r^2)) / (2 (q - r)),
   // kept as an exact fraction and compared by cross-multiplication (|numerators| < 2^33,
   // denominators <= 2n: the products fit in 64 bits). Integer arithmetic only: exact.
+  // Fast path: a line of sites only stays as it is (common for the distance to free space).
+  if (std::all_of(f, f + n, [](std::uint32_t x) { return x == 0; })) return;
   int k = -1;
   for (int q = 0; q < n; ++q) {
     if (f[q] == kNoSite) continue;

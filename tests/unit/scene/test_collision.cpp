@@ -1,6 +1,7 @@
 // Collision fields of a small hand-made scene: floor, a wall, a table top, a ceiling and a few
 // mixed-label triangles.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <vector>
@@ -8,6 +9,7 @@
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/rasterize.hpp"
 #include "mogras/scene/collision.hpp"
+#include "mogras/scene/procedural.hpp"
 
 using namespace mogras;
 using namespace mogras::scene;
@@ -167,4 +169,46 @@ TEST(CollisionFields, RejectsBadInput) {
   EXPECT_THROW(build_collision_fields(s, o), ConfigError);
   Scene empty;
   EXPECT_THROW(build_collision_fields(empty, opts()), InputError);
+}
+
+TEST(CollisionFields, ProceduralRoomInvariantsAndThreadIndependence) {
+  const Scene s = build_scene(make_room_spec(ProceduralOptions{}, 7, 0));
+  CollisionOptions o;
+  o.voxel_size = 0.05;
+  omp_set_num_threads(1);
+  const CollisionFields one = build_collision_fields(s, o);
+  omp_set_num_threads(2);
+  const CollisionFields two = build_collision_fields(s, o);
+  omp_set_num_threads(omp_get_num_procs());
+  ASSERT_TRUE(std::equal(one.occupancy.data().begin(), one.occupancy.data().end(),
+                         two.occupancy.data().begin()));
+  ASSERT_TRUE(
+      std::equal(one.sdf.values().begin(), one.sdf.values().end(), two.sdf.values().begin()));
+  const auto& g = one.occupancy;
+  EXPECT_GT(one.occupied_faces, 1000u);
+  EXPECT_GT(one.occupied_fraction, 0.005);
+  EXPECT_LT(one.occupied_fraction, 0.6);
+  // Every vertex of a rasterised face is in an occupied voxel (same double-precision mapping
+  // as the rasteriser: the vertex lies in the closed voxel floor(u)).
+  std::size_t checked = 0;
+  for (std::size_t f = 0; f < s.mesh.faces.size(); ++f) {
+    if (!is_collision_face(s, f)) continue;
+    for (auto v : s.mesh.faces[f]) {
+      const Vec3d u = g.to_voxel_coords(s.mesh.vertices[v].cast<double>());
+      const int i = int(std::floor(u.x())), j = int(std::floor(u.y())), k = int(std::floor(u.z()));
+      if (!g.in_grid(i, j, k)) continue;  // below the grid bottom (clipped)
+      ASSERT_TRUE(g.occupied(i, j, k)) << "face " << f << " vertex " << v;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 3000u);
+  // Column fill and SDF sign at every voxel.
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        if (k > 0 && g.occupied(i, j, k)) {
+          ASSERT_TRUE(g.occupied(i, j, k - 1));
+        }
+        ASSERT_EQ(one.sdf.at(i, j, k) < 0, g.occupied(i, j, k));
+      }
 }
