@@ -1,9 +1,18 @@
 #include <gtest/gtest.h>
 
+#include "mogras/core/error.hpp"
 #include "mogras/dataset/redistribute.hpp"
 #include "mogras/parallel/partition.hpp"
 
 using namespace mogras;
+
+namespace {
+std::string name_of(std::size_t i) {
+  std::string s = "s";
+  s += std::to_string(i);
+  return s;
+}
+}  // namespace
 
 TEST(Redistribute, BlocksInCatalogueOrderWhateverComputedThem) {
   auto comm = parallel::Comm::world();
@@ -16,7 +25,7 @@ TEST(Redistribute, BlocksInCatalogueOrderWhateverComputedThem) {
     for (std::size_t i : parallel::owned_items(owner, comm.rank())) {
       dataset::SceneResult r;
       r.index = static_cast<std::int64_t>(i);
-      r.id = "s" + std::to_string(i);
+      r.id = name_of(i);
       r.receptacles.resize(i % 3);
       r.times.rank = comm.rank();
       computed.push_back(r);
@@ -27,7 +36,7 @@ TEST(Redistribute, BlocksInCatalogueOrderWhateverComputedThem) {
     ASSERT_EQ(block.size(), hi - lo);
     for (std::size_t k = 0; k < block.size(); ++k) {
       EXPECT_EQ(block[k].index, static_cast<std::int64_t>(lo + k));
-      EXPECT_EQ(block[k].id, "s" + std::to_string(lo + k));
+      EXPECT_EQ(block[k].id, name_of(lo + k));
       EXPECT_EQ(block[k].receptacles.size(), (lo + k) % 3);
       EXPECT_EQ(block[k].times.rank, owner[lo + k]);
     }

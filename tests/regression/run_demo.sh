@@ -13,7 +13,7 @@ OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" run "$src/input/demo.toml" \
   --set run.output="$work/np1.h5" --set run.progress_interval=0
 # shellcheck disable=SC2086
 OMP_NUM_THREADS=1 $mpiexec -n 2 $preflags "$mogras" run "$src/input/demo.toml" \
-  --set run.output="$work/np2.h5"
+  --set run.output="$work/np2.h5" --set run.progress_interval=0
 $py "$src/tests/regression/check_output.py" np1.h5 np2.h5 --expect-skipped 0
 
 # The CLI answers --version and --help.

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mogras/core/error.hpp"
 #include "mogras/dataset/scene_record.hpp"
 
 using namespace mogras;
