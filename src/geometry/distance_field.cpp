@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/distance_transform.hpp"
@@ -10,7 +9,7 @@
 namespace mogras::geometry {
 
 DistanceField::DistanceField(const Vec3d& origin, double voxel_size, const std::array<int, 3>& dims,
-                             std::vector<float> values)
+                             LargeVector<float> values)
     : origin_(origin), h_(voxel_size), dims_(dims), values_(std::move(values)) {
   MOGRAS_CHECK(std::isfinite(voxel_size) && voxel_size > 0,
                "voxel size must be positive and finite, got " << voxel_size);
@@ -110,11 +109,10 @@ DistanceField build_sdf(const VoxelGrid& occ, Transform edt) {
   const double far = h * std::sqrt(double(dims[0]) * dims[0] + double(dims[1]) * dims[1] +
                                    double(dims[2]) * dims[2]);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(mask.size());
-  // One distance buffer for both transforms, not zero-initialised (the transform writes every
-  // entry): large first-touch allocations dominate otherwise.
-  std::unique_ptr<std::uint32_t[]> d2(new std::uint32_t[mask.size()]);
-  const std::span<std::uint32_t> d2s(d2.get(), mask.size());
-  std::vector<float> values(mask.size());
+  // One distance buffer for both transforms.
+  LargeVector<std::uint32_t> d2(mask.size());
+  const std::span<std::uint32_t> d2s(d2);
+  LargeVector<float> values(mask.size());
   // Occupied voxels are the sites for the free voxels' (positive) distances, then free voxels
   // for the occupied ones' (negative).
   for (const bool occupied_sites : {true, false}) {

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "mogras/core/types.hpp"
+#include "mogras/geometry/large_buffer.hpp"
 #include "mogras/geometry/voxel_grid.hpp"
 
 namespace mogras::geometry {
@@ -34,7 +35,10 @@ class DistanceField {
   DistanceField() = default;
   /// Values per voxel centre, x fastest; values.size() must equal the voxel count.
   DistanceField(const Vec3d& origin, double voxel_size, const std::array<int, 3>& dims,
-                std::vector<float> values);
+                LargeVector<float> values);
+  DistanceField(const Vec3d& origin, double voxel_size, const std::array<int, 3>& dims,
+                const std::vector<float>& values)
+      : DistanceField(origin, voxel_size, dims, LargeVector<float>(values.begin(), values.end())) {}
 
   bool empty() const { return values_.empty(); }
   const Vec3d& origin() const { return origin_; }
@@ -64,7 +68,7 @@ class DistanceField {
   Vec3d origin_ = Vec3d::Zero();
   double h_ = 0.02;
   std::array<int, 3> dims_{0, 0, 0};
-  std::vector<float> values_;
+  LargeVector<float> values_;
 };
 
 /// The signed distance field of an occupancy grid (convention above). OpenMP inside.

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "mogras/core/types.hpp"
+#include "mogras/geometry/large_buffer.hpp"
 
 namespace mogras::geometry {
 
@@ -85,7 +86,7 @@ class VoxelGrid {
   Vec3d origin_ = Vec3d::Zero();
   double h_ = 0.02;
   std::array<int, 3> dims_{0, 0, 0};
-  std::vector<std::uint8_t> data_;
+  LargeVector<std::uint8_t> data_;
   bool outside_occupied_ = false;
   // float copies for the lookups
   Vec3f origin_f_ = Vec3f::Zero();
