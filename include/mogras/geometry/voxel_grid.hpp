@@ -5,10 +5,11 @@
 // floor((p - origin) / h) (computed in float with the precomputed 1 / h, as the hot path does).
 // Points outside the grid read as free unless set_outside_occupied(true).
 //
-// One byte per voxel rather than one bit: on a 2 cm grid of an 8 x 8 x 3 m room bits are 1.6x
-// faster for lookups spread over the whole room (fewer cache misses), equal for body-sized
-// clusters of points, and bytes keep rasterisation, column fill and the distance transform
-// simple (see tests/bench/bench_voxel.cpp).
+// One byte per voxel rather than one bit: on a 2 cm grid of an 8 x 8 x 3 m room a bit-packed
+// grid is about 1.8x faster for lookups spread over the whole room (fewer cache misses) but
+// no faster for body-sized clusters of points (the pipeline's case), and bytes keep
+// rasterisation, column fill and the distance transform simple (tests/bench/bench_voxel.cpp,
+// BM_Lookup vs BM_LookupBitsAlternative).
 #include <array>
 #include <cstddef>
 #include <cstdint>
