@@ -1,5 +1,10 @@
 #include "mogras/io/mesh_io.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -24,15 +29,11 @@ std::string lower_extension(const std::filesystem::path& path) {
   return ext;
 }
 
-struct FileCloser {
-  void operator()(std::FILE* f) const { std::fclose(f); }
-};
-
 }  // namespace
 
 geometry::TriMesh read_mesh(const std::filesystem::path& path) {
   const std::string ext = lower_extension(path);
-  if (ext == ".ply") return mesh_from_ply(read_ply(path), path.string());
+  if (ext == ".ply") return read_ply_mesh(path).mesh;
   if (ext == ".obj") return read_obj(path);
   throw InputError(path.string(), "",
                    "unknown mesh file extension '" + ext + "', expected .ply or .obj");
@@ -46,6 +47,17 @@ void write_mesh(const std::filesystem::path& path, const geometry::TriMesh& mesh
               "', expected .ply or .obj");
 }
 
+FileBytes::~FileBytes() {
+  if (map_) ::munmap(map_, size_);
+}
+
+void FileBytes::swap(FileBytes& o) noexcept {
+  std::swap(data_, o.data_);
+  std::swap(size_, o.size_);
+  std::swap(map_, o.map_);
+  std::swap(buffer_, o.buffer_);
+}
+
 FileBytes read_file_bytes(const std::filesystem::path& path) {
   const std::string file = path.string();
   std::error_code ec;
@@ -53,35 +65,42 @@ FileBytes read_file_bytes(const std::filesystem::path& path) {
   if (!std::filesystem::exists(st)) throw InputError(file, "", "file not found");
   if (std::filesystem::is_directory(st))
     throw InputError(file, "", "is a directory, expected a file");
-  std::unique_ptr<std::FILE, FileCloser> f(std::fopen(file.c_str(), "rb"));
-  if (!f) throw InputError(file, "", std::string("cannot open: ") + std::strerror(errno));
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(file, "", std::string("cannot open: ") + std::strerror(errno));
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
 
   FileBytes out;
-  long long size = -1;
-  if (std::fseek(f.get(), 0, SEEK_END) == 0) {
-    size = std::ftell(f.get());
-    if (std::fseek(f.get(), 0, SEEK_SET) != 0) size = -1;
+  struct stat sb {};
+  if (::fstat(fd, &sb) == 0 && S_ISREG(sb.st_mode) && sb.st_size > 0) {
+    // A regular file: map it, populating the page tables at once (no fault per page).
+    const auto size = static_cast<std::size_t>(sb.st_size);
+    void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (m != MAP_FAILED) {
+      out.map_ = m;
+      out.data_ = static_cast<const char*>(m);
+      out.size_ = size;
+      return out;
+    }
   }
-  if (size >= 0) {
-    out.size = static_cast<std::size_t>(size);
-    out.data = std::make_unique_for_overwrite<char[]>(out.size ? out.size : 1);
-    const std::size_t got = std::fread(out.data.get(), 1, out.size, f.get());
-    if (got != out.size)
-      throw InputError(
-          file, "",
-          "read error after " + std::to_string(got) + " of " + std::to_string(out.size) + " bytes");
-    return out;
-  }
-  // Not seekable (a pipe): read in chunks.
+  // Not mappable (a pipe, an empty or special file): read until the end.
   std::vector<char> buf;
   char chunk[1 << 16];
-  std::size_t got = 0;
-  while ((got = std::fread(chunk, 1, sizeof chunk, f.get())) > 0)
+  for (;;) {
+    const ssize_t got = ::read(fd, chunk, sizeof chunk);
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      throw InputError(file, "", std::string("read error: ") + std::strerror(errno));
+    }
+    if (got == 0) break;
     buf.insert(buf.end(), chunk, chunk + got);
-  if (std::ferror(f.get())) throw InputError(file, "", "read error");
-  out.size = buf.size();
-  out.data = std::make_unique_for_overwrite<char[]>(out.size ? out.size : 1);
-  std::copy(buf.begin(), buf.end(), out.data.get());
+  }
+  out.buffer_ = std::make_unique_for_overwrite<char[]>(buf.size() + 1);
+  std::copy(buf.begin(), buf.end(), out.buffer_.get());
+  out.data_ = out.buffer_.get();
+  out.size_ = buf.size();
   return out;
 }
 

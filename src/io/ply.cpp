@@ -10,6 +10,11 @@
 #include <limits>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 #include "mogras/core/error.hpp"
 #include "mogras/io/mesh_io.hpp"
@@ -429,121 +434,177 @@ std::string row_where(const PlyElement& e, std::size_t row) {
   return "element " + quote(e.name) + " row " + std::to_string(row);
 }
 
-// Elements whose properties are all scalars: fixed row size, decoded column by column in
-// blocks of rows that stay in cache.
-std::size_t decode_fixed(PlyElement& e, const uchar* base, std::size_t avail, bool swap,
-                         const std::string& file) {
-  const std::size_t np = e.properties.size();
-  std::vector<std::size_t> offset(np);
-  std::vector<ColumnFn> fn(np);
-  std::size_t stride = 0;
-  for (std::size_t k = 0; k < np; ++k) {
-    offset[k] = stride;
-    stride += spec(e.properties[k].type).size;
-    fn[k] = column_fn(e.properties[k].type, swap);
+// Large output arrays are written once right after allocation. Ask Linux for transparent
+// huge pages on them, so that first touch costs one page fault per 2 MiB instead of one per
+// 4 KiB (page faults dominate the load time of big meshes otherwise). Only a hint.
+template <class V>
+void reserve_fresh(V& v, std::size_t n) {
+  v.reserve(n);
+#ifdef __linux__
+  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
+  const std::size_t bytes = n * sizeof(typename V::value_type);
+  if (bytes >= 2 * kHuge) {
+    const auto b = reinterpret_cast<std::uintptr_t>(v.data());
+    const auto lo = (b + kHuge - 1) & ~(kHuge - 1);
+    const auto hi = (b + bytes) & ~(kHuge - 1);
+    if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
   }
-  if (stride == 0 || e.count == 0) return 0;
-  if (e.count > avail / stride) {
-    const std::size_t row = avail / stride;
-    throw InputError(file, row_where(e, row),
-                     "binary data truncated: the header declares " + std::to_string(e.count) +
-                         " rows of " + std::to_string(stride) + " bytes, the file holds " +
-                         std::to_string(row) + " complete rows (" + std::to_string(avail) +
-                         " bytes left)");
-  }
-  for (std::size_t k = 0; k < np; ++k) e.columns[k].resize(e.count);
-  constexpr std::size_t kBlock = 4096;
-  for (std::size_t b = 0; b < e.count; b += kBlock) {
-    const std::size_t nb = std::min(kBlock, e.count - b);
-    const uchar* src = base + b * stride;
-    for (std::size_t k = 0; k < np; ++k)
-      fn[k](src + offset[k], stride, nb, e.columns[k].data() + b);
-  }
-  return e.count * stride;
+#endif
+}
+template <class V>
+void resize_fresh(V& v, std::size_t n) {
+  reserve_fresh(v, n);
+  v.resize(n);
 }
 
+// The decoding plan of one element of a binary file.
 struct PropPlan {
   bool list = false;
-  std::size_t size = 0;   // scalar size, or count size for a list
-  std::size_t isize = 0;  // list item size
+  std::size_t size = 0;    // scalar size, or count size for a list
+  std::size_t isize = 0;   // list item size
+  std::size_t offset = 0;  // byte offset in the row (elements without lists)
+  ColumnFn column = nullptr;
   ScalarFn scalar = nullptr;
   CountFn count = nullptr;
   ItemsFn items = nullptr;
 };
 
-// Elements with list properties: a validating pass computes the list offsets (and finds
-// truncation and bad counts before anything large is allocated), then a decoding pass.
-std::size_t decode_variable(PlyElement& e, const uchar* base, std::size_t avail, bool swap,
-                            const std::string& file) {
-  const std::size_t np = e.properties.size();
-  std::vector<PropPlan> plan(np);
-  std::size_t min_row = 0;
-  for (std::size_t k = 0; k < np; ++k) {
-    const PlyProperty& p = e.properties[k];
-    PropPlan& q = plan[k];
+struct Layout {
+  std::vector<PropPlan> props;
+  bool fixed = true;        // no list property: every row has `stride` bytes
+  std::size_t stride = 0;   // fixed rows
+  std::size_t min_row = 0;  // smallest possible row
+};
+
+Layout make_layout(const PlyElement& e, bool swap) {
+  Layout l;
+  for (const auto& p : e.properties) {
+    PropPlan q;
     q.list = p.is_list;
     if (p.is_list) {
       q.size = spec(p.count_type).size;
       q.isize = spec(p.type).size;
       q.count = count_fn(p.count_type, swap);
       q.items = items_fn(p.type, swap);
+      l.fixed = false;
     } else {
       q.size = spec(p.type).size;
+      q.offset = l.stride;
+      q.column = column_fn(p.type, swap);
       q.scalar = scalar_fn(p.type, swap);
+      l.stride += q.size;
     }
-    min_row += q.size;
+    l.min_row += q.size;
+    l.props.push_back(q);
   }
-  // Every row holds at least min_row (>= 1) bytes: if the count cannot fit, the walk below
-  // throws at the first missing row without storing anything.
-  const bool store = e.count <= avail / min_row;
-  if (store)
-    for (std::size_t k = 0; k < np; ++k)
-      if (plan[k].list) e.list_offsets[k].assign(e.count + 1, 0);
+  return l;
+}
 
+[[noreturn]] void throw_truncated(const std::string& file, const PlyElement& e, std::size_t row,
+                                  std::size_t k, std::size_t need, std::size_t left) {
+  throw InputError(file, row_where(e, row),
+                   "binary data truncated in property " + quote(e.properties[k].name) + ": need " +
+                       std::to_string(need) + " bytes, " + std::to_string(left) +
+                       " left (the header declares " + std::to_string(e.count) + " rows)");
+}
+[[noreturn]] void throw_negative_count(const std::string& file, const PlyElement& e,
+                                       std::size_t row, std::size_t k, std::int64_t c) {
+  throw InputError(
+      file, row_where(e, row),
+      "list " + quote(e.properties[k].name) + " has negative count " + std::to_string(c));
+}
+[[noreturn]] void throw_count_exceeds(const std::string& file, const PlyElement& e, std::size_t row,
+                                      std::size_t k, std::uint64_t c, std::size_t left) {
+  throw InputError(file, row_where(e, row),
+                   "list " + quote(e.properties[k].name) + " count " + std::to_string(c) +
+                       " exceeds the remaining file (" + std::to_string(left) +
+                       " bytes left): truncated or corrupt data");
+}
+
+// Rows of fixed size: all `count` rows must be present.
+void check_fixed_fits(const PlyElement& e, std::size_t stride, std::size_t avail,
+                      const std::string& file) {
+  if (stride == 0 || e.count <= avail / stride) return;
+  const std::size_t row = avail / stride;
+  throw InputError(file, row_where(e, row),
+                   "binary data truncated: the header declares " + std::to_string(e.count) +
+                       " rows of " + std::to_string(stride) + " bytes, the file holds " +
+                       std::to_string(row) + " complete rows (" + std::to_string(avail) +
+                       " bytes left)");
+}
+
+// Validating walk over the rows of an element with lists: finds truncation and bad counts,
+// optionally records the CSR offsets of every list. Returns the bytes consumed.
+std::size_t walk_variable(const PlyElement& e, const Layout& l, const uchar* base,
+                          std::size_t avail, const std::string& file,
+                          std::vector<std::vector<std::uint64_t>>* offsets) {
   const uchar* p = base;
   const uchar* const end = base + avail;
-  auto truncated = [&](std::size_t row, std::size_t k, std::size_t need) {
-    throw InputError(file, row_where(e, row),
-                     "binary data truncated in property " + quote(e.properties[k].name) +
-                         ": need " + std::to_string(need) + " bytes, " + std::to_string(end - p) +
-                         " left (the header declares " + std::to_string(e.count) + " rows)");
-  };
+  const std::size_t np = l.props.size();
   for (std::size_t r = 0; r < e.count; ++r) {
     for (std::size_t k = 0; k < np; ++k) {
-      const PropPlan& q = plan[k];
-      if (static_cast<std::size_t>(end - p) < q.size) truncated(r, k, q.size);
+      const PropPlan& q = l.props[k];
+      const auto left = static_cast<std::size_t>(end - p);
+      if (left < q.size) throw_truncated(file, e, r, k, q.size, left);
       if (!q.list) {
         p += q.size;
         continue;
       }
       const std::int64_t c = q.count(p);
       p += q.size;
-      if (c < 0)
-        throw InputError(
-            file, row_where(e, r),
-            "list " + quote(e.properties[k].name) + " has negative count " + std::to_string(c));
-      const std::size_t left = static_cast<std::size_t>(end - p);
-      if (static_cast<std::uint64_t>(c) > left / q.isize)
-        throw InputError(file, row_where(e, r),
-                         "list " + quote(e.properties[k].name) + " count " + std::to_string(c) +
-                             " exceeds the remaining file (" + std::to_string(left) +
-                             " bytes left): truncated or corrupt data");
-      if (store) e.list_offsets[k][r + 1] = e.list_offsets[k][r] + static_cast<std::uint64_t>(c);
+      if (c < 0) throw_negative_count(file, e, r, k, c);
+      const auto rest = static_cast<std::size_t>(end - p);
+      if (static_cast<std::uint64_t>(c) > rest / q.isize)
+        throw_count_exceeds(file, e, r, k, static_cast<std::uint64_t>(c), rest);
+      if (offsets) (*offsets)[k][r + 1] = (*offsets)[k][r] + static_cast<std::uint64_t>(c);
       p += static_cast<std::size_t>(c) * q.isize;
     }
   }
-  MOGRAS_ASSERT(store || e.count == 0);
+  return static_cast<std::size_t>(p - base);
+}
 
-  for (std::size_t k = 0; k < np; ++k) {
-    if (plan[k].list)
-      e.list_values[k].resize(e.list_offsets[k][e.count]);
-    else
-      e.columns[k].resize(e.count);
+constexpr std::size_t kBlock = 4096;  // rows decoded together (their bytes stay in cache)
+
+// Elements whose properties are all scalars: decoded column by column in blocks of rows.
+std::size_t decode_fixed(PlyElement& e, const Layout& l, const uchar* base, std::size_t avail,
+                         const std::string& file) {
+  if (l.stride == 0 || e.count == 0) return 0;
+  check_fixed_fits(e, l.stride, avail, file);
+  const std::size_t np = l.props.size();
+  for (std::size_t k = 0; k < np; ++k) resize_fresh(e.columns[k], e.count);
+  for (std::size_t b = 0; b < e.count; b += kBlock) {
+    const std::size_t nb = std::min(kBlock, e.count - b);
+    const uchar* src = base + b * l.stride;
+    for (std::size_t k = 0; k < np; ++k)
+      l.props[k].column(src + l.props[k].offset, l.stride, nb, e.columns[k].data() + b);
   }
-  p = base;
+  return e.count * l.stride;
+}
+
+// Elements with list properties: a validating pass computes the list offsets (and finds
+// truncation and bad counts before anything large is allocated), then a decoding pass.
+std::size_t decode_variable(PlyElement& e, const Layout& l, const uchar* base, std::size_t avail,
+                            const std::string& file) {
+  const std::size_t np = l.props.size();
+  // Every row holds at least min_row (>= 1) bytes: if the count cannot fit, the walk throws
+  // at the first missing row; nothing is allocated for it.
+  if (e.count > avail / l.min_row) walk_variable(e, l, base, avail, file, nullptr);
+  for (std::size_t k = 0; k < np; ++k)
+    if (l.props[k].list) {
+      resize_fresh(e.list_offsets[k], e.count + 1);
+      e.list_offsets[k][0] = 0;
+    }
+  const std::size_t used = walk_variable(e, l, base, avail, file, &e.list_offsets);
+  for (std::size_t k = 0; k < np; ++k) {
+    if (l.props[k].list)
+      resize_fresh(e.list_values[k], e.list_offsets[k][e.count]);
+    else
+      resize_fresh(e.columns[k], e.count);
+  }
+  const uchar* p = base;
   for (std::size_t r = 0; r < e.count; ++r) {
     for (std::size_t k = 0; k < np; ++k) {
-      const PropPlan& q = plan[k];
+      const PropPlan& q = l.props[k];
       if (!q.list) {
         e.columns[k][r] = q.scalar(p);
         p += q.size;
@@ -556,21 +617,34 @@ std::size_t decode_variable(PlyElement& e, const uchar* base, std::size_t avail,
       p += c * q.isize;
     }
   }
-  return static_cast<std::size_t>(p - base);
+  MOGRAS_ASSERT(static_cast<std::size_t>(p - base) == used);
+  return used;
+}
+
+// Checks an element that is not needed and returns its size in bytes.
+std::size_t skip_element(const PlyElement& e, const Layout& l, const uchar* base, std::size_t avail,
+                         const std::string& file) {
+  if (l.fixed) {
+    check_fixed_fits(e, l.stride, avail, file);
+    return e.count * l.stride;
+  }
+  return walk_variable(e, l, base, avail, file, nullptr);
+}
+
+bool swap_bytes(Format f) {
+  const bool file_le = f == Format::binary_le;
+  return file_le != (std::endian::native == std::endian::little);
 }
 
 void decode_binary(Header& h, std::string_view bytes, const std::string& file) {
-  const bool file_le = h.format == Format::binary_le;
-  const bool host_le = std::endian::native == std::endian::little;
-  const bool swap = file_le != host_le;
+  const bool swap = swap_bytes(h.format);
   const auto* base = reinterpret_cast<const uchar*>(bytes.data());
   std::size_t pos = h.data_offset;
   for (auto& e : h.data.elements) {
-    const bool has_list = std::any_of(e.properties.begin(), e.properties.end(),
-                                      [](const PlyProperty& p) { return p.is_list; });
+    const Layout l = make_layout(e, swap);
     const std::size_t avail = bytes.size() - pos;
-    pos += has_list ? decode_variable(e, base + pos, avail, swap, file)
-                    : decode_fixed(e, base + pos, avail, swap, file);
+    pos += l.fixed ? decode_fixed(e, l, base + pos, avail, file)
+                   : decode_variable(e, l, base + pos, avail, file);
   }
 }
 
@@ -668,8 +742,311 @@ void decode_ascii(Header& h, std::string_view bytes, const std::string& file) {
                      "unexpected data after the last element: " + quote(line));
 }
 
+void decode(Header& h, std::string_view bytes, const std::string& file) {
+  if (h.format == Format::ascii)
+    decode_ascii(h, bytes, file);
+  else
+    decode_binary(h, bytes, file);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Mesh building, shared by mesh_from_ply and the direct binary path (same checks, same
+// messages).
+
 std::string where_vertex(std::size_t i) {
   return "vertex " + std::to_string(i);
+}
+
+// Property indices of the mesh attributes in the vertex element (-1: absent).
+struct VertexProps {
+  int xyz[3] = {-1, -1, -1};
+  int rgba[4] = {-1, -1, -1, -1};
+  bool rgba_float[4] = {false, false, false, false};
+  int normal[3] = {-1, -1, -1};
+  bool colors() const { return rgba[0] >= 0; }
+  bool normals() const { return normal[0] >= 0; }
+};
+
+int scalar_prop(const PlyElement& v, const char* name, const std::string& context) {
+  const int k = v.find(name);
+  if (k >= 0 && v.properties[k].is_list)
+    throw InputError(context, std::string("element 'vertex' property '") + name + "'",
+                     "is a list, expected a scalar");
+  return k;
+}
+
+// All of `names` or none of them; fills out[] with property indices.
+bool prop_group(const PlyElement& v, std::initializer_list<const char*> names, int* out,
+                const std::string& context) {
+  std::size_t present = 0, i = 0;
+  for (const char* n : names) present += (out[i++] = scalar_prop(v, n, context)) >= 0;
+  if (present == 0) return false;
+  if (present != names.size()) {
+    std::string all, missing;
+    i = 0;
+    for (const char* n : names) {
+      all += (all.empty() ? "" : ", ") + std::string(n);
+      if (out[i++] < 0) missing += (missing.empty() ? "" : ", ") + std::string(n);
+    }
+    throw InputError(context, "element 'vertex'",
+                     "missing property " + missing + " (need all of " + all + ")");
+  }
+  return true;
+}
+
+const PlyElement& vertex_element(const PlyData& ply, const std::string& context) {
+  const PlyElement* v = ply.find("vertex");
+  if (!v) throw InputError(context, "header", "no 'vertex' element");
+  if (v->count > std::numeric_limits<std::uint32_t>::max())
+    throw InputError(context, "element 'vertex'",
+                     "too many vertices (" + std::to_string(v->count) + ") for 32-bit indices");
+  return *v;
+}
+
+VertexProps vertex_props(const PlyElement& v, const std::string& context) {
+  VertexProps vp;
+  if (!prop_group(v, {"x", "y", "z"}, vp.xyz, context))
+    throw InputError(context, "element 'vertex'", "missing properties x, y, z");
+  if (prop_group(v, {"red", "green", "blue"}, vp.rgba, context)) {
+    vp.rgba[3] = scalar_prop(v, "alpha", context);
+    for (int j = 0; j < 4; ++j)
+      vp.rgba_float[j] = vp.rgba[j] >= 0 && !is_integer(v.properties[vp.rgba[j]].type);
+  }
+  prop_group(v, {"nx", "ny", "nz"}, vp.normal, context);
+  return vp;
+}
+
+Vec3f make_vertex(double x, double y, double z, std::size_t i, const std::string& context) {
+  const Vec3f p(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+  if (!p.allFinite())
+    throw InputError(context, where_vertex(i),
+                     "coordinate (" + num(x) + ", " + num(y) + ", " + num(z) + ") is not finite");
+  return p;
+}
+
+std::uint8_t color_byte(double x, bool is_float, int channel, std::size_t i,
+                        const std::string& context) {
+  static const char* const kNames[] = {"red", "green", "blue", "alpha"};
+  if (is_float) {
+    if (!(x >= 0.0 && x <= 1.0))
+      throw InputError(
+          context, where_vertex(i),
+          std::string("float colour '") + kNames[channel] + "' = " + num(x) + " outside 0..1");
+    return static_cast<std::uint8_t>(std::round(x * 255.0));
+  }
+  if (!(x >= 0.0 && x <= 255.0))
+    throw InputError(
+        context, where_vertex(i),
+        std::string("colour '") + kNames[channel] + "' = " + num(x) + " outside 0..255");
+  return static_cast<std::uint8_t>(x);
+}
+
+Vec3f make_normal(double x, double y, double z, std::size_t i, const std::string& context) {
+  const Vec3f n(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+  if (!n.allFinite()) throw InputError(context, where_vertex(i), "normal is not finite");
+  return n;
+}
+
+// The face index list, or -1 if the element has no rows.
+int face_list_prop(const PlyElement& f, const std::string& context) {
+  if (f.count == 0) return -1;
+  int k = f.find("vertex_indices");
+  if (k < 0) k = f.find("vertex_index");
+  if (k < 0)
+    throw InputError(context, "element 'face'",
+                     "no 'vertex_indices' or 'vertex_index' list property");
+  if (!f.properties[k].is_list)
+    throw InputError(context, "element 'face' property '" + f.properties[k].name + "'",
+                     "is a scalar, expected a list of vertex indices");
+  return k;
+}
+
+[[noreturn]] void throw_face_size(std::size_t f, std::size_t n, const std::string& context) {
+  throw InputError(context, "face " + std::to_string(f),
+                   "has " + std::to_string(n) + " vertex indices, need at least 3");
+}
+[[noreturn]] void throw_face_index(std::size_t f, double d, std::size_t nv,
+                                   const std::string& context) {
+  throw InputError(context, "face " + std::to_string(f),
+                   "vertex index " + num(d) + " out of range [0, " + std::to_string(nv) + ")");
+}
+
+// Checks one polygon and appends its fan triangulation (0, j, j+1).
+void append_face(const double* idx, std::size_t n, std::size_t f, std::size_t nv,
+                 const std::string& context, std::vector<Face>& faces) {
+  if (n < 3) throw_face_size(f, n, context);
+  const double limit = static_cast<double>(nv);
+  for (std::size_t j = 0; j < n; ++j) {
+    const double d = idx[j];
+    if (!(d >= 0.0 && d < limit) || d != static_cast<double>(static_cast<std::uint32_t>(d)))
+      throw_face_index(f, d, nv, context);
+  }
+  const auto i0 = static_cast<std::uint32_t>(idx[0]);
+  for (std::size_t j = 1; j + 1 < n; ++j)
+    faces.push_back(
+        {i0, static_cast<std::uint32_t>(idx[j]), static_cast<std::uint32_t>(idx[j + 1])});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Direct binary path: the vertex and face elements decoded straight into the mesh.
+
+// Vertex element without lists: blocks of rows are decoded into small double buffers (one
+// per needed property), then converted and checked.
+std::size_t direct_vertices(const PlyElement& v, const Layout& l, const uchar* base,
+                            std::size_t avail, const std::string& file, const VertexProps& vp,
+                            const std::vector<int>& extra, PlyMesh& out) {
+  check_fixed_fits(v, l.stride, avail, file);
+  const std::size_t nv = v.count;
+  std::vector<int> need(vp.xyz, vp.xyz + 3);
+  if (vp.colors()) need.insert(need.end(), vp.rgba, vp.rgba + 4);
+  if (vp.normals()) need.insert(need.end(), vp.normal, vp.normal + 3);
+  const std::size_t first_extra = need.size();
+  need.insert(need.end(), extra.begin(), extra.end());
+  std::vector<double> buf(need.size() * kBlock, 255.0);  // absent alpha reads as 255
+
+  geometry::TriMesh& m = out.mesh;
+  resize_fresh(m.vertices, nv);
+  if (vp.colors()) resize_fresh(m.colors, nv);
+  if (vp.normals()) resize_fresh(m.normals, nv);
+  out.vertex_columns.resize(extra.size());
+  for (auto& c : out.vertex_columns) resize_fresh(c, nv);
+
+  for (std::size_t b = 0; b < nv; b += kBlock) {
+    const std::size_t nb = std::min(kBlock, nv - b);
+    const uchar* src = base + b * l.stride;
+    for (std::size_t j = 0; j < need.size(); ++j)
+      if (need[j] >= 0) {
+        const PropPlan& q = l.props[need[j]];
+        q.column(src + q.offset, l.stride, nb, buf.data() + j * kBlock);
+      }
+    const double* x = buf.data();
+    for (std::size_t i = 0; i < nb; ++i)
+      m.vertices[b + i] = make_vertex(x[i], x[kBlock + i], x[2 * kBlock + i], b + i, file);
+    std::size_t col = 3;
+    if (vp.colors()) {
+      for (int c = 0; c < 4; ++c) {
+        const double* s = buf.data() + (col + c) * kBlock;
+        const bool f = vp.rgba_float[c];
+        if (vp.rgba[c] >= 0 && !f && v.properties[vp.rgba[c]].type == PlyType::uint8) {
+          for (std::size_t i = 0; i < nb; ++i) m.colors[b + i][c] = static_cast<std::uint8_t>(s[i]);
+        } else {
+          for (std::size_t i = 0; i < nb; ++i)
+            m.colors[b + i][c] = color_byte(s[i], f, c, b + i, file);
+        }
+      }
+      col += 4;
+    }
+    if (vp.normals()) {
+      const double* s = buf.data() + col * kBlock;
+      for (std::size_t i = 0; i < nb; ++i)
+        m.normals[b + i] = make_normal(s[i], s[kBlock + i], s[2 * kBlock + i], b + i, file);
+    }
+    for (std::size_t j = 0; j < extra.size(); ++j)
+      std::copy_n(buf.data() + (first_extra + j) * kBlock, nb, out.vertex_columns[j].data() + b);
+  }
+  return nv * l.stride;
+}
+
+// Face element holding only the index list with count type C and item type I.
+template <class C, class I, bool Swap>
+std::size_t direct_faces_only_list(const PlyElement& e, const uchar* base, std::size_t avail,
+                                   const std::string& file, std::size_t nv,
+                                   std::vector<Face>& faces) {
+  reserve_fresh(faces, std::min(e.count, avail / sizeof(C)));
+  const uchar* p = base;
+  const uchar* const end = base + avail;
+  std::uint32_t idx[std::numeric_limits<C>::max() + 1];
+  for (std::size_t f = 0; f < e.count; ++f) {
+    if (static_cast<std::size_t>(end - p) < sizeof(C))
+      throw_truncated(file, e, f, 0, sizeof(C), static_cast<std::size_t>(end - p));
+    const C c = load<C, Swap>(p);
+    p += sizeof(C);
+    if constexpr (std::is_signed_v<C>)
+      if (c < 0) throw_negative_count(file, e, f, 0, c);
+    const auto n = static_cast<std::size_t>(c);
+    const auto rest = static_cast<std::size_t>(end - p);
+    if (n > rest / sizeof(I)) throw_count_exceeds(file, e, f, 0, n, rest);
+    if (n < 3) throw_face_size(f, n, file);
+    for (std::size_t j = 0; j < n; ++j) {
+      const I d = load<I, Swap>(p + j * sizeof(I));
+      if constexpr (std::is_signed_v<I>)
+        if (d < 0) throw_face_index(f, static_cast<double>(d), nv, file);
+      if (static_cast<std::uint64_t>(d) >= nv)
+        throw_face_index(f, static_cast<double>(d), nv, file);
+      idx[j] = static_cast<std::uint32_t>(d);
+    }
+    for (std::size_t j = 1; j + 1 < n; ++j) faces.push_back({idx[0], idx[j], idx[j + 1]});
+    p += n * sizeof(I);
+  }
+  return static_cast<std::size_t>(p - base);
+}
+
+template <bool Swap>
+std::size_t direct_faces_fast(const PlyElement& e, const uchar* base, std::size_t avail,
+                              const std::string& file, std::size_t nv, std::vector<Face>& faces) {
+  const PlyProperty& p = e.properties[0];
+  const bool c8 = p.count_type == PlyType::uint8;
+  if (p.type == PlyType::int32)
+    return c8 ? direct_faces_only_list<std::uint8_t, std::int32_t, Swap>(e, base, avail, file, nv,
+                                                                         faces)
+              : direct_faces_only_list<std::int8_t, std::int32_t, Swap>(e, base, avail, file, nv,
+                                                                        faces);
+  return c8 ? direct_faces_only_list<std::uint8_t, std::uint32_t, Swap>(e, base, avail, file, nv,
+                                                                        faces)
+            : direct_faces_only_list<std::int8_t, std::uint32_t, Swap>(e, base, avail, file, nv,
+                                                                       faces);
+}
+
+// Any face element: other properties are skipped, the index list is checked and fanned.
+std::size_t direct_faces(const PlyElement& e, const Layout& l, int k, const uchar* base,
+                         std::size_t avail, const std::string& file, std::size_t nv, bool swap,
+                         std::vector<Face>& faces) {
+  const PlyProperty& lp = e.properties[k];
+  if (e.properties.size() == 1 &&
+      (lp.count_type == PlyType::uint8 || lp.count_type == PlyType::int8) &&
+      (lp.type == PlyType::int32 || lp.type == PlyType::uint32))
+    return swap ? direct_faces_fast<true>(e, base, avail, file, nv, faces)
+                : direct_faces_fast<false>(e, base, avail, file, nv, faces);
+
+  reserve_fresh(faces, std::min(e.count, avail / l.min_row));
+  std::vector<double> items;
+  const uchar* p = base;
+  const uchar* const end = base + avail;
+  for (std::size_t f = 0; f < e.count; ++f) {
+    for (std::size_t j = 0; j < l.props.size(); ++j) {
+      const PropPlan& q = l.props[j];
+      const auto left = static_cast<std::size_t>(end - p);
+      if (left < q.size) throw_truncated(file, e, f, j, q.size, left);
+      if (!q.list) {
+        p += q.size;
+        continue;
+      }
+      const std::int64_t c = q.count(p);
+      p += q.size;
+      if (c < 0) throw_negative_count(file, e, f, j, c);
+      const auto rest = static_cast<std::size_t>(end - p);
+      const auto n = static_cast<std::uint64_t>(c);
+      if (n > rest / q.isize) throw_count_exceeds(file, e, f, j, n, rest);
+      if (static_cast<int>(j) == k) {
+        items.resize(n);
+        q.items(p, n, items.data());
+        append_face(items.data(), n, f, nv, file, faces);
+      }
+      p += n * q.isize;
+    }
+  }
+  return static_cast<std::size_t>(p - base);
+}
+
+std::vector<int> extra_vertex_props(const PlyElement& v, std::span<const std::string> names,
+                                    const std::string& file) {
+  std::vector<int> out;
+  for (const auto& n : names) {
+    const int k = scalar_prop(v, n.c_str(), file);
+    if (k < 0) throw InputError(file, "element 'vertex'", "no property " + quote(n));
+    out.push_back(k);
+  }
+  return out;
 }
 
 }  // namespace
@@ -699,10 +1076,7 @@ PlyData read_ply(const std::filesystem::path& path) {
   const std::string file = path.string();
   const FileBytes bytes = read_file_bytes(path);
   Header h = parse_header(bytes.view(), file);
-  if (h.format == Format::ascii)
-    decode_ascii(h, bytes.view(), file);
-  else
-    decode_binary(h, bytes.view(), file);
+  decode(h, bytes.view(), file);
   return std::move(h.data);
 }
 
@@ -737,110 +1111,47 @@ PlyData read_ply_header(const std::filesystem::path& path) {
 }
 
 geometry::TriMesh mesh_from_ply(const PlyData& ply, const std::string& context) {
-  const PlyElement* ve = ply.find("vertex");
-  if (!ve) throw InputError(context, "header", "no 'vertex' element");
-  const PlyElement& v = *ve;
+  const PlyElement& v = vertex_element(ply, context);
+  const VertexProps vp = vertex_props(v, context);
   const std::size_t nv = v.count;
-  if (nv > std::numeric_limits<std::uint32_t>::max())
-    throw InputError(context, "element 'vertex'",
-                     "too many vertices (" + std::to_string(nv) + ") for 32-bit indices");
-  auto column = [&](const char* name) -> const double* {
-    const int k = v.find(name);
-    if (k < 0) return nullptr;
-    if (v.properties[k].is_list)
-      throw InputError(context, std::string("element 'vertex' property '") + name + "'",
-                       "is a list, expected a scalar");
+  auto column = [&](int k) {
     MOGRAS_CHECK(v.columns.size() == v.properties.size() && v.columns[k].size() == nv,
-                 context << ": vertex column '" << name << "' holds " << v.columns[k].size()
-                         << " values for " << nv << " vertices");
+                 context << ": vertex column '" << v.properties[k].name << "' holds "
+                         << v.columns[k].size() << " values for " << nv << " vertices");
     return v.columns[k].data();
-  };
-  // All of names or none of them.
-  auto group = [&](std::initializer_list<const char*> names, std::vector<const double*>& out) {
-    out.clear();
-    for (const char* n : names) out.push_back(column(n));
-    const auto present =
-        std::count_if(out.begin(), out.end(), [](auto* c) { return c != nullptr; });
-    if (present == 0) return false;
-    if (present != static_cast<long>(out.size())) {
-      std::string all, missing;
-      std::size_t i = 0;
-      for (const char* n : names) {
-        all += (all.empty() ? "" : ", ") + std::string(n);
-        if (!out[i++]) missing += (missing.empty() ? "" : ", ") + std::string(n);
-      }
-      throw InputError(context, "element 'vertex'",
-                       "missing property " + missing + " (need all of " + all + ")");
-    }
-    return true;
   };
 
   geometry::TriMesh m;
-  std::vector<const double*> c;
-  if (!group({"x", "y", "z"}, c))
-    throw InputError(context, "element 'vertex'", "missing properties x, y, z");
-  m.vertices.resize(nv);
-  for (std::size_t i = 0; i < nv; ++i) {
-    const Vec3f p(static_cast<float>(c[0][i]), static_cast<float>(c[1][i]),
-                  static_cast<float>(c[2][i]));
-    if (!p.allFinite())
-      throw InputError(context, where_vertex(i),
-                       "coordinate (" + num(c[0][i]) + ", " + num(c[1][i]) + ", " + num(c[2][i]) +
-                           ") is not finite");
-    m.vertices[i] = p;
-  }
+  const double* x = column(vp.xyz[0]);
+  const double* y = column(vp.xyz[1]);
+  const double* z = column(vp.xyz[2]);
+  resize_fresh(m.vertices, nv);
+  for (std::size_t i = 0; i < nv; ++i) m.vertices[i] = make_vertex(x[i], y[i], z[i], i, context);
 
-  if (group({"red", "green", "blue"}, c)) {
-    const double* alpha = column("alpha");
-    c.push_back(alpha);
-    static const char* const kNames[] = {"red", "green", "blue", "alpha"};
-    bool is_float[4];
-    for (int j = 0; j < 4; ++j)
-      is_float[j] = c[j] && !is_integer(v.properties[v.find(kNames[j])].type);
-    m.colors.resize(nv);
-    for (std::size_t i = 0; i < nv; ++i) {
-      for (int j = 0; j < 4; ++j) {
-        if (!c[j]) {
-          m.colors[i][j] = 255;
-          continue;
-        }
-        double x = c[j][i];
-        if (is_float[j]) {
-          if (!(x >= 0.0 && x <= 1.0))
-            throw InputError(
-                context, where_vertex(i),
-                std::string("float colour '") + kNames[j] + "' = " + num(x) + " outside 0..1");
-          x = std::round(x * 255.0);
-        } else if (!(x >= 0.0 && x <= 255.0)) {
-          throw InputError(
-              context, where_vertex(i),
-              std::string("colour '") + kNames[j] + "' = " + num(x) + " outside 0..255");
-        }
-        m.colors[i][j] = static_cast<std::uint8_t>(x);
+  if (vp.colors()) {
+    resize_fresh(m.colors, nv);
+    for (int c = 0; c < 4; ++c) {
+      if (vp.rgba[c] < 0) {
+        for (std::size_t i = 0; i < nv; ++i) m.colors[i][c] = 255;
+        continue;
       }
+      const double* s = column(vp.rgba[c]);
+      for (std::size_t i = 0; i < nv; ++i)
+        m.colors[i][c] = color_byte(s[i], vp.rgba_float[c], c, i, context);
     }
   }
 
-  if (group({"nx", "ny", "nz"}, c)) {
-    m.normals.resize(nv);
-    for (std::size_t i = 0; i < nv; ++i) {
-      const Vec3f n(static_cast<float>(c[0][i]), static_cast<float>(c[1][i]),
-                    static_cast<float>(c[2][i]));
-      if (!n.allFinite()) throw InputError(context, where_vertex(i), "normal is not finite");
-      m.normals[i] = n;
-    }
+  if (vp.normals()) {
+    const double* a = column(vp.normal[0]);
+    const double* b = column(vp.normal[1]);
+    const double* c = column(vp.normal[2]);
+    resize_fresh(m.normals, nv);
+    for (std::size_t i = 0; i < nv; ++i) m.normals[i] = make_normal(a[i], b[i], c[i], i, context);
   }
 
   const PlyElement* fe = ply.find("face");
-  if (fe && fe->count > 0) {
-    int k = fe->find("vertex_indices");
-    if (k < 0) k = fe->find("vertex_index");
-    if (k < 0)
-      throw InputError(context, "element 'face'",
-                       "no 'vertex_indices' or 'vertex_index' list property");
-    if (!fe->properties[k].is_list)
-      throw InputError(context, "element 'face' property '" + fe->properties[k].name + "'",
-                       "is a scalar, expected a list of vertex indices");
+  const int k = fe ? face_list_prop(*fe, context) : -1;
+  if (k >= 0) {
     const auto& off = fe->list_offsets[k];
     const auto& idx = fe->list_values[k];
     MOGRAS_CHECK(off.size() == fe->count + 1 && off.back() == idx.size(),
@@ -848,30 +1159,55 @@ geometry::TriMesh mesh_from_ply(const PlyData& ply, const std::string& context) 
     std::size_t ntri = 0;
     for (std::size_t f = 0; f < fe->count; ++f) {
       const std::size_t n = off[f + 1] - off[f];
-      if (n < 3)
-        throw InputError(context, "face " + std::to_string(f),
-                         "has " + std::to_string(n) + " vertex indices, need at least 3");
+      if (n < 3) throw_face_size(f, n, context);
       ntri += n - 2;
     }
-    m.faces.resize(ntri);
-    const double limit = static_cast<double>(nv);
-    std::size_t t = 0;
-    for (std::size_t f = 0; f < fe->count; ++f) {
-      const double* p = idx.data() + off[f];
-      const std::size_t n = off[f + 1] - off[f];
-      for (std::size_t j = 0; j < n; ++j) {
-        const double d = p[j];
-        if (!(d >= 0.0 && d < limit) || d != static_cast<double>(static_cast<std::uint32_t>(d)))
-          throw InputError(
-              context, "face " + std::to_string(f),
-              "vertex index " + num(d) + " out of range [0, " + std::to_string(nv) + ")");
-      }
-      const auto i0 = static_cast<std::uint32_t>(p[0]);
-      for (std::size_t j = 1; j + 1 < n; ++j)
-        m.faces[t++] = {i0, static_cast<std::uint32_t>(p[j]), static_cast<std::uint32_t>(p[j + 1])};
-    }
+    reserve_fresh(m.faces, ntri);
+    for (std::size_t f = 0; f < fe->count; ++f)
+      append_face(idx.data() + off[f], off[f + 1] - off[f], f, nv, context, m.faces);
   }
   return m;
+}
+
+PlyMesh read_ply_mesh(const std::filesystem::path& path,
+                      std::span<const std::string> vertex_columns) {
+  const std::string file = path.string();
+  const FileBytes bytes = read_file_bytes(path);
+  Header h = parse_header(bytes.view(), file);
+  const PlyElement& v = vertex_element(h.data, file);
+  const VertexProps vp = vertex_props(v, file);
+  const std::vector<int> extra = extra_vertex_props(v, vertex_columns, file);
+  const int iv = static_cast<int>(&v - h.data.elements.data());
+  int jf = -1;
+  for (std::size_t e = 0; e < h.data.elements.size(); ++e)
+    if (h.data.elements[e].name == "face") jf = static_cast<int>(e);
+  const bool swap = swap_bytes(h.format);
+
+  PlyMesh out;
+  if (h.format == Format::ascii || !make_layout(v, swap).fixed || (jf >= 0 && jf < iv)) {
+    // The general path: whole PlyData, then the mesh.
+    decode(h, bytes.view(), file);
+    out.mesh = mesh_from_ply(h.data, file);
+    for (int k : extra) out.vertex_columns.push_back(std::move(h.data.elements[iv].columns[k]));
+    return out;
+  }
+  const auto* base = reinterpret_cast<const uchar*>(bytes.view().data());
+  std::size_t pos = h.data_offset;
+  for (std::size_t e = 0; e < h.data.elements.size(); ++e) {
+    const PlyElement& el = h.data.elements[e];
+    const Layout l = make_layout(el, swap);
+    const std::size_t avail = bytes.size() - pos;
+    if (static_cast<int>(e) == iv) {
+      pos += direct_vertices(el, l, base + pos, avail, file, vp, extra, out);
+    } else if (static_cast<int>(e) == jf) {
+      const int k = face_list_prop(el, file);
+      pos += k < 0 ? 0
+                   : direct_faces(el, l, k, base + pos, avail, file, v.count, swap, out.mesh.faces);
+    } else {
+      pos += skip_element(el, l, base + pos, avail, file);
+    }
+  }
+  return out;
 }
 
 // -----------------------------------------------------------------------------------------------

@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -63,50 +64,64 @@ class PlyFixture : public benchmark::Fixture {
   void SetUp(const benchmark::State&) override { (void)files(); }
 };
 
-void set_counters(benchmark::State& state, const std::filesystem::path& file) {
-  const double n = static_cast<double>(state.iterations()) * static_cast<double>(kVertices);
-  state.counters["vertices_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
-  // seconds / (Mvertices / 1000) = milliseconds per million vertices
-  state.counters["ms_per_Mvertex"] =
-      benchmark::Counter(n / 1e9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+// Runs `load` once per iteration, timed by hand so that the milliseconds per million
+// vertices can be reported directly.
+template <class F>
+void run(benchmark::State& state, const std::filesystem::path& file, F&& load) {
+  double seconds = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    load();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const double iters = static_cast<double>(state.iterations());
+  const double mverts = static_cast<double>(kVertices) / 1e6;
+  state.counters["vertices_per_s"] =
+      benchmark::Counter(iters * static_cast<double>(kVertices) / seconds);
+  state.counters["ms_per_Mvertex"] = benchmark::Counter(1e3 * seconds / (iters * mverts));
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
                           static_cast<std::int64_t>(std::filesystem::file_size(file)));
 }
 
 }  // namespace
 
-// read_ply: whole-file read, header, per-property binary decode.
-BENCHMARK_DEFINE_F(PlyFixture, ReadPly)(benchmark::State& state) {
-  for (auto _ : state) {
-    auto d = mogras::io::read_ply(files().plain);
-    benchmark::DoNotOptimize(d.elements.data());
-  }
-  set_counters(state, files().plain);
-}
-
-// read_mesh: read_ply + mesh_from_ply (validation, TriMesh with colours).
+// read_mesh = read_ply_mesh: binary data decoded straight into the TriMesh (with colours).
 BENCHMARK_DEFINE_F(PlyFixture, ReadMesh)(benchmark::State& state) {
-  for (auto _ : state) {
+  run(state, files().plain, [] {
     auto m = mogras::io::read_mesh(files().plain);
     benchmark::DoNotOptimize(m.vertices.data());
-  }
-  set_counters(state, files().plain);
+  });
 }
 
 // The ScanNet labels file: the mesh plus the ushort label column.
-BENCHMARK_DEFINE_F(PlyFixture, ReadLabelsPlyAndMesh)(benchmark::State& state) {
-  for (auto _ : state) {
-    const auto d = mogras::io::read_ply(files().labels);
-    auto m = mogras::io::mesh_from_ply(d, files().labels.string());
-    benchmark::DoNotOptimize(m.vertices.data());
-  }
-  set_counters(state, files().labels);
+BENCHMARK_DEFINE_F(PlyFixture, ReadLabelsMesh)(benchmark::State& state) {
+  run(state, files().labels, [] {
+    const std::string label[] = {"label"};
+    auto m = mogras::io::read_ply_mesh(files().labels, label);
+    benchmark::DoNotOptimize(m.vertex_columns.data());
+  });
 }
 
-BENCHMARK_REGISTER_F(PlyFixture, ReadPly)->Unit(benchmark::kMillisecond)->UseRealTime();
+// read_ply alone: every property as a double column, faces in CSR form.
+BENCHMARK_DEFINE_F(PlyFixture, ReadPlyData)(benchmark::State& state) {
+  run(state, files().plain, [] {
+    auto d = mogras::io::read_ply(files().plain);
+    benchmark::DoNotOptimize(d.elements.data());
+  });
+}
+
+// The reference path: mesh_from_ply(read_ply(...)).
+BENCHMARK_DEFINE_F(PlyFixture, ReadPlyDataThenMesh)(benchmark::State& state) {
+  run(state, files().plain, [] {
+    const auto d = mogras::io::read_ply(files().plain);
+    auto m = mogras::io::mesh_from_ply(d, files().plain.string());
+    benchmark::DoNotOptimize(m.vertices.data());
+  });
+}
+
 BENCHMARK_REGISTER_F(PlyFixture, ReadMesh)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_REGISTER_F(PlyFixture, ReadLabelsPlyAndMesh)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK_REGISTER_F(PlyFixture, ReadLabelsMesh)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_REGISTER_F(PlyFixture, ReadPlyData)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_REGISTER_F(PlyFixture, ReadPlyDataThenMesh)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

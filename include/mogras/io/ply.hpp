@@ -72,6 +72,20 @@ PlyData read_ply_header(const std::filesystem::path& path);
 /// indices out of range.
 geometry::TriMesh mesh_from_ply(const PlyData& ply, const std::string& context);
 
+/// A mesh read straight from a PLY file, with the requested extra vertex properties.
+struct PlyMesh {
+  geometry::TriMesh mesh;
+  std::vector<std::vector<double>> vertex_columns;  ///< one per requested name, in order
+};
+
+/// The same mesh as mesh_from_ply(read_ply(path), path.string()), plus the named scalar
+/// vertex properties (InputError if one is missing), e.g. {"label"} for ScanNet's labels
+/// file. Binary files are decoded straight into the mesh without per-property double columns
+/// (the fast path for large scenes; read_mesh uses it); ASCII files, and binary files whose
+/// vertex element has list properties or comes after the face element, go through read_ply.
+PlyMesh read_ply_mesh(const std::filesystem::path& path,
+                      std::span<const std::string> vertex_columns = {});
+
 /// An extra per-vertex scalar property to write (e.g. ScanNet's `ushort label`).
 struct PlyVertexProperty {
   std::string name;

@@ -145,3 +145,28 @@ TEST(ObjWrite, RoundTripThroughWriteMeshAndReadMesh) {
 }
 
 }  // namespace
+
+TEST(ObjRobustness, CorruptedFilesThrowInputErrorOrLoad) {
+  const std::string good =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0 0.5 0.5 0.5\nv 0 1 0\nvt 0 0\nvt 1 1\nvn 0 0 1\n"
+      "f 1/1/1 2/2/1 3/1/1 4/2/1\nf -1 -2 -3\nf 1//1 3//1 4//1\n";
+  mogras::Rng rng(5);
+  const auto p = mogras::test::scratch_dir() / "fuzz.obj";
+  int errors = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string bad = good;
+    const char pool[] = {'\0', '/', '-', ' ', '\n', '\\', '#', '9', 'x', '0'};
+    for (int e = 0; e < 2; ++e)
+      bad[static_cast<std::size_t>(rng.uniform_int(0, bad.size() - 1))] =
+          pool[rng.uniform_int(0, 9)];
+    mogras::test::write_bytes(p, bad);
+    try {
+      const TriMesh m = mogras::io::read_obj(p);
+      EXPECT_NO_THROW(m.validate("fuzz"));
+    } catch (const InputError& e) {
+      ++errors;
+      EXPECT_NE(std::string(e.what()).find("fuzz.obj: line "), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_GT(errors, 50);
+}

@@ -601,3 +601,227 @@ TEST(PlyRead, VertexIndexSpellingIntegerCoordinatesFloatColours) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// read_ply_mesh (direct binary path) against the reference mesh_from_ply(read_ply(...)).
+
+namespace {
+
+struct Outcome {
+  bool ok = false;
+  std::string error;
+  TriMesh mesh;
+  std::vector<std::vector<double>> columns;
+};
+
+Outcome reference(const std::filesystem::path& p, const std::vector<std::string>& names) {
+  Outcome o;
+  try {
+    const PlyData d = mogras::io::read_ply(p);
+    o.mesh = mogras::io::mesh_from_ply(d, p.string());
+    for (const auto& n : names) {
+      const auto& v = *d.find("vertex");
+      const int k = v.find(n);
+      if (k < 0) throw InputError(p.string(), "element 'vertex'", "no property '" + n + "'");
+      o.columns.push_back(v.columns[k]);
+    }
+    o.ok = true;
+  } catch (const InputError& e) {
+    o.error = e.what();
+  }
+  return o;
+}
+
+Outcome direct(const std::filesystem::path& p, const std::vector<std::string>& names) {
+  Outcome o;
+  try {
+    auto r = mogras::io::read_ply_mesh(p, names);
+    o.mesh = std::move(r.mesh);
+    o.columns = std::move(r.vertex_columns);
+    o.ok = true;
+  } catch (const InputError& e) {
+    o.error = e.what();
+  }
+  return o;
+}
+
+void expect_same_outcome(const std::filesystem::path& p,
+                         const std::vector<std::string>& names = {}) {
+  SCOPED_TRACE(p.filename().string());
+  const Outcome a = reference(p, names), b = direct(p, names);
+  ASSERT_EQ(a.ok, b.ok) << a.error << " | " << b.error;
+  EXPECT_EQ(a.error, b.error);
+  if (!a.ok) return;
+  EXPECT_EQ(a.mesh.vertices, b.mesh.vertices);
+  EXPECT_EQ(a.mesh.faces, b.mesh.faces);
+  EXPECT_EQ(a.mesh.colors, b.mesh.colors);
+  EXPECT_EQ(a.mesh.normals, b.mesh.normals);
+  EXPECT_EQ(a.columns, b.columns);
+}
+
+std::vector<TElem> scannet_layout(std::size_t nv, PlyType count_type, PlyType index_type,
+                                  bool label) {
+  TElem v{"vertex",
+          {{"x"},
+           {"y"},
+           {"z"},
+           {"red", PlyType::uint8},
+           {"green", PlyType::uint8},
+           {"blue", PlyType::uint8},
+           {"alpha", PlyType::uint8}},
+          {}};
+  if (label) v.props.push_back({"label", PlyType::uint16});
+  mogras::Rng rng(7);
+  for (std::size_t i = 0; i < nv; ++i) {
+    v.rows.push_back({{rng.uniform(-5, 5)},
+                      {rng.uniform(-5, 5)},
+                      {rng.uniform(0, 3)},
+                      {double(i % 256)},
+                      {double(i * 7 % 256)},
+                      {double(i * 13 % 256)},
+                      {255}});
+    if (label) v.rows.back().push_back({double(i % 41)});
+  }
+  TElem f{"face", {{"vertex_indices", index_type, true, count_type}}, {}};
+  for (std::size_t i = 0; i + 2 < nv; i += 2)
+    f.rows.push_back({{double(i), double(i + 1), double(i + 2)}});
+  f.rows.push_back({{0, 1, 2, 3, 4}});  // a pentagon
+  return {v, f};
+}
+
+}  // namespace
+
+TEST(PlyMeshDirect, AgreesWithReferenceOnEveryLayout) {
+  const auto dir = mogras::test::scratch_dir();
+  int n = 0;
+  auto check = [&](const std::vector<TElem>& layout, const std::vector<std::string>& names = {}) {
+    for (TFormat f : kFormats) {
+      const auto p = dir / ("layout" + std::to_string(n++) + ".ply");
+      mogras::test::write_bytes(p, mogras::test::make_ply(layout, f));
+      expect_same_outcome(p, names);
+      if (::testing::Test::HasFailure()) return;
+    }
+  };
+  // ScanNet layouts (fast face paths: count uint8/int8, index int32/uint32), several blocks.
+  check(scannet_layout(9000, PlyType::uint8, PlyType::int32, true), {"label", "alpha"});
+  check(scannet_layout(300, PlyType::int8, PlyType::uint32, false));
+  check(scannet_layout(300, PlyType::uint8, PlyType::uint32, false));
+  check(scannet_layout(300, PlyType::int8, PlyType::int32, false), {"red"});
+  // Generic face path: uint16 count, float indices.
+  check(scannet_layout(300, PlyType::uint16, PlyType::float32, false));
+  // Unusual order, edge element, face with a scalar after the list, normals, int coordinates.
+  check(unusual_layout(), {"quality"});
+  // Face element before the vertex element, and a vertex element with a list: fall back.
+  auto swapped = unusual_layout();
+  std::swap(swapped[0], swapped[2]);
+  check(swapped);
+  auto vlist = unusual_layout();
+  vlist[0].props.push_back({"tags", PlyType::uint8, true});
+  for (auto& r : vlist[0].rows) r.push_back({1, 2});
+  check(vlist);
+  // Float colours without alpha, vertex_index spelling, no face element, empty faces.
+  TElem fc{"vertex",
+           {{"x"}, {"y"}, {"z"}, {"red", PlyType::float64}, {"green"}, {"blue"}},
+           {{{0}, {0}, {0}, {0.5}, {1}, {0}},
+            {{1}, {0}, {0}, {0}, {0.25}, {1}},
+            {{0}, {1}, {0}, {1}, {1}, {1}}}};
+  check({fc, TElem{"face", {{"vertex_index", PlyType::int32, true}}, {{{0, 1, 2}}}}});
+  check({fc});
+  check({fc, TElem{"face", {{"vertex_indices", PlyType::int32, true}}, {}}});
+}
+
+TEST(PlyMeshDirect, SameErrorsAsReference) {
+  const auto dir = mogras::test::scratch_dir();
+  int n = 0;
+  auto check = [&](const std::string& bytes, const std::vector<std::string>& names = {}) {
+    const auto p = dir / ("bad" + std::to_string(n++) + ".ply");
+    mogras::test::write_bytes(p, bytes);
+    const Outcome d = direct(p, names);
+    EXPECT_FALSE(d.ok) << p;
+    EXPECT_NE(d.error.find(p.string()), std::string::npos) << d.error;
+    expect_same_outcome(p, names);
+  };
+  for (TFormat f : {TFormat::le, TFormat::be}) {
+    for (auto [ct, it] :
+         {std::pair{PlyType::uint8, PlyType::int32}, std::pair{PlyType::int8, PlyType::int32},
+          std::pair{PlyType::uint16, PlyType::int32}}) {
+      auto layout = scannet_layout(50, ct, it, true);
+      const std::string good = mogras::test::make_ply(layout, f);
+      const std::size_t header = good.find("end_header\n") + 11;
+      check(good.substr(0, header + 50 * 18 - 3));  // truncated vertices
+      check(good.substr(0, good.size() - 7));       // truncated faces
+      check(good, {"labels"});                      // missing requested property
+      auto bad = layout;
+      bad[1].rows[5][0] = {0, 1, 50};  // index out of range
+      check(mogras::test::make_ply(bad, f));
+      bad = layout;
+      bad[1].rows[6][0] = {0, 1};  // too few indices
+      check(mogras::test::make_ply(bad, f));
+      bad = layout;
+      bad[0].rows[17][1] = {std::numeric_limits<double>::quiet_NaN()};
+      check(mogras::test::make_ply(bad, f));
+      if (ct != PlyType::uint8) {
+        bad = layout;
+        bad[1].rows[3][0] = {0, 1, -7};  // signed indices only matter for int32
+        check(mogras::test::make_ply(bad, f));
+      }
+    }
+  }
+  // Negative and absurd list counts in the fast and the generic path.
+  const std::string h = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n" + kXYZ;
+  const std::string v(36, '\0');
+  check(h + "element face 2\nproperty list char int vertex_indices\nend_header\n" + v + '\3' +
+        std::string(12, '\0') + '\xfe' + std::string(12, '\0'));
+  check(h + "element face 1\nproperty list int int vertex_indices\nend_header\n" + v +
+        "\xff\xff\xff\xff" + std::string(12, '\0'));
+  check(h + "element face 1\nproperty list uint int vertex_indices\nend_header\n" + v +
+        "\xf0\xff\xff\xff" + std::string(12, '\0'));
+}
+
+TEST(PlyRobustness, CorruptedFilesThrowInputErrorOrAgree) {
+  // Random byte edits and truncations of small valid files in every format: the readers
+  // either succeed (and then the direct path agrees with the reference) or throw InputError;
+  // nothing else escapes, nothing crashes or hangs.
+  const auto dir = mogras::test::scratch_dir();
+  mogras::Rng rng(99);
+  const auto layout = unusual_layout();
+  const auto scannet = scannet_layout(40, PlyType::uint8, PlyType::int32, true);
+  int errors = 0, successes = 0;
+  for (TFormat f : kFormats) {
+    for (const auto* l : {&layout, &scannet}) {
+      const std::string good = mogras::test::make_ply(*l, f);
+      for (int trial = 0; trial < 150; ++trial) {
+        std::string bad = good;
+        const int edits = static_cast<int>(rng.uniform_int(1, 4));
+        for (int e = 0; e < edits; ++e) {
+          const auto at = static_cast<std::size_t>(rng.uniform_int(0, bad.size() - 1));
+          const char pool[] = {'\0', '\xff', '\x80', '9', '-', ' ', '\n', 'e', '.', '\x03'};
+          bad[at] = rng.bernoulli(0.5) ? pool[rng.uniform_int(0, 9)]
+                                       : static_cast<char>(rng.uniform_int(0, 255));
+        }
+        if (rng.bernoulli(0.3))
+          bad.resize(static_cast<std::size_t>(rng.uniform_int(0, bad.size())));
+        const auto p = dir / "fuzz.ply";
+        mogras::test::write_bytes(p, bad);
+        const Outcome a = reference(p, {});
+        const Outcome b = direct(p, {});
+        EXPECT_EQ(a.ok, b.ok) << a.error << " | " << b.error;
+        if (a.ok && b.ok) {
+          ++successes;
+          EXPECT_EQ(a.mesh.vertices, b.mesh.vertices);
+          EXPECT_EQ(a.mesh.faces, b.mesh.faces);
+          EXPECT_EQ(a.mesh.colors, b.mesh.colors);
+        } else {
+          ++errors;
+          EXPECT_NE(a.error.find("fuzz.ply"), std::string::npos) << a.error;
+        }
+        try {
+          (void)mogras::io::read_ply_header(p);
+        } catch (const InputError&) {
+        }
+      }
+    }
+  }
+  EXPECT_GT(errors, 100);
+  EXPECT_GT(successes, 10);
+}

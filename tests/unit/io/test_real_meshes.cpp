@@ -112,6 +112,11 @@ TEST(RealMeshes, BunnyDecodesIdenticallyReencodedInEveryFormat) {
       EXPECT_EQ(back.elements[e].list_values, le.elements[e].list_values) << p;
     }
   }
+  // The direct path gives the same mesh as the reference.
+  const TriMesh direct = mogras::io::read_ply_mesh(path).mesh;
+  const TriMesh ref = mogras::io::mesh_from_ply(le, path.string());
+  EXPECT_EQ(direct.vertices, ref.vertices);
+  EXPECT_EQ(direct.faces, ref.faces);
   // write_ply of the real mesh reads back identically.
   const TriMesh m = mogras::io::mesh_from_ply(le, path.string());
   mogras::io::write_ply(dir / "bunny_written.ply", m);
