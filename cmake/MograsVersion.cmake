@@ -1,10 +1,9 @@
-# Records the project version and the git commit in a generated header.
-execute_process(
-  COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty --abbrev=12
-  OUTPUT_VARIABLE MOGRAS_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-  ERROR_QUIET RESULT_VARIABLE _git_rc)
-if(NOT _git_rc EQUAL 0 OR MOGRAS_GIT_COMMIT STREQUAL "")
-  set(MOGRAS_GIT_COMMIT "unknown")
-endif()
-configure_file(${CMAKE_SOURCE_DIR}/cmake/version.hpp.in
-               ${CMAKE_BINARY_DIR}/generated/mogras/core/version_info.hpp @ONLY)
+# Records the project version and the git commit in a generated header. The commit is read at
+# build time (not only at configure time) so `mogras --version` names the commit it was built
+# from; the header is rewritten only when the text changes, so nothing rebuilds needlessly.
+set(MOGRAS_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/mogras/core/version_info.hpp)
+add_custom_target(mogras_version_header
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${MOGRAS_VERSION_HEADER}
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/write_version.cmake
+  BYPRODUCTS ${MOGRAS_VERSION_HEADER}
+  COMMENT "Recording the git commit in version_info.hpp")

@@ -1,3 +1,4 @@
 mogras_module(mogras_base
   SOURCES error.cpp log.cpp rng.cpp version.cpp
   DEPS Eigen3::Eigen)
+add_dependencies(mogras_base mogras_version_header)

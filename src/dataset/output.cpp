@@ -25,8 +25,8 @@ template <class Row>
 class TableWriter {
  public:
   TableWriter(const parallel::Comm& comm, h5::Group group, const std::vector<const Row*>& rows,
-              const OutputOptions& o)
-      : comm_(comm), group_(std::move(group)), rows_(rows), opt_(o) {}
+              const OutputOptions& o, OutputReport& report)
+      : comm_(comm), group_(std::move(group)), rows_(rows), opt_(o), report_(report) {}
 
   /// `get(row, out)` appends `ncols` values (one for a 1-D column).
   template <class T>
@@ -42,7 +42,7 @@ class TableWriter {
     d.units = units;
     d.description = description;
     auto w = h5::write_distributed(comm_, group_, name, values, ncols, d);
-    check_collective(w.report, name);
+    record(w.report, name);
   }
 
   void strings(const std::string& name, const std::string& description,
@@ -54,20 +54,24 @@ class TableWriter {
     d.chunk_rows = opt_.chunk_rows;
     d.description = description;
     auto w = h5::write_distributed_strings(comm_, group_, name, values, d);
-    check_collective(w.report, name);
+    record(w.report, name);
   }
 
   const h5::Group& group() const { return group_; }
 
  private:
-  void check_collective(const h5::WriteReport& rep, const std::string& name) {
-    if (!rep.collective() && rep.mode != h5::IoMode::serial)
-      log::debug("dataset ", name, " was not written collectively: ", rep.describe());
+  void record(const h5::WriteReport& rep, const std::string& name) {
+    ++report_.datasets;
+    if (rep.collective())
+      ++report_.collective;
+    else
+      report_.not_collective.push_back(group_.path() + "/" + name + ": " + rep.describe());
   }
   const parallel::Comm& comm_;
   h5::Group group_;
   const std::vector<const Row*>& rows_;
   OutputOptions opt_;
+  OutputReport& report_;
 };
 
 template <class T, std::size_t N>
@@ -75,9 +79,9 @@ void append(std::vector<T>& out, const std::array<T, N>& a) {
   out.insert(out.end(), a.begin(), a.end());
 }
 
-void write_scenes(const parallel::Comm& comm, const h5::Group& root,
+void write_scenes(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                   const std::vector<const SceneResult*>& rows, const OutputOptions& o) {
-  TableWriter<SceneResult> t(comm, root.create_group("scenes"), rows, o);
+  TableWriter<SceneResult> t(comm, root.create_group("scenes"), rows, o, rep);
   using R = SceneResult;
   using I = std::int64_t;
   t.column<I>("index", h5::one_dim, "", "catalogue index of the scene (position in sorted id order)",
@@ -158,7 +162,7 @@ struct ReceptacleRef {
   const ReceptacleRow* row;
 };
 
-void write_receptacles(const parallel::Comm& comm, const h5::Group& root,
+void write_receptacles(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                        const std::vector<const SceneResult*>& scenes, const OutputOptions& o) {
   const std::int64_t first_row = comm.exscan(static_cast<std::int64_t>(scenes.size()));
   std::vector<ReceptacleRef> refs;
@@ -167,7 +171,7 @@ void write_receptacles(const parallel::Comm& comm, const h5::Group& root,
       refs.push_back({scenes[i], first_row + static_cast<std::int64_t>(i), &rc});
   std::vector<const ReceptacleRef*> rows;
   for (const auto& r : refs) rows.push_back(&r);
-  TableWriter<ReceptacleRef> t(comm, root.create_group("receptacles"), rows, o);
+  TableWriter<ReceptacleRef> t(comm, root.create_group("receptacles"), rows, o, rep);
   using R = ReceptacleRef;
   using I = std::int64_t;
   t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
@@ -191,9 +195,9 @@ void write_receptacles(const parallel::Comm& comm, const h5::Group& root,
                    [](const R& r, auto& v) { append(v, r.row->bbox_max); });
 }
 
-void write_skipped(const parallel::Comm& comm, const h5::Group& root,
+void write_skipped(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                    const std::vector<const SceneResult*>& rows, const OutputOptions& o) {
-  TableWriter<SceneResult> t(comm, root.create_group("skipped"), rows, o);
+  TableWriter<SceneResult> t(comm, root.create_group("skipped"), rows, o, rep);
   using R = SceneResult;
   t.column<std::int64_t>("index", h5::one_dim, "", "catalogue index of the scene",
                          [](const R& r, auto& v) { v.push_back(r.index); });
@@ -206,9 +210,9 @@ void write_skipped(const parallel::Comm& comm, const h5::Group& root,
             [](const R& r) { return r.skip_reason; });
 }
 
-void write_timing(const parallel::Comm& comm, const h5::Group& root,
+void write_timing(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                   const std::vector<const SceneResult*>& rows, const OutputOptions& o) {
-  TableWriter<SceneResult> t(comm, root.create_group("timing"), rows, o);
+  TableWriter<SceneResult> t(comm, root.create_group("timing"), rows, o, rep);
   using R = SceneResult;
   h5::write_attribute(t.group(), "description",
                       "per-scene timing and placement, rows as /scenes then /skipped order "
@@ -249,15 +253,30 @@ void write_root_attributes(const h5::Group& root, const RunInfo& info, std::int6
 
 }  // namespace
 
-void write_run_output(const std::filesystem::path& path, const parallel::Comm& comm,
+OutputReport write_run_output(const std::filesystem::path& path, const parallel::Comm& comm,
                       const std::vector<SceneResult>& local, const RunInfo& info,
                       const OutputOptions& options) {
-  // One temporary name for all ranks, chosen by rank 0.
+  // One temporary name for all ranks, chosen by rank 0. Every file-system step that only
+  // rank 0 performs shares its outcome, so a failure throws on every rank instead of leaving
+  // the others waiting in a collective call.
+  const auto on_root = [&comm, &path](const std::function<void()>& step) {
+    std::string error;
+    if (comm.is_root()) {
+      try {
+        step();
+      } catch (const std::exception& e) {
+        error = e.what();
+        if (error.empty()) error = "unknown error";
+      }
+    }
+    comm.broadcast(error);
+    if (!error.empty()) throw Error(path.string() + ": cannot write the output file: " + error);
+  };
   std::string tmp;
-  if (comm.is_root()) {
+  on_root([&] {
     if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
     tmp = path.string() + ".tmp-" + std::to_string(::getpid());
-  }
+  });
   comm.broadcast(tmp);
 
   std::vector<const SceneResult*> done, skipped, all;
@@ -268,15 +287,16 @@ void write_run_output(const std::filesystem::path& path, const parallel::Comm& c
   const std::int64_t n_done = comm.allreduce(static_cast<std::int64_t>(done.size()), parallel::Op::sum);
   const std::int64_t n_skipped = comm.allreduce(static_cast<std::int64_t>(skipped.size()), parallel::Op::sum);
 
+  OutputReport report;
   try {
     auto file = h5::File::create_parallel(tmp, comm);
     {
       const h5::Group& root = file.root();
       write_root_attributes(root, info, n_done, n_skipped);
-      write_scenes(comm, root, done, options);
-      write_receptacles(comm, root, done, options);
-      write_skipped(comm, root, skipped, options);
-      write_timing(comm, root, all, options);
+      write_scenes(report, comm, root, done, options);
+      write_receptacles(report, comm, root, done, options);
+      write_skipped(report, comm, root, skipped, options);
+      write_timing(report, comm, root, all, options);
     }
     file.close();
   } catch (...) {
@@ -285,9 +305,8 @@ void write_run_output(const std::filesystem::path& path, const parallel::Comm& c
     std::filesystem::remove(tmp, ec);
     throw;
   }
-  comm.barrier();
-  if (comm.is_root()) std::filesystem::rename(tmp, path);
-  comm.barrier();
+  on_root([&] { std::filesystem::rename(tmp, path); });
+  return report;
 }
 
 }  // namespace mogras::dataset

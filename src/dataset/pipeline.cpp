@@ -85,7 +85,9 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   OutputOptions out;
   out.deflate = static_cast<int>(cfg.output.compression);
   out.chunk_rows = cfg.output.chunk_rows;
-  write_run_output(cfg.run.output, comm, block, info, out);
+  const auto report = write_run_output(cfg.run.output, comm, block, info, out);
+  for (const auto& w : report.not_collective) log::warn("HDF5 write was not collective: ", w);
+  log::debug(report.collective, " of ", report.datasets, " datasets written collectively");
   sum.wall_seconds = wall.seconds();
   sum.output = cfg.run.output;
   return sum;

@@ -29,10 +29,17 @@ struct OutputOptions {
   std::int64_t chunk_rows = 1024;
 };
 
+/// How the datasets were really written (H5Pget_mpio_actual_io_mode of every write).
+struct OutputReport {
+  int datasets = 0;
+  int collective = 0;                      ///< writes HDF5 reports as collective
+  std::vector<std::string> not_collective;  ///< "dataset: mode and causes"
+};
+
 /// Collective. `local` holds this rank's block of results in increasing catalogue index,
 /// blocks in rank order. Writes `<path>.tmp-<stamp>` and renames it to `path` on success; on
 /// failure the temporary file is removed and `path` is untouched.
-void write_run_output(const std::filesystem::path& path, const parallel::Comm& comm,
+OutputReport write_run_output(const std::filesystem::path& path, const parallel::Comm& comm,
                       const std::vector<SceneResult>& local, const RunInfo& info,
                       const OutputOptions& options);
 
