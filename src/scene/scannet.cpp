@@ -416,16 +416,21 @@ Scene read_scannet_scene(const fs::path& dir, const ScanNetOptions& opt) {
   s.source = dir.string();
   const fs::path lp = labels_ply(dir, s.id);
   if (!fs::exists(lp)) throw InputError(lp.string(), "", "labels mesh not found");
-  const io::PlyData ply = io::read_ply(lp);
-  s.mesh = io::mesh_from_ply(ply, lp.string());
+  // Only the header first: a clear message for a labels file without labels, then the fast
+  // binary decode of mesh and label column in one pass.
+  {
+    const io::PlyData h = io::read_ply_header(lp);
+    const io::PlyElement* ve = h.find("vertex");
+    const int lc = ve ? ve->find("label") : -1;
+    if (lc < 0 || ve->properties[static_cast<std::size_t>(lc)].is_list)
+      throw InputError(lp.string(), "element 'vertex'", "no scalar 'label' property");
+  }
+  const std::string label_name = "label";
+  io::PlyMesh pm = io::read_ply_mesh(lp, std::span<const std::string>(&label_name, 1));
+  s.mesh = std::move(pm.mesh);
   s.mesh.validate(lp.string());
   const std::size_t V = s.num_vertices();
   if (V == 0) throw InputError(lp.string(), "element 'vertex'", "no vertices");
-  const io::PlyElement* ve = ply.find("vertex");
-  MOGRAS_CHECK(ve, "mesh_from_ply accepted a PLY without a vertex element");
-  const int lc = ve->find("label");
-  if (lc < 0 || ve->properties[static_cast<std::size_t>(lc)].is_list)
-    throw InputError(lp.string(), "element 'vertex'", "no scalar 'label' property");
 
   const fs::path cp = color_ply(dir, s.id);
   if (fs::exists(cp)) {
@@ -439,7 +444,7 @@ Scene read_scannet_scene(const fs::path& dir, const ScanNetOptions& opt) {
   }
 
   // Labels: NYU40 directly, or ScanNet ids through the tsv map; out of range -> unlabeled.
-  const auto& col = ve->columns[static_cast<std::size_t>(lc)];
+  const auto& col = pm.vertex_columns[0];
   s.labels.resize(V);
   for (std::size_t i = 0; i < V; ++i) {
     const double x = col[i];
