@@ -1,9 +1,9 @@
 #include "mogras/config/load.hpp"
 
+#include <toml++/toml.h>
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "mogras/config/schema.hpp"
 #include "mogras/core/error.hpp"
@@ -22,13 +22,27 @@ std::string where(const std::string& origin, const toml::source_region& src) {
 std::string describe(const toml::node& n) {
   std::ostringstream os;
   switch (n.type()) {
-    case toml::node_type::string: os << "string \"" << n.as_string()->get() << "\""; break;
-    case toml::node_type::integer: os << "integer " << n.as_integer()->get(); break;
-    case toml::node_type::floating_point: os << "number " << n.as_floating_point()->get(); break;
-    case toml::node_type::boolean: os << "boolean " << (n.as_boolean()->get() ? "true" : "false"); break;
-    case toml::node_type::array: os << "array"; break;
-    case toml::node_type::table: os << "table"; break;
-    default: os << "date/time value"; break;
+    case toml::node_type::string:
+      os << "string \"" << n.as_string()->get() << "\"";
+      break;
+    case toml::node_type::integer:
+      os << "integer " << n.as_integer()->get();
+      break;
+    case toml::node_type::floating_point:
+      os << "number " << n.as_floating_point()->get();
+      break;
+    case toml::node_type::boolean:
+      os << "boolean " << (n.as_boolean()->get() ? "true" : "false");
+      break;
+    case toml::node_type::array:
+      os << "array";
+      break;
+    case toml::node_type::table:
+      os << "table";
+      break;
+    default:
+      os << "date/time value";
+      break;
   }
   return os.str();
 }
@@ -82,8 +96,8 @@ Value to_value(const KeySpec& k, const toml::node& n, const std::string& at) {
       for (const auto& item : *a) {
         auto i = item.as_integer();
         if (!i)
-          throw ConfigError(at + ": key '" + k.key + "': expected a list of integers, got an item " +
-                            describe(item));
+          throw ConfigError(at + ": key '" + k.key +
+                            "': expected a list of integers, got an item " + describe(item));
         out.push_back(**i);
       }
       return Value(out);
@@ -103,7 +117,8 @@ void check_range(const KeySpec& k, const Value& v, const std::string& at) {
   if (auto* d = std::get_if<double>(&v)) check_num(*d, format_value(v));
   if (auto* i = std::get_if<std::int64_t>(&v)) check_num(static_cast<double>(*i), format_value(v));
   if (auto* l = std::get_if<std::vector<std::int64_t>>(&v))
-    for (auto x : *l) check_num(static_cast<double>(x), std::to_string(x) + " (in " + format_value(v) + ")");
+    for (auto x : *l)
+      check_num(static_cast<double>(x), std::to_string(x) + " (in " + format_value(v) + ")");
   if (auto* s = std::get_if<std::string>(&v); s && !k.choices.empty()) {
     bool ok = false;
     for (const auto& c : k.choices)

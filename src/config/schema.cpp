@@ -25,7 +25,7 @@ struct Range {
 
 template <class S, class T>
 KeySpec key_spec(std::string key, S RunConfig::*section, T S::*member, std::string doc,
-             std::string unit = {}, Range range = {}, std::vector<std::string> choices = {}) {
+                 std::string unit = {}, Range range = {}, std::vector<std::string> choices = {}) {
   KeySpec k;
   k.key = std::move(key);
   k.type = type_of<T>();
@@ -35,7 +35,9 @@ KeySpec key_spec(std::string key, S RunConfig::*section, T S::*member, std::stri
   k.max = range.max;
   k.choices = std::move(choices);
   k.get = [section, member](const RunConfig& c) -> Value { return Value((c.*section).*member); };
-  k.set = [section, member](RunConfig& c, const Value& v) { (c.*section).*member = std::get<T>(v); };
+  k.set = [section, member](RunConfig& c, const Value& v) {
+    (c.*section).*member = std::get<T>(v);
+  };
   return k;
 }
 
@@ -44,92 +46,99 @@ std::vector<KeySpec> make_schema() {
   return {
       // [run]
       key_spec("run.seed", &C::run, &C::Run::seed,
-           "Root seed of every random stream (streams are keyed by seed and scene/clip ids, "
-           "never by rank or thread).",
-           "", {0.0, 9.0e18}),
+               "Root seed of every random stream (streams are keyed by seed and scene/clip ids, "
+               "never by rank or thread).",
+               "", {0.0, 9.0e18}),
       key_spec("run.output", &C::run, &C::Run::output,
-           "HDF5 file written by the run (relative paths are relative to the working "
-           "directory). Written under a temporary name and renamed on success."),
-      key_spec("run.on_error", &C::run, &C::Run::on_error,
-           "What to do with a scene that cannot be processed: `skip` records it with its reason "
-           "in /skipped, `stop` ends the run with the error.",
-           "", {}, {"skip", "stop"}),
+               "HDF5 file written by the run (relative paths are relative to the working "
+               "directory). Written under a temporary name and renamed on success."),
+      key_spec(
+          "run.on_error", &C::run, &C::Run::on_error,
+          "What to do with a scene that cannot be processed: `skip` records it with its reason "
+          "in /skipped, `stop` ends the run with the error.",
+          "", {}, {"skip", "stop"}),
       key_spec("run.overwrite", &C::run, &C::Run::overwrite,
-           "Replace an existing output file when the run succeeds; if false, an existing file "
-           "is an error before any work starts."),
+               "Replace an existing output file when the run succeeds; if false, an existing file "
+               "is an error before any work starts."),
       key_spec("run.progress_interval", &C::run, &C::Run::progress_interval,
-           "Seconds between progress lines (scenes done / total, rate, ETA) printed by rank 0.",
-           "s", {0.0, 86400.0}),
+               "Seconds between progress lines (scenes done / total, rate, ETA) printed by rank 0.",
+               "s", {0.0, 86400.0}),
       // [scenes]
       key_spec("scenes.source", &C::scenes, &C::Scenes::source,
-           "Where scenes come from: `procedural` (built-in rooms, no downloads) or `scannet` "
-           "(a folder in the ScanNet v2 layout).",
-           "", {}, {"procedural", "scannet"}),
+               "Where scenes come from: `procedural` (built-in rooms, no downloads) or `scannet` "
+               "(a folder in the ScanNet v2 layout).",
+               "", {}, {"procedural", "scannet"}),
       key_spec("scenes.count", &C::scenes, &C::Scenes::count,
-           "Number of procedural rooms to generate (procedural source only).", "", {1.0, 1.0e6}),
-      key_spec("scenes.root", &C::scenes, &C::Scenes::root,
-           "ScanNet root folder holding `scene*/scene*_vh_clean_2.labels.ply` (scannet source)."),
-      key_spec("scenes.list", &C::scenes, &C::Scenes::list,
-           "Optional file of scene ids (one per line, `#` comments) restricting the scenes used."),
-      key_spec("scenes.labels", &C::scenes, &C::Scenes::labels,
-           "Label convention of the `label` vertex property: `nyu40` (ScanNet v2) or "
-           "`tsv:<path>` to map ScanNet ids through scannetv2-labels.combined.tsv (v1 releases).",
-           "", {}, {"nyu40", "tsv:"}),
+               "Number of procedural rooms to generate (procedural source only).", "",
+               {1.0, 1.0e6}),
+      key_spec(
+          "scenes.root", &C::scenes, &C::Scenes::root,
+          "ScanNet root folder holding `scene*/scene*_vh_clean_2.labels.ply` (scannet source)."),
+      key_spec(
+          "scenes.list", &C::scenes, &C::Scenes::list,
+          "Optional file of scene ids (one per line, `#` comments) restricting the scenes used."),
+      key_spec(
+          "scenes.labels", &C::scenes, &C::Scenes::labels,
+          "Label convention of the `label` vertex property: `nyu40` (ScanNet v2) or "
+          "`tsv:<path>` to map ScanNet ids through scannetv2-labels.combined.tsv (v1 releases).",
+          "", {}, {"nyu40", "tsv:"}),
       key_spec("scenes.apply_axis_alignment", &C::scenes, &C::Scenes::apply_axis_alignment,
-           "Apply the axisAlignment matrix of `<id>.txt` (HUMANISE does not)."),
-      key_spec("scenes.center_on_floor", &C::scenes, &C::Scenes::center_on_floor,
-           "Translate each scene by minus the mean of its floor vertices (HUMANISE's convention)."),
+               "Apply the axisAlignment matrix of `<id>.txt` (HUMANISE does not)."),
+      key_spec(
+          "scenes.center_on_floor", &C::scenes, &C::Scenes::center_on_floor,
+          "Translate each scene by minus the mean of its floor vertices (HUMANISE's convention)."),
       key_spec("scenes.max_scenes", &C::scenes, &C::Scenes::max_scenes,
-           "Use at most this many scenes, the first in sorted id order (0 = all).", "",
-           {0.0, 1.0e9}),
+               "Use at most this many scenes, the first in sorted id order (0 = all).", "",
+               {0.0, 1.0e9}),
       key_spec("scenes.export_dir", &C::scenes, &C::Scenes::export_dir,
-           "If set, every loaded scene is also written there in the ScanNet v2 layout."),
+               "If set, every loaded scene is also written there in the ScanNet v2 layout."),
       // [procedural]
       key_spec("procedural.min_room_size", &C::procedural, &C::Procedural::min_room_size,
-           "Lower bound of a procedural room's side length.", "m", {2.0, 50.0}),
+               "Lower bound of a procedural room's side length.", "m", {2.0, 50.0}),
       key_spec("procedural.max_room_size", &C::procedural, &C::Procedural::max_room_size,
-           "Upper bound of a procedural room's side length.", "m", {2.0, 50.0}),
+               "Upper bound of a procedural room's side length.", "m", {2.0, 50.0}),
       key_spec("procedural.warp_amplitude", &C::procedural, &C::Procedural::warp_amplitude,
-           "Amplitude scale of the smooth low-frequency floor warp.", "m", {0.0, 0.5}),
+               "Amplitude scale of the smooth low-frequency floor warp.", "m", {0.0, 0.5}),
       key_spec("procedural.max_tilt", &C::procedural, &C::Procedural::max_tilt,
-           "Upper bound of the floor tilt.", "rad", {0.0, 0.5}),
+               "Upper bound of the floor tilt.", "rad", {0.0, 0.5}),
       key_spec("procedural.step_probability", &C::procedural, &C::Procedural::step_probability,
-           "Probability that a room's floor has a step or ramp.", "", {0.0, 1.0}),
+               "Probability that a room's floor has a step or ramp.", "", {0.0, 1.0}),
       key_spec("procedural.noise_sigma", &C::procedural, &C::Procedural::noise_sigma,
-           "Standard deviation of the sensor noise added to vertex z.", "m", {0.0, 0.1}),
+               "Standard deviation of the sensor noise added to vertex z.", "m", {0.0, 0.1}),
       key_spec("procedural.floor_resolution", &C::procedural, &C::Procedural::floor_resolution,
-           "Spacing of the floor tessellation (floor vertices for floor refinement).", "m",
-           {0.01, 1.0}),
+               "Spacing of the floor tessellation (floor vertices for floor refinement).", "m",
+               {0.01, 1.0}),
       // [collision]
       key_spec("collision.voxel_size", &C::collision, &C::Collision::voxel_size,
-           "Edge length of the occupancy voxels.", "m", {0.002, 0.5}),
+               "Edge length of the occupancy voxels.", "m", {0.002, 0.5}),
       key_spec("collision.padding", &C::collision, &C::Collision::padding,
-           "Margin added around the scene's bounding box by the voxel grid.", "m", {0.0, 2.0}),
+               "Margin added around the scene's bounding box by the voxel grid.", "m", {0.0, 2.0}),
       key_spec("collision.column_fill", &C::collision, &C::Collision::column_fill,
-           "Mark every voxel below an occupied voxel as occupied (space under a table top is "
-           "unreachable, as in the paper's penetration loss)."),
+               "Mark every voxel below an occupied voxel as occupied (space under a table top is "
+               "unreachable, as in the paper's penetration loss)."),
       key_spec("collision.signed_distance", &C::collision, &C::Collision::signed_distance,
-           "Compute the exact Euclidean signed distance field from the occupancy."),
+               "Compute the exact Euclidean signed distance field from the occupancy."),
       // [receptacles]
       key_spec("receptacles.labels", &C::receptacles, &C::Receptacles::labels,
-           "NYU40 ids whose upward-facing surfaces can hold a small object (table 7, counter "
-           "12, desk 14, shelves 15, dresser 17, nightstand 32, cabinet 3 top only).",
-           "", {0.0, 40.0}),
+               "NYU40 ids whose upward-facing surfaces can hold a small object (table 7, counter "
+               "12, desk 14, shelves 15, dresser 17, nightstand 32, cabinet 3 top only).",
+               "", {0.0, 40.0}),
       key_spec("receptacles.max_tilt", &C::receptacles, &C::Receptacles::max_tilt,
-           "Largest angle between a receptacle face's normal and +Z.", "rad", {0.0, 1.5}),
+               "Largest angle between a receptacle face's normal and +Z.", "rad", {0.0, 1.5}),
       key_spec("receptacles.min_area", &C::receptacles, &C::Receptacles::min_area,
-           "Smallest receptacle surface patch kept.", "m^2", {0.0, 100.0}),
+               "Smallest receptacle surface patch kept.", "m^2", {0.0, 100.0}),
       key_spec("receptacles.min_height", &C::receptacles, &C::Receptacles::min_height,
-           "Lowest receptacle surface height above the floor.", "m", {0.0, 5.0}),
+               "Lowest receptacle surface height above the floor.", "m", {0.0, 5.0}),
       key_spec("receptacles.max_height", &C::receptacles, &C::Receptacles::max_height,
-           "Highest receptacle surface height above the floor.", "m", {0.0, 5.0}),
+               "Highest receptacle surface height above the floor.", "m", {0.0, 5.0}),
       // [output]
-      key_spec("output.compression", &C::output, &C::Output::compression,
-           "Deflate level of the HDF5 datasets (0 = uncompressed). Parallel HDF5 compresses only "
-           "collective writes, which mogras always uses.",
-           "", {0.0, 9.0}),
+      key_spec(
+          "output.compression", &C::output, &C::Output::compression,
+          "Deflate level of the HDF5 datasets (0 = uncompressed). Parallel HDF5 compresses only "
+          "collective writes, which mogras always uses.",
+          "", {0.0, 9.0}),
       key_spec("output.chunk_rows", &C::output, &C::Output::chunk_rows,
-           "Rows per HDF5 chunk of the per-scene tables.", "", {1.0, 1.0e7}),
+               "Rows per HDF5 chunk of the per-scene tables.", "", {1.0, 1.0e7}),
   };
 }
 
@@ -168,7 +177,8 @@ std::string nearest_key(const std::string& key) {
   std::string best;
   std::size_t best_d = std::numeric_limits<std::size_t>::max();
   for (const auto& k : schema()) {
-    const std::size_t d = std::min(edit_distance(key, k.key), edit_distance(tail(key), tail(k.key)));
+    const std::size_t d =
+        std::min(edit_distance(key, k.key), edit_distance(tail(key), tail(k.key)));
     if (d < best_d) {
       best_d = d;
       best = k.key;
@@ -179,11 +189,16 @@ std::string nearest_key(const std::string& key) {
 
 std::string type_name(ValueType t) {
   switch (t) {
-    case ValueType::boolean: return "boolean";
-    case ValueType::integer: return "integer";
-    case ValueType::real: return "number";
-    case ValueType::string: return "string";
-    case ValueType::integer_list: return "list of integers";
+    case ValueType::boolean:
+      return "boolean";
+    case ValueType::integer:
+      return "integer";
+    case ValueType::real:
+      return "number";
+    case ValueType::string:
+      return "string";
+    case ValueType::integer_list:
+      return "list of integers";
   }
   return "?";
 }
@@ -215,10 +230,14 @@ std::string format_value(const Value& v) {
         } else if constexpr (std::is_same_v<T, std::string>) {
           os << '"';
           for (char c : x) {
-            if (c == '"' || c == '\\') os << '\\' << c;
-            else if (c == '\n') os << "\\n";
-            else if (c == '\t') os << "\\t";
-            else os << c;
+            if (c == '"' || c == '\\')
+              os << '\\' << c;
+            else if (c == '\n')
+              os << "\\n";
+            else if (c == '\t')
+              os << "\\t";
+            else
+              os << c;
           }
           os << '"';
         } else {
@@ -251,8 +270,8 @@ std::string schema_markdown() {
                    (k.choices[i].back() == ':' ? "...`" : "`");
     } else if (k.min || k.max) {
       std::ostringstream r;
-      r << (k.type == ValueType::integer_list ? "items in " : "") << "[" << k.min.value_or(-INFINITY)
-        << ", " << k.max.value_or(INFINITY) << "]";
+      r << (k.type == ValueType::integer_list ? "items in " : "") << "["
+        << k.min.value_or(-INFINITY) << ", " << k.max.value_or(INFINITY) << "]";
       allowed = r.str();
     }
     os << "| `" << k.key.substr(dot + 1) << "` | " << type_name(k.type) << " | `"

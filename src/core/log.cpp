@@ -35,19 +35,35 @@ void init(int rank, int size, Level level) {
   g_size = size;
   g_level = level;
 }
-Level level() { return g_level; }
-int rank() { return g_rank; }
+Level level() {
+  return g_level;
+}
+int rank() {
+  return g_rank;
+}
 
-SceneScope::SceneScope(std::string id) : previous_(std::move(t_scene)) { t_scene = std::move(id); }
-SceneScope::~SceneScope() { t_scene = std::move(previous_); }
+SceneScope::SceneScope(std::string id) : previous_(std::move(t_scene)) {
+  t_scene = std::move(id);
+}
+SceneScope::~SceneScope() {
+  t_scene = std::move(previous_);
+}
 
-void write_info(std::string_view msg) { emit(stdout, "", msg, false); }
-void write_debug(std::string_view msg) { emit(stdout, "debug: ", msg, false); }
+void write_info(std::string_view msg) {
+  emit(stdout, "", msg, false);
+}
+void write_debug(std::string_view msg) {
+  emit(stdout, "debug: ", msg, false);
+}
 void write_warning(std::string_view msg) {
   ++g_warnings;
   emit(stderr, "warning: ", msg, true);
 }
-void write_error(std::string_view msg) { emit(stderr, "error: ", msg, true); }
-long warning_count() { return g_warnings.load(); }
+void write_error(std::string_view msg) {
+  emit(stderr, "error: ", msg, true);
+}
+long warning_count() {
+  return g_warnings.load();
+}
 
 }  // namespace mogras::log

@@ -84,7 +84,8 @@ void write_scenes(OutputReport& rep, const parallel::Comm& comm, const h5::Group
   TableWriter<SceneResult> t(comm, root.create_group("scenes"), rows, o, rep);
   using R = SceneResult;
   using I = std::int64_t;
-  t.column<I>("index", h5::one_dim, "", "catalogue index of the scene (position in sorted id order)",
+  t.column<I>("index", h5::one_dim, "",
+              "catalogue index of the scene (position in sorted id order)",
               [](const R& r, auto& v) { v.push_back(r.index); });
   t.strings("id", "scene id", [](const R& r) { return r.id; });
   t.strings("source", "folder the scene was read from, or 'procedural'",
@@ -254,8 +255,8 @@ void write_root_attributes(const h5::Group& root, const RunInfo& info, std::int6
 }  // namespace
 
 OutputReport write_run_output(const std::filesystem::path& path, const parallel::Comm& comm,
-                      const std::vector<SceneResult>& local, const RunInfo& info,
-                      const OutputOptions& options) {
+                              const std::vector<SceneResult>& local, const RunInfo& info,
+                              const OutputOptions& options) {
   // One temporary name for all ranks, chosen by rank 0. Every file-system step that only
   // rank 0 performs shares its outcome, so a failure throws on every rank instead of leaving
   // the others waiting in a collective call.
@@ -284,8 +285,10 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
     (r.skipped ? skipped : done).push_back(&r);
     all.push_back(&r);
   }
-  const std::int64_t n_done = comm.allreduce(static_cast<std::int64_t>(done.size()), parallel::Op::sum);
-  const std::int64_t n_skipped = comm.allreduce(static_cast<std::int64_t>(skipped.size()), parallel::Op::sum);
+  const std::int64_t n_done =
+      comm.allreduce(static_cast<std::int64_t>(done.size()), parallel::Op::sum);
+  const std::int64_t n_skipped =
+      comm.allreduce(static_cast<std::int64_t>(skipped.size()), parallel::Op::sum);
 
   OutputReport report;
   try {

@@ -47,8 +47,8 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   const SceneCatalog cat = build_catalog_collective(cfg, comm);
   info.catalogue_size = static_cast<std::int64_t>(cat.scenes.size());
   info.scene_source = cat.source;
-  log::info("run: ", comm.size(), " ranks x ", info.threads, " threads; ", cat.scenes.size(),
-            " ", cat.source, " scenes -> ", cfg.run.output);
+  log::info("run: ", comm.size(), " ranks x ", info.threads, " threads; ", cat.scenes.size(), " ",
+            cat.source, " scenes -> ", cfg.run.output);
 
   std::vector<double> costs;
   for (const auto& s : cat.scenes) costs.push_back(std::max(s.cost, 1.0));

@@ -75,8 +75,9 @@ SceneCatalog build_catalog_collective(const config::RunConfig& cfg, const parall
 
 scene::Scene load_scene(const SceneRef& ref, const config::RunConfig& cfg) {
   if (ref.location == "procedural") {
-    auto s = scene::build_scene(scene::make_room_spec(
-        procedural_options(cfg), static_cast<std::uint64_t>(cfg.run.seed), static_cast<int>(ref.index)));
+    auto s = scene::build_scene(scene::make_room_spec(procedural_options(cfg),
+                                                      static_cast<std::uint64_t>(cfg.run.seed),
+                                                      static_cast<int>(ref.index)));
     // The same convention as for scans read from disk (and as synth-scenes + scannet gives).
     if (cfg.scenes.center_on_floor) scene::center_on_floor(s);
     return s;

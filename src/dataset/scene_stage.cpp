@@ -62,7 +62,8 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
     r.summary = summarize_scene(s);
     r.times.load = t.seconds();
     if (s.invalid_label_count > 0)
-      log::warn(s.invalid_label_count, " vertices carry label ids outside NYU40 0..40 "
+      log::warn(s.invalid_label_count,
+                " vertices carry label ids outside NYU40 0..40 "
                 "(treated as unlabeled)");
     stage = "validate";
     if (r.summary.floor_vertices == 0)

@@ -20,9 +20,9 @@ void TriMesh::validate(const std::string& context) const {
   for (std::size_t f = 0; f < faces.size(); ++f)
     for (auto idx : faces[f])
       if (idx >= n)
-        throw InputError(context, "face " + std::to_string(f),
-                         "vertex index " + std::to_string(idx) + " out of range [0, " +
-                             std::to_string(n) + ")");
+        throw InputError(
+            context, "face " + std::to_string(f),
+            "vertex index " + std::to_string(idx) + " out of range [0, " + std::to_string(n) + ")");
   if (!colors.empty() && colors.size() != n)
     throw InputError(context, "", "color count differs from vertex count");
   if (!normals.empty() && normals.size() != n)

@@ -9,12 +9,17 @@
 namespace mogras::parallel {
 
 namespace {
-MPI_Comm as_mpi(void* h) { return reinterpret_cast<MPI_Comm>(h); }
+MPI_Comm as_mpi(void* h) {
+  return reinterpret_cast<MPI_Comm>(h);
+}
 MPI_Op as_mpi(Op op) {
   switch (op) {
-    case Op::sum: return MPI_SUM;
-    case Op::min: return MPI_MIN;
-    case Op::max: return MPI_MAX;
+    case Op::sum:
+      return MPI_SUM;
+    case Op::min:
+      return MPI_MIN;
+    case Op::max:
+      return MPI_MAX;
   }
   return MPI_SUM;
 }
@@ -40,9 +45,13 @@ Comm Comm::world() {
   return Comm(reinterpret_cast<void*>(MPI_COMM_WORLD), r, s);
 }
 
-Comm Comm::self() { return Comm(reinterpret_cast<void*>(MPI_COMM_SELF), 0, 1); }
+Comm Comm::self() {
+  return Comm(reinterpret_cast<void*>(MPI_COMM_SELF), 0, 1);
+}
 
-void Comm::barrier() const { check(MPI_Barrier(as_mpi(handle_)), "MPI_Barrier"); }
+void Comm::barrier() const {
+  check(MPI_Barrier(as_mpi(handle_)), "MPI_Barrier");
+}
 
 void Comm::abort(int code) const {
   MPI_Abort(as_mpi(handle_), code);
@@ -100,8 +109,7 @@ std::vector<std::vector<std::uint8_t>> Comm::gatherv_bytes(std::span<const std::
                                                            int root) const {
   int n = to_int_count(mine.size());
   std::vector<int> counts(rank_ == root ? size_ : 0);
-  check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, as_mpi(handle_)),
-        "MPI_Gather");
+  check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, as_mpi(handle_)), "MPI_Gather");
   std::vector<int> displs(counts.size());
   std::size_t total = 0;
   for (std::size_t r = 0; r < counts.size(); ++r) {

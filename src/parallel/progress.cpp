@@ -15,7 +15,9 @@ namespace mogras::parallel {
 
 namespace {
 constexpr int kProgressTag = 7301;
-MPI_Comm as_mpi(void* h) { return reinterpret_cast<MPI_Comm>(h); }
+MPI_Comm as_mpi(void* h) {
+  return reinterpret_cast<MPI_Comm>(h);
+}
 }  // namespace
 
 struct ProgressReporter::Impl {
@@ -35,10 +37,11 @@ struct ProgressReporter::Impl {
     const double rate = t > 0 ? static_cast<double>(global_done) / t : 0.0;
     const double eta = rate > 0 ? static_cast<double>(total - global_done) / rate : 0.0;
     char buf[160];
-    std::snprintf(buf, sizeof buf, "progress: %lld / %lld %s (%.1f%%), %.2f %s/s, elapsed %.1f s, ETA %.1f s",
-                  static_cast<long long>(global_done), static_cast<long long>(total), what.c_str(),
-                  total > 0 ? 100.0 * static_cast<double>(global_done) / static_cast<double>(total) : 100.0,
-                  rate, what.c_str(), t, eta);
+    std::snprintf(
+        buf, sizeof buf, "progress: %lld / %lld %s (%.1f%%), %.2f %s/s, elapsed %.1f s, ETA %.1f s",
+        static_cast<long long>(global_done), static_cast<long long>(total), what.c_str(),
+        total > 0 ? 100.0 * static_cast<double>(global_done) / static_cast<double>(total) : 100.0,
+        rate, what.c_str(), t, eta);
     log::info(buf);
     last_print = t;
   }
@@ -62,7 +65,8 @@ struct ProgressReporter::Impl {
 
 ProgressReporter::ProgressReporter(const Comm& comm, std::int64_t total, std::string what,
                                    double interval_s)
-    : impl_(std::make_unique<Impl>(Impl{comm, total, std::move(what), interval_s, {}, 0.0, 0, 0, {}, {}})) {}
+    : impl_(std::make_unique<Impl>(
+          Impl{comm, total, std::move(what), interval_s, {}, 0.0, 0, 0, {}, {}})) {}
 
 ProgressReporter::~ProgressReporter() {
   // finish() normally completed every request; on an exception path, free what is pending so

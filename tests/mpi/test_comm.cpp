@@ -45,7 +45,8 @@ TEST(Comm, BroadcastStringAndPod) {
 
 TEST(Comm, GathervAndAllgather) {
   auto c = Comm::world();
-  std::vector<std::uint8_t> mine(static_cast<std::size_t>(c.rank()), static_cast<std::uint8_t>(c.rank()));
+  std::vector<std::uint8_t> mine(static_cast<std::size_t>(c.rank()),
+                                 static_cast<std::uint8_t>(c.rank()));
   auto all = c.gatherv_bytes(mine);
   if (c.is_root()) {
     ASSERT_EQ(static_cast<int>(all.size()), c.size());

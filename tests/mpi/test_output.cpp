@@ -91,9 +91,11 @@ TEST(RunOutput, CatalogueOrderAndCollectiveWrites) {
     const auto ids = h5::read_strings(f.root().open_dataset("scenes/id"));
     const auto hist = h5::read_all<std::int64_t>(f.root().open_dataset("scenes/label_histogram"));
     const auto dims = h5::read_all<std::int64_t>(f.root().open_dataset("scenes/voxel_dims"));
-    const auto off = h5::read_all<std::int64_t>(f.root().open_dataset("scenes/receptacle_offset")).values;
+    const auto off =
+        h5::read_all<std::int64_t>(f.root().open_dataset("scenes/receptacle_offset")).values;
     const auto area = h5::read_all<double>(f.root().open_dataset("receptacles/area")).values;
-    const auto srow = h5::read_all<std::int64_t>(f.root().open_dataset("receptacles/scene_row")).values;
+    const auto srow =
+        h5::read_all<std::int64_t>(f.root().open_dataset("receptacles/scene_row")).values;
     std::size_t row = 0, rec = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (i % 4 == 3) continue;

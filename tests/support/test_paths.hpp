@@ -7,8 +7,12 @@
 
 namespace mogras::test {
 
-inline std::filesystem::path source_dir() { return MOGRAS_SOURCE_DIR; }
-inline std::filesystem::path shared_dir() { return MOGRAS_SHARED_DIR; }
+inline std::filesystem::path source_dir() {
+  return MOGRAS_SOURCE_DIR;
+}
+inline std::filesystem::path shared_dir() {
+  return MOGRAS_SHARED_DIR;
+}
 /// A real file under ../shared/data/real; empty path if ../shared is absent.
 inline std::filesystem::path real_file(const std::string& rel) {
   auto p = shared_dir() / "data" / "real" / rel;
@@ -27,6 +31,6 @@ inline std::filesystem::path scratch_dir() {
 }  // namespace mogras::test
 
 /// Skips the test with a clear message when a real file from ../shared is absent.
-#define MOGRAS_REQUIRE_REAL_FILE(var, rel)                                          \
-  const auto var = ::mogras::test::real_file(rel);                                  \
+#define MOGRAS_REQUIRE_REAL_FILE(var, rel)         \
+  const auto var = ::mogras::test::real_file(rel); \
   if (var.empty()) GTEST_SKIP() << "../shared/data/real/" << rel << " not present"

@@ -9,11 +9,11 @@ namespace mogras::config {
 
 struct RunConfig {
   struct Run {
-    std::int64_t seed = 1;                ///< root of every random stream
+    std::int64_t seed = 1;                 ///< root of every random stream
     std::string output = "output/run.h5";  ///< HDF5 file written at the end of the run
-    std::string on_error = "skip";        ///< "skip" a bad scene (reason recorded) or "stop"
-    bool overwrite = true;                ///< replace an existing output file on success
-    double progress_interval = 5.0;       ///< seconds between progress lines on rank 0
+    std::string on_error = "skip";         ///< "skip" a bad scene (reason recorded) or "stop"
+    bool overwrite = true;                 ///< replace an existing output file on success
+    double progress_interval = 5.0;        ///< seconds between progress lines on rank 0
   } run;
 
   struct Scenes {
@@ -29,13 +29,13 @@ struct RunConfig {
   } scenes;
 
   struct Procedural {
-    double min_room_size = 3.0;       ///< m, shorter room side lower bound
-    double max_room_size = 8.0;       ///< m, longer room side upper bound
-    double warp_amplitude = 0.02;     ///< m, amplitude scale of the low-frequency floor warp
-    double max_tilt = 0.015;          ///< rad, floor tilt upper bound
-    double step_probability = 0.3;    ///< probability that a room has a floor step or ramp
-    double noise_sigma = 0.004;       ///< m, sensor noise on vertex z
-    double floor_resolution = 0.08;   ///< m, floor tessellation spacing
+    double min_room_size = 3.0;      ///< m, shorter room side lower bound
+    double max_room_size = 8.0;      ///< m, longer room side upper bound
+    double warp_amplitude = 0.02;    ///< m, amplitude scale of the low-frequency floor warp
+    double max_tilt = 0.015;         ///< rad, floor tilt upper bound
+    double step_probability = 0.3;   ///< probability that a room has a floor step or ramp
+    double noise_sigma = 0.004;      ///< m, sensor noise on vertex z
+    double floor_resolution = 0.08;  ///< m, floor tessellation spacing
   } procedural;
 
   struct Collision {
@@ -47,15 +47,15 @@ struct RunConfig {
 
   struct Receptacles {
     std::vector<std::int64_t> labels = {7, 12, 14, 15, 17, 32, 3};  ///< NYU40 ids
-    double max_tilt = 0.2;      ///< rad between a surface normal and +Z
-    double min_area = 0.04;     ///< m^2
-    double min_height = 0.2;    ///< m above the floor
-    double max_height = 2.0;    ///< m above the floor
+    double max_tilt = 0.2;    ///< rad between a surface normal and +Z
+    double min_area = 0.04;   ///< m^2
+    double min_height = 0.2;  ///< m above the floor
+    double max_height = 2.0;  ///< m above the floor
   } receptacles;
 
   struct Output {
-    std::int64_t compression = 4;      ///< deflate level 0-9 (0 = none)
-    std::int64_t chunk_rows = 1024;    ///< rows per chunk of per-scene tables
+    std::int64_t compression = 4;    ///< deflate level 0-9 (0 = none)
+    std::int64_t chunk_rows = 1024;  ///< rows per chunk of per-scene tables
   } output;
 
   /// The effective configuration (every key, after overrides) as canonical TOML text.

@@ -66,9 +66,7 @@ class ByteReader {
   bool done() const { return pos_ == b_.size(); }
 
  private:
-  void need(std::size_t n) const {
-    MOGRAS_CHECK(pos_ + n <= b_.size(), "byte buffer truncated");
-  }
+  void need(std::size_t n) const { MOGRAS_CHECK(pos_ + n <= b_.size(), "byte buffer truncated"); }
   std::span<const std::uint8_t> b_;
   std::size_t pos_ = 0;
 };

@@ -34,18 +34,19 @@ class ConfigError : public Error {
 };
 
 namespace detail {
-[[noreturn]] void check_failed(const char* expr, const char* file, int line, const std::string& msg);
+[[noreturn]] void check_failed(const char* expr, const char* file, int line,
+                               const std::string& msg);
 }  // namespace detail
 
 }  // namespace mogras
 
-#define MOGRAS_CHECK(cond, msg)                                                       \
-  do {                                                                                \
-    if (!(cond)) {                                                                    \
-      std::ostringstream mogras_check_os_;                                            \
-      mogras_check_os_ << msg;                                                        \
+#define MOGRAS_CHECK(cond, msg)                                                          \
+  do {                                                                                   \
+    if (!(cond)) {                                                                       \
+      std::ostringstream mogras_check_os_;                                               \
+      mogras_check_os_ << msg;                                                           \
       ::mogras::detail::check_failed(#cond, __FILE__, __LINE__, mogras_check_os_.str()); \
-    }                                                                                 \
+    }                                                                                    \
   } while (0)
 
 #ifdef NDEBUG

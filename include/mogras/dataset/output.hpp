@@ -32,7 +32,7 @@ struct OutputOptions {
 /// How the datasets were really written (H5Pget_mpio_actual_io_mode of every write).
 struct OutputReport {
   int datasets = 0;
-  int collective = 0;                      ///< writes HDF5 reports as collective
+  int collective = 0;                       ///< writes HDF5 reports as collective
   std::vector<std::string> not_collective;  ///< "dataset: mode and causes"
 };
 
@@ -40,7 +40,7 @@ struct OutputReport {
 /// blocks in rank order. Writes `<path>.tmp-<stamp>` and renames it to `path` on success; on
 /// failure the temporary file is removed and `path` is untouched.
 OutputReport write_run_output(const std::filesystem::path& path, const parallel::Comm& comm,
-                      const std::vector<SceneResult>& local, const RunInfo& info,
-                      const OutputOptions& options);
+                              const std::vector<SceneResult>& local, const RunInfo& info,
+                              const OutputOptions& options);
 
 }  // namespace mogras::dataset

@@ -22,9 +22,15 @@ inline constexpr int num_classes = 41;  ///< ids 0..40
 
 /// Lower-case NYU40 class name ("unlabeled" for 0, "invalid" outside 0..40).
 std::string_view label_name(Label l);
-inline bool is_valid_label(Label l) { return l < nyu40::num_classes; }
-inline bool is_floor(Label l) { return l == nyu40::floor || l == nyu40::floor_mat; }
-inline bool is_wall(Label l) { return l == nyu40::wall || l == nyu40::window; }
+inline bool is_valid_label(Label l) {
+  return l < nyu40::num_classes;
+}
+inline bool is_floor(Label l) {
+  return l == nyu40::floor || l == nyu40::floor_mat;
+}
+inline bool is_wall(Label l) {
+  return l == nyu40::wall || l == nyu40::window;
+}
 /// Occupied for collision: everything except floor, floor mat, ceiling and unlabeled
 /// (HUMANISE's convention).
 inline bool is_collision_occupied(Label l) {

@@ -22,7 +22,7 @@ struct Scene {
   std::string id;      ///< e.g. "scene0000_00" or "proc0003_00"
   std::string source;  ///< folder or file it came from, or "procedural"
   geometry::TriMesh mesh;
-  std::vector<Label> labels;          ///< NYU40 per vertex; invalid ids replaced by 0
+  std::vector<Label> labels;            ///< NYU40 per vertex; invalid ids replaced by 0
   std::size_t invalid_label_count = 0;  ///< vertices whose label was outside 0..40
   std::vector<std::int32_t> instance;   ///< index into `instances` per vertex, -1 = none;
                                         ///< empty when the scene has no aggregation

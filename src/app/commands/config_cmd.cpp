@@ -18,7 +18,8 @@ void add_config_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<Opts>();
   cmd->add_option("CONFIG", o->file, "TOML file to validate; prints its effective configuration");
   cmd->add_option("--set", o->overrides, "Override a key: section.key=value (repeatable)");
-  cmd->add_flag("--docs", o->docs, "Print the Markdown reference of every key (docs/configuration.md)");
+  cmd->add_flag("--docs", o->docs,
+                "Print the Markdown reference of every key (docs/configuration.md)");
   cmd->callback([&ctx, o] {
     ctx.action = [&ctx, o] {
       if (!ctx.comm.is_root()) return 0;

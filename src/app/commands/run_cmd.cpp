@@ -15,8 +15,7 @@ void add_run_command(CLI::App& app, Context& ctx) {
     std::vector<std::string> overrides;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("CONFIG", o->file, "TOML configuration (see docs/configuration.md)")
-      ->required();
+  cmd->add_option("CONFIG", o->file, "TOML configuration (see docs/configuration.md)")->required();
   cmd->add_option("--set", o->overrides,
                   "Override a configuration key: section.key=value (repeatable)");
   cmd->footer(

@@ -26,7 +26,8 @@ void add_synth_scenes_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--count", o->count, "Number of rooms")->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", o->seed, "Seed (the same seed and index give the same room)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--set", o->overrides, "Override a [procedural] key, e.g. procedural.noise_sigma=0");
+  cmd->add_option("--set", o->overrides,
+                  "Override a [procedural] key, e.g. procedural.noise_sigma=0");
   cmd->callback([&ctx, o] {
     ctx.action = [&ctx, o] {
       auto overrides = o->overrides;
@@ -35,8 +36,8 @@ void add_synth_scenes_command(CLI::App& app, Context& ctx) {
       const auto opt = dataset::procedural_options(cfg);
       // Rooms are independent: ranks take every P-th one.
       for (std::int64_t i = ctx.comm.rank(); i < o->count; i += ctx.comm.size()) {
-        const auto spec = scene::make_room_spec(opt, static_cast<std::uint64_t>(o->seed),
-                                                static_cast<int>(i));
+        const auto spec =
+            scene::make_room_spec(opt, static_cast<std::uint64_t>(o->seed), static_cast<int>(i));
         const auto s = scene::build_scene(spec);
         scene::write_scannet_scene(s, o->outdir);
         log::debug("wrote ", s.id, " (", s.num_vertices(), " vertices)");

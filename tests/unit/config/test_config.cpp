@@ -119,8 +119,8 @@ TEST(Config, OverridesApplyAndValidate) {
 
 TEST(Config, CrossKeyRules) {
   EXPECT_TRUE(contains(error_of("[scenes]\nsource = \"scannet\"\n"), "scenes.root"));
-  EXPECT_TRUE(contains(
-      error_of("[procedural]\nmin_room_size = 9.0\nmax_room_size = 4.0\n"), "min_room_size"));
+  EXPECT_TRUE(contains(error_of("[procedural]\nmin_room_size = 9.0\nmax_room_size = 4.0\n"),
+                       "min_room_size"));
 }
 
 TEST(Config, MissingFileIsConfigError) {
