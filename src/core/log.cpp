@@ -18,10 +18,18 @@ void emit(std::FILE* out, std::string_view tag, std::string_view msg, bool with_
   std::string line;
   line.reserve(msg.size() + 48);
   line += "mogras";
-  if (with_rank && g_size > 1) line += "[" + std::to_string(g_rank) + "]";
+  if (with_rank && g_size > 1) {
+    line += '[';
+    line += std::to_string(g_rank);
+    line += ']';
+  }
   line += ": ";
   line += tag;
-  if (!t_scene.empty()) line += "[" + t_scene + "] ";
+  if (!t_scene.empty()) {
+    line += '[';
+    line += t_scene;
+    line += "] ";
+  }
   line += msg;
   line += '\n';
   std::lock_guard lock(g_mutex);
