@@ -57,7 +57,8 @@ SceneCatalog build_catalog_collective(const config::RunConfig& cfg, const parall
     }
   }
   comm.broadcast(error);
-  if (!error.empty()) throw InputError("", "", error);
+  // The same error on every rank: reported once, and the run ends cleanly (no abort).
+  if (!error.empty()) throw ConfigError("cannot list the scenes: " + error);
   comm.broadcast_bytes(w.bytes());
   ByteReader rd(w.bytes());
   SceneCatalog cat;

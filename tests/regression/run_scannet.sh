@@ -62,10 +62,15 @@ grep -qE "proc000[12]_00" stop.err || { echo "FAIL: error does not name the scen
 [ "$(md5sum keep.h5 | cut -d' ' -f1)" = "$before" ] || { echo "FAIL: output modified"; exit 1; }
 ls keep.h5.tmp-* 2>/dev/null && { echo "FAIL: temporary file left"; exit 1; }
 
-# A missing root is a clear error.
-if "$mogras" run "$src/input/scannet.toml" -q --set scenes.root="$work/nonexistent" \
-     --set run.output="$work/x.h5" 2> missing.err; then
-  echo "FAIL: missing root accepted"; exit 1
-fi
+# A missing root is a clear error, reported once, exit status 2 on every rank (no abort).
+set +e
+# shellcheck disable=SC2086
+$mpiexec -n 2 $preflags "$mogras" run "$src/input/scannet.toml" -q \
+  --set scenes.root="$work/nonexistent" --set run.output="$work/x.h5" 2> missing.err
+rc=$?
+set -e
+[ "$rc" -ne 0 ] || { echo "FAIL: missing root accepted"; exit 1; }
 grep -q "nonexistent" missing.err || { echo "FAIL: error does not name the folder"; cat missing.err; exit 1; }
+[ "$(grep -c "error:" missing.err)" -eq 1 ] || { echo "FAIL: error not reported exactly once"; cat missing.err; exit 1; }
+[ ! -e x.h5 ] || { echo "FAIL: output written"; exit 1; }
 echo "run_scannet: all checks passed"

@@ -26,7 +26,8 @@ struct SceneCatalog {
 /// Serial; throws InputError for a missing root/list.
 SceneCatalog build_catalog(const config::RunConfig& cfg);
 /// Rank 0 builds the catalogue and broadcasts it, so every rank sees the same list even on
-/// file systems with per-node views. Errors are raised on every rank.
+/// file systems with per-node views. An error (missing root or list) is raised on every rank
+/// as a ConfigError carrying the InputError's message.
 SceneCatalog build_catalog_collective(const config::RunConfig& cfg, const parallel::Comm& comm);
 /// Loads (or generates) one scene of the catalogue.
 scene::Scene load_scene(const SceneRef& ref, const config::RunConfig& cfg);
