@@ -58,13 +58,18 @@ void FileBytes::swap(FileBytes& o) noexcept {
   std::swap(buffer_, o.buffer_);
 }
 
-FileBytes read_file_bytes(const std::filesystem::path& path) {
+void require_regular_file(const std::filesystem::path& path) {
   const std::string file = path.string();
   std::error_code ec;
   const auto st = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(st)) throw InputError(file, "", "file not found");
   if (std::filesystem::is_directory(st))
     throw InputError(file, "", "is a directory, expected a file");
+}
+
+FileBytes read_file_bytes(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  require_regular_file(path);
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError(file, "", std::string("cannot open: ") + std::strerror(errno));
   struct FdCloser {

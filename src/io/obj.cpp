@@ -12,14 +12,14 @@
 
 #include "mogras/core/error.hpp"
 #include "mogras/io/mesh_io.hpp"
+#include "text_scan.hpp"
 
 namespace mogras::io {
 
 namespace {
 
-bool is_space(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
+using detail::is_space;
+using detail::Tokens;
 
 std::string quote(std::string_view s) {
   std::string q = "'";
@@ -31,23 +31,6 @@ std::string quote(std::string_view s) {
   if (s.size() > n) q += "...";
   return q + "'";
 }
-
-class Tokens {
- public:
-  explicit Tokens(std::string_view s) : s_(s) {}
-  bool next(std::string_view& tok) {
-    while (i_ < s_.size() && is_space(s_[i_])) ++i_;
-    if (i_ >= s_.size()) return false;
-    const std::size_t b = i_;
-    while (i_ < s_.size() && !is_space(s_[i_])) ++i_;
-    tok = s_.substr(b, i_ - b);
-    return true;
-  }
-
- private:
-  std::string_view s_;
-  std::size_t i_ = 0;
-};
 
 bool parse_double(std::string_view tok, double& out) {
   if (tok.size() > 1 && tok[0] == '+' && tok[1] != '-') tok.remove_prefix(1);

@@ -18,6 +18,7 @@
 
 #include "mogras/core/error.hpp"
 #include "mogras/io/mesh_io.hpp"
+#include "text_scan.hpp"
 
 namespace mogras::io {
 
@@ -112,28 +113,8 @@ std::string num(double v) {
   return std::string(buf, r.ptr);
 }
 
-bool is_space(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-// Splits a line on blanks.
-class Tokens {
- public:
-  explicit Tokens(std::string_view s) : s_(s) {}
-  bool next(std::string_view& tok) {
-    while (i_ < s_.size() && is_space(s_[i_])) ++i_;
-    if (i_ >= s_.size()) return false;
-    const std::size_t b = i_;
-    while (i_ < s_.size() && !is_space(s_[i_])) ++i_;
-    tok = s_.substr(b, i_ - b);
-    return true;
-  }
-  std::string_view rest() const { return s_.substr(std::min(i_, s_.size())); }
-
- private:
-  std::string_view s_;
-  std::size_t i_ = 0;
-};
+using detail::is_space;
+using detail::Tokens;
 
 std::vector<std::string_view> split(std::string_view line) {
   std::vector<std::string_view> out;
@@ -1082,11 +1063,7 @@ PlyData read_ply(const std::filesystem::path& path) {
 
 PlyData read_ply_header(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::error_code ec;
-  const auto st = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(st)) throw InputError(file, "", "file not found");
-  if (std::filesystem::is_directory(st))
-    throw InputError(file, "", "is a directory, expected a file");
+  require_regular_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(file, "", "cannot open");
   std::string buf;

@@ -45,6 +45,8 @@ class FileBytes {
 
 /// Throws InputError naming the file if it is missing, a directory or unreadable.
 FileBytes read_file_bytes(const std::filesystem::path& path);
+/// Throws InputError naming the file if it does not exist or is a directory.
+void require_regular_file(const std::filesystem::path& path);
 /// Writes `bytes` to `<path>.tmp`, then renames it to `path`; on failure removes the
 /// temporary file, leaves `path` untouched and throws Error naming the file.
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
