@@ -183,6 +183,28 @@ def main():
         z.writestr("x.npy", buf.getvalue())
         z.writestr("readme.txt", "not an array\n")
 
+    # Written to an unseekable stream: flag bit 3, sizes and CRC only in data descriptors
+    # after the data (the local headers hold zeros), deflated.
+    class Unseekable(io.RawIOBase):
+        def __init__(self, f):
+            self.f = f
+
+        def writable(self):
+            return True
+
+        def write(self, b):
+            return self.f.write(b)
+
+    with open(path("streamed.npz"), "wb") as raw:
+        with zipfile.ZipFile(Unseekable(raw), "w", compression=zipfile.ZIP_DEFLATED) as z:
+            for key, value in amass_tiny().items():
+                buf = io.BytesIO()
+                np.lib.format.write_array(buf, value)
+                with z.open(key + ".npy", "w") as m:
+                    m.write(buf.getvalue())
+    with zipfile.ZipFile(path("streamed.npz")) as z:
+        assert all(i.flag_bits & 0x08 for i in z.infolist())
+
     # Self-checks: numpy reads back what the C++ tests expect to read.
     with np.load(path("zip64.npz")) as z:
         assert np.array_equal(z["a"], np.arange(5) * 2.0)
@@ -191,6 +213,8 @@ def main():
         for k, v in zoo.items():
             assert np.array_equal(z[k], v), k
     assert np.load(path("v3.npy")).tolist() == arr.tolist()
+    with np.load(path("streamed.npz")) as z:
+        assert np.array_equal(z["poses"], amass_tiny()["poses"])
 
 
 if __name__ == "__main__":

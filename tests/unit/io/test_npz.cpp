@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/rng.hpp"
 #include "mogras/io/npy.hpp"
 #include "mogras/io/npz.hpp"
 #include "test_paths.hpp"
@@ -369,6 +370,16 @@ TEST(Npz, Zip64CentralDirectory) {
   EXPECT_EQ(z.at("b").as_int64(), (std::vector<std::int64_t>{1, 2, 3, 4}));
 }
 
+TEST(Npz, StreamedArchiveWithDataDescriptors) {
+  // Written by Python's zipfile to an unseekable stream: local headers hold zero sizes.
+  const auto z = mogras::io::read_npz(fixture("streamed.npz"));
+  EXPECT_EQ(z.at("gender").as_string(), "female");
+  EXPECT_EQ(z.at("mocap_framerate").scalar_double(), 120.0);
+  const auto pv = z.at("poses").as_double();
+  ASSERT_EQ(pv.size(), 4u * 156u);
+  for (std::size_t i = 0; i < pv.size(); ++i) EXPECT_EQ(pv[i], static_cast<double>(i) * 1e-3);
+}
+
 // ---- refused and broken archives ---------------------------------------------------------
 
 TEST(Npz, PickledObjectArrayIsRefusedOthersStillReadable) {
@@ -426,6 +437,57 @@ TEST(Npz, EveryTruncationIsAnInputError) {
       const auto p = dir / "flip.npz";
       put_bytes(p, bad);
       EXPECT_THROW(NpzReader(p).get("a"), InputError) << "flip at " << k;
+    }
+  }
+}
+
+TEST(Npz, RandomCorruptionNeverEscapesAsAnotherError) {
+  // Random byte changes anywhere in numpy's archives: the result is either a successful read
+  // or an InputError, never a crash, a hang or another exception type.
+  const auto dir = mogras::test::scratch_dir();
+  for (const char* name : {"smplx_tiny.npz", "dtypes_deflated.npz", "zip64.npz"}) {
+    const auto full = file_bytes(fixture(name));
+    mogras::Rng rng({2024, mogras::hash_string(name)});
+    int errors = 0;
+    for (int t = 0; t < 150; ++t) {
+      auto bad = full;
+      const int flips = static_cast<int>(rng.uniform_int(1, 4));
+      for (int k = 0; k < flips; ++k) {
+        // Half of the changes hit the last 300 bytes (directory and end records).
+        const std::int64_t lo =
+            rng.bernoulli(0.5) ? std::max<std::int64_t>(0, std::int64_t(full.size()) - 300) : 0;
+        const auto pos =
+            static_cast<std::size_t>(rng.uniform_int(lo, std::int64_t(full.size()) - 1));
+        bad[pos] = static_cast<std::uint8_t>(rng.next_u64());
+      }
+      const auto p = dir / "bad.npz";
+      put_bytes(p, bad);
+      try {
+        mogras::io::read_npz(p);
+      } catch (const InputError&) {
+        ++errors;
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << name << " trial " << t << ": " << e.what();
+      }
+    }
+    EXPECT_GT(errors, 50) << name;  // most corruptions must be detected
+  }
+}
+
+TEST(Npy, RandomHeaderCorruptionIsInputError) {
+  const auto good =
+      npy_image("{'descr': '<f8', 'fortran_order': False, 'shape': (3,), }", le_doubles({1, 2, 3}));
+  mogras::Rng rng(77);
+  for (int t = 0; t < 2000; ++t) {
+    auto bad = good;
+    const auto pos = static_cast<std::size_t>(rng.uniform_int(0, 10 + 56 - 1));  // magic+header
+    bad[pos] = static_cast<std::uint8_t>(rng.next_u64());
+    try {
+      const NpyArray a = mogras::io::parse_npy(bad, "f", "k");
+      EXPECT_EQ(a.raw.size(), a.size() * a.itemsize);
+    } catch (const InputError&) {
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "trial " << t << ": " << e.what();
     }
   }
 }
