@@ -361,9 +361,16 @@ T load(const std::uint8_t* p) {
   return v;
 }
 
+void check_layout(const NpyArray& a) {
+  MOGRAS_CHECK(a.raw.size() == a.size() * a.itemsize,
+               "NpyArray: " << a.raw.size() << " data bytes for " << a.size() << " elements of "
+                            << a.itemsize << " bytes");
+}
+
 // Calls f(value) for every element, with value of the stored C++ type.
 template <class F>
 void visit_numeric(const NpyArray& a, F&& f) {
+  check_layout(a);
   const std::size_t n = a.size();
   const std::uint8_t* p = a.raw.data();
   auto each = [&](auto tag) {
@@ -401,12 +408,6 @@ void visit_numeric(const NpyArray& a, F&& f) {
     default:
       a.fail("expected a numeric array, got dtype '" + a.descr() + "'");
   }
-}
-
-void check_layout(const NpyArray& a) {
-  MOGRAS_CHECK(a.raw.size() == a.size() * a.itemsize,
-               "NpyArray: " << a.raw.size() << " data bytes for " << a.size() << " elements of "
-                            << a.itemsize << " bytes");
 }
 
 std::vector<std::int64_t> checked_shape(std::vector<std::int64_t> shape, std::size_t count) {
@@ -475,6 +476,12 @@ std::size_t NpyArray::size() const {
 
 std::vector<double> NpyArray::as_double() const {
   std::vector<double> out;
+  if (kind == NpyKind::floating && itemsize == 8) {  // already the target type
+    check_layout(*this);
+    out.resize(size());
+    if (!raw.empty()) std::memcpy(out.data(), raw.data(), raw.size());
+    return out;
+  }
   out.reserve(size());
   visit_numeric(*this, [&](auto v) { out.push_back(static_cast<double>(v)); });
   return out;
@@ -482,6 +489,12 @@ std::vector<double> NpyArray::as_double() const {
 
 std::vector<float> NpyArray::as_float() const {
   std::vector<float> out;
+  if (kind == NpyKind::floating && itemsize == 4) {
+    check_layout(*this);
+    out.resize(size());
+    if (!raw.empty()) std::memcpy(out.data(), raw.data(), raw.size());
+    return out;
+  }
   out.reserve(size());
   visit_numeric(*this, [&](auto v) { out.push_back(static_cast<float>(v)); });
   return out;
@@ -489,6 +502,12 @@ std::vector<float> NpyArray::as_float() const {
 
 std::vector<std::int64_t> NpyArray::as_int64() const {
   std::vector<std::int64_t> out;
+  if (kind == NpyKind::signed_int && itemsize == 8) {
+    check_layout(*this);
+    out.resize(size());
+    if (!raw.empty()) std::memcpy(out.data(), raw.data(), raw.size());
+    return out;
+  }
   out.reserve(size());
   visit_numeric(*this, [&](auto v) {
     using T = decltype(v);
@@ -518,6 +537,7 @@ double NpyArray::scalar_double() const {
 std::vector<std::string> NpyArray::as_strings() const {
   if (kind != NpyKind::bytes && kind != NpyKind::unicode)
     fail("expected a string array (S or U), got dtype '" + descr() + "'");
+  check_layout(*this);
   const std::size_t n = size();
   std::vector<std::string> out(n);
   for (std::size_t i = 0; i < n; ++i) {
