@@ -1,0 +1,98 @@
+#pragma once
+// Floor refinement (paper section 3.2): windowed piecewise-rigid ICP of the floor-labelled
+// vertices (labels 2, 20) against the plane z = 0, blended smoothly over the whole scene.
+//
+// 1. Coarse alignment (optional): one robust plane fit of all floor vertices, applied to every
+//    vertex as an exact rigid rotation + translation (scans without axis alignment).
+// 2. Windows: square windows of side `window_size` centred on a regular grid over the floor's
+//    x-y extent (spacing <= `window_stride`). In each window with enough floor vertices, ICP
+//    against z = 0 with 3 degrees of freedom: p' = R(rx, ry) (p - c) + c + tz e_z, c the window
+//    centre on z = 0, R = exp([rx, ry, 0]x). Each iteration is a 3x3 weighted least-squares
+//    solve with Tukey or Huber weights, scale robust_scale * max(1.4826 MAD, min_sigma).
+// 3. Windows without enough floor (or degenerate or too tilted) get their transform by
+//    harmonic interpolation of their neighbours' over the window grid.
+// 4. Every vertex is moved by the bilinear partition-of-unity blend of the window transforms
+//    taken in the Lie algebra (twists in world coordinates), then the exponential map
+//    (blend = "rigid"), or by the blended floor-height correction only (blend = "vertical").
+// See docs/scenes.md, "Floor refinement".
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mogras/core/types.hpp"
+#include "mogras/scene/scene.hpp"
+
+namespace mogras::scene {
+
+struct FloorRefineOptions {
+  double window_size = 0.5;             ///< side of a square window, m (>= window_stride)
+  double window_stride = 0.25;          ///< maximal spacing of window centres, m
+  std::size_t min_floor_vertices = 50;  ///< per window, else the window is interpolated
+  int max_iterations = 20;              ///< ICP iterations per window
+  double tolerance = 1e-6;              ///< converged when every parameter change is below (m, rad)
+  std::string robust_loss = "tukey";    ///< "tukey" or "huber"
+  double robust_scale = 4.685;          ///< loss constant, multiple of sigma (Huber: 1.345)
+  double min_sigma = 1e-4;              ///< lower bound of the robust sigma, m (noiseless floors)
+  std::size_t scale_samples = 256;      ///< residuals sampled per window for the MAD
+  int scale_iterations = 3;      ///< the scale is re-estimated in the first iterations, then fixed
+  double max_tilt = 0.15;        ///< rad; a window fitted more tilted than this is interpolated
+  double min_spread = 0.15;      ///< min std of its floor points along any horizontal direction, as
+                                 ///< a fraction of min(window_size, the floor's smaller side),
+                                 ///< else the window is interpolated
+  bool coarse_alignment = true;  ///< global robust plane fit first (1 m off, 10 deg tilt)
+  double coarse_min_tilt = 0.035;  ///< rad; the coarse rotation is applied only when the
+                                   ///< global floor tilt exceeds this (a rigid misalignment)
+  std::string blend = "vertical";  ///< "vertical" (floor-height field) or "rigid" (twist blend)
+  int threads = 0;                 ///< OpenMP threads, 0 = the OpenMP default
+};
+
+/// One window: its fitted (or interpolated) transform about its centre (cx, cy, 0):
+/// p' = R(rx, ry) (p - c) + c + tz e_z, R = exp of the rotation vector (rx, ry, 0).
+struct FloorWindow {
+  Vec2d center = Vec2d::Zero();
+  double half_size = 0;
+  std::size_t floor_vertices = 0;  ///< floor vertices inside the window
+  double tz = 0, rx = 0, ry = 0;   ///< m, rad, rad
+  int iterations = 0;
+  bool converged = false;
+  bool interpolated = false;   ///< parameters from the neighbours (not enough floor, ...)
+  double rms_before = 0;       ///< RMS of the floor z in the window before (after coarse), m
+  double rms_after = 0;        ///< RMS of the residuals after the fit, m (outliers included)
+  double inlier_fraction = 0;  ///< fraction of window floor vertices with a non-zero weight
+                               ///< (Tukey) or within the loss constant (Huber)
+};
+
+/// Statistics of the z of floor-labelled vertices (labels 2, 20).
+struct FloorStats {
+  std::size_t n = 0;
+  double mean_z = 0, std_z = 0, mean_abs_z = 0;  ///< std: population standard deviation
+};
+
+struct FloorRefineResult {
+  bool applied = false;              ///< false: the scene is unchanged, see skip_reason
+  std::string skip_reason;           ///< e.g. "no floor vertices (labels 2, 20)"
+  std::vector<FloorWindow> windows;  ///< row-major: index = iy * grid_nx + ix
+  int grid_nx = 0, grid_ny = 0;
+  std::size_t interpolated_windows = 0;
+  FloorStats before, after;
+  bool coarse_applied = false;
+  Mat3d coarse_rotation = Mat3d::Identity();  ///< coarse step: p' = R p + t
+  Vec3d coarse_translation = Vec3d::Zero();
+  double coarse_tilt = 0;    ///< rad, tilt of the global floor plane (before)
+  double coarse_offset = 0;  ///< m, height of the global floor plane at the floor centroid
+  int coarse_iterations = 0;
+  std::uint64_t point_iterations = 0;  ///< floor-vertex visits over all windows and iterations
+  double seconds = 0;
+};
+
+/// Optimised: bucketed windows, OpenMP over windows and vertices. Moves every vertex of
+/// scene.mesh when applied. Results do not depend on the number of threads.
+/// Throws ConfigError on invalid options.
+FloorRefineResult refine_floor(Scene& scene, const FloorRefineOptions& opt);
+/// Reference: plain loops (every window scans every floor vertex), no OpenMP; the same
+/// results as refine_floor up to rounding (1e-12).
+FloorRefineResult refine_floor_ref(Scene& scene, const FloorRefineOptions& opt);
+/// z statistics of the floor-labelled vertices.
+FloorStats floor_stats(const Scene& scene);
+
+}  // namespace mogras::scene
