@@ -101,6 +101,8 @@ std::uint64_t sample_threshold(std::size_t n, std::size_t samples) {
   const double p = static_cast<double>(samples) / static_cast<double>(n);
   return static_cast<std::uint64_t>(p * 18446744073709551616.0);
 }
+/// Mixed into vertex ids for the coarse-fit subset, independent of the scale samples.
+constexpr std::uint32_t kCoarseSalt = 0x5bd1e995u;
 inline bool sampled(std::uint32_t id, std::uint64_t threshold) {
   return threshold == std::numeric_limits<std::uint64_t>::max() || mix64(id) < threshold;
 }
@@ -400,6 +402,8 @@ void validate_options(const FloorRefineOptions& o) {
   if (!(std::isfinite(o.min_sigma) && o.min_sigma > 0))
     bad("min_sigma", o.min_sigma, "must be a positive number of metres");
   if (o.scale_iterations < 1) bad("scale_iterations", o.scale_iterations, "must be >= 1");
+  if (o.coarse_samples < 16)
+    bad("coarse_samples", static_cast<double>(o.coarse_samples), "must be >= 16");
   if (o.scale_samples < 16)
     bad("scale_samples", static_cast<double>(o.scale_samples), "must be >= 16");
   if (o.min_floor_vertices < 3)
@@ -564,14 +568,24 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
   const int threads = ref ? 1 : (opt.threads > 0 ? opt.threads : omp_get_max_threads());
 
   FloorPoints fp;
-  for (std::size_t i = 0; i < nv; ++i)
-    if (is_floor(scene.labels[i])) {
-      const Vec3f& p = scene.mesh.vertices[i];
-      fp.id.push_back(static_cast<std::uint32_t>(i));
-      fp.x.push_back(p.x());
-      fp.y.push_back(p.y());
-      fp.z.push_back(p.z());
-    }
+  {
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < nv; ++i) count += is_floor(scene.labels[i]) ? 1u : 0u;
+    fp.id.resize(count);
+    fp.x.resize(count);
+    fp.y.resize(count);
+    fp.z.resize(count);
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < nv; ++i)
+      if (is_floor(scene.labels[i])) {
+        const Vec3f& p = scene.mesh.vertices[i];
+        fp.id[k] = static_cast<std::uint32_t>(i);
+        fp.x[k] = p.x();
+        fp.y[k] = p.y();
+        fp.z[k] = p.z();
+        ++k;
+      }
+  }
   const std::size_t nf = fp.id.size();
   res.before = stats_of(fp.z);
   res.after = res.before;
@@ -599,30 +613,33 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
     }
     c0 = Vec3d(mx / static_cast<double>(nf), my / static_cast<double>(nf), 0.0);
     const FitParams cp = fit_params(opt, false, 0.0);
-    const std::uint64_t thr = sample_threshold(nf, opt.scale_samples);
+    // The global plane from a deterministic subset of the floor (order independent).
+    const std::uint64_t sub = sample_threshold(nf, opt.coarse_samples);
+    std::vector<std::size_t> subset;
+    for (std::size_t k = 0; k < nf; ++k)
+      if (sampled(fp.id[k] ^ kCoarseSalt, sub)) subset.push_back(k);
+    const std::uint64_t thr = sample_threshold(subset.size(), opt.scale_samples);
     FitResult& fr = coarse_fit;
     if (ref) {
-      std::vector<Vec3d> pts(nf);
-      std::vector<bool> smp(nf);
-      for (std::size_t k = 0; k < nf; ++k) {
-        pts[k] = Vec3d(fp.x[k], fp.y[k], fp.z[k]) - c0;
-        smp[k] = sampled(fp.id[k], thr);
-      }
+      std::vector<Vec3d> pts;
+      std::vector<bool> smp;
+      for (std::size_t k = 0; k < nf; ++k)
+        if (sampled(fp.id[k] ^ kCoarseSalt, sub)) {
+          pts.push_back(Vec3d(fp.x[k], fp.y[k], fp.z[k]) - c0);
+          smp.push_back(sampled(fp.id[k], thr));
+        }
       fr = fit_window_ref(pts, smp, cp);
-      res.coarse_iterations = fr.iterations;
     } else {
       WindowBuffers wb;
-      wb.x.resize(nf);
-      wb.y.resize(nf);
-      wb.z = fp.z;
-      for (std::size_t k = 0; k < nf; ++k) {
-        wb.x[k] = fp.x[k] - c0.x();
-        wb.y[k] = fp.y[k] - c0.y();
-        if (sampled(fp.id[k], thr)) wb.sample.push_back(static_cast<std::uint32_t>(k));
+      for (const std::size_t k : subset) {
+        if (sampled(fp.id[k], thr)) wb.sample.push_back(static_cast<std::uint32_t>(wb.x.size()));
+        wb.x.push_back(fp.x[k] - c0.x());
+        wb.y.push_back(fp.y[k] - c0.y());
+        wb.z.push_back(fp.z[k]);
       }
       fr = fit_window(wb, cp);
-      res.coarse_iterations = fr.iterations;
     }
+    res.coarse_iterations = fr.iterations;
     if (!fr.ok)
       return skip("degenerate floor: the global robust plane fit of " + std::to_string(nf) +
                   " floor vertices failed (collinear or coincident points)");
@@ -811,9 +828,10 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
       V[v] = q.cast<float>();
     }
   } else {
+    const bool coarse = res.coarse_applied;
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t v = 0; v < nv; ++v) {
-      const Vec3d p = Rc * V[v].cast<double>() + tc;
+      const Vec3d p = coarse ? Vec3d(Rc * V[v].cast<double>() + tc) : Vec3d(V[v].cast<double>());
       int i0, j0;
       double fx, fy;
       grid_coord(p.x(), g.x0, g.dx, g.nx, i0, fx);
@@ -848,11 +866,27 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
 }  // namespace
 
 FloorStats floor_stats(const Scene& scene) {
-  std::vector<double> z;
+  FloorStats s;
   const std::size_t n = std::min(scene.labels.size(), scene.mesh.num_vertices());
+  double sum = 0, sabs = 0;
   for (std::size_t i = 0; i < n; ++i)
-    if (is_floor(scene.labels[i])) z.push_back(scene.mesh.vertices[i].z());
-  return stats_of(z);
+    if (is_floor(scene.labels[i])) {
+      const double z = scene.mesh.vertices[i].z();
+      sum += z;
+      sabs += std::abs(z);
+      ++s.n;
+    }
+  if (s.n == 0) return s;
+  s.mean_z = sum / static_cast<double>(s.n);
+  s.mean_abs_z = sabs / static_cast<double>(s.n);
+  double ss = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (is_floor(scene.labels[i])) {
+      const double d = scene.mesh.vertices[i].z() - s.mean_z;
+      ss += d * d;
+    }
+  s.std_z = std::sqrt(ss / static_cast<double>(s.n));
+  return s;
 }
 
 FloorRefineResult refine_floor(Scene& scene, const FloorRefineOptions& opt) {

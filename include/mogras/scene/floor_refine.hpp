@@ -26,24 +26,25 @@ namespace mogras::scene {
 
 struct FloorRefineOptions {
   double window_size = 0.5;             ///< side of a square window, m (>= window_stride)
-  double window_stride = 0.25;          ///< maximal spacing of window centres, m
+  double window_stride = 0.35;          ///< maximal spacing of window centres, m
   std::size_t min_floor_vertices = 50;  ///< per window, else the window is interpolated
   int max_iterations = 20;              ///< ICP iterations per window
   double tolerance = 1e-6;              ///< converged when every parameter change is below (m, rad)
   std::string robust_loss = "tukey";    ///< "tukey" or "huber"
   double robust_scale = 4.685;          ///< loss constant, multiple of sigma (Huber: 1.345)
   double min_sigma = 1e-4;              ///< lower bound of the robust sigma, m (noiseless floors)
-  std::size_t scale_samples = 256;      ///< residuals sampled per window for the MAD
-  int scale_iterations = 3;      ///< the scale is re-estimated in the first iterations, then fixed
-  double max_tilt = 0.15;        ///< rad; a window fitted more tilted than this is interpolated
-  double min_spread = 0.15;      ///< min std of its floor points along any horizontal direction, as
-                                 ///< a fraction of min(window_size, the floor's smaller side),
-                                 ///< else the window is interpolated
-  bool coarse_alignment = true;  ///< global robust plane fit first (1 m off, 10 deg tilt)
-  double coarse_min_tilt = 0.035;  ///< rad; the coarse rotation is applied only when the
-                                   ///< global floor tilt exceeds this (a rigid misalignment)
-  std::string blend = "vertical";  ///< "vertical" (floor-height field) or "rigid" (twist blend)
-  int threads = 0;                 ///< OpenMP threads, 0 = the OpenMP default
+  std::size_t scale_samples = 128;      ///< residuals sampled per window for the MAD
+  int scale_iterations = 2;  ///< the scale is re-estimated in the first iterations, then fixed
+  double max_tilt = 0.15;    ///< rad; a window fitted more tilted than this is interpolated
+  double min_spread = 0.15;  ///< min std of its floor points along any horizontal direction, as
+                             ///< a fraction of min(window_size, the floor's smaller side),
+                             ///< else the window is interpolated
+  std::size_t coarse_samples = 20000;  ///< floor vertices (a fixed subset) for the global fit
+  bool coarse_alignment = true;        ///< global robust plane fit first (1 m off, 10 deg tilt)
+  double coarse_min_tilt = 0.035;      ///< rad; the coarse rotation is applied only when the
+                                       ///< global floor tilt exceeds this (a rigid misalignment)
+  std::string blend = "vertical";      ///< "vertical" (floor-height field) or "rigid" (twist blend)
+  int threads = 0;                     ///< OpenMP threads, 0 = the OpenMP default
 };
 
 /// One window: its fitted (or interpolated) transform about its centre (cx, cy, 0):

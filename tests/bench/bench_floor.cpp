@@ -1,0 +1,79 @@
+// Floor refinement: whole-scene time of refine_floor on a ~300k-vertex procedural room (9 x 8 m,
+// fine floor) at 1 and 2 threads, and the ICP throughput (floor-vertex visits per second per
+// core over all windows and iterations). Also a default-density room (~50k vertices).
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+
+#include "mogras/scene/floor_refine.hpp"
+#include "mogras/scene/procedural.hpp"
+
+using namespace mogras;
+using namespace mogras::scene;
+
+namespace {
+
+// A 9 x 8 m room with a 1.7 cm floor grid: about 300k vertices (printed by the benchmark).
+const Scene& large_room() {
+  static const Scene s = [] {
+    ProceduralOptions po;
+    po.room_x = {9.0, 9.0};
+    po.room_y = {8.0, 8.0};
+    po.floor_spacing = 0.017;
+    return build_scene(make_room_spec(po, 1, 0));
+  }();
+  return s;
+}
+
+const Scene& default_room() {
+  static const Scene s = build_scene(make_room_spec(ProceduralOptions{}, 1, 1));
+  return s;
+}
+
+void run(benchmark::State& state, const Scene& scene, const std::string& blend) {
+  FloorRefineOptions o;
+  o.threads = int(state.range(0));
+  o.blend = blend;
+  Scene s = scene;
+  double total_s = 0, visits = 0;
+  std::size_t windows = 0, floor = 0;
+  for (auto _ : state) {
+    s.mesh.vertices = scene.mesh.vertices;  // not timed: manual time is the refinement's own
+    const FloorRefineResult r = refine_floor(s, o);
+    if (!r.applied) state.SkipWithError(r.skip_reason.c_str());
+    state.SetIterationTime(r.seconds);
+    total_s += r.seconds;
+    visits += double(r.point_iterations);
+    windows = r.windows.size();
+    floor = r.before.n;
+  }
+  state.counters["vertices"] = double(scene.num_vertices());
+  state.counters["floor_vertices"] = double(floor);
+  state.counters["windows"] = double(windows);
+  state.counters["visits_per_s_per_core"] = visits / total_s / double(state.range(0));
+  state.counters["vertices_per_s"] =
+      double(scene.num_vertices()) * double(state.iterations()) / total_s;
+}
+
+void BM_RefineFloor300k(benchmark::State& state) {
+  run(state, large_room(), "vertical");
+}
+BENCHMARK(BM_RefineFloor300k)->Arg(1)->Arg(2)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+void BM_RefineFloor300kRigid(benchmark::State& state) {
+  run(state, large_room(), "rigid");
+}
+BENCHMARK(BM_RefineFloor300kRigid)->Arg(1)->Arg(2)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+void BM_RefineFloorDefaultRoom(benchmark::State& state) {
+  run(state, default_room(), "vertical");
+}
+BENCHMARK(BM_RefineFloorDefaultRoom)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
