@@ -564,6 +564,7 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
   MOGRAS_CHECK(scene.labels.size() == nv, "scene " << scene.id << ": " << scene.labels.size()
                                                    << " labels for " << nv << " vertices");
   MOGRAS_CHECK(nv < std::numeric_limits<std::uint32_t>::max(), "scene too large");
+  scene.mesh.validate(scene.source.empty() ? scene.id : scene.source);  // finite coordinates
   const bool ref = impl == Impl::reference;
   const int threads = ref ? 1 : (opt.threads > 0 ? opt.threads : omp_get_max_threads());
 

@@ -2,8 +2,9 @@
 // Floor refinement (paper section 3.2): windowed piecewise-rigid ICP of the floor-labelled
 // vertices (labels 2, 20) against the plane z = 0, blended smoothly over the whole scene.
 //
-// 1. Coarse alignment (optional): one robust plane fit of all floor vertices, applied to every
-//    vertex as an exact rigid rotation + translation (scans without axis alignment).
+// 1. Coarse alignment (optional): one robust plane fit of the floor; when its tilt exceeds
+//    coarse_min_tilt it is removed from every vertex by an exact rigid motion (scans without
+//    axis alignment).
 // 2. Windows: square windows of side `window_size` centred on a regular grid over the floor's
 //    x-y extent (spacing <= `window_stride`). In each window with enough floor vertices, ICP
 //    against z = 0 with 3 degrees of freedom: p' = R(rx, ry) (p - c) + c + tz e_z, c the window
@@ -11,9 +12,9 @@
 //    solve with Tukey or Huber weights, scale robust_scale * max(1.4826 MAD, min_sigma).
 // 3. Windows without enough floor (or degenerate or too tilted) get their transform by
 //    harmonic interpolation of their neighbours' over the window grid.
-// 4. Every vertex is moved by the bilinear partition-of-unity blend of the window transforms
-//    taken in the Lie algebra (twists in world coordinates), then the exponential map
-//    (blend = "rigid"), or by the blended floor-height correction only (blend = "vertical").
+// 4. Every vertex is moved by the bilinear partition-of-unity blend of the window transforms:
+//    blend = "vertical" (default) subtracts the blended window floor planes from z;
+//    blend = "rigid" applies the exponential of the blended twists (Lie algebra).
 // See docs/scenes.md, "Floor refinement".
 #include <cstdint>
 #include <string>

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <vector>
@@ -152,7 +153,7 @@ TEST(FloorRefine, InvalidOptionsAreConfigErrors) {
   expect_bad([](FloorRefineOptions& o) { o.min_floor_vertices = 2; });
 }
 
-TEST(FloorRefine, NoFloorLabelIsSkippedWithAReasonAndLeavesTheSceneUnchanged) {
+TEST(FloorRefine, NoFloorFewFloorOrDegenerateFloorIsSkippedWithAReason) {
   Scene s = synthetic(2, 2, 0.125, [](double x, double) { return 0.1 + 0.02 * x; });
   for (auto& l : s.labels)
     if (is_floor(l)) l = nyu40::wall;
@@ -170,6 +171,20 @@ TEST(FloorRefine, NoFloorLabelIsSkippedWithAReasonAndLeavesTheSceneUnchanged) {
   EXPECT_FALSE(r.applied);
   EXPECT_NE(r.skip_reason.find("only 10 floor vertices"), std::string::npos) << r.skip_reason;
   EXPECT_EQ(s.mesh.vertices, before);
+  // Floor vertices on one line: the plane is undetermined.
+  Scene line = synthetic(
+      4, 0.0625, 0.0625, [](double, double) { return 0.0; }, false);
+  for (std::size_t v = 0; v < line.num_vertices(); ++v)
+    if (line.mesh.vertices[v].y() > 0) line.labels[v] = nyu40::wall;
+  for (auto* fn : {&refine_floor, &refine_floor_ref}) {
+    const FloorRefineResult rl = (*fn)(line, FloorRefineOptions{});
+    EXPECT_FALSE(rl.applied);
+    EXPECT_NE(rl.skip_reason.find("degenerate floor"), std::string::npos) << rl.skip_reason;
+  }
+  // A non-finite coordinate is an error naming the scene, not garbage.
+  Scene bad = synthetic(2, 2, 0.125, [](double, double) { return 0.0; });
+  bad.mesh.vertices[7].z() = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(refine_floor(bad, FloorRefineOptions{}), Error);
 }
 
 // z = x/64 + y/128 + 1/8 on a 1/16 m grid: every coordinate is exact in float, so one window
