@@ -16,5 +16,6 @@ struct Context {
 void add_run_command(CLI::App& app, Context& ctx);
 void add_config_command(CLI::App& app, Context& ctx);
 void add_synth_scenes_command(CLI::App& app, Context& ctx);
+void add_refine_floor_command(CLI::App& app, Context& ctx);
 
 }  // namespace mogras::app

@@ -136,6 +136,10 @@ void check_consistency(const RunConfig& c, const std::string& origin) {
     fail("procedural.min_room_size (" + format_value(c.procedural.min_room_size) +
          ") must not exceed procedural.max_room_size (" + format_value(c.procedural.max_room_size) +
          ")");
+  if (c.floor.window_size < c.floor.window_stride)
+    fail("floor.window_size (" + format_value(c.floor.window_size) +
+         ") must not be smaller than floor.window_stride (" + format_value(c.floor.window_stride) +
+         "): windows would leave gaps");
   if (c.receptacles.min_height >= c.receptacles.max_height)
     fail("receptacles.min_height must be below receptacles.max_height");
   if (c.scenes.source == "scannet" && c.scenes.root.empty())

@@ -108,6 +108,45 @@ std::vector<KeySpec> make_schema() {
       key_spec("procedural.floor_resolution", &C::procedural, &C::Procedural::floor_resolution,
                "Spacing of the floor tessellation (floor vertices for floor refinement).", "m",
                {0.01, 1.0}),
+      // [floor]
+      key_spec("floor.enabled", &C::floor, &C::Floor::enabled,
+               "Refine the floor (windowed piecewise-rigid ICP, paper section 3.2) before the "
+               "collision fields and receptacles are computed."),
+      key_spec("floor.window_size", &C::floor, &C::Floor::window_size,
+               "Side of the square sliding windows; must not be smaller than floor.window_stride.",
+               "m", {0.1, 100.0}),
+      key_spec("floor.window_stride", &C::floor, &C::Floor::window_stride,
+               "Largest spacing of the window centres (windows overlap when stride < size).", "m",
+               {0.05, 100.0}),
+      key_spec("floor.min_floor_vertices", &C::floor, &C::Floor::min_floor_vertices,
+               "Floor vertices a window needs to be fitted; windows with fewer are interpolated "
+               "from their neighbours.",
+               "", {3.0, 1.0e9}),
+      key_spec("floor.max_iterations", &C::floor, &C::Floor::max_iterations,
+               "ICP iterations per window (each a 3x3 robust least-squares solve).", "",
+               {1.0, 1000.0}),
+      key_spec("floor.tolerance", &C::floor, &C::Floor::tolerance,
+               "A window has converged when every parameter changes by less than this "
+               "(m for t_z, rad for R_x, R_y).",
+               "", {1e-12, 1e-1}),
+      key_spec("floor.robust_loss", &C::floor, &C::Floor::robust_loss,
+               "Robust weights of the ICP residuals.", "", {}, {"tukey", "huber"}),
+      key_spec("floor.robust_scale", &C::floor, &C::Floor::robust_scale,
+               "Loss constant in units of the robust sigma 1.4826 MAD (Tukey 4.685, Huber "
+               "1.345 for 95% efficiency).",
+               "", {0.5, 50.0}),
+      key_spec("floor.max_tilt", &C::floor, &C::Floor::max_tilt,
+               "A window fitted more tilted than this is treated as a failed fit and "
+               "interpolated.",
+               "rad", {0.001, 1.5}),
+      key_spec("floor.coarse_alignment", &C::floor, &C::Floor::coarse_alignment,
+               "First fit one robust plane to all floor vertices and apply it rigidly (scans "
+               "without axis alignment can be a metre off and tilted by degrees)."),
+      key_spec("floor.blend", &C::floor, &C::Floor::blend,
+               "How window transforms are applied between window centres: `vertical` applies "
+               "the partition-of-unity blend of the windows' floor-height corrections; `rigid` "
+               "blends the 3-DOF twists and moves every vertex by the blended rigid motion.",
+               "", {}, {"vertical", "rigid"}),
       // [collision]
       key_spec("collision.voxel_size", &C::collision, &C::Collision::voxel_size,
                "Edge length of the occupancy voxels.", "m", {0.002, 0.5}),

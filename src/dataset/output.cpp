@@ -121,6 +121,42 @@ void write_scenes(OutputReport& rep, const parallel::Comm& comm, const h5::Group
   t.column<double>("translation", 3, "m",
                    "translation applied on load (minus the mean floor vertex when centring)",
                    [](const R& r, auto& v) { append(v, r.summary.translation); });
+  t.column<std::int8_t>("floor_refined", h5::one_dim, "",
+                        "1 if the floor refinement was applied (floor.enabled)",
+                        [](const R& r, auto& v) { v.push_back(r.floor.applied); });
+  t.column<std::int8_t>("floor_coarse_applied", h5::one_dim, "",
+                        "1 if the coarse global plane alignment was applied",
+                        [](const R& r, auto& v) { v.push_back(r.floor.coarse_applied); });
+  t.column<double>("floor_coarse_tilt", h5::one_dim, "rad", "tilt of the global floor plane",
+                   [](const R& r, auto& v) { v.push_back(r.floor.coarse_tilt); });
+  t.column<double>("floor_coarse_offset", h5::one_dim, "m",
+                   "height of the global floor plane at the floor centroid",
+                   [](const R& r, auto& v) { v.push_back(r.floor.coarse_offset); });
+  t.column<I>("floor_window_grid", 2, "", "window grid size (nx, ny)", [](const R& r, auto& v) {
+    v.push_back(r.floor.grid_nx);
+    v.push_back(r.floor.grid_ny);
+  });
+  t.column<I>("floor_interpolated_windows", h5::one_dim, "",
+              "windows whose transform was interpolated from neighbours",
+              [](const R& r, auto& v) { v.push_back(r.floor.interpolated_windows); });
+  t.column<double>("refined_floor_z_mean", h5::one_dim, "m",
+                   "mean z of floor vertices after refinement",
+                   [](const R& r, auto& v) { v.push_back(r.floor.after_z_mean); });
+  t.column<double>("refined_floor_z_std", h5::one_dim, "m",
+                   "standard deviation of floor-vertex z after refinement",
+                   [](const R& r, auto& v) { v.push_back(r.floor.after_z_std); });
+  t.column<double>("refined_floor_abs_z_mean", h5::one_dim, "m",
+                   "mean |z| of floor vertices after refinement",
+                   [](const R& r, auto& v) { v.push_back(r.floor.after_abs_z_mean); });
+  I local_windows = 0;
+  for (const auto* r : rows) local_windows += static_cast<I>(r->floor_windows.size());
+  I wrunning = comm.exscan(local_windows);
+  t.column<I>("floor_window_offset", h5::one_dim, "",
+              "row of the scene's first window in /floor_windows",
+              [&wrunning](const R& r, auto& v) {
+                v.push_back(wrunning);
+                wrunning += static_cast<I>(r.floor_windows.size());
+              });
   t.column<double>("voxel_size", h5::one_dim, "m", "edge of the occupancy voxels",
                    [](const R& r, auto& v) { v.push_back(r.collision.voxel_size); });
   t.column<double>("voxel_origin", 3, "m", "min corner of the voxel grid",
@@ -196,6 +232,58 @@ void write_receptacles(OutputReport& rep, const parallel::Comm& comm, const h5::
                    [](const R& r, auto& v) { append(v, r.row->bbox_max); });
 }
 
+struct WindowRef {
+  const SceneResult* scene;
+  std::int64_t scene_row;
+  const FloorWindowRow* row;
+};
+
+void write_floor_windows(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
+                         const std::vector<const SceneResult*>& scenes, const OutputOptions& o) {
+  const std::int64_t first_row = comm.exscan(static_cast<std::int64_t>(scenes.size()));
+  std::vector<WindowRef> refs;
+  for (std::size_t i = 0; i < scenes.size(); ++i)
+    for (const auto& w : scenes[i]->floor_windows)
+      refs.push_back({scenes[i], first_row + static_cast<std::int64_t>(i), &w});
+  std::vector<const WindowRef*> rows;
+  for (const auto& r : refs) rows.push_back(&r);
+  TableWriter<WindowRef> t(comm, root.create_group("floor_windows"), rows, o, rep);
+  using R = WindowRef;
+  using I = std::int64_t;
+  h5::write_attribute(t.group(), "description",
+                      "floor refinement windows, row-major over each scene's window grid "
+                      "(index = iy * nx + ix); transform p' = R(rx, ry) (p - c) + c + tz e_z "
+                      "about the centre c = (cx, cy, 0)");
+  t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
+              [](const R& r, auto& v) { v.push_back(r.scene_row); });
+  t.column<double>("center", 2, "m", "window centre (x, y)",
+                   [](const R& r, auto& v) { append(v, r.row->center); });
+  t.column<double>("half_size", h5::one_dim, "m", "half the window side",
+                   [](const R& r, auto& v) { v.push_back(r.row->half_size); });
+  t.column<I>("floor_vertices", h5::one_dim, "", "floor vertices inside the window",
+              [](const R& r, auto& v) { v.push_back(r.row->floor_vertices); });
+  t.column<double>("tz", h5::one_dim, "m", "vertical translation",
+                   [](const R& r, auto& v) { v.push_back(r.row->tz); });
+  t.column<double>("rx", h5::one_dim, "rad", "rotation about +X (through the centre)",
+                   [](const R& r, auto& v) { v.push_back(r.row->rx); });
+  t.column<double>("ry", h5::one_dim, "rad", "rotation about +Y (through the centre)",
+                   [](const R& r, auto& v) { v.push_back(r.row->ry); });
+  t.column<std::int32_t>("iterations", h5::one_dim, "", "ICP iterations",
+                         [](const R& r, auto& v) { v.push_back(r.row->iterations); });
+  t.column<std::int8_t>("converged", h5::one_dim, "", "1 if the ICP met the tolerance",
+                        [](const R& r, auto& v) { v.push_back(r.row->converged); });
+  t.column<std::int8_t>("interpolated", h5::one_dim, "",
+                        "1 if the transform was interpolated from neighbours",
+                        [](const R& r, auto& v) { v.push_back(r.row->interpolated); });
+  t.column<double>("rms_before", h5::one_dim, "m", "RMS floor z in the window before the fit",
+                   [](const R& r, auto& v) { v.push_back(r.row->rms_before); });
+  t.column<double>("rms_after", h5::one_dim, "m", "RMS residual after the fit",
+                   [](const R& r, auto& v) { v.push_back(r.row->rms_after); });
+  t.column<double>("inlier_fraction", h5::one_dim, "1",
+                   "fraction of window floor vertices with a non-zero robust weight",
+                   [](const R& r, auto& v) { v.push_back(r.row->inlier_fraction); });
+}
+
 void write_skipped(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                    const std::vector<const SceneResult*>& rows, const OutputOptions& o) {
   TableWriter<SceneResult> t(comm, root.create_group("skipped"), rows, o, rep);
@@ -205,7 +293,8 @@ void write_skipped(OutputReport& rep, const parallel::Comm& comm, const h5::Grou
   t.strings("id", "scene id", [](const R& r) { return r.id; });
   t.strings("source", "folder the scene was read from, or 'procedural'",
             [](const R& r) { return r.source; });
-  t.strings("stage", "pipeline stage that failed (load, validate, collision, receptacles, export)",
+  t.strings("stage",
+            "pipeline stage that failed (load, validate, floor, collision, receptacles, export)",
             [](const R& r) { return r.skip_stage; });
   t.strings("reason", "error message naming the file, the place and what was expected",
             [](const R& r) { return r.skip_reason; });
@@ -226,6 +315,8 @@ void write_timing(OutputReport& rep, const parallel::Comm& comm, const h5::Group
                          [](const R& r, auto& v) { v.push_back(r.times.threads); });
   t.column<double>("load", h5::one_dim, "s", "load and summary time",
                    [](const R& r, auto& v) { v.push_back(r.times.load); });
+  t.column<double>("floor", h5::one_dim, "s", "floor refinement",
+                   [](const R& r, auto& v) { v.push_back(r.times.floor); });
   t.column<double>("collision", h5::one_dim, "s", "voxelisation, column fill and distance field",
                    [](const R& r, auto& v) { v.push_back(r.times.collision); });
   t.column<double>("receptacles", h5::one_dim, "s", "receptacle extraction",
@@ -298,6 +389,7 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
       write_root_attributes(root, info, n_done, n_skipped);
       write_scenes(report, comm, root, done, options);
       write_receptacles(report, comm, root, done, options);
+      write_floor_windows(report, comm, root, done, options);
       write_skipped(report, comm, root, skipped, options);
       write_timing(report, comm, root, all, options);
     }

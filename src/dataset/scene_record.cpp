@@ -59,6 +59,8 @@ void serialize(const SceneResult& r, std::vector<std::uint8_t>& out) {
   w.put(r.skip_stage);
   w.put(r.skip_reason);
   w.put(r.summary);
+  w.put(r.floor);
+  w.put(r.floor_windows);
   w.put(r.collision);
   w.put(r.receptacles);
   w.put(r.times);
@@ -77,6 +79,8 @@ std::vector<SceneResult> deserialize_results(std::span<const std::uint8_t> bytes
     rd.get(r.skip_stage);
     rd.get(r.skip_reason);
     r.summary = rd.get<SceneSummary>();
+    r.floor = rd.get<FloorSummary>();
+    rd.get(r.floor_windows);
     r.collision = rd.get<CollisionSummary>();
     rd.get(r.receptacles);
     r.times = rd.get<StageTimes>();

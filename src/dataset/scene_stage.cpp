@@ -9,6 +9,7 @@
 #include "mogras/core/timer.hpp"
 #include "mogras/dataset/stage_options.hpp"
 #include "mogras/scene/collision.hpp"
+#include "mogras/scene/floor_refine.hpp"
 #include "mogras/scene/receptacles.hpp"
 #include "mogras/scene/scannet.hpp"
 
@@ -40,6 +41,39 @@ CollisionSummary summarize(const scene::CollisionFields& f) {
   return c;
 }
 
+void record_floor(const scene::FloorRefineResult& fr, SceneResult& r) {
+  auto& f = r.floor;
+  f.applied = 1;
+  f.coarse_applied = fr.coarse_applied ? 1 : 0;
+  f.grid_nx = fr.grid_nx;
+  f.grid_ny = fr.grid_ny;
+  f.interpolated_windows = static_cast<std::int64_t>(fr.interpolated_windows);
+  f.coarse_tilt = fr.coarse_tilt;
+  f.coarse_offset = fr.coarse_offset;
+  f.after_vertices = static_cast<std::int64_t>(fr.after.n);
+  f.after_z_mean = fr.after.mean_z;
+  f.after_z_std = fr.after.std_z;
+  f.after_abs_z_mean = fr.after.mean_abs_z;
+  f.point_iterations = static_cast<std::int64_t>(fr.point_iterations);
+  r.floor_windows.clear();
+  for (const auto& w : fr.windows) {
+    FloorWindowRow row;
+    row.center = {w.center.x(), w.center.y()};
+    row.half_size = w.half_size;
+    row.floor_vertices = static_cast<std::int64_t>(w.floor_vertices);
+    row.tz = w.tz;
+    row.rx = w.rx;
+    row.ry = w.ry;
+    row.iterations = w.iterations;
+    row.converged = w.converged ? 1 : 0;
+    row.interpolated = w.interpolated ? 1 : 0;
+    row.rms_before = w.rms_before;
+    row.rms_after = w.rms_after;
+    row.inlier_fraction = w.inlier_fraction;
+    r.floor_windows.push_back(row);
+  }
+}
+
 }  // namespace
 
 SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int rank) {
@@ -54,7 +88,7 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
   std::string stage = "load";
   try {
     Stopwatch t;
-    const scene::Scene s = load_scene(ref, cfg);
+    scene::Scene s = load_scene(ref, cfg);
     s.mesh.validate(ref.location);
     MOGRAS_CHECK(s.labels.size() == s.mesh.num_vertices(),
                  "label count " << s.labels.size() << " differs from vertex count "
@@ -69,6 +103,17 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
     if (r.summary.floor_vertices == 0)
       throw SceneRejected("no floor vertices (NYU40 labels 2 floor, 20 floor mat)");
     if (r.summary.num_faces == 0) throw SceneRejected("mesh has no faces");
+
+    if (cfg.floor.enabled) {
+      stage = "floor";
+      t.reset();
+      const auto fr = scene::refine_floor(s, floor_options(cfg));
+      if (!fr.applied) throw SceneRejected("floor refinement: " + fr.skip_reason);
+      record_floor(fr, r);
+      // The stored warp described the scene as loaded; the refined scene no longer has it.
+      s.floor_truth.reset();
+      r.times.floor = t.seconds();
+    }
 
     stage = "collision";
     t.reset();
@@ -105,6 +150,7 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
     r.skip_stage = stage;
     r.skip_reason = e.what();
     r.receptacles.clear();
+    r.floor_windows.clear();
   }
   r.times.total = total.seconds();
   return r;

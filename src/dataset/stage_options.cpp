@@ -26,6 +26,22 @@ scene::ScanNetOptions scannet_options(const config::RunConfig& cfg) {
   return o;
 }
 
+scene::FloorRefineOptions floor_options(const config::RunConfig& cfg) {
+  const auto& f = cfg.floor;
+  scene::FloorRefineOptions o;
+  o.window_size = f.window_size;
+  o.window_stride = f.window_stride;
+  o.min_floor_vertices = static_cast<std::size_t>(f.min_floor_vertices);
+  o.max_iterations = static_cast<int>(f.max_iterations);
+  o.tolerance = f.tolerance;
+  o.robust_loss = f.robust_loss;
+  o.robust_scale = f.robust_scale;
+  o.max_tilt = f.max_tilt;
+  o.coarse_alignment = f.coarse_alignment;
+  o.blend = f.blend;
+  return o;
+}
+
 scene::CollisionOptions collision_options(const config::RunConfig& cfg) {
   scene::CollisionOptions o;
   o.voxel_size = cfg.collision.voxel_size;

@@ -11,3 +11,9 @@ add_test(NAME e2e.scannet_roundtrip_and_bad_input
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_scannet)
 set_tests_properties(e2e.scannet_roundtrip_and_bad_input PROPERTIES LABELS e2e TIMEOUT 600
                      PROCESSORS 2 ENVIRONMENT "OMP_NUM_THREADS=1")
+add_test(NAME e2e.refine_floor
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_refine_floor.sh $<TARGET_FILE:mogras>
+                 ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_refine_floor)
+set_tests_properties(e2e.refine_floor PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2
+                     ENVIRONMENT "OMP_NUM_THREADS=1")

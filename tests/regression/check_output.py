@@ -95,6 +95,26 @@ def check_file(path, expect_scenes=None, expect_skipped=None):
         check(np.all(np.isin(r["label"][:], [7, 12, 14, 15, 17, 32, 3])) or "labels = [7" not in cfg,
               "receptacle with a label outside the configured set")
 
+    if "floor_windows" in f:
+        w = f["floor_windows"]
+        grid = s["floor_window_grid"][:]
+        per_scene = grid.prod(axis=1)
+        nw = int(per_scene.sum())
+        for name, ds in w.items():
+            check(ds.shape[0] == nw, f"/floor_windows/{name} has {ds.shape[0]} rows, expected {nw}")
+        woff = s["floor_window_offset"][:]
+        check(np.array_equal(woff, np.concatenate([[0], np.cumsum(per_scene)[:-1]]) if n else woff),
+              "floor_window_offset is not the exclusive prefix sum of the window counts")
+        if nw:
+            wrows = w["scene_row"][:]
+            check(np.array_equal(wrows, np.repeat(np.arange(n), per_scene)), "window scene_row mismatch")
+            interp = np.bincount(wrows, weights=w["interpolated"][:], minlength=n)
+            check(np.array_equal(interp, s["floor_interpolated_windows"][:]),
+                  "floor_interpolated_windows != interpolated windows")
+        refined = s["floor_refined"][:] == 1
+        check(np.all(s["refined_floor_abs_z_mean"][:][refined] <= s["floor_abs_z_mean"][:][refined] + 1e-4),
+              "floor refinement made a floor worse")
+
     sk = f["skipped"]
     for name, ds in sk.items():
         check(ds.shape[0] == k, f"/skipped/{name} has {ds.shape[0]} rows, expected {k}")

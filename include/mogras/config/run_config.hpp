@@ -35,8 +35,22 @@ struct RunConfig {
     double max_tilt = 0.015;         ///< rad, floor tilt upper bound
     double step_probability = 0.3;   ///< probability that a room has a floor step or ramp
     double noise_sigma = 0.004;      ///< m, sensor noise on vertex z
-    double floor_resolution = 0.08;  ///< m, floor tessellation spacing
+    double floor_resolution = 0.05;  ///< m, floor tessellation spacing
   } procedural;
+
+  struct Floor {
+    bool enabled = true;          ///< refine the floor before the collision fields
+    double window_size = 0.5;     ///< m
+    double window_stride = 0.35;  ///< m
+    std::int64_t min_floor_vertices = 50;
+    std::int64_t max_iterations = 20;
+    double tolerance = 1e-6;            ///< m, rad
+    std::string robust_loss = "tukey";  ///< "tukey" or "huber"
+    double robust_scale = 4.685;        ///< loss constant in units of the robust sigma
+    double max_tilt = 0.15;             ///< rad
+    bool coarse_alignment = true;
+    std::string blend = "vertical";  ///< "vertical" or "rigid"
+  } floor;
 
   struct Collision {
     double voxel_size = 0.02;     ///< m

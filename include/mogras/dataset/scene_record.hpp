@@ -26,6 +26,27 @@ struct SceneSummary {
 /// Label histogram, floor statistics (z of floor-labelled vertices) and bounds of a scene.
 SceneSummary summarize_scene(const scene::Scene& s);
 
+/// Floor refinement of the scene (all zeros when disabled or not applicable).
+struct FloorSummary {
+  std::int8_t applied = 0, coarse_applied = 0;
+  std::int64_t grid_nx = 0, grid_ny = 0, interpolated_windows = 0;
+  double coarse_tilt = 0, coarse_offset = 0;  ///< rad, m
+  std::int64_t after_vertices = 0;
+  double after_z_mean = 0, after_z_std = 0, after_abs_z_mean = 0;  ///< m
+  std::int64_t point_iterations = 0;
+};
+
+/// One window of the floor refinement (scene/floor_refine.hpp: FloorWindow).
+struct FloorWindowRow {
+  std::array<double, 2> center{};
+  double half_size = 0;
+  std::int64_t floor_vertices = 0;
+  double tz = 0, rx = 0, ry = 0;
+  std::int32_t iterations = 0;
+  std::int8_t converged = 0, interpolated = 0;
+  double rms_before = 0, rms_after = 0, inlier_fraction = 0;
+};
+
 struct CollisionSummary {
   double voxel_size = 0;
   std::array<double, 3> origin{};
@@ -43,7 +64,7 @@ struct ReceptacleRow {
 };
 
 struct StageTimes {
-  double load = 0, collision = 0, receptacles = 0, total = 0;  ///< seconds
+  double load = 0, floor = 0, collision = 0, receptacles = 0, total = 0;  ///< seconds
   std::int32_t rank = 0, threads = 1;
 };
 
@@ -53,7 +74,9 @@ struct SceneResult {
   std::string id, source;
   bool skipped = false;
   std::string skip_stage, skip_reason;
-  SceneSummary summary;
+  SceneSummary summary;  ///< of the scene as loaded (before floor refinement)
+  FloorSummary floor;
+  std::vector<FloorWindowRow> floor_windows;
   CollisionSummary collision;
   std::vector<ReceptacleRow> receptacles;
   StageTimes times;
