@@ -525,6 +525,12 @@ std::size_t fill_invalid(const Grid& g, const std::vector<char>& valid, std::vec
   return nw - nv;
 }
 
+/// Cell of the window grid containing coordinate x (clamped to the grid).
+inline int cell_index(double x, double x0, double d, int n) {
+  const double t = std::floor((x - x0) / d);
+  return t < 0 ? 0 : (t > n - 1 ? n - 1 : static_cast<int>(t));
+}
+
 /// Grid coordinate of x (clamped) -> lower index and fraction for the bilinear weights.
 inline void grid_coord(double x, double x0, double d, int n, int& i0, double& f) {
   if (n == 1) {
@@ -672,6 +678,7 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
   std::vector<FitResult> fits(nw);
   const FitParams wp = fit_params(opt, true, g.extent);
 
+  Stopwatch window_clock;
   if (ref) {
     for (std::size_t k = 0; k < nw; ++k) {
       const int i = static_cast<int>(k % g.nx), j = static_cast<int>(k / g.nx);
@@ -695,8 +702,9 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
     std::vector<std::uint32_t> start(nw + 1, 0), order(nf);
     std::vector<std::uint32_t> cell(nf);
     for (std::size_t m = 0; m < nf; ++m) {
-      const int ci = std::clamp(static_cast<int>(std::floor((fp.x[m] - g.x0) / g.dx)), 0, g.nx - 1);
-      const int cj = std::clamp(static_cast<int>(std::floor((fp.y[m] - g.y0) / g.dy)), 0, g.ny - 1);
+      const int ci = cell_index(fp.x[m], g.x0, g.dx, g.nx);
+      const int cj = cell_index(fp.y[m], g.y0, g.dy, g.ny);
+
       cell[m] = static_cast<std::uint32_t>(cj) * static_cast<std::uint32_t>(g.nx) +
                 static_cast<std::uint32_t>(ci);
       ++start[cell[m] + 1];
@@ -706,8 +714,6 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
       std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
       for (std::size_t m = 0; m < nf; ++m) order[fill[cell[m]]++] = static_cast<std::uint32_t>(m);
     }
-    const int reach_x = static_cast<int>(std::ceil(g.half / g.dx)) + 1;
-    const int reach_y = static_cast<int>(std::ceil(g.half / g.dy)) + 1;
 #pragma omp parallel num_threads(threads)
     {
       WindowBuffers wb;
@@ -721,8 +727,14 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
         wb.z.clear();
         wb.sample.clear();
         ids.clear();
-        for (int b = std::max(0, j - reach_y); b <= std::min(g.ny - 1, j + reach_y); ++b)
-          for (int a = std::max(0, i - reach_x); a <= std::min(g.nx - 1, i + reach_x); ++a) {
+        // The cells meeting the window (the cell index is monotone in x, so every point
+        // inside the window is in one of them).
+        const int a0 = cell_index(c.x() - g.half, g.x0, g.dx, g.nx),
+                  a1 = cell_index(c.x() + g.half, g.x0, g.dx, g.nx),
+                  b0 = cell_index(c.y() - g.half, g.y0, g.dy, g.ny),
+                  b1 = cell_index(c.y() + g.half, g.y0, g.dy, g.ny);
+        for (int b = b0; b <= b1; ++b)
+          for (int a = a0; a <= a1; ++a) {
             const std::size_t cc = static_cast<std::size_t>(b) * g.nx + a;
             for (std::uint32_t s = start[cc]; s < start[cc + 1]; ++s) {
               const std::uint32_t m = order[s];
@@ -744,6 +756,8 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
       }
     }
   }
+
+  res.seconds_windows = window_clock.seconds();
 
   // 3. Window transforms as world twists; interpolation of the invalid windows.
   std::vector<Twist> tw(nw);

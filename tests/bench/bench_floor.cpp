@@ -35,7 +35,7 @@ void run(benchmark::State& state, const Scene& scene, const std::string& blend) 
   o.threads = int(state.range(0));
   o.blend = blend;
   Scene s = scene;
-  double total_s = 0, visits = 0;
+  double total_s = 0, window_s = 0, visits = 0;
   std::size_t windows = 0, floor = 0;
   for (auto _ : state) {
     s.mesh.vertices = scene.mesh.vertices;  // not timed: manual time is the refinement's own
@@ -43,6 +43,7 @@ void run(benchmark::State& state, const Scene& scene, const std::string& blend) 
     if (!r.applied) state.SkipWithError(r.skip_reason.c_str());
     state.SetIterationTime(r.seconds);
     total_s += r.seconds;
+    window_s += r.seconds_windows;
     visits += double(r.point_iterations);
     windows = r.windows.size();
     floor = r.before.n;
@@ -50,9 +51,11 @@ void run(benchmark::State& state, const Scene& scene, const std::string& blend) 
   state.counters["vertices"] = double(scene.num_vertices());
   state.counters["floor_vertices"] = double(floor);
   state.counters["windows"] = double(windows);
-  state.counters["visits_per_s_per_core"] = visits / total_s / double(state.range(0));
-  state.counters["vertices_per_s"] =
-      double(scene.num_vertices()) * double(state.iterations()) / total_s;
+  // ICP throughput: floor-vertex visits (over all windows and iterations) per second of the
+  // window phase, per core.
+  state.counters["icp_visits_per_s_per_core"] = visits / window_s / double(state.range(0));
+  state.counters["window_phase_ms"] = 1e3 * window_s / double(state.iterations());
+  state.counters["visits_per_refine"] = visits / double(state.iterations());
 }
 
 void BM_RefineFloor300k(benchmark::State& state) {

@@ -84,7 +84,8 @@ struct FloorRefineResult {
   double coarse_offset = 0;  ///< m, height of the global floor plane at the floor centroid
   int coarse_iterations = 0;
   std::uint64_t point_iterations = 0;  ///< floor-vertex visits over all windows and iterations
-  double seconds = 0;
+  double seconds = 0;                  ///< the whole refinement
+  double seconds_windows = 0;          ///< the window fits (gather + ICP) only
 };
 
 /// Optimised: bucketed windows, OpenMP over windows and vertices. Moves every vertex of
