@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -107,6 +108,7 @@ void finalize(BodyModel& m) {
   check_hand("hands_componentsr", m.hands_components_r, "hands_meanr", m.hands_mean_r);
 
   SkinInfluences& s = m.influences;
+  s.width = 0;
   s.offsets.assign(1, 0);
   s.joints.clear();
   s.weights.clear();
@@ -117,6 +119,19 @@ void finalize(BodyModel& m) {
         s.weights.push_back(m.weights(v, j));
       }
     s.offsets.push_back(static_cast<std::uint32_t>(s.joints.size()));
+    s.width = std::max(s.width, int(s.offsets[std::size_t(v) + 1] - s.offsets[std::size_t(v)]));
+  }
+  s.padded_joints.clear();
+  s.padded_weights.clear();
+  if (s.width <= SkinInfluences::kMaxPaddedInfluences) {
+    const auto w = std::size_t(s.width);
+    s.padded_joints.assign(std::size_t(V) * w, 0);
+    s.padded_weights.assign(std::size_t(V) * w, 0.0);
+    for (std::size_t v = 0; v < std::size_t(V); ++v)
+      for (std::uint32_t e = s.offsets[v]; e < s.offsets[v + 1]; ++e) {
+        s.padded_joints[v * w + (e - s.offsets[v])] = s.joints[e];
+        s.padded_weights[v * w + (e - s.offsets[v])] = s.weights[e];
+      }
   }
 }
 
@@ -221,16 +236,20 @@ ShapedBody shape_body(const BodyModel& m, std::span<const double> betas,
                         << " expression coefficients given, the model has " << ne);
   ShapedBody s;
   s.vertices = m.v_template;
-  const Eigen::Index V = m.v_template.rows();
-  Eigen::VectorXd offset = Eigen::VectorXd::Zero(3 * V);
-  if (!betas.empty())
-    offset += m.shapedirs.leftCols(static_cast<Eigen::Index>(betas.size())) *
-              Eigen::Map<const Eigen::VectorXd>(betas.data(), Eigen::Index(betas.size()));
-  if (!expression.empty())
-    offset += m.shapedirs.middleCols(nb, static_cast<Eigen::Index>(expression.size())) *
-              Eigen::Map<const Eigen::VectorXd>(expression.data(), Eigen::Index(expression.size()));
-  if (!betas.empty() || !expression.empty())
-    s.vertices += Eigen::Map<const RowMatX3d>(offset.data(), V, 3);
+  // v_shaped[v, c] += shapedirs[3 v + c, :n] . betas + shapedirs[3 v + c, nb : nb + e] . expr
+  if (!betas.empty() || !expression.empty()) {
+    const Eigen::Index rows = m.shapedirs.rows(), cols = m.shapedirs.cols();
+    const double* sd = m.shapedirs.data();
+    double* out = s.vertices.data();
+    for (Eigen::Index r = 0; r < rows; ++r) {
+      const double* row = sd + r * cols;
+      double acc = 0.0;
+      for (std::size_t i = 0; i < betas.size(); ++i) acc += row[i] * betas[i];
+      for (std::size_t i = 0; i < expression.size(); ++i)
+        acc += row[nb + Eigen::Index(i)] * expression[i];
+      out[r] += acc;
+    }
+  }
   const RowMatX3d J = m.J_regressor * s.vertices;
   s.joints.resize(static_cast<std::size_t>(J.rows()));
   for (Eigen::Index j = 0; j < J.rows(); ++j) s.joints[static_cast<std::size_t>(j)] = J.row(j);
@@ -285,13 +304,70 @@ std::vector<Vec3d> pose_joints(const BodyModel& model, const BodyPose& pose) {
 
 namespace {
 
-// The blended transform of vertex v and its posed position.
+// The blended transform of vertex v and its posed position (CSR: any number of influences).
 inline Vec3d skin_vertex(const SkinInfluences& in, const std::vector<Mat34d>& A, std::size_t v,
                          const Vec3d& x) {
   Mat34d M = Mat34d::Zero();
   for (std::uint32_t i = in.offsets[v]; i < in.offsets[v + 1]; ++i)
     M += in.weights[i] * A[in.joints[i]];
   return M.leftCols<3>() * x + M.col(3);
+}
+
+// The same over the padded influences, K per vertex, without branches. Padding adds 0 * A_0,
+// so the result equals skin_vertex's up to the rounding of the
+// summation order.
+template <int K>
+inline Vec3d skin_vertex_padded(const SkinInfluences& in, const std::vector<Mat34d>& A,
+                                std::size_t v, const Vec3d& x) {
+  const std::uint16_t* j = in.padded_joints.data() + v * K;
+  const double* w = in.padded_weights.data() + v * K;
+  // M = sum_i w_i A_i over the 12 column-major entries, then M [x; 1].
+  double M[12];
+  const double* a0 = A[j[0]].data();
+  for (int t = 0; t < 12; ++t) M[t] = w[0] * a0[t];
+  for (int i = 1; i < K; ++i) {
+    const double* ai = A[j[i]].data();
+    for (int t = 0; t < 12; ++t) M[t] += w[i] * ai[t];
+  }
+  return Vec3d(M[0] * x[0] + M[3] * x[1] + M[6] * x[2] + M[9],
+               M[1] * x[0] + M[4] * x[1] + M[7] * x[2] + M[10],
+               M[2] * x[0] + M[5] * x[1] + M[8] * x[2] + M[11]);
+}
+
+// Calls f(skin) with skin(v, x) the fastest skinning kernel for the model.
+template <class F>
+void with_skinning(const SkinInfluences& in, const std::vector<Mat34d>& A, F&& f) {
+  const auto padded = [&]<int K>() {
+    f([&](std::size_t v, const Vec3d& x) { return skin_vertex_padded<K>(in, A, v, x); });
+  };
+  switch (in.padded_joints.empty() ? 0 : in.width) {
+    case 1:
+      padded.template operator()<1>();
+      break;
+    case 2:
+      padded.template operator()<2>();
+      break;
+    case 3:
+      padded.template operator()<3>();
+      break;
+    case 4:
+      padded.template operator()<4>();
+      break;
+    case 5:
+      padded.template operator()<5>();
+      break;
+    case 6:
+      padded.template operator()<6>();
+      break;
+    case 7:
+      padded.template operator()<7>();
+      break;
+    case 8:
+      padded.template operator()<8>();
+      break;
+    default:
+      f([&](std::size_t v, const Vec3d& x) { return skin_vertex(in, A, v, x); });
+  }
 }
 
 void check_ready(const BodyModel& m, const ShapedBody& s) {
@@ -306,37 +382,42 @@ void pose_vertices(const BodyModel& m, const ShapedBody& s, const Kinematics& k,
   check_ready(m, s);
   const Eigen::Index V = m.v_template.rows();
   out.resize(V, 3);
+  Eigen::VectorXd offset;
   if (m.posedirs.size() > 0) {
     const Eigen::Map<const Eigen::VectorXd> f(k.pose_feature.data(),
                                               Eigen::Index(k.pose_feature.size()));
-    const Eigen::VectorXd offset = m.posedirs * f;
-    for (Eigen::Index v = 0; v < V; ++v) {
-      const Vec3d x = s.vertices.row(v).transpose() + offset.segment<3>(3 * v);
-      out.row(v) = skin_vertex(m.influences, k.skinning, std::size_t(v), x).transpose();
-    }
-    return;
+    offset = m.posedirs * f;
   }
-  for (Eigen::Index v = 0; v < V; ++v)
-    out.row(v) =
-        skin_vertex(m.influences, k.skinning, std::size_t(v), s.vertices.row(v).transpose())
-            .transpose();
+  with_skinning(m.influences, k.skinning, [&](auto&& skin) {
+    if (offset.size() > 0) {
+      for (Eigen::Index v = 0; v < V; ++v)
+        out.row(v) = skin(std::size_t(v), s.vertices.row(v).transpose() + offset.segment<3>(3 * v))
+                         .transpose();
+    } else {
+      for (Eigen::Index v = 0; v < V; ++v)
+        out.row(v) = skin(std::size_t(v), s.vertices.row(v).transpose()).transpose();
+    }
+  });
 }
 
 void pose_vertices(const BodyModel& m, const ShapedBody& s, const Kinematics& k,
                    std::span<const std::uint32_t> indices, RowMatX3d& out) {
   check_ready(m, s);
   const auto V = static_cast<std::uint32_t>(m.v_template.rows());
+  for (std::uint32_t v : indices)
+    MOGRAS_CHECK(v < V, "vertex index " << v << " out of range (" << V << " vertices)");
   out.resize(Eigen::Index(indices.size()), 3);
   const bool blend = m.posedirs.size() > 0;
   const Eigen::Map<const Eigen::VectorXd> f(k.pose_feature.data(),
                                             Eigen::Index(k.pose_feature.size()));
-  for (std::size_t i = 0; i < indices.size(); ++i) {
-    const std::uint32_t v = indices[i];
-    MOGRAS_CHECK(v < V, "vertex index " << v << " out of range (" << V << " vertices)");
-    Vec3d x = s.vertices.row(v).transpose();
-    if (blend) x += m.posedirs.middleRows(3 * Eigen::Index(v), 3) * f;
-    out.row(Eigen::Index(i)) = skin_vertex(m.influences, k.skinning, v, x).transpose();
-  }
+  with_skinning(m.influences, k.skinning, [&](auto&& skin) {
+    for (std::size_t i = 0; i < indices.size(); ++i) {
+      const std::uint32_t v = indices[i];
+      Vec3d x = s.vertices.row(v).transpose();
+      if (blend) x += m.posedirs.middleRows(3 * Eigen::Index(v), 3) * f;
+      out.row(Eigen::Index(i)) = skin(v, x).transpose();
+    }
+  });
 }
 
 RowMatX3d pose_vertices(const BodyModel& model, const BodyPose& pose) {

@@ -46,6 +46,13 @@ void joint_jacobian(const BodyModel& model, const Kinematics& kin, PosedPoints& 
 void vertex_jacobian(const BodyModel& model, const ShapedBody& shaped, const Kinematics& kin,
                      std::span<const std::uint32_t> indices, PosedPoints& out);
 
+/// Reference implementation of vertex_jacobian (any number of joints, plain accumulation
+/// along each influence's ancestor chain); vertex_jacobian uses it for models of more than
+/// 64 joints.
+void vertex_jacobian_reference(const BodyModel& model, const ShapedBody& shaped,
+                               const Kinematics& kin, std::span<const std::uint32_t> indices,
+                               PosedPoints& out);
+
 /// Convenience: shape, forward kinematics and the Jacobian of an SMPL-X pose.
 PosedPoints joints_with_jacobian(const BodyModel& model, const BodyPose& pose);
 PosedPoints vertices_with_jacobian(const BodyModel& model, const BodyPose& pose,

@@ -29,11 +29,17 @@ using RowMatXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 using SparseRowMatd = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 using Mat34d = Eigen::Matrix<double, 3, 4>;
 
-/// Per-vertex non-zero skinning weights (CSR), built by finalize() from `weights`.
+/// Per-vertex non-zero skinning weights, built by finalize() from `weights`: CSR, and the
+/// same padded to a fixed width (the most influences of any vertex; padding has weight 0 on
+/// joint 0) for branch-free skinning when width <= kMaxPaddedInfluences.
 struct SkinInfluences {
+  static constexpr int kMaxPaddedInfluences = 8;
   std::vector<std::uint32_t> offsets;  ///< V + 1
   std::vector<std::uint16_t> joints;
   std::vector<double> weights;
+  int width = 0;                             ///< max influences per vertex
+  std::vector<std::uint16_t> padded_joints;  ///< V * width, if width <= kMaxPaddedInfluences
+  std::vector<double> padded_weights;
 };
 
 /// A body model in the SMPL-X .npz layout. Fill the arrays, then call finalize().

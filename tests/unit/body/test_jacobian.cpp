@@ -137,6 +137,31 @@ TEST(Jacobian, VerticesMatchCentralDifferencesWithAndWithoutPoseBlendShapes) {
   }
 }
 
+TEST(Jacobian, OptimisedMatchesReference) {
+  for (bool posedirs : {false, true}) {
+    SyntheticOptions o;
+    o.num_vertices = 700;
+    o.posedirs = posedirs;
+    const BodyModel m = make_synthetic_model(o);
+    const ShapedBody s = shape_body(m, std::vector<double>{0.2, 0.4});
+    std::vector<std::uint32_t> idx;
+    for (std::uint32_t v = 0; v < 700; v += 3) idx.push_back(v);
+    for (const FullPose& p : test_poses()) {
+      Kinematics k;
+      forward_kinematics(m, s, p, k);
+      PosedPoints fast, ref;
+      vertex_jacobian(m, s, k, idx, fast);
+      vertex_jacobian_reference(m, s, k, idx, ref);
+      EXPECT_EQ(fast.jacobian.offsets, ref.jacobian.offsets);
+      EXPECT_EQ(fast.jacobian.joints, ref.jacobian.joints);
+      ASSERT_EQ(fast.jacobian.blocks.size(), ref.jacobian.blocks.size());
+      for (std::size_t b = 0; b < ref.jacobian.blocks.size(); ++b)
+        EXPECT_LT((fast.jacobian.blocks[b] - ref.jacobian.blocks[b]).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT((fast.positions - ref.positions).cwiseAbs().maxCoeff(), 1e-13);
+    }
+  }
+}
+
 TEST(Jacobian, BatchedEqualsSingle) {
   SyntheticOptions o;
   o.num_vertices = 500;
