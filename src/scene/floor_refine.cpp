@@ -570,28 +570,51 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
   MOGRAS_CHECK(scene.labels.size() == nv, "scene " << scene.id << ": " << scene.labels.size()
                                                    << " labels for " << nv << " vertices");
   MOGRAS_CHECK(nv < std::numeric_limits<std::uint32_t>::max(), "scene too large");
-  scene.mesh.validate(scene.source.empty() ? scene.id : scene.source);  // finite coordinates
   const bool ref = impl == Impl::reference;
   const int threads = ref ? 1 : (opt.threads > 0 ? opt.threads : omp_get_max_threads());
+  {
+    // Finite coordinates (the first bad vertex is named, whatever the thread count).
+    std::size_t bad = nv;
+#pragma omp parallel for reduction(min : bad) schedule(static) num_threads(threads)
+    for (std::size_t i = 0; i < nv; ++i)
+      if (!scene.mesh.vertices[i].allFinite()) bad = std::min(bad, i);
+    if (bad < nv)
+      throw InputError(scene.source.empty() ? scene.id : scene.source,
+                       "vertex " + std::to_string(bad), "finite coordinates");
+  }
 
   FloorPoints fp;
   {
-    std::size_t count = 0;
-    for (std::size_t i = 0; i < nv; ++i) count += is_floor(scene.labels[i]) ? 1u : 0u;
+    // Floor vertices in index order: counts per fixed chunk, prefix sums, parallel copy.
+    constexpr std::size_t kChunks = 64;
+    const std::size_t chunk = (nv + kChunks - 1) / kChunks;
+    std::vector<std::size_t> offset(kChunks + 1, 0);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t c = 0; c < kChunks; ++c) {
+      std::size_t n = 0;
+      for (std::size_t i = c * chunk; i < std::min(nv, (c + 1) * chunk); ++i)
+        n += is_floor(scene.labels[i]) ? 1u : 0u;
+      offset[c + 1] = n;
+    }
+    for (std::size_t c = 0; c < kChunks; ++c) offset[c + 1] += offset[c];
+    const std::size_t count = offset[kChunks];
     fp.id.resize(count);
     fp.x.resize(count);
     fp.y.resize(count);
     fp.z.resize(count);
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < nv; ++i)
-      if (is_floor(scene.labels[i])) {
-        const Vec3f& p = scene.mesh.vertices[i];
-        fp.id[k] = static_cast<std::uint32_t>(i);
-        fp.x[k] = p.x();
-        fp.y[k] = p.y();
-        fp.z[k] = p.z();
-        ++k;
-      }
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t c = 0; c < kChunks; ++c) {
+      std::size_t k = offset[c];
+      for (std::size_t i = c * chunk; i < std::min(nv, (c + 1) * chunk); ++i)
+        if (is_floor(scene.labels[i])) {
+          const Vec3f& p = scene.mesh.vertices[i];
+          fp.id[k] = static_cast<std::uint32_t>(i);
+          fp.x[k] = p.x();
+          fp.y[k] = p.y();
+          fp.z[k] = p.z();
+          ++k;
+        }
+    }
   }
   const std::size_t nf = fp.id.size();
   res.before = stats_of(fp.z);
@@ -701,14 +724,14 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
     // Bucket the floor points by grid cell (counting sort, index order within a cell).
     std::vector<std::uint32_t> start(nw + 1, 0), order(nf);
     std::vector<std::uint32_t> cell(nf);
+#pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t m = 0; m < nf; ++m) {
       const int ci = cell_index(fp.x[m], g.x0, g.dx, g.nx);
       const int cj = cell_index(fp.y[m], g.y0, g.dy, g.ny);
-
       cell[m] = static_cast<std::uint32_t>(cj) * static_cast<std::uint32_t>(g.nx) +
                 static_cast<std::uint32_t>(ci);
-      ++start[cell[m] + 1];
     }
+    for (std::size_t m = 0; m < nf; ++m) ++start[cell[m] + 1];
     for (std::size_t k = 0; k < nw; ++k) start[k + 1] += start[k];
     {
       std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
