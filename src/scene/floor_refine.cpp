@@ -572,30 +572,25 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, Impl impl)
   MOGRAS_CHECK(nv < std::numeric_limits<std::uint32_t>::max(), "scene too large");
   const bool ref = impl == Impl::reference;
   const int threads = ref ? 1 : (opt.threads > 0 ? opt.threads : omp_get_max_threads());
-  {
-    // Finite coordinates (the first bad vertex is named, whatever the thread count).
-    std::size_t bad = nv;
-#pragma omp parallel for reduction(min : bad) schedule(static) num_threads(threads)
-    for (std::size_t i = 0; i < nv; ++i)
-      if (!scene.mesh.vertices[i].allFinite()) bad = std::min(bad, i);
-    if (bad < nv)
-      throw InputError(scene.source.empty() ? scene.id : scene.source,
-                       "vertex " + std::to_string(bad), "finite coordinates");
-  }
-
   FloorPoints fp;
   {
     // Floor vertices in index order: counts per fixed chunk, prefix sums, parallel copy.
     constexpr std::size_t kChunks = 64;
     const std::size_t chunk = (nv + kChunks - 1) / kChunks;
     std::vector<std::size_t> offset(kChunks + 1, 0);
-#pragma omp parallel for schedule(static) num_threads(threads)
+    std::size_t bad = nv;  // the first vertex with a non-finite coordinate
+#pragma omp parallel for schedule(static) reduction(min : bad) num_threads(threads)
     for (std::size_t c = 0; c < kChunks; ++c) {
       std::size_t n = 0;
-      for (std::size_t i = c * chunk; i < std::min(nv, (c + 1) * chunk); ++i)
+      for (std::size_t i = c * chunk; i < std::min(nv, (c + 1) * chunk); ++i) {
         n += is_floor(scene.labels[i]) ? 1u : 0u;
+        if (!scene.mesh.vertices[i].allFinite()) bad = std::min(bad, i);
+      }
       offset[c + 1] = n;
     }
+    if (bad < nv)
+      throw InputError(scene.source.empty() ? scene.id : scene.source,
+                       "vertex " + std::to_string(bad), "finite coordinates");
     for (std::size_t c = 0; c < kChunks; ++c) offset[c + 1] += offset[c];
     const std::size_t count = offset[kChunks];
     fp.id.resize(count);
