@@ -228,13 +228,19 @@ std::vector<double> hand_pca_from_pose(const BodyModel& model, Side side,
 
 ShapedBody shape_body(const BodyModel& m, std::span<const double> betas,
                       std::span<const double> expression) {
+  ShapedBody s;
+  shape_body(m, betas, expression, s);
+  return s;
+}
+
+void shape_body(const BodyModel& m, std::span<const double> betas,
+                std::span<const double> expression, ShapedBody& s) {
   const int nb = m.num_betas(), ne = m.num_expression();
   MOGRAS_CHECK(betas.size() <= static_cast<std::size_t>(nb),
                m.source << ": " << betas.size() << " betas given, the model has " << nb);
   MOGRAS_CHECK(expression.size() <= static_cast<std::size_t>(ne),
                m.source << ": " << expression.size()
                         << " expression coefficients given, the model has " << ne);
-  ShapedBody s;
   s.vertices = m.v_template;
   // v_shaped[v, c] += shapedirs[3 v + c, :n] . betas + shapedirs[3 v + c, nb : nb + e] . expr
   if (!betas.empty() || !expression.empty()) {
@@ -250,10 +256,13 @@ ShapedBody shape_body(const BodyModel& m, std::span<const double> betas,
       out[r] += acc;
     }
   }
-  const RowMatX3d J = m.J_regressor * s.vertices;
-  s.joints.resize(static_cast<std::size_t>(J.rows()));
-  for (Eigen::Index j = 0; j < J.rows(); ++j) s.joints[static_cast<std::size_t>(j)] = J.row(j);
-  return s;
+  s.joints.resize(static_cast<std::size_t>(m.J_regressor.rows()));
+  for (Eigen::Index j = 0; j < m.J_regressor.outerSize(); ++j) {
+    Vec3d acc = Vec3d::Zero();
+    for (SparseRowMatd::InnerIterator it(m.J_regressor, j); it; ++it)
+      acc += it.value() * s.vertices.row(it.col()).transpose();
+    s.joints[static_cast<std::size_t>(j)] = acc;
+  }
 }
 
 void forward_kinematics(const BodyModel& m, const ShapedBody& shaped, const FullPose& pose,
@@ -441,12 +450,19 @@ RowMatX3d pose_vertices(const BodyModel& model, const BodyPose& pose,
 
 std::vector<RowMatX3d> pose_vertices_batch(const BodyModel& model, const ShapedBody& shaped,
                                            std::span<const FullPose> poses) {
+  std::vector<RowMatX3d> out;
+  pose_vertices_batch(model, shaped, poses, out);
+  return out;
+}
+
+void pose_vertices_batch(const BodyModel& model, const ShapedBody& shaped,
+                         std::span<const FullPose> poses, std::vector<RowMatX3d>& out) {
   check_ready(model, shaped);
   for (const FullPose& p : poses)
     MOGRAS_CHECK(p.rotations.size() == model.parents.size(),
                  "pose has " << p.rotations.size() << " rotations, the model "
                              << model.parents.size() << " joints");
-  std::vector<RowMatX3d> out(poses.size());
+  out.resize(poses.size());
   const auto n = static_cast<std::int64_t>(poses.size());
 #pragma omp parallel
   {
@@ -457,7 +473,6 @@ std::vector<RowMatX3d> pose_vertices_batch(const BodyModel& model, const ShapedB
       pose_vertices(model, shaped, k, out[std::size_t(i)]);
     }
   }
-  return out;
 }
 
 std::vector<RowMatX3d> pose_vertices_batch(const BodyModel& model,
@@ -479,10 +494,11 @@ std::vector<RowMatX3d> pose_vertices_batch(const BodyModel& model,
 #pragma omp parallel
   {
     Kinematics k;
+    ShapedBody s;
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < n; ++i) {
       const BodyPose& p = poses[std::size_t(i)];
-      const ShapedBody s = shape_body(model, p.betas, p.expression);
+      shape_body(model, p.betas, p.expression, s);
       forward_kinematics(model, s, full_pose(p), k);
       pose_vertices(model, s, k, out[std::size_t(i)]);
     }

@@ -76,8 +76,25 @@ void BM_PoseAllVertices(benchmark::State& state) {
 }
 BENCHMARK(BM_PoseAllVertices)->ArgName("posedirs")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
-// Shape blend (10 betas) + joint regression + kinematics + all vertices (the BodyPose API).
+// Shape blend (10 betas) + joint regression + kinematics + all vertices, storage reused.
 void BM_ShapeAndPoseAllVertices(benchmark::State& state) {
+  const BodyModel& m = model(false);
+  const std::vector<double> betas{0.5, -0.3, 0.2, 0.1, 0.0, 0.4, -0.2, 0.3, 0.1, -0.1};
+  const FullPose p = some_pose(3);
+  ShapedBody s;
+  Kinematics k;
+  RowMatX3d out;
+  for (auto _ : state) {
+    shape_body(m, betas, {}, s);
+    forward_kinematics(m, s, p, k);
+    pose_vertices(m, s, k, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_ShapeAndPoseAllVertices)->Unit(benchmark::kMicrosecond);
+
+// The allocating convenience call pose_vertices(model, BodyPose): fresh buffers every call.
+void BM_PoseVerticesConvenience(benchmark::State& state) {
   const BodyModel& m = model(false);
   BodyPose p = body_pose(some_pose(3));
   p.betas = {0.5, -0.3, 0.2, 0.1, 0.0, 0.4, -0.2, 0.3, 0.1, -0.1};
@@ -86,7 +103,7 @@ void BM_ShapeAndPoseAllVertices(benchmark::State& state) {
     benchmark::DoNotOptimize(v.data());
   }
 }
-BENCHMARK(BM_ShapeAndPoseAllVertices)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PoseVerticesConvenience)->Unit(benchmark::kMicrosecond);
 
 void BM_Selected1000(benchmark::State& state) {
   const BodyModel& m = model(false);
@@ -145,8 +162,9 @@ void BM_PoseBatch64(benchmark::State& state) {
   std::vector<FullPose> poses;
   for (int i = 0; i < 64; ++i) poses.push_back(some_pose(100 + std::uint64_t(i)));
   omp_set_num_threads(int(state.range(0)));
+  std::vector<RowMatX3d> out;
   for (auto _ : state) {
-    auto out = pose_vertices_batch(m, s, poses);
+    pose_vertices_batch(m, s, poses, out);
     benchmark::DoNotOptimize(out.data());
   }
   state.counters["poses/s"] =

@@ -117,6 +117,9 @@ struct ShapedBody {
 /// Throws mogras::Error if more betas / expression coefficients are given than the model has.
 ShapedBody shape_body(const BodyModel& model, std::span<const double> betas,
                       std::span<const double> expression = {});
+/// The same into existing storage (no allocation once `out` has the model's size).
+void shape_body(const BodyModel& model, std::span<const double> betas,
+                std::span<const double> expression, ShapedBody& out);
 
 /// Everything the skinning and the Jacobians need of one pose.
 struct Kinematics {
@@ -139,7 +142,9 @@ RowMatX3d pose_vertices(const BodyModel& model, const BodyPose& pose);
 RowMatX3d pose_vertices(const BodyModel& model, const BodyPose& pose,
                         std::span<const std::uint32_t> indices);
 
-/// Allocation-free kernels for repeated evaluation (out is resized only when needed).
+/// Allocation-free kernels for repeated evaluation (out is resized only when needed). The
+/// convenience functions above allocate their results; a fresh 10k-vertex buffer costs more
+/// in first-touch page faults than the posing itself, so loops should use these.
 void pose_vertices(const BodyModel& model, const ShapedBody& shaped, const Kinematics& kin,
                    RowMatX3d& out);
 void pose_vertices(const BodyModel& model, const ShapedBody& shaped, const Kinematics& kin,
@@ -148,6 +153,9 @@ void pose_vertices(const BodyModel& model, const ShapedBody& shaped, const Kinem
 /// Many poses of one shaped body, OpenMP over poses (results do not depend on the thread count).
 std::vector<RowMatX3d> pose_vertices_batch(const BodyModel& model, const ShapedBody& shaped,
                                            std::span<const FullPose> poses);
+/// The same into existing storage (reused matrices are not reallocated).
+void pose_vertices_batch(const BodyModel& model, const ShapedBody& shaped,
+                         std::span<const FullPose> poses, std::vector<RowMatX3d>& out);
 /// Many SMPL-X poses, each with its own betas.
 std::vector<RowMatX3d> pose_vertices_batch(const BodyModel& model, std::span<const BodyPose> poses);
 
