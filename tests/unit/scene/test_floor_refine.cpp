@@ -358,6 +358,31 @@ TEST(FloorRefine, UnalignedScanOneMetreOffTenDegreesTiltedIsRecovered) {
   EXPECT_GT(r.after.std_z, 0.02);
 }
 
+// A flat room moved rigidly (10 degrees, 1 m up): the refinement must be a rigid motion too,
+// so furniture distances do not change (noiseless: to float rounding; with 3 mm noise on
+// every vertex: the window planes fitted to the noise move it by under 1.5 mm).
+TEST(FloorRefine, RigidlyMisalignedFlatRoomIsMovedRigidly) {
+  for (const double sigma : {0.0, 0.003}) {
+    Scene s = synthetic(5, 4, 0.05, [](double, double) { return 0.0; });
+    Rng noise({17, 1});
+    if (sigma > 0)
+      for (auto& v : s.mesh.vertices) v.z() += float(sigma * noise.normal());
+    move_rigidly(s, 10.0 * std::numbers::pi / 180.0, Vec3d(2, -1, 0), Vec3d(0.4, 0.1, 1.0));
+    const std::vector<Vec3d> before = positions(s);
+    const FloorRefineResult r = refine_floor(s, FloorRefineOptions{});
+    ASSERT_TRUE(r.applied) << r.skip_reason;
+    EXPECT_TRUE(r.coarse_applied);
+    EXPECT_NEAR(r.coarse_tilt, 10.0 * std::numbers::pi / 180.0, sigma > 0 ? 1e-3 : 1e-6);
+    if (sigma == 0) {
+      EXPECT_LT(max_abs_floor_z(s), 1e-5);
+      EXPECT_LT(distortion(s, before), 2e-6);
+    } else {
+      EXPECT_LT(r.after.std_z, 1.05 * sigma);
+      EXPECT_LT(distortion(s, before), 0.0015);
+    }
+  }
+}
+
 // Mislabelled furniture feet: points labelled floor 5-20 cm above it, in one area.
 TEST(FloorRefine, OutliersLabelledFloorDoNotTiltTheirWindows) {
   const HeightFn warp = [](double x, double y) { return 0.02 + 0.01 * x - 0.005 * y; };
