@@ -274,6 +274,14 @@ PosedPoints vertices_with_jacobian(const BodyModel& model, const BodyPose& pose,
 std::vector<PosedPoints> vertex_jacobian_batch(const BodyModel& model, const ShapedBody& shaped,
                                                std::span<const FullPose> poses,
                                                std::span<const std::uint32_t> indices) {
+  std::vector<PosedPoints> out;
+  vertex_jacobian_batch(model, shaped, poses, indices, out);
+  return out;
+}
+
+void vertex_jacobian_batch(const BodyModel& model, const ShapedBody& shaped,
+                           std::span<const FullPose> poses, std::span<const std::uint32_t> indices,
+                           std::vector<PosedPoints>& out) {
   const auto V = static_cast<std::uint32_t>(model.v_template.rows());
   for (std::uint32_t v : indices)
     MOGRAS_CHECK(v < V, "vertex index " << v << " out of range (" << V << " vertices)");
@@ -285,7 +293,7 @@ std::vector<PosedPoints> vertex_jacobian_batch(const BodyModel& model, const Sha
                    shaped.vertices.rows() == model.v_template.rows() &&
                    shaped.joints.size() == model.parents.size(),
                model.source << ": model not finalized or shaped body does not match");
-  std::vector<PosedPoints> out(poses.size());
+  out.resize(poses.size());
   const auto n = static_cast<std::int64_t>(poses.size());
 #pragma omp parallel
   {
@@ -296,7 +304,6 @@ std::vector<PosedPoints> vertex_jacobian_batch(const BodyModel& model, const Sha
       vertex_jacobian(model, shaped, k, indices, out[std::size_t(i)]);
     }
   }
-  return out;
 }
 
 }  // namespace mogras::body

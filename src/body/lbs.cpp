@@ -77,7 +77,7 @@ void finalize(BodyModel& m) {
   expect_finite(m, "weights", m.weights);
   for (Eigen::Index v = 0; v < V; ++v) {
     const double sum = m.weights.row(v).sum();
-    if (m.weights.row(v).minCoeff() < 0.0 || std::abs(sum - 1.0) > 1e-4)
+    if (m.weights.row(v).minCoeff() < -1e-6 || std::abs(sum - 1.0) > 1e-4)
       throw InputError(m.source, "weights row " + std::to_string(v),
                        "expected non-negative weights summing to 1, sum is " + std::to_string(sum));
   }

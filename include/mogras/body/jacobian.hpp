@@ -62,5 +62,9 @@ PosedPoints vertices_with_jacobian(const BodyModel& model, const BodyPose& pose,
 std::vector<PosedPoints> vertex_jacobian_batch(const BodyModel& model, const ShapedBody& shaped,
                                                std::span<const FullPose> poses,
                                                std::span<const std::uint32_t> indices);
+/// The same into existing storage.
+void vertex_jacobian_batch(const BodyModel& model, const ShapedBody& shaped,
+                           std::span<const FullPose> poses, std::span<const std::uint32_t> indices,
+                           std::vector<PosedPoints>& out);
 
 }  // namespace mogras::body

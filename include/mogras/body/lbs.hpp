@@ -64,7 +64,7 @@ struct BodyModel {
 };
 
 /// Checks every array's shape against V and J, parents (root first, parent < child),
-/// finite values, faces in range, weights summing to 1 (1e-4) and non-negative; builds the
+/// finite values, faces in range, weights summing to 1 (1e-4) and >= -1e-6; builds the
 /// sparse influences. Throws mogras::InputError(model.source, array, expectation).
 void finalize(BodyModel& model);
 

@@ -6,6 +6,7 @@
 
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/body/lbs.hpp"
+#include "mogras/body/posed_mesh.hpp"
 #include "mogras/body/rest_pose.hpp"
 #include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
@@ -312,4 +313,15 @@ TEST(Lbs, CanonicalPoseDirections) {
   v = pose_all(m, turn);
   EXPECT_GT(at(v, kJaw).x(), 0.01);
   EXPECT_LT(at(v, kLeftHip).z(), -0.05);  // the left side now at -Z
+}
+
+TEST(Lbs, PosedMeshCarriesTheFacesAndPosedVertices) {
+  const BodyModel m = chain(Vec3d::Zero());
+  const RowMatX3d v = pose_all(m, chain_pose({0, 0, 0}, {0, 0, M_PI / 2}, {1, 0, 0}));
+  const geometry::TriMesh mesh = posed_mesh(m, v);
+  EXPECT_EQ(mesh.faces, m.faces);
+  ASSERT_EQ(mesh.num_vertices(), 4u);
+  EXPECT_EQ(mesh.vertices[3], Vec3f(0, 1, 0));  // (-1, 1, 0) + transl
+  EXPECT_NO_THROW(mesh.validate("posed chain"));
+  EXPECT_THROW(posed_mesh(m, v.topRows(3)), Error);
 }
