@@ -16,7 +16,7 @@ Vec3d rest_pelvis(const BodyModel& model, std::span<const double> betas,
   for (SparseRowMatd::InnerIterator it(model.J_regressor, 0); it; ++it) {
     const Eigen::Index v = it.col();
     Vec3d x = model.v_template.row(v).transpose();
-    for (int c = 0; c < 3; ++c) {
+    for (int c = 0; c < 3 && (!betas.empty() || !expression.empty()); ++c) {
       const auto row = model.shapedirs.row(3 * v + c);
       for (std::size_t b = 0; b < betas.size(); ++b) x[c] += row[Eigen::Index(b)] * betas[b];
       for (std::size_t e = 0; e < expression.size(); ++e)

@@ -212,6 +212,25 @@ TEST(Reposing, RigidMoveAboutThePelvisMovesEveryVertexRigidly) {
   }
 }
 
+TEST(Reposing, ModelWithoutShapeBlendShapes) {
+  SyntheticOptions o;
+  o.num_vertices = 400;
+  BodyModel m = make_synthetic_model(o);
+  m.shapedirs.resize(0, 0);
+  m.num_shape_space = -1;
+  finalize(m);
+  EXPECT_LT((rest_pelvis(m, {}) - shape_body(m, {}).joints[0]).norm(), 1e-15);
+  BodyPose pose;
+  pose.global_orient = Vec3d(0.1, 2.0, -0.3);
+  pose.transl = Vec3d(0.5, 0.0, 1.0);
+  const Mat3d R = rodrigues(Vec3d(0, M_PI / 2, 0));
+  const Vec3d t(0, 0, 2);
+  const RowMatX3d want = (pose_vertices(m, pose) * R.transpose()).rowwise() + t.transpose();
+  EXPECT_LT((pose_vertices(m, moved_rigidly(m, pose, R, t)) - want).cwiseAbs().maxCoeff(), 1e-12);
+  const std::vector<double> betas{1.0};
+  EXPECT_THROW(rest_pelvis(m, betas), Error);
+}
+
 TEST(JointLimits, TableIsConsistentAndMirrored) {
   const auto& t = smplx_joint_limits();
   EXPECT_TRUE(std::isinf(t[kPelvis].lower.x()));
