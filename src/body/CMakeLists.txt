@@ -1,4 +1,5 @@
 mogras_module(mogras_body
   SOURCES rotation.cpp skeleton.cpp rest_pose.cpp lbs.cpp jacobian.cpp reposing.cpp
-          joint_limits.cpp posed_mesh.cpp
-  DEPS mogras_base mogras_geometry OpenMP::OpenMP_CXX)
+          joint_limits.cpp posed_mesh.cpp model_io.cpp
+  DEPS mogras_base mogras_geometry mogras_io OpenMP::OpenMP_CXX)
+target_link_libraries(mogras_body PRIVATE CGAL::CGAL)
