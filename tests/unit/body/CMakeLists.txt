@@ -2,4 +2,5 @@ mogras_unit_test(test_body SOURCES test_skeleton.cpp test_rotation.cpp test_rest
                  LIBS mogras_body)
 mogras_unit_test(test_lbs SOURCES test_lbs.cpp LIBS mogras_body)
 mogras_unit_test(test_body_jacobian SOURCES test_jacobian.cpp LIBS mogras_body)
+mogras_unit_test(test_skin SOURCES test_skin.cpp LIBS mogras_body mogras_geometry)
 mogras_unit_test(test_model_io SOURCES test_model_io.cpp LIBS mogras_body mogras_io)

@@ -1,0 +1,251 @@
+// The built-in skin: topology and geometry checked with CGAL, anatomy checked against the
+// rest joints.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numeric>
+#include <set>
+
+#include "mogras/body/rest_pose.hpp"
+#include "mogras/body/skin.hpp"
+#include "mogras/core/error.hpp"
+#include "mogras/geometry/mesh_predicates.hpp"
+
+namespace mogras::body {
+namespace {
+
+struct Fixture {
+  RestShape shape;
+  RestPose rest;
+  SkinStats stats;
+  geometry::TriMesh mesh;
+  Fixture() : rest(rest_pose(shape)), mesh(make_skin(rest, shape, {}, &stats)) {}
+};
+const Fixture& fixture() {
+  static const Fixture f;
+  return f;
+}
+
+Vec3d vtx(const geometry::TriMesh& m, std::size_t i) {
+  return m.vertices[i].cast<double>();
+}
+
+TEST(Skin, ClosedManifoldWithoutSelfIntersections) {
+  const auto& f = fixture();
+  std::printf(
+      "skin: %zu vertices, %zu faces, %.3f s (march %.3f s, simplify %.3f s; grid %zu points, %zu "
+      "evaluated, raw half "
+      "mesh %zu vertices)\n",
+      f.mesh.num_vertices(), f.mesh.num_faces(), f.stats.seconds, f.stats.march_seconds,
+      f.stats.simplify_seconds, f.stats.grid_points, f.stats.evaluated_points,
+      f.stats.raw_vertices);
+  const geometry::MeshPredicates pred(f.mesh, "skin");
+  const auto& s = pred.stats();
+  EXPECT_EQ(s.border_edges, 0u);
+  EXPECT_EQ(s.nonmanifold_edges, 0u);
+  EXPECT_EQ(s.misoriented_edges, 0u);
+  EXPECT_EQ(s.degenerate_faces, 0u);
+  EXPECT_TRUE(pred.is_closed());
+  ASSERT_TRUE(pred.is_manifold());
+  EXPECT_FALSE(pred.has_self_intersections());
+  // One connected closed surface of genus 0: V - E + F = 2.
+  EXPECT_EQ(long(f.mesh.num_vertices()) - long(s.edges) + long(f.mesh.num_faces()), 2);
+}
+
+TEST(Skin, VertexCountAndTime) {
+  const auto& f = fixture();
+  EXPECT_GE(f.mesh.num_vertices(), 8000u);
+  EXPECT_LE(f.mesh.num_vertices(), 12000u);
+  EXPECT_LT(f.stats.seconds, 20.0);  // ~5 s on one core; slack for a loaded machine
+  EXPECT_EQ(f.stats.retries, 0);
+}
+
+TEST(Skin, VolumeOfAnAdult) {
+  // Body density ~1.01-1.07 kg/l (Siri 1956; Durnin & Womersley 1974): 60-100 kg adults of
+  // 1.70 m enclose about 0.055-0.10 m^3.
+  const auto& f = fixture();
+  const geometry::MeshPredicates pred(f.mesh, "skin");
+  const double vol = pred.volume();
+  std::printf("skin volume %.4f m^3, area %.3f m^2\n", vol, geometry::surface_area(f.mesh));
+  EXPECT_GT(vol, 0.055);
+  EXPECT_LT(vol, 0.10);
+  // Du Bois body surface area for 1.70 m, 65-75 kg: 1.75-1.86 m^2 (broad bounds).
+  EXPECT_GT(geometry::surface_area(f.mesh), 1.4);
+  EXPECT_LT(geometry::surface_area(f.mesh), 2.2);
+}
+
+TEST(Skin, ExtremesMatchTheRestPose) {
+  const auto& f = fixture();
+  const Box3d b = f.mesh.bounds();
+  EXPECT_NEAR(b.lo.y(), f.rest.floor_y, 1e-4);        // soles on the floor
+  EXPECT_NEAR(b.hi.y(), f.rest.head_top.y(), 0.005);  // stature
+  const double span = b.hi.x() - b.lo.x();            // fingertip to fingertip
+  EXPECT_NEAR(span, f.shape.arm_span_ratio * f.shape.stature, 0.01);
+  // Every fingertip point lies on the skin.
+  const geometry::MeshPredicates pred(f.mesh, "skin");
+  for (int s = 0; s < 2; ++s)
+    for (int k = 0; k < 5; ++k)
+      EXPECT_LT(std::sqrt(pred.squared_distance(f.rest.fingertips[std::size_t(s)][std::size_t(k)])),
+                0.003)
+          << "side " << s << " finger " << k;
+  // Every joint is inside the body, except none (the eyes sit inside the head).
+  for (int j = 0; j < kNumJoints; ++j)
+    EXPECT_EQ(pred.side(f.rest.joints[std::size_t(j)]), -1) << joint_name(j);
+}
+
+TEST(Skin, FlatSoles) {
+  const auto& f = fixture();
+  for (int s = 0; s < 2; ++s) {
+    // Vertices under the foot (between heel and toe tip, within 6 cm of the foot's axis) and
+    // below 1 cm: the sole. It must be a sizeable patch, all of it on the floor.
+    const Vec3d heel = f.rest.heels[std::size_t(s)], toe = f.rest.toe_tips[std::size_t(s)];
+    int on_floor = 0, low = 0;
+    double zmin = 1e9, zmax = -1e9;
+    for (std::size_t i = 0; i < f.mesh.num_vertices(); ++i) {
+      const Vec3d p = vtx(f.mesh, i);
+      if (std::abs(p.x() - heel.x()) > 0.06 || p.z() < heel.z() - 0.01 || p.z() > toe.z() + 0.01)
+        continue;
+      if (p.y() > f.rest.floor_y + 0.01) continue;
+      ++low;
+      if (std::abs(p.y() - f.rest.floor_y) < 1e-4) {
+        ++on_floor;
+        zmin = std::min(zmin, p.z());
+        zmax = std::max(zmax, p.z());
+      }
+    }
+    EXPECT_GE(on_floor, 20) << "side " << s;
+    EXPECT_GT(zmax - zmin, 0.6 * (toe.z() - heel.z())) << "sole spans heel to ball";
+    EXPECT_GE(low, on_floor);
+  }
+}
+
+/// Closed loops of the mesh cut by the plane n.x = d (only the cut segments with both ends
+/// within `radius` of `center` are kept).
+int count_loops(const geometry::TriMesh& m, const Vec3d& n, double d, const Vec3d& center,
+                double radius) {
+  // Nodes are mesh edges crossing the plane; each crossing face links two of them.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> node;
+  std::vector<std::pair<int, int>> links;
+  const auto side = [&](std::uint32_t v) { return n.dot(vtx(m, v)) - d >= 0; };
+  const auto crossing = [&](std::uint32_t a, std::uint32_t b) {
+    const double fa = n.dot(vtx(m, a)) - d, fb = n.dot(vtx(m, b)) - d;
+    return Vec3d(vtx(m, a) + fa / (fa - fb) * (vtx(m, b) - vtx(m, a)));
+  };
+  const auto node_of = [&](std::uint32_t a, std::uint32_t b) {
+    const auto key = std::minmax(a, b);
+    auto [it, ins] = node.try_emplace({key.first, key.second}, int(node.size()));
+    return it->second;
+  };
+  for (const Face& f : m.faces) {
+    std::vector<int> ends;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = f[std::size_t(k)], b = f[std::size_t((k + 1) % 3)];
+      if (side(a) != side(b) && (crossing(a, b) - center).norm() < radius)
+        ends.push_back(node_of(a, b));
+    }
+    if (ends.size() == 2) links.emplace_back(ends[0], ends[1]);
+  }
+  std::vector<int> parent(node.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto find = [&](int x) {
+    while (parent[std::size_t(x)] != x)
+      x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
+    return x;
+  };
+  std::vector<int> degree(node.size(), 0);
+  for (auto [a, b] : links) {
+    parent[std::size_t(find(a))] = find(b);
+    ++degree[std::size_t(a)], ++degree[std::size_t(b)];
+  }
+  for (int dgr : degree) EXPECT_EQ(dgr, 2) << "an open cut: a loop left the search radius";
+  std::set<int> roots;
+  for (std::size_t i = 0; i < node.size(); ++i) roots.insert(find(int(i)));
+  return int(roots.size());
+}
+
+TEST(Skin, FiveSeparateFingersPerHand) {
+  const auto& f = fixture();
+  for (int s = 0; s < 2; ++s) {
+    const Side side = Side(s);
+    const double sx = s == 0 ? 1.0 : -1.0;
+    // A plane across the four fingers' proximal phalanges (beyond the longest MCP, before
+    // the shortest PIP).
+    double x_mcp = 0, x_pip = 1e9;
+    for (int k = 0; k < 4; ++k) {
+      x_mcp =
+          std::max(x_mcp, sx * f.rest.joints[std::size_t(finger_joint(side, Finger(k), 0))].x());
+      x_pip =
+          std::min(x_pip, sx * f.rest.joints[std::size_t(finger_joint(side, Finger(k), 1))].x());
+    }
+    const double xc = 0.5 * (x_mcp + x_pip);
+    const Vec3d wrist = f.rest.joints[std::size_t(wrist_joint(side))];
+    EXPECT_EQ(count_loops(f.mesh, Vec3d(sx, 0, 0), xc, Vec3d(sx * xc, wrist.y(), wrist.z()), 0.08),
+              4)
+        << "side " << s;
+    // The thumb: a plane across its proximal phalanx, perpendicular to it.
+    const Vec3d t2 = f.rest.joints[std::size_t(finger_joint(side, Finger::kThumb, 1))];
+    const Vec3d t3 = f.rest.joints[std::size_t(finger_joint(side, Finger::kThumb, 2))];
+    const Vec3d mid = 0.5 * (t2 + t3), n = (t3 - t2).normalized();
+    EXPECT_EQ(count_loops(f.mesh, n, n.dot(mid), mid, 0.025), 1) << "side " << s;
+  }
+}
+
+TEST(Skin, MirrorSymmetric) {
+  const auto& f = fixture();
+  std::map<std::array<float, 3>, int> set;
+  for (const auto& v : f.mesh.vertices) set[{v.x(), v.y(), v.z()}]++;
+  for (const auto& v : f.mesh.vertices) EXPECT_EQ(set.count({-v.x(), v.y(), v.z()}), 1u);
+}
+
+TEST(Skin, Deterministic) {
+  const auto& f = fixture();
+  const geometry::TriMesh again = make_skin(f.rest, f.shape);
+  ASSERT_EQ(again.vertices.size(), f.mesh.vertices.size());
+  ASSERT_EQ(again.faces.size(), f.mesh.faces.size());
+  EXPECT_EQ(std::memcmp(again.vertices.data(), f.mesh.vertices.data(),
+                        f.mesh.vertices.size() * sizeof(Vec3f)),
+            0);
+  EXPECT_EQ(
+      std::memcmp(again.faces.data(), f.mesh.faces.data(), f.mesh.faces.size() * sizeof(Face)), 0);
+}
+
+TEST(Skin, ShapeChangesTheSkin) {
+  // A taller, heavier body: larger volume, still closed and manifold, on the floor.
+  RestShape big;
+  big.stature = 1.85;
+  big.girth = 1.2;
+  const RestPose rest = rest_pose(big);
+  const geometry::TriMesh m = make_skin(rest, big);
+  const geometry::MeshPredicates pred(m, "big skin");
+  ASSERT_TRUE(pred.is_manifold());
+  EXPECT_FALSE(pred.has_self_intersections());
+  const geometry::MeshPredicates base(fixture().mesh, "skin");
+  EXPECT_GT(pred.volume(), 1.3 * base.volume());
+  EXPECT_NEAR(m.bounds().lo.y(), rest.floor_y, 1e-4);
+  EXPECT_NEAR(m.bounds().hi.y(), rest.head_top.y(), 0.005);
+}
+
+TEST(Skin, DistanceFunctionSigns) {
+  const auto& f = fixture();
+  EXPECT_LT(skin_distance(f.rest, f.shape, f.rest.joints[kSpine2]), -0.05);
+  EXPECT_GT(skin_distance(f.rest, f.shape, f.rest.joints[kSpine2] + Vec3d(0, 0, 1)), 0.5);
+  EXPECT_NEAR(skin_distance(f.rest, f.shape, f.rest.head_top), 0.0,
+              0.002);  // the face blend lifts it slightly
+}
+
+TEST(Skin, RejectsBadOptions) {
+  const auto& f = fixture();
+  SkinOptions o;
+  o.fine_spacing = 0.01;
+  o.coarse_spacing = 0.005;
+  EXPECT_THROW(make_skin(f.rest, f.shape, o), Error);
+  o = {};
+  o.target_vertices = 10;
+  EXPECT_THROW(make_skin(f.rest, f.shape, o), Error);
+}
+
+}  // namespace
+}  // namespace mogras::body
