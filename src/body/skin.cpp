@@ -642,3 +642,247 @@ geometry::TriMesh make_skin(const RestPose& rest, const RestShape& shape, const 
 }
 
 }  // namespace mogras::body
+
+namespace mogras::body {
+
+namespace {
+
+double segment_distance(const Vec3d& p, const Vec3d& a, const Vec3d& b, Vec3d* closest = nullptr) {
+  const Vec3d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  const Vec3d c = a + t * ab;
+  if (closest) *closest = c;
+  return (p - c).norm();
+}
+
+/// Keeps the `k` largest entries of a non-negative row and rescales it to sum to one. Ties
+/// at the cut are dropped together (never broken by joint index), so mirror-image vertices
+/// keep mirror-image weights.
+void keep_top(Eigen::Ref<Eigen::RowVectorXd> w, int k) {
+  std::vector<double> u(w.data(), w.data() + w.size());
+  std::sort(u.begin(), u.end(), std::greater<>());
+  if (std::size_t(k) < u.size() && u[std::size_t(k)] > 0) {
+    const double cut = u[std::size_t(k)] * (1 + 1e-9);
+    if (u[0] > cut)
+      for (Eigen::Index j = 0; j < w.size(); ++j)
+        if (w[j] <= cut) w[j] = 0.0;
+  }
+  const double sum = w.sum();
+  MOGRAS_CHECK(sum > 0, "skin weights: a vertex has no influence");
+  w /= sum;
+}
+
+/// Euclidean projection onto the probability simplex.
+void project_simplex(Eigen::VectorXd& w) {
+  std::vector<double> u(w.data(), w.data() + w.size());
+  std::sort(u.begin(), u.end(), std::greater<>());
+  double cum = 0, theta = 0;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    cum += u[i];
+    const double t = (cum - 1.0) / double(i + 1);
+    if (u[i] - t > 0) theta = t;
+  }
+  w = (w.array() - theta).cwiseMax(0.0);
+}
+
+}  // namespace
+
+double Bone::distance(const Vec3d& p, Vec3d* closest) const {
+  Vec3d c1, c2;
+  const double d1 = segment_distance(p, a, b, &c1);
+  const double d2 =
+      has_c ? segment_distance(p, a, c, &c2) : std::numeric_limits<double>::infinity();
+  if (closest) *closest = d2 < d1 ? c2 : c1;
+  return std::min(d1, d2);
+}
+
+std::array<Bone, kNumJoints> rest_bones(const RestPose& rest) {
+  const auto& J = rest.joints;
+  const auto& par = joint_parents();
+  std::array<Bone, kNumJoints> bones;
+  for (int j = 0; j < kNumJoints; ++j) {
+    bones[std::size_t(j)].a = bones[std::size_t(j)].b = bones[std::size_t(j)].c = J[std::size_t(j)];
+  }
+  // Main child: the unique child, or the one named here.
+  std::array<int, kNumJoints> child;
+  child.fill(-1);
+  for (int j = 1; j < kNumJoints; ++j) {
+    int& c = child[std::size_t(par[std::size_t(j)])];
+    if (c < 0) c = j;
+  }
+  child[kPelvis] = kSpine1;
+  child[kSpine3] = kNeck;
+  child[kLeftWrist] = finger_joint(Side::kLeft, Finger::kMiddle, 0);
+  child[kRightWrist] = finger_joint(Side::kRight, Finger::kMiddle, 0);
+  for (int j = 0; j < kNumJoints; ++j)
+    if (child[std::size_t(j)] >= 0) bones[std::size_t(j)].b = J[std::size_t(child[std::size_t(j)])];
+  bones[kHead].b = rest.head_top;
+  for (int s = 0; s < 2; ++s) {
+    const Side side = Side(s);
+    bones[std::size_t(s == 0 ? kLeftFoot : kRightFoot)].b = rest.toe_tips[std::size_t(s)];
+    Bone& ankle = bones[std::size_t(s == 0 ? kLeftAnkle : kRightAnkle)];
+    const Vec3d heel = rest.heels[std::size_t(s)];
+    ankle.c = Vec3d(heel.x(), 0.5 * (heel.y() + ankle.a.y()), 0.5 * (heel.z() + ankle.a.z()));
+    ankle.has_c = true;
+    for (int f = 0; f < 5; ++f)
+      bones[std::size_t(finger_joint(side, Finger(f), 2))].b =
+          rest.fingertips[std::size_t(s)][std::size_t(f)];
+  }
+  for (int j : {int(kJaw), int(kLeftEye), int(kRightEye)}) bones[std::size_t(j)].weighted = false;
+  return bones;
+}
+
+RowMatXd skinning_weights(const geometry::TriMesh& mesh, const RestPose& rest,
+                          const SkinWeightOptions& o) {
+  MOGRAS_CHECK(o.falloff > 0 && o.max_influences >= 1 && o.smoothing_iterations >= 0,
+               "skin weights: falloff must be positive, max_influences at least 1");
+  const auto bones = rest_bones(rest);
+  const int V = int(mesh.num_vertices());
+  RowMatXd w = RowMatXd::Zero(V, kNumJoints);
+#pragma omp parallel for schedule(static)
+  for (int v = 0; v < V; ++v) {
+    const Vec3d p = mesh.vertices[std::size_t(v)].cast<double>();
+    std::array<double, kNumJoints> d;
+    double dmin = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < kNumJoints; ++j) {
+      const Bone& b = bones[std::size_t(j)];
+      d[std::size_t(j)] = b.weighted ? b.distance(p) : std::numeric_limits<double>::infinity();
+      dmin = std::min(dmin, d[std::size_t(j)]);
+    }
+    const double sigma = o.falloff * std::max(dmin, 0.003);
+    for (int j = 0; j < kNumJoints; ++j)
+      if (bones[std::size_t(j)].weighted) w(v, j) = std::exp(-(d[std::size_t(j)] - dmin) / sigma);
+    keep_top(w.row(v), o.max_influences);
+  }
+  // Smoothing over the mesh's vertex neighbours.
+  std::vector<std::vector<std::uint32_t>> nbr(static_cast<std::size_t>(V));
+  for (const Face& f : mesh.faces)
+    for (int k = 0; k < 3; ++k) {
+      nbr[f[std::size_t(k)]].push_back(f[std::size_t((k + 1) % 3)]);
+      nbr[f[std::size_t((k + 1) % 3)]].push_back(f[std::size_t(k)]);
+    }
+  for (int it = 0; it < o.smoothing_iterations; ++it) {
+    RowMatXd next(V, kNumJoints);
+#pragma omp parallel for schedule(static)
+    for (int v = 0; v < V; ++v) {
+      Eigen::RowVectorXd acc = Eigen::RowVectorXd::Zero(kNumJoints);
+      for (const std::uint32_t u : nbr[std::size_t(v)]) acc += w.row(u);
+      const double n = double(nbr[std::size_t(v)].size());
+      next.row(v) =
+          n > 0 ? Eigen::RowVectorXd(0.5 * w.row(v) + 0.5 * acc / n) : Eigen::RowVectorXd(w.row(v));
+    }
+    w.swap(next);
+  }
+#pragma omp parallel for schedule(static)
+  for (int v = 0; v < V; ++v) keep_top(w.row(v), o.max_influences);
+  return w;
+}
+
+SparseRowMatd joint_regressor(const geometry::TriMesh& mesh, std::span<const Vec3d> joints) {
+  const int V = int(mesh.num_vertices());
+  MOGRAS_CHECK(V >= 26, "joint regressor: the mesh has only " << V << " vertices");
+  std::vector<Vec3d> dirs;
+  for (int a = -1; a <= 1; ++a)
+    for (int b = -1; b <= 1; ++b)
+      for (int c = -1; c <= 1; ++c)
+        if (a || b || c) dirs.push_back(Vec3d(a, b, c).normalized());
+  const double cos_cone = std::cos(30.0 * M_PI / 180.0);
+  const int J = int(joints.size());
+  std::vector<std::vector<Eigen::Triplet<double>>> rows(static_cast<std::size_t>(J));
+  std::vector<double> residual(static_cast<std::size_t>(J), 0.0);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int j = 0; j < J; ++j) {
+    const Vec3d q = joints[std::size_t(j)];
+    // The nearest vertex within 30 degrees of each direction.
+    std::vector<int> best(dirs.size(), -1);
+    std::vector<double> best_d(dirs.size(), std::numeric_limits<double>::infinity());
+    for (int v = 0; v < V; ++v) {
+      const Vec3d e = mesh.vertices[std::size_t(v)].cast<double>() - q;
+      const double n = e.norm();
+      if (n <= 0) continue;
+      for (std::size_t k = 0; k < dirs.size(); ++k)
+        if (n < best_d[k] && e.dot(dirs[k]) >= cos_cone * n) best_d[k] = n, best[k] = v;
+    }
+    std::vector<int> cand;
+    for (int v : best)
+      if (v >= 0 && std::find(cand.begin(), cand.end(), v) == cand.end()) cand.push_back(v);
+    // min |A w|^2 on the simplex, A = vertices - joint (FISTA with simplex projection).
+    const int n = int(cand.size());
+    Eigen::MatrixXd A(3, n);
+    for (int i = 0; i < n; ++i)
+      A.col(i) = mesh.vertices[std::size_t(cand[std::size_t(i)])].cast<double>() - q;
+    const Eigen::MatrixXd G = A.transpose() * A;
+    const double L = 2.0 * G.diagonal().sum();
+    Eigen::VectorXd w = Eigen::VectorXd::Constant(n, 1.0 / n), y = w, prev = w;
+    double t = 1;
+    for (int it = 0; it < 20000; ++it) {
+      Eigen::VectorXd next = y - (2.0 / L) * (G * y);
+      project_simplex(next);
+      const double tn = 0.5 * (1 + std::sqrt(1 + 4 * t * t));
+      y = next + ((t - 1) / tn) * (next - w);
+      w = next;
+      t = tn;
+      if ((it & 255) == 255 && (A * w).norm() < 1e-6) break;
+    }
+    for (int i = 0; i < n; ++i)
+      if (w[i] < 1e-6) w[i] = 0;
+    w /= w.sum();
+    residual[std::size_t(j)] = (A * w).norm();
+    for (int i = 0; i < n; ++i)
+      if (w[i] > 0) rows[std::size_t(j)].emplace_back(j, cand[std::size_t(i)], w[i]);
+  }
+  for (int j = 0; j < J; ++j)
+    MOGRAS_CHECK(residual[std::size_t(j)] < 1e-4, "joint regressor: joint "
+                                                      << j << " is reproduced only to "
+                                                      << residual[std::size_t(j)]
+                                                      << " m (is it inside the mesh?)");
+  std::vector<Eigen::Triplet<double>> all;
+  for (const auto& r : rows) all.insert(all.end(), r.begin(), r.end());
+  SparseRowMatd R(J, V);
+  R.setFromTriplets(all.begin(), all.end());
+  return R;
+}
+
+BodyModel make_builtin_body(const BuiltinBodyOptions& o) {
+  const RestPose rest = rest_pose(o.shape);
+  const geometry::TriMesh mesh = make_skin(rest, o.shape, o.skin);
+  BodyModel m;
+  m.source = "<built-in body>";
+  const int V = int(mesh.num_vertices());
+  m.v_template.resize(V, 3);
+  for (int v = 0; v < V; ++v)
+    m.v_template.row(v) = mesh.vertices[std::size_t(v)].cast<double>().transpose();
+  m.faces = mesh.faces;
+  m.weights = skinning_weights(mesh, rest, o.weights);
+  m.J_regressor = joint_regressor(mesh, rest.joints);
+  const auto& par = joint_parents();
+  m.parents.assign(par.begin(), par.end());
+
+  // Shape directions: stature (uniform scaling about the pelvis, which is the origin) and
+  // girth (away from the nearest point of the vertex's main bone, for trunk and limbs).
+  const auto bones = rest_bones(rest);
+  m.shapedirs = RowMatXd::Zero(3 * V, 2);
+  const double per_stature = 0.075 / o.shape.stature;
+  const double per_girth = 0.12 / o.shape.girth;
+  for (int v = 0; v < V; ++v) {
+    const Vec3d p = m.v_template.row(v).transpose();
+    int main = 0;
+    m.weights.row(v).maxCoeff(&main);
+    const bool rigid = kLeftHandJoints.contains(main) || kRightHandJoints.contains(main) ||
+                       main == kLeftWrist || main == kRightWrist || main == kHead ||
+                       main == kLeftAnkle || main == kRightAnkle || main == kLeftFoot ||
+                       main == kRightFoot;
+    Vec3d c;
+    bones[std::size_t(main)].distance(p, &c);
+    for (int k = 0; k < 3; ++k) {
+      m.shapedirs(3 * v + k, 0) = per_stature * p[k];
+      m.shapedirs(3 * v + k, 1) = rigid ? 0.0 : per_girth * (p[k] - c[k]);
+    }
+  }
+  m.num_shape_space = 2;
+  finalize(m);
+  return m;
+}
+
+}  // namespace mogras::body

@@ -6,6 +6,9 @@
 // fine around the hands, simplified by edge collapse (CGAL) to the target vertex count and
 // mirrored, so the mesh is exactly left/right symmetric. Soles are flat at floor_y.
 // See docs/body.md, "Built-in skin".
+#include <span>
+
+#include "mogras/body/lbs.hpp"
 #include "mogras/body/rest_pose.hpp"
 #include "mogras/geometry/mesh.hpp"
 
@@ -41,4 +44,47 @@ geometry::TriMesh make_skin(const RestPose& rest, const RestShape& shape,
 /// of the true distance, 1-Lipschitz away from the part bounding boxes). For tests.
 double skin_distance(const RestPose& rest, const RestShape& shape, const Vec3d& p);
 
+/// The bone of each joint, the segment its skin follows: from the joint to its main child
+/// (pelvis -> spine1, spine3 -> neck, wrist -> middle1, collar -> shoulder), to the fingertip,
+/// toe tip or head top for the leaves; jaw and eyes have none (length-0 bones, never weighted).
+/// The ankles have a second segment a -> c into the heel (so the heel follows the foot).
+struct Bone {
+  Vec3d a, b, c;
+  bool has_c = false;
+  bool weighted = true;
+  double distance(const Vec3d& p, Vec3d* closest = nullptr) const;
+};
+std::array<Bone, kNumJoints> rest_bones(const RestPose& rest);
+
+struct SkinWeightOptions {
+  /// w_k ~ exp(-(d_k - d_min) / (falloff * d_min)), d_k the distance to bone k.
+  double falloff = 0.3;
+  int max_influences = 4;
+  /// Rounds of averaging each vertex's weights with its mesh neighbours' (the mesh keeps
+  /// fingers apart, so this does not leak across a gap).
+  int smoothing_iterations = 4;
+};
+
+/// (V x 55) skinning weights: non-negative, rows summing to one, at most max_influences
+/// non-zeros per vertex, zero for the jaw and the eyes.
+RowMatXd skinning_weights(const geometry::TriMesh& mesh, const RestPose& rest,
+                          const SkinWeightOptions& options = {});
+
+/// (J x V) joint regressor: row j is a convex combination of the vertices nearest the joint
+/// in 26 directions, solved on the simplex so that J_regressor * vertices = joints (the
+/// residual is checked to be below 0.1 mm; throws mogras::Error otherwise).
+SparseRowMatd joint_regressor(const geometry::TriMesh& mesh, std::span<const Vec3d> joints);
+
+struct BuiltinBodyOptions {
+  RestShape shape;
+  SkinOptions skin;
+  SkinWeightOptions weights;
+};
+
+/// The built-in body as a finalized BodyModel in the SMPL-X layout: v_template (the skin of
+/// rest_pose(shape), pelvis at the origin), f, weights, J_regressor, parents, posedirs empty
+/// (zero) and two shape directions linearised about `shape`: beta 0 scales the body about the
+/// pelvis as shape_from_betas' stature (+0.075 m per unit), beta 1 moves the trunk and limb
+/// skin away from the bones as its girth (+12 % per unit; hands, feet and head unchanged).
+BodyModel make_builtin_body(const BuiltinBodyOptions& options = {});
 }  // namespace mogras::body

@@ -200,16 +200,156 @@ TEST(Skin, MirrorSymmetric) {
   for (const auto& v : f.mesh.vertices) EXPECT_EQ(set.count({-v.x(), v.y(), v.z()}), 1u);
 }
 
+const BodyModel& model() {
+  static const BodyModel m = make_builtin_body();
+  return m;
+}
+
 TEST(Skin, Deterministic) {
+  // make_builtin_body builds the default skin again: the same bytes.
   const auto& f = fixture();
-  const geometry::TriMesh again = make_skin(f.rest, f.shape);
-  ASSERT_EQ(again.vertices.size(), f.mesh.vertices.size());
-  ASSERT_EQ(again.faces.size(), f.mesh.faces.size());
-  EXPECT_EQ(std::memcmp(again.vertices.data(), f.mesh.vertices.data(),
-                        f.mesh.vertices.size() * sizeof(Vec3f)),
+  const BodyModel& m = model();
+  ASSERT_EQ(std::size_t(m.num_vertices()), f.mesh.num_vertices());
+  ASSERT_EQ(m.faces.size(), f.mesh.faces.size());
+  for (std::size_t v = 0; v < f.mesh.num_vertices(); ++v)
+    ASSERT_EQ(Vec3d(m.v_template.row(Eigen::Index(v)).transpose()), vtx(f.mesh, v)) << v;
+  EXPECT_EQ(std::memcmp(m.faces.data(), f.mesh.faces.data(), f.mesh.faces.size() * sizeof(Face)),
             0);
-  EXPECT_EQ(
-      std::memcmp(again.faces.data(), f.mesh.faces.data(), f.mesh.faces.size() * sizeof(Face)), 0);
+}
+
+TEST(SkinWeights, PartitionOfUnity) {
+  const BodyModel& m = model();
+  ASSERT_EQ(m.weights.rows(), m.num_vertices());
+  ASSERT_EQ(m.weights.cols(), kNumJoints);
+  for (Eigen::Index v = 0; v < m.weights.rows(); ++v) {
+    EXPECT_NEAR(m.weights.row(v).sum(), 1.0, 1e-12);
+    EXPECT_GE(m.weights.row(v).minCoeff(), 0.0);
+    EXPECT_LE((m.weights.row(v).array() > 0).count(), 4);
+  }
+  for (int j : {int(kJaw), int(kLeftEye), int(kRightEye)}) EXPECT_EQ(m.weights.col(j).sum(), 0.0);
+  // Every weighted joint drives some skin.
+  for (int j = 0; j < kNumJoints; ++j)
+    if (j != kJaw && j != kLeftEye && j != kRightEye) {
+      // (the short spine bones share the trunk with their neighbours)
+      EXPECT_GT(m.weights.col(j).maxCoeff(), j == kSpine1 || j == kSpine2 ? 0.35 : 0.5)
+          << joint_name(j);
+    }
+}
+
+TEST(SkinWeights, MainJointIsNearAndAnatomical) {
+  const auto& f = fixture();
+  const BodyModel& m = model();
+  const auto bones = rest_bones(f.rest);
+  const auto seg = [](const Vec3d& p, const Bone& b) { return b.distance(p); };
+  for (Eigen::Index v = 0; v < m.num_vertices(); ++v) {
+    const Vec3d p = m.v_template.row(v).transpose();
+    int main = 0;
+    m.weights.row(v).maxCoeff(&main);
+    double dmin = 1e9;
+    for (const Bone& b : bones)
+      if (b.weighted) dmin = std::min(dmin, seg(p, b));
+    EXPECT_LT(seg(p, bones[std::size_t(main)]), dmin + 0.03) << v;
+    EXPECT_LT(seg(p, bones[std::size_t(main)]), 0.2) << v;
+  }
+  const auto nearest = [&](const Vec3d& q) {
+    Eigen::Index best = 0;
+    (m.v_template.rowwise() - q.transpose()).rowwise().squaredNorm().minCoeff(&best);
+    return best;
+  };
+  for (int s = 0; s < 2; ++s)
+    for (int k = 0; k < 5; ++k) {
+      const int j = finger_joint(Side(s), Finger(k), 2);
+      EXPECT_GT(m.weights(nearest(f.rest.fingertips[std::size_t(s)][std::size_t(k)]), j), 0.8)
+          << joint_name(j);
+    }
+  EXPECT_GT(m.weights(nearest(f.rest.head_top), kHead), 0.8);
+  for (int s = 0; s < 2; ++s) {
+    const Eigen::Index heel = nearest(f.rest.heels[std::size_t(s)]);
+    EXPECT_GT(m.weights(heel, s == 0 ? kLeftAnkle : kRightAnkle), 0.5);
+    const Eigen::Index toe = nearest(f.rest.toe_tips[std::size_t(s)]);
+    EXPECT_GT(m.weights(toe, s == 0 ? kLeftFoot : kRightFoot), 0.5);
+  }
+}
+
+TEST(SkinWeights, MirrorSymmetric) {
+  const BodyModel& m = model();
+  std::map<std::array<double, 3>, Eigen::Index> index;
+  for (Eigen::Index v = 0; v < m.num_vertices(); ++v)
+    index[{m.v_template(v, 0), m.v_template(v, 1), m.v_template(v, 2)}] = v;
+  for (Eigen::Index v = 0; v < m.num_vertices(); ++v) {
+    const auto it = index.find({-m.v_template(v, 0), m.v_template(v, 1), m.v_template(v, 2)});
+    ASSERT_NE(it, index.end());
+    for (int j = 0; j < kNumJoints; ++j)
+      ASSERT_NEAR(m.weights(v, j), m.weights(it->second, mirror_joint(j)), 1e-9) << v << " " << j;
+  }
+}
+
+TEST(JointRegressor, ReproducesTheRestJoints) {
+  const auto& f = fixture();
+  const BodyModel& m = model();
+  ASSERT_EQ(m.J_regressor.rows(), kNumJoints);
+  ASSERT_EQ(m.J_regressor.cols(), m.num_vertices());
+  const RowMatX3d J = m.J_regressor * m.v_template;
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_LT((Vec3d(J.row(j).transpose()) - f.rest.joints[std::size_t(j)]).norm(), 1e-3)
+        << joint_name(j);
+    double sum = 0;
+    int nnz = 0;
+    for (SparseRowMatd::InnerIterator it(m.J_regressor, j); it; ++it) {
+      EXPECT_GT(it.value(), 0.0);
+      sum += it.value();
+      ++nnz;
+      // Nearby vertices only.
+      EXPECT_LT(
+          (Vec3d(m.v_template.row(it.col()).transpose()) - f.rest.joints[std::size_t(j)]).norm(),
+          0.3);
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-9);
+    EXPECT_GE(nnz, 2);
+  }
+}
+
+TEST(BuiltinBody, ForwardModel) {
+  const auto& f = fixture();
+  const BodyModel& m = model();
+  // Rest pose: the joints are the anthropometric ones.
+  const std::vector<Vec3d> j0 = pose_joints(m, BodyPose{});
+  for (int j = 0; j < kNumJoints; ++j)
+    EXPECT_LT((j0[std::size_t(j)] - f.rest.joints[std::size_t(j)]).norm(), 1e-3);
+  // Beta 0 is stature: the regressed joints follow rest_pose of the taller shape.
+  const RestPose tall = rest_pose(shape_from_betas(std::vector<double>{1.0}));
+  const ShapedBody sb = shape_body(m, std::vector<double>{1.0, 0.0});
+  for (int j = 0; j < kNumJoints; ++j)
+    EXPECT_LT((sb.joints[std::size_t(j)] - tall.joints[std::size_t(j)]).norm(), 1e-3);
+  EXPECT_NEAR(sb.vertices.col(1).maxCoeff() - sb.vertices.col(1).minCoeff(),
+              tall.head_top.y() - tall.floor_y, 0.006);
+  // Beta 1 (girth) adds volume to the trunk without moving the soles.
+  const ShapedBody fat = shape_body(m, std::vector<double>{0.0, 1.0});
+  EXPECT_NEAR(fat.vertices.col(1).minCoeff(), f.rest.floor_y, 1e-3);
+  // Bending the left elbow moves the vertices skinned to it rigidly and leaves the right arm.
+  BodyPose pose;
+  pose.body[kLeftElbow - 1] = Vec3d(0, -M_PI / 2, 0);
+  const RowMatX3d posed = pose_vertices(m, pose);
+  const std::vector<Vec3d> pj = pose_joints(m, pose);
+  int rigid = 0;
+  for (Eigen::Index v = 0; v < m.num_vertices(); ++v) {
+    const Vec3d p0 = m.v_template.row(v).transpose(), p1 = posed.row(v).transpose();
+    // Skinned only to the elbow and its descendants (which the elbow carries rigidly).
+    double below = 0;
+    for (int j = 0; j < kNumJoints; ++j)
+      if (is_ancestor_or_self(kLeftElbow, j)) below += m.weights(v, j);
+    if (below > 1 - 1e-12) {
+      ++rigid;
+      EXPECT_NEAR((p1 - pj[kLeftElbow]).norm(), (p0 - j0[kLeftElbow]).norm(), 1e-9);
+      EXPECT_NEAR((p1 - pj[kLeftWrist]).norm(), (p0 - j0[kLeftWrist]).norm(), 1e-9);
+    }
+    if (p0.x() < 0) {
+      EXPECT_LT((p1 - p0).norm(), 1e-9);
+    }
+  }
+  EXPECT_GT(rigid, 100);
+  // SMPL-X convention: a negative rotation about +y swings the left forearm forward (+z).
+  EXPECT_GT(pj[kLeftWrist].z() - pj[kLeftElbow].z(), 0.2);
 }
 
 TEST(Skin, ShapeChangesTheSkin) {
