@@ -142,7 +142,9 @@ struct BodySdf {
       f = std::min(f, smin(core, head.min_value(p), k_head));
     if (box_distance(arm.bounds, p) < core + k_arm) {
       double g = arm.min_value(p);
-      if (box_distance(hand_bounds, p) < g + k_wrist) g = smin(g, hand_value(p), k_wrist);
+      if (box_distance(hand_palm.bounds, p) < g + k_wrist ||
+          box_distance(fingers.bounds, p) < g + k_wrist)
+        g = smin(g, hand_value(p), k_wrist);
       f = std::min(f, smin(core, g, k_arm));
     }
     if (box_distance(leg.bounds, p) < core + k_leg)
@@ -167,7 +169,8 @@ BodySdf build_sdf(const RestPose& rest, const RestShape& shape) {
   validate(shape);
   const auto& J = rest.joints;
   const double s = shape.stature / 1.70;  // length scale of the radii
-  const double g = shape.girth;
+  // Radii below are for a slim adult; 1.07 brings girth 1 to an average 70 kg at 1.70 m.
+  const double g = 1.07 * shape.girth;
   const double fy = rest.floor_y;
   BodySdf b;
   b.floor_y = fy;
@@ -238,13 +241,15 @@ BodySdf build_sdf(const RestPose& rest, const RestShape& shape) {
   b.k_hand = 0.03 * h;
   b.hand_palm.finish(0.02 * s);
   b.fingers.finish(0.02 * s);
-  b.hand_bounds = b.hand_palm.bounds;
-  b.hand_bounds.extend(b.fingers.bounds.lo);
-  b.hand_bounds.extend(b.fingers.bounds.hi);
+  // Grid zones: the parts' boxes with a few millimetres to spare.
+  for (const auto& c : b.fingers.cones) c.extend(b.hand_bounds);
+  for (const auto& x : b.hand_palm.boxes) x.extend(b.hand_bounds);
+  b.hand_bounds.lo -= Vec3d::Constant(0.00413 * s);  // not a multiple of the spacings
+  b.hand_bounds.hi += Vec3d::Constant(0.00413 * s);
   for (int f = 0; f < 4; ++f)
     for (int k = 0; k < 3; ++k) b.fingers.cones[std::size_t(3 * f + k)].extend(b.finger_bounds);
-  b.finger_bounds.lo -= Vec3d::Constant(0.003 * s);
-  b.finger_bounds.hi += Vec3d::Constant(0.003 * s);
+  b.finger_bounds.lo -= Vec3d::Constant(0.00317 * s);
+  b.finger_bounds.hi += Vec3d::Constant(0.00317 * s);
   b.finger_bounds.lo.x() += 0.02 * h;  // the roots inside the palm need no fine grid
 
   // Leg and foot; the sole is cut flat at the floor.
@@ -310,8 +315,11 @@ HalfMesh march(const BodySdf& sdf, const Box3d& domain, const SkinOptions& o, Sk
       axis_samples(0.0, domain.hi.x(), c, {{hb.lo.x(), hb.hi.x(), m}, {fb.lo.x(), fb.hi.x(), f}});
   const std::vector<double> Y = axis_samples(
       domain.lo.y(), domain.hi.y(), c, {{hb.lo.y(), hb.hi.y(), m}, {fb.lo.y(), fb.hi.y(), f}});
+  // Across the fingers (z) the spacing only has to stay below the ~4 mm gaps; a finer z
+  // would refine the whole body's sides, which share this z range.
+  const double fz = std::min(o.finger_gap_spacing, c), mz = std::min(1.5 * fz, c);
   const std::vector<double> Z = axis_samples(
-      domain.lo.z(), domain.hi.z(), c, {{hb.lo.z(), hb.hi.z(), m}, {fb.lo.z(), fb.hi.z(), f}});
+      domain.lo.z(), domain.hi.z(), c, {{hb.lo.z(), hb.hi.z(), mz}, {fb.lo.z(), fb.hi.z(), fz}});
   const std::size_t nx = X.size(), ny = Y.size(), nz = Z.size();
   const std::size_t N = nx * ny * nz;
   st.grid_points = N;
@@ -353,7 +361,9 @@ HalfMesh march(const BodySdf& sdf, const Box3d& domain, const SkinOptions& o, Sk
   for (std::ptrdiff_t n = 0; n < std::ptrdiff_t(N); ++n) {
     if (!need[std::size_t(n)]) continue;
     float v = float(sdf.eval(point(std::size_t(n))));
-    if (std::abs(v) < 1e-7f) v = 1e-7f;  // no sample exactly on the surface
+    // No sample on the surface: a flat part on a grid plane would otherwise give vertices
+    // closer together than float resolution.
+    if (std::abs(v) < 1e-5f) v = 1e-5f;
     val[std::size_t(n)] = v;
     ++evaluated;
   }

@@ -15,9 +15,10 @@
 namespace mogras::body {
 
 struct SkinOptions {
-  double coarse_spacing = 0.008;  ///< m, marching grid spacing away from the hands
-  double fine_spacing = 0.0015;   ///< m, around the fingers (gaps ~4 mm); twice that over the hand
-  int target_vertices = 10000;    ///< after simplification (approximate, +-10 %)
+  double coarse_spacing = 0.011;  ///< m, marching grid spacing away from the hands
+  double fine_spacing = 0.002;    ///< m, around the fingers (gaps ~4 mm); twice that over the hand
+  double finger_gap_spacing = 0.0025;  ///< m, z spacing across the fingers (< the gaps)
+  int target_vertices = 10000;         ///< after simplification (approximate, +-10 %)
   /// Edge-collapse cost = length^2 / (s0 s1) with s = (local part radius)^detail_exponent:
   /// 0 gives uniform edges, 1 edges proportional to the part radius.
   double detail_exponent = 0.75;

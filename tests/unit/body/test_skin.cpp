@@ -59,7 +59,7 @@ TEST(Skin, VertexCountAndTime) {
   const auto& f = fixture();
   EXPECT_GE(f.mesh.num_vertices(), 8000u);
   EXPECT_LE(f.mesh.num_vertices(), 12000u);
-  EXPECT_LT(f.stats.seconds, 20.0);  // ~5 s on one core; slack for a loaded machine
+  EXPECT_LT(f.stats.seconds, 10.0);  // ~1.5 s on two cores; slack for a loaded machine
   EXPECT_EQ(f.stats.retries, 0);
 }
 
@@ -230,9 +230,9 @@ TEST(SkinWeights, PartitionOfUnity) {
   // Every weighted joint drives some skin.
   for (int j = 0; j < kNumJoints; ++j)
     if (j != kJaw && j != kLeftEye && j != kRightEye) {
-      // (the short spine bones share the trunk with their neighbours)
-      EXPECT_GT(m.weights.col(j).maxCoeff(), j == kSpine1 || j == kSpine2 ? 0.35 : 0.5)
-          << joint_name(j);
+      // (the short trunk bones share the thick trunk with their neighbours)
+      const bool trunk = j == kPelvis || j == kSpine1 || j == kSpine2 || j == kSpine3 || j == kNeck;
+      EXPECT_GT(m.weights.col(j).maxCoeff(), trunk ? 0.35 : 0.5) << joint_name(j);
     }
 }
 
@@ -366,6 +366,23 @@ TEST(Skin, ShapeChangesTheSkin) {
   EXPECT_GT(pred.volume(), 1.3 * base.volume());
   EXPECT_NEAR(m.bounds().lo.y(), rest.floor_y, 1e-4);
   EXPECT_NEAR(m.bounds().hi.y(), rest.head_top.y(), 0.005);
+}
+
+TEST(Skin, SmallSlimShapeIsValid) {
+  RestShape small;
+  small.stature = 1.30;
+  small.girth = 0.7;
+  small.arm_span_ratio = 0.95;
+  const RestPose rest = rest_pose(small);
+  SkinStats st;
+  const geometry::TriMesh m = make_skin(rest, small, {}, &st);
+  const geometry::MeshPredicates pred(m, "small skin");
+  ASSERT_TRUE(pred.is_manifold());
+  EXPECT_FALSE(pred.has_self_intersections());
+  EXPECT_EQ(st.retries, 0);
+  EXPECT_GE(m.num_vertices(), 8000u);
+  EXPECT_LE(m.num_vertices(), 12000u);
+  EXPECT_NEAR(m.bounds().hi.x() - m.bounds().lo.x(), 0.95 * 1.30, 0.01);
 }
 
 TEST(Skin, DistanceFunctionSigns) {
