@@ -33,7 +33,7 @@ Vec3d vtx(const geometry::TriMesh& m, std::size_t i) {
   return m.vertices[i].cast<double>();
 }
 
-TEST(Skin, ClosedManifoldWithoutSelfIntersections) {
+void mesh_ClosedManifoldWithoutSelfIntersections() {
   const auto& f = fixture();
   std::printf(
       "skin: %zu vertices, %zu faces, %.3f s (march %.3f s, simplify %.3f s; grid %zu points, %zu "
@@ -55,7 +55,7 @@ TEST(Skin, ClosedManifoldWithoutSelfIntersections) {
   EXPECT_EQ(long(f.mesh.num_vertices()) - long(s.edges) + long(f.mesh.num_faces()), 2);
 }
 
-TEST(Skin, VertexCountAndTime) {
+void mesh_VertexCountAndTime() {
   const auto& f = fixture();
   EXPECT_GE(f.mesh.num_vertices(), 8000u);
   EXPECT_LE(f.mesh.num_vertices(), 12000u);
@@ -63,7 +63,7 @@ TEST(Skin, VertexCountAndTime) {
   EXPECT_EQ(f.stats.retries, 0);
 }
 
-TEST(Skin, VolumeOfAnAdult) {
+void mesh_VolumeOfAnAdult() {
   // Body density ~1.01-1.07 kg/l (Siri 1956; Durnin & Womersley 1974): 60-100 kg adults of
   // 1.70 m enclose about 0.055-0.10 m^3.
   const auto& f = fixture();
@@ -77,7 +77,7 @@ TEST(Skin, VolumeOfAnAdult) {
   EXPECT_LT(geometry::surface_area(f.mesh), 2.2);
 }
 
-TEST(Skin, ExtremesMatchTheRestPose) {
+void mesh_ExtremesMatchTheRestPose() {
   const auto& f = fixture();
   const Box3d b = f.mesh.bounds();
   EXPECT_NEAR(b.lo.y(), f.rest.floor_y, 1e-4);        // soles on the floor
@@ -96,7 +96,7 @@ TEST(Skin, ExtremesMatchTheRestPose) {
     EXPECT_EQ(pred.side(f.rest.joints[std::size_t(j)]), -1) << joint_name(j);
 }
 
-TEST(Skin, FlatSoles) {
+void mesh_FlatSoles() {
   const auto& f = fixture();
   for (int s = 0; s < 2; ++s) {
     // Vertices under the foot (between heel and toe tip, within 6 cm of the foot's axis) and
@@ -166,7 +166,7 @@ int count_loops(const geometry::TriMesh& m, const Vec3d& n, double d, const Vec3
   return int(roots.size());
 }
 
-TEST(Skin, FiveSeparateFingersPerHand) {
+void mesh_FiveSeparateFingersPerHand() {
   const auto& f = fixture();
   for (int s = 0; s < 2; ++s) {
     const Side side = Side(s);
@@ -193,7 +193,7 @@ TEST(Skin, FiveSeparateFingersPerHand) {
   }
 }
 
-TEST(Skin, MirrorSymmetric) {
+void mesh_MirrorSymmetric() {
   const auto& f = fixture();
   std::map<std::array<float, 3>, int> set;
   for (const auto& v : f.mesh.vertices) set[{v.x(), v.y(), v.z()}]++;
@@ -205,7 +205,7 @@ const BodyModel& model() {
   return m;
 }
 
-TEST(Skin, Deterministic) {
+void model_Skin_Deterministic() {
   // make_builtin_body builds the default skin again: the same bytes.
   const auto& f = fixture();
   const BodyModel& m = model();
@@ -217,7 +217,7 @@ TEST(Skin, Deterministic) {
             0);
 }
 
-TEST(SkinWeights, PartitionOfUnity) {
+void model_SkinWeights_PartitionOfUnity() {
   const BodyModel& m = model();
   ASSERT_EQ(m.weights.rows(), m.num_vertices());
   ASSERT_EQ(m.weights.cols(), kNumJoints);
@@ -236,7 +236,7 @@ TEST(SkinWeights, PartitionOfUnity) {
     }
 }
 
-TEST(SkinWeights, MainJointIsNearAndAnatomical) {
+void model_SkinWeights_MainJointIsNearAndAnatomical() {
   const auto& f = fixture();
   const BodyModel& m = model();
   const auto bones = rest_bones(f.rest);
@@ -271,7 +271,7 @@ TEST(SkinWeights, MainJointIsNearAndAnatomical) {
   }
 }
 
-TEST(SkinWeights, MirrorSymmetric) {
+void model_SkinWeights_MirrorSymmetric() {
   const BodyModel& m = model();
   std::map<std::array<double, 3>, Eigen::Index> index;
   for (Eigen::Index v = 0; v < m.num_vertices(); ++v)
@@ -284,7 +284,7 @@ TEST(SkinWeights, MirrorSymmetric) {
   }
 }
 
-TEST(JointRegressor, ReproducesTheRestJoints) {
+void model_JointRegressor_ReproducesTheRestJoints() {
   const auto& f = fixture();
   const BodyModel& m = model();
   ASSERT_EQ(m.J_regressor.rows(), kNumJoints);
@@ -309,7 +309,7 @@ TEST(JointRegressor, ReproducesTheRestJoints) {
   }
 }
 
-TEST(BuiltinBody, ForwardModel) {
+void model_BuiltinBody_ForwardModel() {
   const auto& f = fixture();
   const BodyModel& m = model();
   // Rest pose: the joints are the anthropometric ones.
@@ -352,6 +352,66 @@ TEST(BuiltinBody, ForwardModel) {
   EXPECT_GT(pj[kLeftWrist].z() - pj[kLeftElbow].z(), 0.2);
 }
 
+// Each TEST runs in its own process under ctest; the checks sharing one (~2 s) build are
+// grouped so that it is built once.
+TEST(Skin, RestMesh) {
+  {
+    SCOPED_TRACE("ClosedManifoldWithoutSelfIntersections");
+    mesh_ClosedManifoldWithoutSelfIntersections();
+  }
+  {
+    SCOPED_TRACE("VertexCountAndTime");
+    mesh_VertexCountAndTime();
+  }
+  {
+    SCOPED_TRACE("VolumeOfAnAdult");
+    mesh_VolumeOfAnAdult();
+  }
+  {
+    SCOPED_TRACE("ExtremesMatchTheRestPose");
+    mesh_ExtremesMatchTheRestPose();
+  }
+  {
+    SCOPED_TRACE("FlatSoles");
+    mesh_FlatSoles();
+  }
+  {
+    SCOPED_TRACE("FiveSeparateFingersPerHand");
+    mesh_FiveSeparateFingersPerHand();
+  }
+  {
+    SCOPED_TRACE("MirrorSymmetric");
+    mesh_MirrorSymmetric();
+  }
+}
+
+TEST(Skin, BuiltinBodyModel) {
+  {
+    SCOPED_TRACE("Skin.Deterministic");
+    model_Skin_Deterministic();
+  }
+  {
+    SCOPED_TRACE("SkinWeights.PartitionOfUnity");
+    model_SkinWeights_PartitionOfUnity();
+  }
+  {
+    SCOPED_TRACE("SkinWeights.MainJointIsNearAndAnatomical");
+    model_SkinWeights_MainJointIsNearAndAnatomical();
+  }
+  {
+    SCOPED_TRACE("SkinWeights.MirrorSymmetric");
+    model_SkinWeights_MirrorSymmetric();
+  }
+  {
+    SCOPED_TRACE("JointRegressor.ReproducesTheRestJoints");
+    model_JointRegressor_ReproducesTheRestJoints();
+  }
+  {
+    SCOPED_TRACE("BuiltinBody.ForwardModel");
+    model_BuiltinBody_ForwardModel();
+  }
+}
+
 TEST(Skin, ShapeChangesTheSkin) {
   // A taller, heavier body: larger volume, still closed and manifold, on the floor.
   RestShape big;
@@ -386,7 +446,10 @@ TEST(Skin, SmallSlimShapeIsValid) {
 }
 
 TEST(Skin, DistanceFunctionSigns) {
-  const auto& f = fixture();
+  struct {
+    RestShape shape;
+    RestPose rest = rest_pose(RestShape{});
+  } f;
   EXPECT_LT(skin_distance(f.rest, f.shape, f.rest.joints[kSpine2]), -0.05);
   EXPECT_GT(skin_distance(f.rest, f.shape, f.rest.joints[kSpine2] + Vec3d(0, 0, 1)), 0.5);
   EXPECT_NEAR(skin_distance(f.rest, f.shape, f.rest.head_top), 0.0,
@@ -394,7 +457,10 @@ TEST(Skin, DistanceFunctionSigns) {
 }
 
 TEST(Skin, RejectsBadOptions) {
-  const auto& f = fixture();
+  struct {
+    RestShape shape;
+    RestPose rest = rest_pose(RestShape{});
+  } f;
   SkinOptions o;
   o.fine_spacing = 0.01;
   o.coarse_spacing = 0.005;
