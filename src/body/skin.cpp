@@ -618,6 +618,12 @@ geometry::TriMesh make_skin(const RestPose& rest, const RestShape& shape, const 
   MOGRAS_CHECK(o.coarse_spacing <= 0.02,
                "skin: coarse_spacing " << o.coarse_spacing << " m is too coarse (at most 0.02)");
   MOGRAS_CHECK(o.target_vertices >= 1000, "skin: target_vertices must be at least 1000");
+  MOGRAS_CHECK(o.finger_gap_spacing > 0 && o.finger_gap_spacing < 0.004,
+               "skin: finger_gap_spacing "
+                   << o.finger_gap_spacing
+                   << " m must be positive and below the ~4 mm finger gaps");
+  MOGRAS_CHECK(o.detail_exponent >= 0 && o.detail_exponent <= 2,
+               "skin: detail_exponent " << o.detail_exponent << " is outside [0, 2]");
   const auto t0 = std::chrono::steady_clock::now();
   SkinStats st;
   const BodySdf sdf = build_sdf(rest, shape);

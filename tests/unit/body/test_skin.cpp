@@ -468,6 +468,9 @@ TEST(Skin, RejectsBadOptions) {
   o = {};
   o.target_vertices = 10;
   EXPECT_THROW(make_skin(f.rest, f.shape, o), Error);
+  o = {};
+  o.finger_gap_spacing = 0.005;  // would merge the fingers
+  EXPECT_THROW(make_skin(f.rest, f.shape, o), Error);
 }
 
 }  // namespace
