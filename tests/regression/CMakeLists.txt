@@ -17,3 +17,7 @@ add_test(NAME e2e.refine_floor
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_refine_floor)
 set_tests_properties(e2e.refine_floor PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2
                      ENVIRONMENT "OMP_NUM_THREADS=1")
+add_test(NAME e2e.make_body
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_make_body.sh $<TARGET_FILE:mogras>
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_make_body)
+set_tests_properties(e2e.make_body PROPERTIES LABELS e2e TIMEOUT 600)
