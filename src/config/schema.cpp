@@ -147,6 +147,10 @@ std::vector<KeySpec> make_schema() {
                "the partition-of-unity blend of the windows' floor-height corrections; `rigid` "
                "blends the 3-DOF twists and moves every vertex by the blended rigid motion.",
                "", {}, {"vertical", "rigid"}),
+      // [body]
+      key_spec("body.model", &C::body, &C::Body::model,
+               "Body model in SMPL-X's .npz layout (e.g. SMPLX_NEUTRAL.npz); empty uses the "
+               "built-in SMPL-X-compatible body (`mogras make-body` writes it as a file)."),
       // [collision]
       key_spec("collision.voxel_size", &C::collision, &C::Collision::voxel_size,
                "Edge length of the occupancy voxels.", "m", {0.002, 0.5}),

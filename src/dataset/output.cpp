@@ -333,6 +333,10 @@ void write_root_attributes(const h5::Group& root, const RunInfo& info, std::int6
   h5::write_attribute(root, "config", info.config_toml);
   h5::write_attribute(root, "units", "metres, radians, seconds; +Z up; right-handed");
   h5::write_attribute(root, "scene_source", info.scene_source);
+  h5::write_attribute(root, "body_model", info.body_source);
+  h5::write_attribute(root, "body_vertices", info.body_vertices);
+  h5::write_attribute(root, "body_joints", info.body_joints);
+  h5::write_attribute(root, "body_betas", info.body_betas);
   h5::write_attribute(root, "catalogue_size", info.catalogue_size);
   h5::write_attribute(root, "scenes_processed", processed);
   h5::write_attribute(root, "scenes_skipped", skipped);

@@ -9,6 +9,7 @@
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
 #include "mogras/core/timer.hpp"
+#include "mogras/dataset/body_stage.hpp"
 #include "mogras/dataset/output.hpp"
 #include "mogras/dataset/redistribute.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
@@ -45,6 +46,11 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
     throw ConfigError(cfg.run.output + ": output file exists and run.overwrite = false");
 
   const SceneCatalog cat = build_catalog_collective(cfg, comm);
+  const body::BodyModel body = load_run_body(cfg, comm);
+  info.body_source = body.source;
+  info.body_vertices = body.num_vertices();
+  info.body_joints = body.num_joints();
+  info.body_betas = body.num_betas();
   info.catalogue_size = static_cast<std::int64_t>(cat.scenes.size());
   info.scene_source = cat.source;
   log::info("run: ", comm.size(), " ranks x ", info.threads, " threads; ", cat.scenes.size(), " ",

@@ -29,4 +29,15 @@ if "$mogras" run "$src/input/demo.toml" --set run.output="$work/keep.h5" \
 fi
 grep -q "did you mean 'collision.voxel_size'" err.txt || { echo "FAIL: no suggestion"; cat err.txt; exit 1; }
 [ "$(md5sum keep.h5 | cut -d' ' -f1)" = "$sum_before" ] || { echo "FAIL: output modified"; exit 1; }
+# A body model that cannot be loaded stops the run before any scene work, naming the file.
+set +e
+"$mogras" run "$src/input/demo.toml" --set run.output="$work/keep.h5" \
+  --set body.model="$work/no_such_model.npz" 2> body.err
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || { echo "FAIL: bad body model exit status $rc"; exit 1; }
+grep -q "no_such_model.npz" body.err || { echo "FAIL: body error does not name the file"; exit 1; }
+[ "$(md5sum keep.h5 | cut -d' ' -f1)" = "$sum_before" ] || { echo "FAIL: output modified"; exit 1; }
+# The file records the body model of the run.
+$py -c "import h5py,sys; a=h5py.File('np1.h5').attrs; sys.exit(0 if a['body_model'] in (b'built-in','built-in') and a['body_joints']==55 and a['body_vertices']>8000 else 1)"
 echo "run_demo: all checks passed"

@@ -52,6 +52,10 @@ struct RunConfig {
     std::string blend = "vertical";  ///< "vertical" or "rigid"
   } floor;
 
+  struct Body {
+    std::string model;  ///< SMPL-X .npz model file; empty = the built-in body
+  } body;
+
   struct Collision {
     double voxel_size = 0.02;     ///< m
     double padding = 0.10;        ///< m around the scene's bounding box

@@ -22,6 +22,8 @@ struct RunInfo {
   double wall_seconds = 0;
   std::int64_t catalogue_size = 0;
   std::string scene_source;
+  std::string body_source;  ///< body.model, or "built-in"
+  std::int64_t body_vertices = 0, body_joints = 0, body_betas = 0;
 };
 
 struct OutputOptions {
