@@ -19,18 +19,8 @@ namespace mogras::io {
 namespace {
 
 using detail::is_space;
+using detail::quote;
 using detail::Tokens;
-
-std::string quote(std::string_view s) {
-  std::string q = "'";
-  const std::size_t n = std::min<std::size_t>(s.size(), 40);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    q += (c >= 32 && c < 127) ? static_cast<char>(c) : '?';
-  }
-  if (s.size() > n) q += "...";
-  return q + "'";
-}
 
 bool parse_double(std::string_view tok, double& out) {
   if (tok.size() > 1 && tok[0] == '+' && tok[1] != '-') tok.remove_prefix(1);

@@ -95,17 +95,6 @@ decltype(auto) visit_type(PlyType t, F&& f) {
 // ---------------------------------------------------------------------------------------------
 // Text helpers
 
-std::string quote(std::string_view s) {
-  std::string q = "'";
-  const std::size_t n = std::min<std::size_t>(s.size(), 40);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    q += (c >= 32 && c < 127) ? static_cast<char>(c) : '?';
-  }
-  if (s.size() > n) q += "...";
-  return q + "'";
-}
-
 // Shortest round-trip spelling of a number ("7", "0.25", "1e+300").
 std::string num(double v) {
   char buf[32];
@@ -114,6 +103,7 @@ std::string num(double v) {
 }
 
 using detail::is_space;
+using detail::quote;
 using detail::Tokens;
 
 std::vector<std::string_view> split(std::string_view line) {
