@@ -896,7 +896,36 @@ BodyModel make_builtin_body(const BuiltinBodyOptions& o) {
       m.shapedirs(3 * v + k, 1) = rigid ? 0.0 : per_girth * (p[k] - c[k]);
     }
   }
-  m.num_shape_space = 2;
+  // Limb proportions (betas 2 and 3 of shape_from_betas): each vertex follows the point of its
+  // main bone nearest to it, d v / d beta = (1 - t) d a / d beta + t d b / d beta for the bone
+  // segment [a, b] and the vertex's projection parameter t (continuous across joints, where
+  // both bones end at the joint), with the bone rates from rest_pose by central differences.
+  const auto add_rate = [&](auto member, double per_unit, int col) {
+    const double h = 1e-3;
+    RestShape lo = o.shape, hi = o.shape;
+    lo.*member -= h;
+    hi.*member += h;
+    const auto bl = rest_bones(rest_pose(lo)), bh = rest_bones(rest_pose(hi));
+    const double scale = per_unit / (2 * h);
+    for (int v = 0; v < V; ++v) {
+      const Vec3d p = m.v_template.row(v).transpose();
+      int main = 0;
+      m.weights.row(v).maxCoeff(&main);
+      const Bone& bone = bones[std::size_t(main)];
+      const Vec3d ab = bone.b - bone.a;
+      const double t = ab.squaredNorm() > 0
+                           ? std::clamp((p - bone.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0)
+                           : 0.0;
+      const Vec3d da = (bh[std::size_t(main)].a - bl[std::size_t(main)].a) * scale;
+      const Vec3d db = (bh[std::size_t(main)].b - bl[std::size_t(main)].b) * scale;
+      const Vec3d d = (1 - t) * da + t * db;
+      for (int k = 0; k < 3; ++k) m.shapedirs(3 * v + k, col) = d[k];
+    }
+  };
+  m.shapedirs.conservativeResize(3 * V, 4);
+  add_rate(&RestShape::limb_ratio, 0.03, 2);
+  add_rate(&RestShape::arm_span_ratio, 0.02, 3);
+  m.num_shape_space = 4;
   finalize(m);
   return m;
 }

@@ -84,8 +84,10 @@ struct BuiltinBodyOptions {
 
 /// The built-in body as a finalized BodyModel in the SMPL-X layout: v_template (the skin of
 /// rest_pose(shape), pelvis at the origin), f, weights, J_regressor, parents, posedirs empty
-/// (zero) and two shape directions linearised about `shape`: beta 0 scales the body about the
+/// (zero) and four shape directions linearised about `shape`: beta 0 scales the body about the
 /// pelvis as shape_from_betas' stature (+0.075 m per unit), beta 1 moves the trunk and limb
-/// skin away from the bones as its girth (+12 % per unit; hands, feet and head unchanged).
+/// skin away from the bones as its girth (+12 % per unit; hands, feet and head unchanged),
+/// betas 2 and 3 lengthen the legs (limb_ratio +0.03 per unit) and the arms (arm_span_ratio
+/// +0.02 per unit): each vertex moves with the nearest point of its main bone.
 BodyModel make_builtin_body(const BuiltinBodyOptions& options = {});
 }  // namespace mogras::body
