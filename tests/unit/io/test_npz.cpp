@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_error.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/io/npy.hpp"
@@ -24,6 +25,7 @@ using mogras::InputError;
 using mogras::io::NpyArray;
 using mogras::io::NpyKind;
 using mogras::io::NpzReader;
+using mogras::test::expect_input_error;
 
 std::filesystem::path fixture(const std::string& name) {
   return mogras::test::source_dir() / "tests" / "data" / "npz" / name;
@@ -43,18 +45,6 @@ std::vector<double> arange(std::size_t n) {
   std::vector<double> v(n);
   for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<double>(i);
   return v;
-}
-
-// Runs f, expects an InputError whose message contains every needle.
-template <class F>
-void expect_input_error(F&& f, std::initializer_list<std::string> needles) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected an InputError containing " << *needles.begin();
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const auto& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << msg;
-  }
 }
 
 // A .npy byte image with the given header text (v1.0) followed by `data`.

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_error.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/io/mesh_io.hpp"
@@ -15,23 +16,12 @@ namespace {
 using mogras::Face;
 using mogras::InputError;
 using mogras::geometry::TriMesh;
+using mogras::test::expect_input_error;
 
 std::filesystem::path obj_file(const std::string& name, const std::string& text) {
   const auto p = mogras::test::scratch_dir() / name;
   mogras::test::write_bytes(p, text);
   return p;
-}
-
-template <class F>
-void expect_input_error(F&& f, std::initializer_list<std::string> fragments) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const auto& frag : fragments)
-      EXPECT_NE(msg.find(frag), std::string::npos) << "'" << frag << "' not in: " << msg;
-  }
 }
 
 TEST(ObjRead, AllIndexFormsNegativesPolygonsAndIgnoredStatements) {

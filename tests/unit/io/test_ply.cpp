@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_error.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/io/mesh_io.hpp"
@@ -20,6 +21,7 @@ using mogras::geometry::TriMesh;
 using mogras::io::PlyData;
 using mogras::io::PlyElement;
 using mogras::io::PlyType;
+using mogras::test::expect_input_error;
 using mogras::test::TElem;
 using mogras::test::TFormat;
 using mogras::test::TProp;
@@ -55,19 +57,6 @@ void expect_element_equals(const PlyElement& got, const TElem& want) {
         EXPECT_EQ(got.columns[k][r], w[0]) << want.name << " row " << r << " " << p.name;
       }
     }
-  }
-}
-
-// Runs f and checks it throws InputError whose message contains every fragment.
-template <class F>
-void expect_input_error(F&& f, std::initializer_list<std::string> fragments) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const auto& frag : fragments)
-      EXPECT_NE(msg.find(frag), std::string::npos) << "'" << frag << "' not in: " << msg;
   }
 }
 

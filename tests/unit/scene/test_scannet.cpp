@@ -5,6 +5,7 @@
 #include <numbers>
 #include <string>
 
+#include "expect_error.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/io/ply.hpp"
 #include "mogras/scene/procedural.hpp"
@@ -16,6 +17,8 @@ using namespace mogras::scene;
 namespace fs = std::filesystem;
 
 namespace {
+
+using mogras::test::expect_input_error;
 
 // A 5 x 5 floor grid (labels floor) plus a unit-ish box on it (label table, instance 0)
 // and a small quad labelled chair (instance 1).
@@ -69,18 +72,6 @@ ScanNetOptions raw_options() {
   ScanNetOptions o;
   o.center_on_floor = false;
   return o;
-}
-
-/// Runs f, expects an InputError whose file is `file` and whose message contains `fragment`.
-template <class F>
-void expect_input_error(F&& f, const fs::path& file, const std::string& fragment) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError (expected one naming " << file << ")";
-  } catch (const InputError& e) {
-    EXPECT_EQ(fs::path(e.file()), file) << e.what();
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-  }
 }
 
 }  // namespace
