@@ -1,6 +1,6 @@
 # One static library per module; mogras_core is the umbrella that tests and the app link.
 # Module dependencies point one way: core <- parallel <- config; core <- geometry <- io <-
-# scene <- dataset; h5 sits beside io.
+# scene <- motion/object <- grasp <- dataset; body sits beside scene; h5 beside io.
 function(mogras_module name)
   cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${name} STATIC ${M_SOURCES})
@@ -18,11 +18,13 @@ add_subdirectory(body)
 add_subdirectory(io)
 add_subdirectory(io/h5)
 add_subdirectory(scene)
+add_subdirectory(motion)
 add_subdirectory(dataset)
 
 add_library(mogras_core INTERFACE)
 foreach(m IN ITEMS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5
-               mogras_scene mogras_dataset mogras_body)
+               mogras_scene mogras_motion mogras_object mogras_grasp mogras_dataset
+               mogras_body)
   if(TARGET ${m})
     target_link_libraries(mogras_core INTERFACE ${m})
   endif()
