@@ -19,6 +19,8 @@ add_subdirectory(io)
 add_subdirectory(io/h5)
 add_subdirectory(scene)
 add_subdirectory(motion)
+add_subdirectory(object)
+add_subdirectory(grasp)
 add_subdirectory(dataset)
 
 add_library(mogras_core INTERFACE)

@@ -1,0 +1,88 @@
+#pragma once
+// Bounded Levenberg-Marquardt over a LeastSquaresProblem (least_squares.hpp).
+//
+// Iteration k at x (inside the bounds), with r, J and the gradient g = J^T r:
+// - Active set: a component at its lower bound with g_j > 0, or at its upper bound with
+//   g_j < 0, is fixed for this step (its row and column of the system are replaced by the
+//   identity, step 0).
+// - Step: (J^T J + lambda D) dx = -g over the free components, D = diag(max(diag(J^T J),
+//   min_diagonal)) (Marquardt scaling), solved by Cholesky (LLT; lambda is raised on failure).
+// - Trial x' = clamp(x + dx, lower, upper), evaluated with its Jacobian (kept if accepted). The
+// gain ratio rho = (cost - cost') /
+//   (predicted decrease of the linear model for the projected step). Accept when rho > 0
+//   (and cost' < cost): lambda *= max(1/3, 1 - (2 rho - 1)^3), nu = 2; otherwise lambda *=
+//   nu, nu *= 2 (Nielsen's rule).
+// - Stop: |g_free|_inf <= gradient_tolerance; |dx| <= step_tolerance (|x| + step_tolerance);
+//   relative cost decrease of an accepted step < cost_tolerance; cost <= absolute_cost;
+//   lambda > max_lambda; max_iterations reached.
+// Normal equations: accumulated from the sparse Jacobian rows (default) or formed densely
+// (J dense, then J^T J); both give the same result up to rounding.
+// All storage is allocated once in an LmWorkspace sized for the problem; the iteration loop
+// does not allocate (the problem's evaluate() is responsible for its own storage).
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "mogras/grasp/least_squares.hpp"
+
+namespace mogras::grasp {
+
+struct LmOptions {
+  int max_iterations = 60;
+  double initial_lambda = 1e-3;
+  double max_lambda = 1e10;
+  double min_diagonal = 1e-9;
+  double gradient_tolerance = 1e-10;
+  double step_tolerance = 1e-9;
+  double cost_tolerance = 1e-7;  ///< relative decrease of an accepted step
+  double absolute_cost = 0.0;    ///< stop when cost <= this
+  bool dense_normal_equations = false;
+  bool record_history = true;  ///< cost after every iteration in LmResult::cost_history
+};
+
+enum class LmTermination {
+  kGradient,       ///< projected gradient below gradient_tolerance
+  kStep,           ///< step below step_tolerance
+  kCost,           ///< relative cost decrease below cost_tolerance
+  kAbsoluteCost,   ///< cost <= absolute_cost
+  kDamping,        ///< lambda exceeded max_lambda (no descent found)
+  kMaxIterations,  ///< max_iterations reached
+};
+const char* to_string(LmTermination t);
+
+struct LmResult {
+  Eigen::VectorXd x;
+  double initial_cost = 0.0, cost = 0.0;
+  int iterations = 0;   ///< accepted + rejected steps (each one linear solve)
+  int accepted = 0;     ///< accepted steps
+  int evaluations = 0;  ///< residual evaluations (with or without Jacobian)
+  LmTermination termination = LmTermination::kMaxIterations;
+  std::vector<double> cost_history;  ///< cost before iteration 0, then after each iteration
+  double seconds = 0.0;
+};
+
+/// Per-problem storage of the solver.
+struct LmWorkspace {
+  Eigen::VectorXd x, trial, step, r, trial_r, g, lower, upper, tmp;
+  Eigen::MatrixXd jtj, system, dense_j;
+  std::vector<char> fixed;
+  Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt;
+  JacobianRows jacobian, trial_jacobian;
+  void resize(int n, int m);
+};
+
+/// Solves from problem.initial_point().
+LmResult solve_lm(LeastSquaresProblem& problem, const LmOptions& options = {});
+/// The same from x0 (clamped into the bounds) with caller-provided workspace.
+LmResult solve_lm(LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const LmOptions& options,
+                  LmWorkspace& workspace);
+
+/// Solves every problem (OpenMP over problems, dynamic schedule; results do not depend on
+/// the thread count: each problem is solved by one thread from its own start). threads <= 0:
+/// OpenMP's default.
+std::vector<LmResult> solve_lm_batch(std::span<LeastSquaresProblem* const> problems,
+                                     const LmOptions& options = {}, int threads = 0);
+
+}  // namespace mogras::grasp

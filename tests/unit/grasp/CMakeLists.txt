@@ -1,0 +1,1 @@
+mogras_unit_test(test_grasp_lm SOURCES test_levenberg_marquardt.cpp LIBS mogras_grasp)
