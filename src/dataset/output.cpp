@@ -172,6 +172,30 @@ void write_scenes(OutputReport& rep, const parallel::Comm& comm, const h5::Group
                    [](const R& r, auto& v) { v.push_back(r.collision.sdf_min); });
   t.column<double>("sdf_max", h5::one_dim, "m", "largest signed distance (farthest from anything)",
                    [](const R& r, auto& v) { v.push_back(r.collision.sdf_max); });
+  const auto count = [&t](const std::string& name, const std::string& doc,
+                          std::int64_t AlignmentCounts::*m) {
+    t.column<I>(name, h5::one_dim, "", doc,
+                [m](const R& r, auto& v) { v.push_back(r.alignment.*m); });
+  };
+  count("align_pairs", "(receptacle, clip) pairs tried by the alignment", &AlignmentCounts::pairs);
+  count("align_candidates", "rigid motions evaluated by the alignment",
+        &AlignmentCounts::candidates);
+  count("align_accepted", "alignments that met every constraint", &AlignmentCounts::accepted);
+  count("align_rejected_reach", "candidates outside the reach band of the receptacle",
+        &AlignmentCounts::rejected_reach);
+  count("align_rejected_facing", "candidates not facing the target point",
+        &AlignmentCounts::rejected_facing);
+  count("align_rejected_free_space", "candidates whose pelvis path left the free-space map",
+        &AlignmentCounts::rejected_free_space);
+  count("align_rejected_subsample", "candidates rejected on subsampled body vertices",
+        &AlignmentCounts::rejected_subsample);
+  count("align_rejected_full", "candidates rejected on all body vertices",
+        &AlignmentCounts::rejected_full);
+  count("align_rejected_feet", "candidates whose soles left the floor",
+        &AlignmentCounts::rejected_feet);
+  count("objects_placed", "approaches with an object placed", &AlignmentCounts::objects_placed);
+  count("placement_failures", "approaches where no placement was found",
+        &AlignmentCounts::placement_failures);
   t.column<I>("receptacle_count", h5::one_dim, "", "receptacle surface patches",
               [](const R& r, auto& v) { v.push_back(static_cast<I>(r.receptacles.size())); });
   t.column<double>("receptacle_area", h5::one_dim, "m^2", "total area of the receptacle patches",
@@ -284,6 +308,147 @@ void write_floor_windows(OutputReport& rep, const parallel::Comm& comm, const h5
                    [](const R& r, auto& v) { v.push_back(r.row->inlier_fraction); });
 }
 
+struct ApproachRef {
+  const SceneResult* scene;
+  std::int64_t scene_row, receptacle_row, frame_row;
+  const ApproachRow* row;
+};
+
+void write_approaches(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
+                      const std::vector<const SceneResult*>& scenes, const OutputOptions& o) {
+  std::int64_t n_rec = 0, n_frames = 0;
+  for (const auto* sc : scenes) {
+    n_rec += static_cast<std::int64_t>(sc->receptacles.size());
+    n_frames += static_cast<std::int64_t>(sc->approach_frames.size());
+  }
+  const std::int64_t first_scene = comm.exscan(static_cast<std::int64_t>(scenes.size()));
+  std::int64_t rec_row = comm.exscan(n_rec);
+  std::int64_t frame_row = comm.exscan(n_frames);
+  std::vector<ApproachRef> refs;
+  std::vector<const ApproachFrame*> frames;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const SceneResult& sc = *scenes[i];
+    for (const auto& a : sc.approaches)
+      refs.push_back({&sc, first_scene + static_cast<std::int64_t>(i), rec_row + a.receptacle,
+                      frame_row + a.first_frame, &a});
+    for (const auto& f : sc.approach_frames) frames.push_back(&f);
+    rec_row += static_cast<std::int64_t>(sc.receptacles.size());
+    frame_row += static_cast<std::int64_t>(sc.approach_frames.size());
+  }
+  std::vector<const ApproachRef*> rows;
+  for (const auto& r : refs) rows.push_back(&r);
+  {
+    TableWriter<ApproachRef> t(comm, root.create_group("approaches"), rows, o, rep);
+    using R = ApproachRef;
+    using I = std::int64_t;
+    h5::write_attribute(t.group(), "description",
+                        "walking clips aligned to end facing a receptacle, with the object placed "
+                        "on it; the clip was moved by x -> Rz(yaw) x + translation (SMPL-X "
+                        "parameters re-posed about the rest pelvis); its frames are rows "
+                        "first_frame .. first_frame + num_frames - 1 of /approach_frames");
+    t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
+                [](const R& r, auto& v) { v.push_back(r.scene_row); });
+    t.column<I>("scene_index", h5::one_dim, "", "catalogue index of the scene",
+                [](const R& r, auto& v) { v.push_back(r.scene->index); });
+    t.column<I>("receptacle_row", h5::one_dim, "", "row of the receptacle in /receptacles",
+                [](const R& r, auto& v) { v.push_back(r.receptacle_row); });
+    t.column<std::int32_t>("clip", h5::one_dim, "", "row of the walking clip in /clips",
+                           [](const R& r, auto& v) { v.push_back(r.row->clip); });
+    t.column<std::int32_t>("object", h5::one_dim, "",
+                           "row of the placed object in /objects (-1: no placement found)",
+                           [](const R& r, auto& v) { v.push_back(r.row->object); });
+    t.column<double>("yaw", h5::one_dim, "rad", "rotation about +Z applied to the clip",
+                     [](const R& r, auto& v) { v.push_back(r.row->yaw); });
+    t.column<double>("translation", 3, "m", "translation applied after the rotation",
+                     [](const R& r, auto& v) { append(v, r.row->translation); });
+    t.column<double>("end_pelvis", 3, "m", "pelvis joint of the last frame",
+                     [](const R& r, auto& v) { append(v, r.row->end_pelvis); });
+    t.column<double>("target_point", 3, "m", "receptacle point the walk ends facing",
+                     [](const R& r, auto& v) { append(v, r.row->target_point); });
+    t.column<double>("facing_error", h5::one_dim, "rad",
+                     "angle between the last frame's forward direction and the target",
+                     [](const R& r, auto& v) { v.push_back(r.row->facing_error); });
+    t.column<double>("edge_distance", h5::one_dim, "m",
+                     "distance in the plane from the receptacle surface edge to the pelvis",
+                     [](const R& r, auto& v) { v.push_back(r.row->edge_distance); });
+    t.column<double>("max_penetration", h5::one_dim, "m",
+                     "deepest body vertex inside the scene's collision field, all frames",
+                     [](const R& r, auto& v) { v.push_back(r.row->max_penetration); });
+    t.column<double>("inside_fraction", h5::one_dim, "1",
+                     "largest per-frame fraction of body vertices in occupied voxels",
+                     [](const R& r, auto& v) { v.push_back(r.row->inside_fraction); });
+    t.column<double>("max_sole_deviation", h5::one_dim, "m",
+                     "largest distance of a planted sole from the floor",
+                     [](const R& r, auto& v) { v.push_back(r.row->max_sole_deviation); });
+    t.column<double>("object_position", 3, "m",
+                     "object frame origin (centre of its base) in the scene",
+                     [](const R& r, auto& v) { append(v, r.row->object_position); });
+    t.column<double>("object_yaw", h5::one_dim, "rad", "object rotation about +Z",
+                     [](const R& r, auto& v) { v.push_back(r.row->object_yaw); });
+    t.column<double>("object_gap", h5::one_dim, "m",
+                     "largest gap between the object's base and the support surface",
+                     [](const R& r, auto& v) { v.push_back(r.row->object_gap); });
+    t.column<double>("object_penetration", h5::one_dim, "m",
+                     "deepest object point below the support surface",
+                     [](const R& r, auto& v) { v.push_back(r.row->object_penetration); });
+    t.column<I>("first_frame", h5::one_dim, "", "first row in /approach_frames",
+                [](const R& r, auto& v) { v.push_back(r.frame_row); });
+    t.column<I>("num_frames", h5::one_dim, "", "frames of the approach (30 fps)",
+                [](const R& r, auto& v) { v.push_back(r.row->num_frames); });
+  }
+  TableWriter<ApproachFrame> t(comm, root.create_group("approach_frames"), frames, o, rep);
+  using F = ApproachFrame;
+  h5::write_attribute(t.group(), "description",
+                      "SMPL-X parameters of every approach frame (hands, jaw, eyes: zero); "
+                      "Z-up world of the scene");
+  t.column<double>("transl", 3, "m", "SMPL-X transl",
+                   [](const F& f, auto& v) { append(v, f.transl); });
+  t.column<double>("global_orient", 3, "rad", "SMPL-X global_orient (axis-angle)",
+                   [](const F& f, auto& v) { append(v, f.global_orient); });
+  t.column<double>("body_pose", 63, "rad", "SMPL-X body_pose, 21 joints x axis-angle",
+                   [](const F& f, auto& v) { append(v, f.body_pose); });
+}
+
+/// Library tables: identical on every rank, written by rank 0 alone (other ranks add 0 rows).
+void write_libraries(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
+                     const RunInfo& info, const OutputOptions& o) {
+  std::vector<const ClipInfo*> clips;
+  std::vector<const ObjectInfo*> objects;
+  if (comm.is_root()) {
+    for (const auto& c : info.clips) clips.push_back(&c);
+    for (const auto& b : info.objects) objects.push_back(&b);
+  }
+  {
+    TableWriter<ClipInfo> t(comm, root.create_group("clips"), clips, o, rep);
+    using R = ClipInfo;
+    t.strings("id", "clip id (stable; sorted)", [](const R& r) { return r.id; });
+    t.strings("source", "procedural, amass, babel or bvh", [](const R& r) { return r.source; });
+    t.strings("file", "file the clip was read from (empty for procedural walks)",
+              [](const R& r) { return r.file; });
+    t.column<double>("fps", h5::one_dim, "1/s", "frame rate",
+                     [](const R& r, auto& v) { v.push_back(r.fps); });
+    t.column<double>("duration", h5::one_dim, "s", "first to last frame",
+                     [](const R& r, auto& v) { v.push_back(r.duration); });
+    t.column<std::int64_t>("frames", h5::one_dim, "", "number of frames",
+                           [](const R& r, auto& v) { v.push_back(r.frames); });
+  }
+  TableWriter<ObjectInfo> t(comm, root.create_group("objects"), objects, o, rep);
+  using R = ObjectInfo;
+  t.strings("id", "object id", [](const R& r) { return r.id; });
+  t.strings("source", "mesh file, or 'built-in'", [](const R& r) { return r.source; });
+  t.strings("category", "object category", [](const R& r) { return r.category; });
+  t.column<double>("extent", 3, "m", "bounding box size in the object frame",
+                   [](const R& r, auto& v) { append(v, r.extent); });
+  t.column<double>("volume", h5::one_dim, "m^3", "enclosed volume",
+                   [](const R& r, auto& v) { v.push_back(r.volume); });
+  t.column<std::int64_t>("vertices", h5::one_dim, "", "mesh vertices",
+                         [](const R& r, auto& v) { v.push_back(r.vertices); });
+  t.column<std::int64_t>("faces", h5::one_dim, "", "mesh triangles",
+                         [](const R& r, auto& v) { v.push_back(r.faces); });
+  t.column<std::int8_t>("watertight", h5::one_dim, "", "1 if the mesh is closed and manifold",
+                        [](const R& r, auto& v) { v.push_back(r.watertight); });
+}
+
 void write_skipped(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                    const std::vector<const SceneResult*>& rows, const OutputOptions& o) {
   TableWriter<SceneResult> t(comm, root.create_group("skipped"), rows, o, rep);
@@ -321,6 +486,10 @@ void write_timing(OutputReport& rep, const parallel::Comm& comm, const h5::Group
                    [](const R& r, auto& v) { v.push_back(r.times.collision); });
   t.column<double>("receptacles", h5::one_dim, "s", "receptacle extraction",
                    [](const R& r, auto& v) { v.push_back(r.times.receptacles); });
+  t.column<double>("alignment", h5::one_dim, "s", "walk-to-scene alignment",
+                   [](const R& r, auto& v) { v.push_back(r.times.alignment); });
+  t.column<double>("placement", h5::one_dim, "s", "object placement",
+                   [](const R& r, auto& v) { v.push_back(r.times.placement); });
   t.column<double>("total", h5::one_dim, "s", "whole scene",
                    [](const R& r, auto& v) { v.push_back(r.times.total); });
 }
@@ -394,6 +563,8 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
       write_scenes(report, comm, root, done, options);
       write_receptacles(report, comm, root, done, options);
       write_floor_windows(report, comm, root, done, options);
+      write_approaches(report, comm, root, done, options);
+      write_libraries(report, comm, root, info, options);
       write_skipped(report, comm, root, skipped, options);
       write_timing(report, comm, root, all, options);
     }

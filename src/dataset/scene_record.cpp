@@ -63,6 +63,9 @@ void serialize(const SceneResult& r, std::vector<std::uint8_t>& out) {
   w.put(r.floor_windows);
   w.put(r.collision);
   w.put(r.receptacles);
+  w.put(r.alignment);
+  w.put(r.approaches);
+  w.put(r.approach_frames);
   w.put(r.times);
   out.insert(out.end(), w.bytes().begin(), w.bytes().end());
 }
@@ -83,6 +86,9 @@ std::vector<SceneResult> deserialize_results(std::span<const std::uint8_t> bytes
     rd.get(r.floor_windows);
     r.collision = rd.get<CollisionSummary>();
     rd.get(r.receptacles);
+    r.alignment = rd.get<AlignmentCounts>();
+    rd.get(r.approaches);
+    rd.get(r.approach_frames);
     r.times = rd.get<StageTimes>();
     out.push_back(std::move(r));
   }

@@ -29,6 +29,49 @@ def text(v):
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
+def check_approaches(f, s, n):
+    """The approach tables and the library tables they point into."""
+    for g in ["approaches", "approach_frames", "clips", "objects"]:
+        check(g in f, f"/{g} missing")
+        if g not in f:
+            return
+    ap, fr = f["approaches"], f["approach_frames"]
+    na = ap["scene_row"].shape[0]
+    for name, ds in ap.items():
+        check(ds.shape[0] == na, f"/approaches/{name} has {ds.shape[0]} rows, expected {na}")
+        check("description" in ds.attrs, f"/approaches/{name} lacks a description attribute")
+    nf = fr["transl"].shape[0]
+    for name, ds in fr.items():
+        check(ds.shape[0] == nf, f"/approach_frames/{name} has {ds.shape[0]} rows, expected {nf}")
+    check(fr["body_pose"].shape[1:] == (63,), "body_pose is not (N, 63)")
+    nclips = f["clips"]["id"].shape[0]
+    nobj = f["objects"]["id"].shape[0]
+    if na == 0:
+        check(nf == 0, "approach frames without approaches")
+        return
+    cnt = ap["num_frames"][:]
+    first = ap["first_frame"][:]
+    check(np.all(cnt > 0), "an approach without frames")
+    check(np.array_equal(first, np.concatenate([[0], np.cumsum(cnt)[:-1]])),
+          "first_frame is not the exclusive prefix sum of num_frames")
+    check(int(cnt.sum()) == nf, "num_frames do not add up to the /approach_frames rows")
+    rows = ap["scene_row"][:]
+    check(np.all(np.diff(rows) >= 0) and np.all(rows < n), "approach scene_row out of order")
+    check(np.array_equal(ap["scene_index"][:], s["index"][:][rows]), "approach scene_index mismatch")
+    rrows = ap["receptacle_row"][:]
+    check(np.array_equal(f["receptacles"]["scene_row"][:][rrows], rows),
+          "approach receptacle_row points at another scene's receptacle")
+    clip = ap["clip"][:]
+    check(np.all((clip >= 0) & (clip < nclips)), "approach clip outside /clips")
+    obj = ap["object"][:]
+    check(np.all((obj >= -1) & (obj < nobj)), "approach object outside /objects")
+    check(np.all(np.isfinite(fr["transl"][:])) and np.all(np.isfinite(fr["body_pose"][:])),
+          "non-finite approach frames")
+    check(np.all(ap["facing_error"][:] >= 0), "negative facing error")
+    per_scene = np.bincount(rows, minlength=n)
+    check(np.array_equal(per_scene, s["align_accepted"][:]), "align_accepted != approaches per scene")
+
+
 def check_file(path, expect_scenes=None, expect_skipped=None):
     f = h5py.File(path, "r")
     a = {k: (text(v) if isinstance(v, (bytes, str)) else v) for k, v in f.attrs.items()}
@@ -36,7 +79,7 @@ def check_file(path, expect_scenes=None, expect_skipped=None):
                 "scenes_processed", "scenes_skipped", "ranks", "threads", "start_time",
                 "end_time", "catalogue_size"]:
         check(key in a, f"{path}: root attribute {key} missing")
-    check(a["schema_version"] == 1, "schema_version != 1")
+    check(a["schema_version"] == 2, "schema_version != 2")
     check("[collision]" in a["config"] and "voxel_size" in a["config"],
           "config attribute lacks the effective configuration")
     n = int(a["scenes_processed"])
@@ -114,6 +157,8 @@ def check_file(path, expect_scenes=None, expect_skipped=None):
         refined = s["floor_refined"][:] == 1
         check(np.all(s["refined_floor_abs_z_mean"][:][refined] <= s["floor_abs_z_mean"][:][refined] + 1e-4),
               "floor refinement made a floor worse")
+
+    check_approaches(f, s, n)
 
     sk = f["skipped"]
     for name, ds in sk.items():

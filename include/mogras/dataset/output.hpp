@@ -4,6 +4,8 @@
 // (see redistribute.hpp) and writes them as one hyperslab per dataset, offsets by exscan.
 // The file is written under a temporary name and renamed only when complete, so an existing
 // output file is never half-overwritten.
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -13,7 +15,22 @@
 
 namespace mogras::dataset {
 
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
+
+/// A clip of the run's clip library (/clips; rows in library order).
+struct ClipInfo {
+  std::string id, source, file;
+  double fps = 0, duration = 0;
+  std::int64_t frames = 0;
+};
+/// An object of the run's object library (/objects; rows in library order).
+struct ObjectInfo {
+  std::string id, source, category;
+  std::array<double, 3> extent{};  ///< m, bounding box size in the object frame
+  double volume = 0;               ///< m^3
+  std::int64_t vertices = 0, faces = 0;
+  std::int8_t watertight = 0;
+};
 
 struct RunInfo {
   std::string config_toml;  ///< effective configuration
@@ -24,6 +41,8 @@ struct RunInfo {
   std::string scene_source;
   std::string body_source;  ///< body.model, or "built-in"
   std::int64_t body_vertices = 0, body_joints = 0, body_betas = 0;
+  std::vector<ClipInfo> clips;      ///< identical on every rank; rank 0 writes them
+  std::vector<ObjectInfo> objects;  ///< identical on every rank; rank 0 writes them
 };
 
 struct OutputOptions {

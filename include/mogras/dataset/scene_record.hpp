@@ -63,8 +63,44 @@ struct ReceptacleRow {
   std::array<double, 3> centroid{}, bbox_min{}, bbox_max{};
 };
 
+/// One aligned approach (motion/alignment.hpp): a walking clip moved into the scene so that
+/// it ends facing a receptacle, and the object placed on that receptacle within reach.
+struct ApproachRow {
+  std::int32_t receptacle = 0;  ///< index into this scene's receptacles
+  std::int32_t clip = 0;        ///< row of the clip in /clips
+  std::int32_t object = -1;     ///< row of the object in /objects; -1 if none could be placed
+  double yaw = 0;               ///< rad, rotation about +Z applied to the clip
+  std::array<double, 3> translation{};            ///< m, applied after the rotation
+  std::array<double, 3> end_pelvis{};             ///< m, pelvis joint of the last frame
+  std::array<double, 3> target_point{};           ///< m, the receptacle point it faces
+  double facing_error = 0;                        ///< rad
+  double edge_distance = 0;                       ///< m, receptacle edge to pelvis in the plane
+  double max_penetration = 0;                     ///< m, deepest body vertex over all frames
+  double inside_fraction = 0;                     ///< worst frame's fraction of vertices inside
+  double max_sole_deviation = 0;                  ///< m, planted soles vs the floor
+  std::array<double, 3> object_position{};        ///< m, object frame origin (base centre)
+  double object_yaw = 0;                          ///< rad
+  double object_gap = 0, object_penetration = 0;  ///< m, base vs support surface
+  std::int32_t first_frame = 0, num_frames = 0;   ///< rows in the scene's approach_frames
+};
+/// SMPL-X parameters of one frame of an approach (hands, jaw and eyes zero).
+struct ApproachFrame {
+  std::array<double, 3> transl{}, global_orient{};
+  std::array<double, 63> body_pose{};
+};
+/// Alignment attempts of a scene, by outcome (counts summed over receptacles and clips).
+struct AlignmentCounts {
+  std::int64_t pairs = 0;       ///< (receptacle, clip) pairs tried
+  std::int64_t candidates = 0;  ///< rigid motions evaluated
+  std::int64_t accepted = 0;
+  std::int64_t rejected_reach = 0, rejected_facing = 0, rejected_free_space = 0,
+               rejected_subsample = 0, rejected_full = 0, rejected_feet = 0;
+  std::int64_t objects_placed = 0, placement_failures = 0;
+};
+
 struct StageTimes {
   double load = 0, floor = 0, collision = 0, receptacles = 0, total = 0;  ///< seconds
+  double alignment = 0, placement = 0;                                    ///< seconds
   std::int32_t rank = 0, threads = 1;
 };
 
@@ -79,6 +115,9 @@ struct SceneResult {
   std::vector<FloorWindowRow> floor_windows;
   CollisionSummary collision;
   std::vector<ReceptacleRow> receptacles;
+  AlignmentCounts alignment;
+  std::vector<ApproachRow> approaches;
+  std::vector<ApproachFrame> approach_frames;  ///< every approach's frames, in approach order
   StageTimes times;
 };
 
