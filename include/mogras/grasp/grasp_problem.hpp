@@ -1,0 +1,205 @@
+#pragma once
+// Scene-aware full-body grasp synthesis as one bounded nonlinear least-squares problem
+// (least_squares.hpp) over the free pose parameters of pose_parameters.hpp (transl, global
+// orientation, 21 body joints, the right hand's 15 joints; the left hand, jaw and eyes stay at
+// the start pose). World frame: +Z up, floor at z = 0, metres.
+//
+// Residual blocks, in row order (w = the block's weight in GraspWeights; h = smooth hinge
+// h(s) = 0 (s <= 0), s^2 / (2 d) (0 < s < d), s - d / 2 (s >= d), d = hinge_width; phi_o =
+// object SDF (negative inside), phi_s = scene SDF; v = posed vertex in the world):
+//  kContact          per template contact vertex c:  w phi_o(v_c)
+//  kHandObject       per right-hand vertex:           w h(hand_margin - phi_o(v))
+//  kBodyObject       per collision vertex off the right hand: w h(body_margin - phi_o(v))
+//  kBodyScene        per collision vertex:            w h(scene_margin - phi_s(v)) (no rows
+//                    without a scene field)
+//  kFloorContact     per sole sample (standing only): w v_z
+//  kFloorPenetration per collision vertex:            w h(-v_z)
+//  kPrior            per free rotation component:     w_j (theta - theta_prior), w_j by joint
+//                    class (global orientation, reaching arm, other body joints, hand)
+//  kGaze             3 rows: w (d_head - u), d_head = the head joint's rotation applied to its
+//                    rest +Z, u = unit vector from the posed gaze origin to the object centre
+//  kWrist            3 rows: w (n_palm - a), n_palm = the right wrist's rotation applied to the
+//                    rest palm normal, a = the approach direction
+//  kBalance          1 row: w h(|c_xy - f_xy| - support_radius), c = centre of mass (joint
+//                    masses of grasp_body.hpp), f = mean of the ankle and foot joints
+//  kContinuity       2 rows: w (transl_xy - root_target_xy)
+//  kSelfPenetration  per capsule pair: w h(r_a + r_b - segment distance)
+// Every Jacobian is analytic (body/jacobian.hpp for vertices; rotations of attached vectors
+// and points from Kinematics::angular). Joint limits (body::smplx_joint_limits) are box bounds
+// of the solver when options.joint_limits. Rows of inactive hinges are zero with no entries.
+#include <array>
+#include <memory>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "mogras/body/jacobian.hpp"
+#include "mogras/geometry/distance_field.hpp"
+#include "mogras/geometry/mesh.hpp"
+#include "mogras/grasp/grasp_body.hpp"
+#include "mogras/grasp/grasp_template.hpp"
+#include "mogras/grasp/least_squares.hpp"
+#include "mogras/grasp/levenberg_marquardt.hpp"
+#include "mogras/grasp/pose_parameters.hpp"
+
+namespace mogras::grasp {
+
+enum class Block : int {
+  kContact,
+  kHandObject,
+  kBodyObject,
+  kBodyScene,
+  kFloorContact,
+  kFloorPenetration,
+  kPrior,
+  kGaze,
+  kWrist,
+  kBalance,
+  kContinuity,
+  kSelfPenetration,
+};
+inline constexpr int kNumBlocks = 12;
+std::string_view block_name(Block b);
+
+struct GraspWeights {
+  double contact = 100.0;            ///< per m of SDF at a contact vertex
+  double hand_object = 300.0;        ///< per m of hand depth in the object
+  double body_object = 100.0;        ///< per m
+  double body_scene = 100.0;         ///< per m
+  double floor_contact = 100.0;      ///< per m of sole height
+  double floor_penetration = 300.0;  ///< per m below z = 0
+  double prior_global = 0.3;         ///< per rad, global orientation
+  double prior_reach_arm = 0.2;      ///< per rad, right collar, shoulder, elbow, wrist
+  double prior_body = 1.0;           ///< per rad, other body joints
+  double prior_hand = 0.2;           ///< per rad, right-hand joints
+  double gaze = 0.5;                 ///< per unit of direction difference
+  double wrist = 2.0;                ///< per unit of normal difference
+  double balance = 20.0;             ///< per m outside the support radius
+  double continuity = 5.0;           ///< per m of horizontal root displacement
+  double self_penetration = 100.0;   ///< per m of capsule overlap
+  double& operator[](Block b);       ///< the block's weight (kPrior: prior_body)
+};
+
+struct GraspOptions {
+  GraspWeights weights;
+  double hinge_width = 0.002;    ///< m (smooth hinge transition)
+  double hand_margin = 0.0;      ///< m, hand vertices kept this far outside the object
+  double body_margin = 0.01;     ///< m, other body vertices
+  double scene_margin = 0.0;     ///< m
+  double support_radius = 0.06;  ///< m, balance dead zone around the mid-feet point
+  bool standing = true;          ///< soles on the floor (kFloorContact rows)
+  bool joint_limits = true;      ///< box bounds from body::smplx_joint_limits()
+};
+
+/// The object: its SDF in the object frame and its pose x_world = rotation x_object +
+/// translation. `centre` (world) is the gaze target. The field must outlive the problem.
+struct GraspObject {
+  const geometry::DistanceField* sdf = nullptr;
+  Mat3d rotation = Mat3d::Identity();
+  Vec3d translation = Vec3d::Zero();
+  Vec3d centre = Vec3d::Zero();
+  Box3d bounds;  ///< world bounding box (template choice)
+  /// phi and its world gradient at a world point.
+  double value_and_gradient(const Vec3d& p, Vec3d& gradient) const;
+};
+
+/// From the object's mesh in its own frame (centre = the pose applied to the bounding-box
+/// centre; bounds = the box of the posed vertices).
+GraspObject make_grasp_object(const geometry::TriMesh& mesh, const geometry::DistanceField& sdf,
+                              const Mat3d& rotation = Mat3d::Identity(),
+                              const Vec3d& translation = Vec3d::Zero());
+
+/// Everything a problem is built from besides the body and the options.
+struct GraspInputs {
+  body::FullPose start;  ///< start pose (55 rotations), e.g. the walk's last frame
+  body::FullPose prior;  ///< pose prior; empty rotations: the start pose
+  GraspObject object;
+  const geometry::DistanceField* scene_sdf = nullptr;  ///< world frame; null: no scene rows
+  GraspTemplate grasp_template = make_template(GraspKind::kPower);
+  Vec3d approach = Vec3d::UnitX();    ///< unit; the palm normal's target
+  Vec3d root_target = Vec3d::Zero();  ///< transl the root stays near (x, y used)
+};
+
+/// Default inputs: template chosen by object size, horizontal approach from the start root to
+/// the object centre, root target = start transl, prior = start.
+GraspInputs default_grasp_inputs(const GraspBody& body, const body::FullPose& start,
+                                 const GraspObject& object,
+                                 const geometry::DistanceField* scene_sdf = nullptr,
+                                 const TemplateChoiceOptions& choice = {});
+
+class GraspProblem : public LeastSquaresProblem {
+ public:
+  GraspProblem(const GraspBody& body, const GraspInputs& inputs, const GraspOptions& options);
+
+  int num_parameters() const override { return params_.size(); }
+  int num_residuals() const override { return num_rows_; }
+  Eigen::VectorXd initial_point() const override;
+  void bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const override;
+  void evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& residuals,
+                JacobianRows* jacobian) override;
+
+  const PoseParameters& parameters() const { return params_; }
+  const GraspInputs& inputs() const { return inputs_; }
+  const GraspOptions& options() const { return options_; }
+  /// Rows [first, second) of a block.
+  std::pair<int, int> block_rows(Block b) const { return rows_[static_cast<int>(b)]; }
+  /// 1/2 sum r^2 per block of a residual vector.
+  std::array<double, kNumBlocks> block_costs(const Eigen::VectorXd& residuals) const;
+  /// The model vertices of the contact rows (template order: fingers by body::Finger, palm).
+  const std::vector<std::uint32_t>& contact_vertices() const { return contact_vertices_; }
+
+ private:
+  struct VertexRow {
+    int row;
+    int u;        // index into union_
+    Vec3d coeff;  // d r / d v
+  };
+  void add_point(int u_active, const Vec3d& coeff);
+  void add_attached_point(int joint, const Vec3d& q, const Mat3d& dr_dq);
+  void add_attached_vector(int joint, const Vec3d& v, const Mat3d& dr_dv);
+  void flush_rows(int count);
+
+  const GraspBody* body_;
+  GraspInputs inputs_;
+  GraspOptions options_;
+  PoseParameters params_;
+  int num_rows_ = 0;
+  std::array<std::pair<int, int>, kNumBlocks> rows_{};
+  std::vector<std::uint32_t> contact_vertices_;
+  std::vector<std::uint32_t> union_;  // sorted model vertices evaluated each time
+  std::vector<int> contact_u_, hand_u_, body_u_, collision_u_, sole_u_;
+  std::vector<int> prior_columns_;
+  std::vector<double> prior_weights_, prior_values_;
+  Eigen::VectorXd lower_, upper_;
+
+  // Workspace (reused; no allocation once warm).
+  body::FullPose pose_;
+  body::Kinematics kin_;
+  body::RowMatX3d positions_;
+  body::PosedPoints vjac_;
+  std::vector<VertexRow> vrows_;
+  std::vector<int> active_of_u_;
+  std::vector<std::uint32_t> active_;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> rowbuf_;  // n x up to 3 rows being assembled
+  std::vector<int> touched_;
+  std::vector<char> mark_;
+  JacobianRows* jac_ = nullptr;
+  // Cached per evaluation for the Jacobian of the non-vertex blocks.
+  Vec3d gaze_origin_, gaze_dir_, palm_normal_, com_offset_;
+  double gaze_length_ = 1.0;
+  std::vector<std::array<double, 4>> pair_state_;  // s, t, distance, hinge derivative
+};
+
+/// One solved grasp.
+struct GraspSolution {
+  body::FullPose pose;
+  LmResult solve;
+  std::array<double, kNumBlocks> block_costs{};
+};
+
+/// Solves each problem from its initial point (OpenMP over problems; results do not depend on
+/// the thread count). threads <= 0: OpenMP's default.
+std::vector<GraspSolution> solve_grasps(std::span<GraspProblem> problems,
+                                        const LmOptions& options = {}, int threads = 0);
+
+}  // namespace mogras::grasp

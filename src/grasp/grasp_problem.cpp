@@ -1,0 +1,517 @@
+#include "mogras/grasp/grasp_problem.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+
+#include "mogras/body/joint_limits.hpp"
+#include "mogras/core/error.hpp"
+
+namespace mogras::grasp {
+
+using namespace mogras::body;
+
+std::string_view block_name(Block b) {
+  static constexpr std::array<std::string_view, kNumBlocks> names = {
+      "contact", "hand_object", "body_object", "body_scene", "floor_contact", "floor_penetration",
+      "prior",   "gaze",        "wrist",       "balance",    "continuity",    "self_penetration"};
+  return names[static_cast<int>(b)];
+}
+
+double& GraspWeights::operator[](Block b) {
+  switch (b) {
+    case Block::kContact:
+      return contact;
+    case Block::kHandObject:
+      return hand_object;
+    case Block::kBodyObject:
+      return body_object;
+    case Block::kBodyScene:
+      return body_scene;
+    case Block::kFloorContact:
+      return floor_contact;
+    case Block::kFloorPenetration:
+      return floor_penetration;
+    case Block::kPrior:
+      return prior_body;
+    case Block::kGaze:
+      return gaze;
+    case Block::kWrist:
+      return wrist;
+    case Block::kBalance:
+      return balance;
+    case Block::kContinuity:
+      return continuity;
+    case Block::kSelfPenetration:
+      return self_penetration;
+  }
+  return contact;
+}
+
+double GraspObject::value_and_gradient(const Vec3d& p, Vec3d& gradient) const {
+  const Vec3d q = rotation.transpose() * (p - translation);
+  Vec3d gq;
+  const double v = sdf->value_and_gradient(q, gq);
+  gradient = rotation * gq;
+  return v;
+}
+
+GraspObject make_grasp_object(const geometry::TriMesh& mesh, const geometry::DistanceField& sdf,
+                              const Mat3d& rotation, const Vec3d& translation) {
+  MOGRAS_CHECK(!sdf.empty(), "make_grasp_object: empty object distance field");
+  MOGRAS_CHECK(!mesh.vertices.empty(), "make_grasp_object: object mesh without vertices");
+  GraspObject o;
+  o.sdf = &sdf;
+  o.rotation = rotation;
+  o.translation = translation;
+  Box3d local;
+  for (const Vec3f& v : mesh.vertices) {
+    local.extend(v.cast<double>());
+    o.bounds.extend(rotation * v.cast<double>() + translation);
+  }
+  o.centre = rotation * (0.5 * (local.lo + local.hi)) + translation;
+  return o;
+}
+
+GraspInputs default_grasp_inputs(const GraspBody& body, const FullPose& start,
+                                 const GraspObject& object,
+                                 const geometry::DistanceField* scene_sdf,
+                                 const TemplateChoiceOptions& choice) {
+  GraspInputs in;
+  in.start = start;
+  in.object = object;
+  in.scene_sdf = scene_sdf;
+  in.grasp_template = make_template(choose_grasp_kind(object.bounds, choice));
+  const Vec3d root = start.transl + body.shaped.joints[kPelvis];
+  in.approach = horizontal_approach(root, object.centre);
+  in.root_target = start.transl;
+  return in;
+}
+
+namespace {
+
+inline double hinge(double s, double d, double& derivative) {
+  if (s <= 0.0) {
+    derivative = 0.0;
+    return 0.0;
+  }
+  if (s < d) {
+    derivative = s / d;
+    return 0.5 * s * s / d;
+  }
+  derivative = 1.0;
+  return s - 0.5 * d;
+}
+
+std::vector<int> local_indices(const std::vector<std::uint32_t>& sorted_union,
+                               const std::vector<std::uint32_t>& list) {
+  std::vector<int> out;
+  out.reserve(list.size());
+  for (std::uint32_t v : list)
+    out.push_back(
+        int(std::lower_bound(sorted_union.begin(), sorted_union.end(), v) - sorted_union.begin()));
+  return out;
+}
+
+}  // namespace
+
+GraspProblem::GraspProblem(const GraspBody& body, const GraspInputs& inputs,
+                           const GraspOptions& options)
+    : body_(&body), inputs_(inputs), options_(options) {
+  MOGRAS_CHECK(body.model != nullptr, "GraspProblem: GraspBody without a model");
+  MOGRAS_CHECK(inputs.object.sdf != nullptr && !inputs.object.sdf->empty(),
+               "GraspProblem: the object has no distance field");
+  MOGRAS_CHECK(inputs.start.rotations.size() == std::size_t(kNumJoints),
+               "GraspProblem: the start pose must have 55 rotations");
+  MOGRAS_CHECK(std::abs(inputs.approach.norm() - 1.0) < 1e-6,
+               "GraspProblem: the approach direction must be a unit vector");
+  MOGRAS_CHECK(options.hinge_width > 0, "GraspProblem: hinge_width must be positive");
+  if (inputs_.prior.rotations.empty()) inputs_.prior = inputs_.start;
+  MOGRAS_CHECK(inputs_.prior.rotations.size() == std::size_t(kNumJoints),
+               "GraspProblem: the prior pose must have 55 rotations");
+  params_ = grasp_pose_parameters(inputs_.start);
+  const int n = params_.size();
+
+  for (int f = 0; f < 5; ++f)
+    if (inputs_.grasp_template.fingers[f]) contact_vertices_.push_back(body.fingertip_contact[f]);
+  if (inputs_.grasp_template.palm) contact_vertices_.push_back(body.palm_centre);
+
+  for (const VertexList* list :
+       {static_cast<const VertexList*>(&contact_vertices_), &body.hand_vertices,
+        &body.body_vertices, &body.collision_vertices, &body.sole_vertices})
+    union_.insert(union_.end(), list->begin(), list->end());
+  std::sort(union_.begin(), union_.end());
+  union_.erase(std::unique(union_.begin(), union_.end()), union_.end());
+  contact_u_ = local_indices(union_, contact_vertices_);
+  hand_u_ = local_indices(union_, body.hand_vertices);
+  body_u_ = local_indices(union_, body.body_vertices);
+  collision_u_ = local_indices(union_, body.collision_vertices);
+  sole_u_ = local_indices(union_, body.sole_vertices);
+
+  // Prior rows: every free rotation component.
+  const Eigen::VectorXd prior_full = to_vector(inputs_.prior);
+  const auto& w = options_.weights;
+  for (int k = 0; k < n; ++k) {
+    const int f = params_.full_index[k];
+    if (f < 3) continue;
+    const int j = (f - 3) / 3;
+    double wj = w.prior_body;
+    if (j == kPelvis)
+      wj = w.prior_global;
+    else if (j == kRightCollar || j == kRightShoulder || j == kRightElbow || j == kRightWrist)
+      wj = w.prior_reach_arm;
+    else if (kRightHandJoints.contains(j))
+      wj = w.prior_hand;
+    prior_columns_.push_back(k);
+    prior_weights_.push_back(wj);
+    prior_values_.push_back(prior_full[f]);
+  }
+
+  const std::array<int, kNumBlocks> counts = {int(contact_u_.size()),
+                                              int(hand_u_.size()),
+                                              int(body_u_.size()),
+                                              inputs_.scene_sdf ? int(collision_u_.size()) : 0,
+                                              options_.standing ? int(sole_u_.size()) : 0,
+                                              int(collision_u_.size()),
+                                              int(prior_columns_.size()),
+                                              3,
+                                              3,
+                                              1,
+                                              2,
+                                              int(body.capsule_pairs.size())};
+  for (int b = 0; b < kNumBlocks; ++b) {
+    rows_[b] = {num_rows_, num_rows_ + counts[b]};
+    num_rows_ += counts[b];
+  }
+
+  const double inf = std::numeric_limits<double>::infinity();
+  lower_ = Eigen::VectorXd::Constant(n, -inf);
+  upper_ = Eigen::VectorXd::Constant(n, inf);
+  if (options_.joint_limits) {
+    const auto& limits = smplx_joint_limits();
+    for (int k = 0; k < n; ++k) {
+      const int f = params_.full_index[k];
+      if (f < 3) continue;
+      const int j = (f - 3) / 3, a = (f - 3) % 3;
+      if (j == kPelvis) continue;
+      lower_[k] = limits[j].lower[a];
+      upper_[k] = limits[j].upper[a];
+    }
+  }
+
+  rowbuf_ = Eigen::Matrix<double, Eigen::Dynamic, 3>::Zero(n, 3);
+  mark_.assign(n, 0);
+  touched_.reserve(n);
+  active_of_u_.assign(union_.size(), -1);
+  active_.reserve(union_.size());
+  vrows_.reserve(num_rows_);
+  pair_state_.resize(body.capsule_pairs.size());
+}
+
+Eigen::VectorXd GraspProblem::initial_point() const {
+  return params_.free_values(inputs_.start).cwiseMax(lower_).cwiseMin(upper_);
+}
+
+void GraspProblem::bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+  lower = lower_;
+  upper = upper_;
+}
+
+std::array<double, kNumBlocks> GraspProblem::block_costs(const Eigen::VectorXd& r) const {
+  std::array<double, kNumBlocks> c{};
+  for (int b = 0; b < kNumBlocks; ++b)
+    c[b] = 0.5 * r.segment(rows_[b].first, rows_[b].second - rows_[b].first).squaredNorm();
+  return c;
+}
+
+// --- Jacobian row assembly: rowbuf_ holds up to 3 rows (columns of rowbuf_) ---------------
+
+void GraspProblem::add_point(int a, const Vec3d& coeff) {
+  auto acc = [&](int col, double v) {
+    if (col < 0) return;
+    if (!mark_[col]) {
+      mark_[col] = 1;
+      touched_.push_back(col);
+    }
+    rowbuf_(col, 0) += v;
+  };
+  for (int c = 0; c < 3; ++c) acc(params_.transl_column(c), coeff[c]);
+  const PointJacobian& pj = vjac_.jacobian;
+  for (std::uint32_t b = pj.offsets[a]; b < pj.offsets[a + 1]; ++b) {
+    const Vec3d g = pj.blocks[b].transpose() * coeff;
+    const int j = pj.joints[b];
+    for (int i = 0; i < 3; ++i) acc(params_.rotation_column(j, i), g[i]);
+  }
+}
+
+void GraspProblem::add_attached_point(int joint, const Vec3d& q, const Mat3d& M) {
+  auto acc = [&](int col, const Vec3d& v) {
+    if (col < 0) return;
+    if (!mark_[col]) {
+      mark_[col] = 1;
+      touched_.push_back(col);
+    }
+    rowbuf_.row(col) += v.transpose();
+  };
+  for (int c = 0; c < 3; ++c) acc(params_.transl_column(c), M.col(c));
+  const auto& parents = body_->model->parents;
+  for (int k = joint; k >= 0; k = parents[k]) {
+    const Vec3d arm = q - kin_.positions[k];
+    for (int i = 0; i < 3; ++i) {
+      const int col = params_.rotation_column(k, i);
+      if (col < 0) continue;
+      acc(col, M * kin_.angular[k].col(i).cross(arm));
+    }
+  }
+}
+
+void GraspProblem::add_attached_vector(int joint, const Vec3d& v, const Mat3d& M) {
+  const auto& parents = body_->model->parents;
+  for (int k = joint; k >= 0; k = parents[k]) {
+    for (int i = 0; i < 3; ++i) {
+      const int col = params_.rotation_column(k, i);
+      if (col < 0) continue;
+      if (!mark_[col]) {
+        mark_[col] = 1;
+        touched_.push_back(col);
+      }
+      rowbuf_.row(col) += (M * kin_.angular[k].col(i).cross(v)).transpose();
+    }
+  }
+}
+
+void GraspProblem::flush_rows(int count) {
+  for (int r = 0; r < count; ++r) {
+    for (int col : touched_) {
+      const double v = rowbuf_(col, r);
+      if (v != 0.0) jac_->add(col, v);
+    }
+    jac_->end_row();
+  }
+  for (int col : touched_) {
+    rowbuf_.row(col).setZero();
+    mark_[col] = 0;
+  }
+  touched_.clear();
+}
+
+// --- Evaluation ----------------------------------------------------------------------------
+
+void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, JacobianRows* jacobian) {
+  const BodyModel& model = *body_->model;
+  const GraspBody& gb = *body_;
+  const GraspWeights& w = options_.weights;
+  const double hw = options_.hinge_width;
+  const int n = params_.size();
+  MOGRAS_CHECK(x.size() == n, "GraspProblem::evaluate: wrong number of parameters");
+
+  params_.pose(x, pose_);
+  forward_kinematics(model, gb.shaped, pose_, kin_);
+  pose_vertices(model, gb.shaped, kin_, union_, positions_);
+  if (r.size() != num_rows_) r.resize(num_rows_);
+  r.setZero();
+  vrows_.clear();
+  const bool jac = jacobian != nullptr;
+  auto P = [&](int u) { return Vec3d(positions_.row(u).transpose()); };
+
+  // Vertex blocks.
+  Vec3d g;
+  int row = rows_[int(Block::kContact)].first;
+  for (int u : contact_u_) {
+    const double phi = inputs_.object.value_and_gradient(P(u), g);
+    r[row] = w.contact * phi;
+    if (jac) vrows_.push_back({row, u, w.contact * g});
+    ++row;
+  }
+  auto penetration = [&](const std::vector<int>& us, double weight, double margin, auto&& field) {
+    for (int u : us) {
+      const double phi = field(P(u), g);
+      double dh;
+      r[row] = weight * hinge(margin - phi, hw, dh);
+      if (jac && dh != 0.0) vrows_.push_back({row, u, -weight * dh * g});
+      ++row;
+    }
+  };
+  auto object_field = [&](const Vec3d& p, Vec3d& grad) {
+    return inputs_.object.value_and_gradient(p, grad);
+  };
+  penetration(hand_u_, w.hand_object, options_.hand_margin, object_field);
+  penetration(body_u_, w.body_object, options_.body_margin, object_field);
+  if (inputs_.scene_sdf) {
+    const geometry::DistanceField& scene = *inputs_.scene_sdf;
+    penetration(collision_u_, w.body_scene, options_.scene_margin,
+                [&](const Vec3d& p, Vec3d& grad) { return scene.value_and_gradient(p, grad); });
+  }
+  if (options_.standing) {
+    for (int u : sole_u_) {
+      r[row] = w.floor_contact * P(u).z();
+      if (jac) vrows_.push_back({row, u, Vec3d(0, 0, w.floor_contact)});
+      ++row;
+    }
+  }
+  penetration(collision_u_, w.floor_penetration, 0.0, [](const Vec3d& p, Vec3d& grad) {
+    grad = Vec3d::UnitZ();
+    return p.z();
+  });
+  MOGRAS_ASSERT(row == rows_[int(Block::kFloorPenetration)].second);
+
+  // Prior.
+  for (std::size_t k = 0; k < prior_columns_.size(); ++k)
+    r[row++] = prior_weights_[k] * (x[prior_columns_[k]] - prior_values_[k]);
+
+  // Gaze.
+  {
+    const Mat3d& W = kin_.world[gb.groups.gaze_joint];
+    const int hj = gb.groups.gaze_joint;
+    gaze_origin_ = W * (gb.groups.gaze_origin_rest - gb.shaped.joints[hj]) + kin_.positions[hj];
+    gaze_dir_ = W.col(2);
+    const Vec3d to = inputs_.object.centre - gaze_origin_;
+    gaze_length_ = std::max(to.norm(), 1e-6);
+    const Vec3d u = to / gaze_length_;
+    r.segment<3>(row) = w.gaze * (gaze_dir_ - u);
+    row += 3;
+  }
+  // Wrist alignment.
+  palm_normal_ = kin_.world[kRightWrist] * gb.palm_normal_rest;
+  r.segment<3>(row) = w.wrist * (palm_normal_ - inputs_.approach);
+  row += 3;
+  // Balance.
+  double balance_dh = 0.0;
+  {
+    Vec3d com = Vec3d::Zero();
+    for (int j = 0; j < kNumJoints; ++j) com += gb.joint_mass[j] * kin_.positions[j];
+    const Vec3d feet = 0.25 * (kin_.positions[kLeftAnkle] + kin_.positions[kRightAnkle] +
+                               kin_.positions[kLeftFoot] + kin_.positions[kRightFoot]);
+    com_offset_ = Vec3d(com.x() - feet.x(), com.y() - feet.y(), 0.0);
+    const double d = com_offset_.norm();
+    r[row] = w.balance * hinge(d - options_.support_radius, hw, balance_dh);
+    if (d > 0) com_offset_ /= d;
+    ++row;
+  }
+  // Continuity.
+  r[row++] = w.continuity * (pose_.transl.x() - inputs_.root_target.x());
+  r[row++] = w.continuity * (pose_.transl.y() - inputs_.root_target.y());
+  // Self-penetration.
+  for (std::size_t p = 0; p < gb.capsule_pairs.size(); ++p) {
+    const Capsule& A = gb.capsules[gb.capsule_pairs[p][0]];
+    const Capsule& B = gb.capsules[gb.capsule_pairs[p][1]];
+    double s, t, dh;
+    const double d = segment_distance(kin_.positions[A.a], kin_.positions[A.b], kin_.positions[B.a],
+                                      kin_.positions[B.b], s, t);
+    r[row++] = w.self_penetration * hinge(A.radius + B.radius - d, hw, dh);
+    pair_state_[p] = {s, t, d, dh};
+  }
+  MOGRAS_ASSERT(row == num_rows_);
+  if (!jac) return;
+
+  // Jacobian: vertex Jacobians of the active vertices only.
+  jac_ = jacobian;
+  std::fill(active_of_u_.begin(), active_of_u_.end(), -1);
+  for (const VertexRow& vr : vrows_) active_of_u_[vr.u] = 0;
+  active_.clear();
+  for (std::size_t u = 0; u < union_.size(); ++u)
+    if (active_of_u_[u] == 0) {
+      active_of_u_[u] = int(active_.size());
+      active_.push_back(union_[u]);
+    }
+  vertex_jacobian(model, gb.shaped, kin_, active_, vjac_);
+
+  jacobian->begin(n);
+  std::size_t vi = 0;
+  const int vertex_end = rows_[int(Block::kFloorPenetration)].second;
+  for (int i = 0; i < vertex_end; ++i) {
+    if (vi < vrows_.size() && vrows_[vi].row == i) {
+      add_point(active_of_u_[vrows_[vi].u], vrows_[vi].coeff);
+      ++vi;
+    }
+    flush_rows(1);
+  }
+  for (std::size_t k = 0; k < prior_columns_.size(); ++k) {
+    jacobian->add(prior_columns_[k], prior_weights_[k]);
+    jacobian->end_row();
+  }
+  {
+    const int hj = gb.groups.gaze_joint;
+    const Vec3d u = (inputs_.object.centre - gaze_origin_) / gaze_length_;
+    add_attached_vector(hj, gaze_dir_, w.gaze * Mat3d::Identity());
+    add_attached_point(hj, gaze_origin_,
+                       w.gaze * (Mat3d::Identity() - u * u.transpose()) / gaze_length_);
+    flush_rows(3);
+  }
+  add_attached_vector(kRightWrist, palm_normal_, w.wrist * Mat3d::Identity());
+  flush_rows(3);
+  if (balance_dh != 0.0) {
+    // r = w h(|c - f|_xy - R): d r / d p_j = w h' (m_j - f_j) e^T, e the unit xy offset.
+    for (int j = 0; j < kNumJoints; ++j) {
+      double c = gb.joint_mass[j];
+      if (j == kLeftAnkle || j == kRightAnkle || j == kLeftFoot || j == kRightFoot) c -= 0.25;
+      if (c == 0.0) continue;
+      Mat3d M = Mat3d::Zero();
+      M.row(0) = w.balance * balance_dh * c * com_offset_.transpose();
+      add_attached_point(j, kin_.positions[j], M);
+    }
+  }
+  flush_rows(1);
+  for (int a = 0; a < 2; ++a) {
+    const int col = params_.transl_column(a);
+    if (col >= 0) jacobian->add(col, w.continuity);
+    jacobian->end_row();
+  }
+  for (std::size_t p = 0; p < gb.capsule_pairs.size(); ++p) {
+    const auto& st = pair_state_[p];
+    if (st[3] != 0.0 && st[2] > 1e-12) {
+      const Capsule& A = gb.capsules[gb.capsule_pairs[p][0]];
+      const Capsule& B = gb.capsules[gb.capsule_pairs[p][1]];
+      const double s = st[0], t = st[1];
+      const Vec3d PA = (1 - s) * kin_.positions[A.a] + s * kin_.positions[A.b];
+      const Vec3d PB = (1 - t) * kin_.positions[B.a] + t * kin_.positions[B.b];
+      const Vec3d nrm = (PA - PB) / st[2];
+      // r = w h(rA + rB - |PA - PB|): d r = -w h' n^T (dPA - dPB).
+      const double c = -w.self_penetration * st[3];
+      auto point = [&](int joint, double factor) {
+        Mat3d M = Mat3d::Zero();
+        M.row(0) = c * factor * nrm.transpose();
+        add_attached_point(joint, kin_.positions[joint], M);
+      };
+      point(A.a, 1 - s);
+      point(A.b, s);
+      point(B.a, -(1 - t));
+      point(B.b, -t);
+    }
+    flush_rows(1);
+  }
+  MOGRAS_ASSERT(jacobian->num_rows() == num_rows_);
+}
+
+std::vector<GraspSolution> solve_grasps(std::span<GraspProblem> problems, const LmOptions& options,
+                                        int threads) {
+  std::vector<GraspSolution> out(problems.size());
+  std::vector<std::exception_ptr> errors(problems.size());
+  const int count = static_cast<int>(problems.size());
+  const int nthreads = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel num_threads(nthreads)
+  {
+    LmWorkspace ws;
+    Eigen::VectorXd r;
+#pragma omp for schedule(dynamic, 1)
+    for (int i = 0; i < count; ++i) {
+      try {
+        GraspProblem& p = problems[i];
+        out[i].solve = solve_lm(p, p.initial_point(), options, ws);
+        out[i].pose = p.parameters().pose(out[i].solve.x);
+        p.evaluate(out[i].solve.x, r, nullptr);
+        out[i].block_costs = p.block_costs(r);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  }
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  return out;
+}
+
+}  // namespace mogras::grasp

@@ -1,0 +1,56 @@
+#include "mogras/grasp/solver_backend.hpp"
+
+#include "mogras/core/error.hpp"
+
+namespace mogras::grasp {
+
+const char* to_string(SolverBackend b) {
+  switch (b) {
+    case SolverBackend::kLm:
+      return "lm";
+    case SolverBackend::kTao:
+      return "tao";
+  }
+  return "unknown";
+}
+
+SolverBackend solver_backend_from_string(const std::string& s, const std::string& key) {
+  if (s == "lm") return SolverBackend::kLm;
+  if (s == "tao") return SolverBackend::kTao;
+  throw ConfigError(std::string("[") + key + "]: unknown solver \"" + s +
+                    "\" (expected \"lm\" or \"tao\")");
+}
+
+LmOptions lm_options(const SolverOptions& options) {
+  LmOptions lm = options.lm;
+  lm.max_iterations = options.max_iterations;
+  lm.gradient_tolerance = options.gradient_tolerance;
+  lm.absolute_cost = options.absolute_cost;
+  lm.record_history = options.record_history;
+  return lm;
+}
+
+TaoOptions tao_options(const SolverOptions& options) {
+  TaoOptions tao = options.tao;
+  tao.max_iterations = options.max_iterations;
+  tao.gatol = options.gradient_tolerance;
+  tao.absolute_cost = options.absolute_cost;
+  tao.record_history = options.record_history;
+  return tao;
+}
+
+LmResult solve(LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
+               const SolverOptions& options) {
+  if (options.backend == SolverBackend::kTao) return solve_tao(problem, x0, tao_options(options));
+  LmWorkspace ws;
+  return solve_lm(problem, x0, lm_options(options), ws);
+}
+
+std::vector<LmResult> solve_batch(std::span<LeastSquaresProblem* const> problems,
+                                  const SolverOptions& options) {
+  if (options.backend == SolverBackend::kTao)
+    return solve_tao_batch(problems, tao_options(options));
+  return solve_lm_batch(problems, lm_options(options), options.threads);
+}
+
+}  // namespace mogras::grasp
