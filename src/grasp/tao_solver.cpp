@@ -1,6 +1,13 @@
 #include "mogras/grasp/tao_solver.hpp"
 
-// petsc includes mpi.h; this file is the grasp module's only PETSc/MPI user.
+// petsc includes mpi.h; this file is the grasp module's only PETSc/MPI user. MPI's C API only
+// (no C++ bindings to link).
+#ifndef OMPI_SKIP_MPICXX
+#define OMPI_SKIP_MPICXX 1
+#endif
+#ifndef MPICH_SKIP_MPICXX
+#define MPICH_SKIP_MPICXX 1
+#endif
 #include <mpi.h>
 #include <petsctao.h>
 
@@ -476,9 +483,12 @@ LmResult solve_tao_locked(LeastSquaresProblem& problem, const Eigen::VectorXd& x
   MOGRAS_PETSC_CALL(TaoSetMaximumFunctionEvaluations(tao.t, options.max_evaluations));
   MOGRAS_PETSC_CALL(TaoSetFunctionLowerBound(tao.t, options.absolute_cost));
   MOGRAS_PETSC_CALL(TaoBRGNSetRegularizerWeight(tao.t, options.regularization_weight));
-  MOGRAS_PETSC_CALL(TaoSetFromOptions(tao.t));
   Tao sub = nullptr;
   MOGRAS_PETSC_CALL(TaoBRGNGetSubsolver(tao.t, &sub));
+  // BRGN names its subsolver "tao_brgn_subsolver_" without the parent's prefix.
+  const std::string sub_prefix = options.options_prefix + "tao_brgn_subsolver_";
+  MOGRAS_PETSC_CALL(TaoSetOptionsPrefix(sub, sub_prefix.c_str()));
+  MOGRAS_PETSC_CALL(TaoSetFromOptions(tao.t));
   // BRGN propagates tolerances and limits to its subsolver at setup, but not these.
   MOGRAS_PETSC_CALL(TaoSetFunctionLowerBound(sub, options.absolute_cost));
   if (ctx.record) MOGRAS_PETSC_CALL(TaoSetMonitor(sub, monitor_callback, &ctx, nullptr));
