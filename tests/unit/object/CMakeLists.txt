@@ -1,0 +1,2 @@
+mogras_unit_test(test_object SOURCES test_object.cpp LIBS mogras_object)
+mogras_unit_test(test_procedural_objects SOURCES test_procedural_objects.cpp LIBS mogras_object)
