@@ -20,12 +20,13 @@ add_subdirectory(io/h5)
 add_subdirectory(scene)
 add_subdirectory(motion)
 add_subdirectory(object)
+add_subdirectory(eval)
 add_subdirectory(grasp)
 add_subdirectory(dataset)
 
 add_library(mogras_core INTERFACE)
 foreach(m IN ITEMS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5
-               mogras_scene mogras_motion mogras_object mogras_grasp mogras_dataset
+               mogras_scene mogras_motion mogras_object mogras_eval mogras_grasp mogras_dataset
                mogras_body)
   if(TARGET ${m})
     target_link_libraries(mogras_core INTERFACE ${m})

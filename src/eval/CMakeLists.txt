@@ -1,0 +1,3 @@
+mogras_module(mogras_eval
+  SOURCES grasp_metrics.cpp
+  DEPS mogras_base mogras_geometry mogras_body)

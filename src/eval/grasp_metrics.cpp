@@ -1,0 +1,135 @@
+#include "mogras/eval/grasp_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mogras/core/error.hpp"
+
+namespace mogras::eval {
+
+double PlacedObject::signed_distance(const Vec3d& world) const {
+  MOGRAS_CHECK(sdf != nullptr && !sdf->empty(), "PlacedObject: no object distance field");
+  const Vec3d q = rotation.transpose() * (world - translation);
+  const double phi = sdf->value(q);
+  if (exact != nullptr && std::abs(phi) < exact_band) return exact->signed_distance(q);
+  return phi;
+}
+
+namespace {
+
+Vec3d row(const body::RowMatX3d& v, std::uint32_t i) {
+  return v.row(i).transpose();
+}
+
+void check_indices(const body::VertexList& list, std::size_t n) {
+  for (std::uint32_t i : list)
+    MOGRAS_CHECK(i < n, "grasp_metrics: vertex group index out of range of the vertices");
+}
+
+}  // namespace
+
+GraspMetrics grasp_metrics(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
+                           const PlacedObject& object, const geometry::VoxelGrid* occupancy,
+                           const MetricOptions& options) {
+  const std::size_t n = static_cast<std::size_t>(vertices.rows());
+  const int s = static_cast<int>(options.side);
+  check_indices(groups.hand[s], n);
+  check_indices(groups.palm[s], n);
+  for (int side = 0; side < 2; ++side) {
+    check_indices(groups.feet_lower_legs[side], n);
+    check_indices(groups.soles[side], n);
+  }
+  for (const auto& tips : groups.fingertips[s]) check_indices(tips, n);
+
+  GraspMetrics m;
+  m.body_vertices = n;
+
+  // Object distance of every vertex (needed for the contact labels anyway).
+  std::vector<double> phi(n);
+  for (std::size_t i = 0; i < n; ++i) phi[i] = object.signed_distance(row(vertices, i));
+
+  if (occupancy != nullptr && !occupancy->empty()) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (occupancy->occupied(Vec3f(vertices.row(i).transpose().cast<float>()))) ++m.scene_inside;
+    m.scene_penetration = n ? double(m.scene_inside) / double(n) : 0.0;
+  }
+
+  for (int side = 0; side < 2; ++side) {
+    const body::VertexList& feet =
+        options.floor_group_soles ? groups.soles[side] : groups.feet_lower_legs[side];
+    for (std::uint32_t i : feet) {
+      ++m.foot_vertices;
+      if (vertices(i, 2) < 0.0) ++m.feet_below;
+    }
+  }
+  m.floor_penetration = m.foot_vertices ? double(m.feet_below) / double(m.foot_vertices) : 0.0;
+
+  double depth_sum = 0.0;
+  for (std::uint32_t i : groups.hand[s])
+    if (phi[i] < 0.0) {
+      ++m.hand_inside;
+      depth_sum += -phi[i];
+      m.hand_max_depth = std::max(m.hand_max_depth, -phi[i]);
+    }
+  m.hand_mean_depth = m.hand_inside ? depth_sum / double(m.hand_inside) : 0.0;
+
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int f = 0; f < 5; ++f) {
+    double d = inf;
+    for (std::uint32_t i : groups.fingertips[s][f]) d = std::min(d, phi[i]);
+    m.fingertip_distance[f] = d;
+    m.fingertip_contact[f] = d <= options.contact_distance;
+    m.fingertips_in_contact += m.fingertip_contact[f] ? 1 : 0;
+  }
+  m.palm_distance = inf;
+  for (std::uint32_t i : groups.palm[s]) m.palm_distance = std::min(m.palm_distance, phi[i]);
+  m.palm_contact = m.palm_distance <= options.contact_distance;
+
+  for (int side = 0; side < 2; ++side) {
+    double lowest = inf;
+    for (std::uint32_t i : groups.soles[side]) lowest = std::min(lowest, vertices(i, 2));
+    m.foot_height[side] = lowest;
+  }
+  m.feet_height = std::max(std::abs(m.foot_height[0]), std::abs(m.foot_height[1]));
+
+  for (std::size_t i = 0; i < n; ++i)
+    if (phi[i] <= options.object_contact_band) m.object_contact.push_back(std::uint32_t(i));
+  for (int side = 0; side < 2; ++side)
+    for (std::uint32_t i : groups.feet_lower_legs[side])
+      if (vertices(i, 2) <= options.floor_contact_band) m.floor_contact.push_back(i);
+  std::sort(m.floor_contact.begin(), m.floor_contact.end());
+  m.floor_contact.erase(std::unique(m.floor_contact.begin(), m.floor_contact.end()),
+                        m.floor_contact.end());
+  return m;
+}
+
+ContactScores contact_scores(std::span<const std::uint32_t> predicted,
+                             std::span<const std::uint32_t> truth) {
+  std::vector<std::uint32_t> p(predicted.begin(), predicted.end()), t(truth.begin(), truth.end());
+  std::sort(p.begin(), p.end());
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  std::sort(t.begin(), t.end());
+  t.erase(std::unique(t.begin(), t.end()), t.end());
+  ContactScores c;
+  c.predicted = p.size();
+  c.truth = t.size();
+  std::size_t i = 0, j = 0;
+  while (i < p.size() && j < t.size()) {
+    if (p[i] < t[j]) {
+      ++i;
+    } else if (t[j] < p[i]) {
+      ++j;
+    } else {
+      ++c.true_positives;
+      ++i;
+      ++j;
+    }
+  }
+  c.precision = c.predicted ? double(c.true_positives) / double(c.predicted) : 1.0;
+  c.recall = c.truth ? double(c.true_positives) / double(c.truth) : 1.0;
+  c.f1 = c.precision + c.recall > 0 ? 2 * c.precision * c.recall / (c.precision + c.recall) : 0.0;
+  return c;
+}
+
+}  // namespace mogras::eval

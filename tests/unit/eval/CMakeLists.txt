@@ -1,0 +1,1 @@
+mogras_unit_test(test_grasp_metrics SOURCES test_grasp_metrics.cpp LIBS mogras_eval)
