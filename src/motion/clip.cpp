@@ -1,5 +1,6 @@
 #include "mogras/motion/clip.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -57,6 +58,14 @@ Clip sub_clip(const Clip& clip, int first, int last) {
   return out;
 }
 
+Clip last_seconds(const Clip& clip, double seconds) {
+  MOGRAS_CHECK(seconds >= 0 && std::isfinite(seconds), "last_seconds: bad span " << seconds);
+  const int n = clip.num_frames();
+  const long m = static_cast<long>(std::floor(seconds * clip.fps + 1e-9));
+  if (n == 0 || m + 1 >= n) return clip;
+  return sub_clip(clip, n - 1 - static_cast<int>(m), n - 1);
+}
+
 Clip resample_by_stride(const Clip& clip, double target_fps) {
   if (!(clip.fps > 0) || !(target_fps > 0) || !std::isfinite(clip.fps) ||
       !std::isfinite(target_fps))
@@ -81,13 +90,13 @@ void validate(const Clip& clip) {
   const std::string& name = clip.file.empty() ? clip.id : clip.file;
   if (clip.frames.empty()) throw InputError(name, "frames", "the clip has no frames");
   if (!(clip.fps > 0) || !std::isfinite(clip.fps))
-    throw InputError(name, "fps", "expected a positive frame rate, got " + std::to_string(clip.fps));
+    throw InputError(name, "fps",
+                     "expected a positive frame rate, got " + std::to_string(clip.fps));
   for (std::size_t f = 0; f < clip.frames.size(); ++f) {
     const ClipFrame& fr = clip.frames[f];
     bool ok = finite(fr.transl) && finite(fr.global_orient);
     for (const Vec3d& b : fr.body) ok = ok && finite(b);
-    if (!ok)
-      throw InputError(name, "frame " + std::to_string(f), "non-finite pose parameters");
+    if (!ok) throw InputError(name, "frame " + std::to_string(f), "non-finite pose parameters");
   }
   for (double b : clip.betas)
     if (!std::isfinite(b)) throw InputError(name, "betas", "non-finite shape coefficient");

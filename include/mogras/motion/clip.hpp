@@ -25,10 +25,11 @@ struct ClipFrame {
 };
 
 struct Clip {
-  std::string id;      ///< stable and unique in a library, e.g. "procedural/0003"
-  std::string source;  ///< "procedural", "amass" or "bvh"
-  std::string file;    ///< the file it came from (empty for procedural clips)
-  double fps = 30.0;   ///< frames per second
+  std::string id;             ///< stable and unique in a library, e.g. "procedural/0003"
+  std::string source;         ///< "procedural", "amass" or "bvh"
+  std::string file;           ///< the file it came from (empty for procedural clips)
+  std::string gender;         ///< as the source states it ("male", "female", "neutral"), or empty
+  double fps = 30.0;          ///< frames per second
   std::vector<double> betas;  ///< body shape the clip was made for (may be empty: mean shape)
   std::vector<ClipFrame> frames;
 
@@ -52,6 +53,11 @@ Clip moved_rigidly(const Clip& clip, const Vec3d& rest_pelvis, const Mat3d& R, c
 
 /// Frames [first, last] (inclusive); throws mogras::Error for an empty or out-of-range span.
 Clip sub_clip(const Clip& clip, int first, int last);
+
+/// The last frames of the clip spanning at most `seconds`: frames [n - 1 - m, n - 1] with
+/// m = floor(seconds fps + 1e-9) (the whole clip if it is shorter). The end of a walk is what
+/// the alignment uses (it stands at the receptacle), so long clips keep their end.
+Clip last_seconds(const Clip& clip, double seconds);
 
 /// HUMANISE's resampling: keep every stride-th frame, stride = max(1, int(fps / target_fps));
 /// the new rate is fps / stride. Throws mogras::Error for non-positive rates.

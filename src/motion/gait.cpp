@@ -1,0 +1,383 @@
+#include "mogras/motion/gait.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "mogras/body/rotation.hpp"
+#include "mogras/core/error.hpp"
+
+namespace mogras::motion {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Mat3d rot_x(double a) {
+  return Eigen::AngleAxisd(a, Vec3d::UnitX()).toRotationMatrix();
+}
+Mat3d rot_y(double a) {
+  return Eigen::AngleAxisd(a, Vec3d::UnitY()).toRotationMatrix();
+}
+Mat3d rot_z(double a) {
+  return Eigen::AngleAxisd(a, Vec3d::UnitZ()).toRotationMatrix();
+}
+
+/// Canonical SMPL-X frame (+Y up, facing +Z) -> world (+Z up, facing +X).
+Mat3d canonical_to_world() {
+  return rot_z(kPi / 2) * rot_x(kPi / 2);
+}
+
+/// Unit component of v perpendicular to the unit vector axis.
+Vec3d perpendicular(const Vec3d& v, const Vec3d& axis) {
+  return (v - v.dot(axis) * axis).normalized();
+}
+
+/// Orthonormal frame [bone, forward', bone x forward'] with forward' the part of `forward`
+/// perpendicular to the bone.
+Mat3d bone_frame(const Vec3d& bone, const Vec3d& forward) {
+  Mat3d F;
+  const Vec3d f = perpendicular(forward, bone);
+  F.col(0) = bone;
+  F.col(1) = f;
+  F.col(2) = bone.cross(f);
+  return F;
+}
+
+double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3.0 - 2.0 * x);
+}
+
+void require(bool ok, const std::string& key, const std::string& expected, double value) {
+  if (ok) return;
+  std::ostringstream os;
+  os << "gait option " << key << ": expected " << expected << ", got " << value;
+  throw ConfigError(os.str());
+}
+
+struct Foot {
+  Vec3d ankle;     ///< world
+  double yaw = 0;  ///< heading of the foot
+  bool planted = false;
+};
+
+/// The plan: path, timing and footprints; every quantity a function of time.
+class Plan {
+ public:
+  Plan(const GaitOptions& o, double step_length, const std::array<double, 2>& ankle_height,
+       double half_width)
+      : o_(o), ankle_height_(ankle_height), half_width_(half_width) {
+    T_ = 2.0 * step_length / o.speed;
+    t0_ = -o.phase * T_;
+  }
+  double stride_time() const { return T_; }
+
+  Vec2d centre(double t) const {
+    const double w = o_.turn_rate, p0 = o_.heading;
+    if (std::abs(w) < 1e-9) return o_.speed * t * Vec2d(std::cos(p0), std::sin(p0));
+    const double r = o_.speed / w;
+    return r * Vec2d(std::sin(p0 + w * t) - std::sin(p0), std::cos(p0) - std::cos(p0 + w * t));
+  }
+  double heading(double t) const { return o_.heading + o_.turn_rate * t; }
+  static Vec2d left_of(double heading) { return {-std::sin(heading), std::cos(heading)}; }
+
+  /// Heel strike k of side s (0 left, 1 right).
+  double heel_strike(int s, long k) const { return t0_ + 0.5 * s * T_ + k * T_; }
+  Foot footprint(int s, long k) const {
+    const double mid = heel_strike(s, k) + 0.5 * o_.duty_factor * T_;
+    const double h = heading(mid);
+    const double side = s == 0 ? 1.0 : -1.0;
+    const Vec2d xy = centre(mid) + side * half_width_ * left_of(h);
+    Foot f;
+    f.ankle = Vec3d(xy.x(), xy.y(), ankle_height_[static_cast<std::size_t>(s)]);
+    f.yaw = h;
+    f.planted = true;
+    return f;
+  }
+  Foot foot(int s, double t) const {
+    const long k = static_cast<long>(std::floor((t - heel_strike(s, 0)) / T_));
+    const double local = t - heel_strike(s, k);
+    const double stance = o_.duty_factor * T_;
+    const Foot a = footprint(s, k);
+    if (local < stance) return a;
+    const Foot b = footprint(s, k + 1);
+    const double u = std::clamp((local - stance) / (T_ - stance), 0.0, 1.0);
+    const double lf = o_.lift_fraction;
+    const double g = smoothstep((u - lf) / (1.0 - 2.0 * lf));
+    Foot f;
+    f.ankle = a.ankle + g * (b.ankle - a.ankle);
+    f.ankle.z() =
+        a.ankle.z() + (b.ankle.z() - a.ankle.z()) * g + o_.foot_clearance * std::sin(kPi * u);
+    f.yaw = a.yaw + g * (b.yaw - a.yaw);
+    f.planted = false;
+    return f;
+  }
+
+  /// Pelvis joint position (height relative to `height`) and world rotation.
+  Vec3d pelvis(double t, double height) const {
+    const double mid_left = t0_ + 0.5 * o_.duty_factor * T_;
+    const double sway = o_.sway_amplitude * std::cos(2.0 * kPi * (t - mid_left) / T_);
+    const Vec2d xy = centre(t) + sway * left_of(heading(t));
+    return {xy.x(), xy.y(), height};
+  }
+  double pelvis_yaw(double t) const {
+    return -o_.pelvis_yaw * std::cos(2.0 * kPi * (t - t0_) / T_);
+  }
+  Mat3d pelvis_rotation(double t) const {
+    return rot_z(heading(t) + pelvis_yaw(t)) * canonical_to_world();
+  }
+  /// Forward swing of the left arm (rad); the right arm swings the opposite way.
+  double arm_swing(double t) const {
+    return o_.arm_swing * std::cos(2.0 * kPi * (t - heel_strike(1, 0)) / T_);
+  }
+
+ private:
+  const GaitOptions& o_;
+  std::array<double, 2> ankle_height_;
+  double half_width_ = 0;
+  double T_ = 1, t0_ = 0;
+};
+
+struct Leg {
+  int hip, knee, ankle;
+  double l1, l2;  ///< thigh, shin
+  Vec3d b0, c0;   ///< rest bone directions (canonical)
+  Mat3d thigh_rest, shin_rest;
+};
+
+struct LegPose {
+  Mat3d hip_world, knee_world;
+};
+
+/// Two-bone IK: the world rotations of thigh and shin putting the ankle at `target` (clamped
+/// to the reach), the knee toward `forward`.
+LegPose solve_leg(const Leg& leg, const Vec3d& hip, const Vec3d& target, const Vec3d& forward) {
+  Vec3d dv = target - hip;
+  double d = dv.norm();
+  const Vec3d u = dv / d;
+  const double reach = (leg.l1 + leg.l2) * (1.0 - 1e-12);
+  const double inner = std::abs(leg.l1 - leg.l2) * (1.0 + 1e-9) + 1e-9;
+  d = std::clamp(d, inner, reach);
+  const Vec3d n = perpendicular(forward, u);
+  const double cos_a =
+      std::clamp((leg.l1 * leg.l1 + d * d - leg.l2 * leg.l2) / (2.0 * leg.l1 * d), -1.0, 1.0);
+  const double sin_a = std::sqrt(std::max(0.0, 1.0 - cos_a * cos_a));
+  const Vec3d b = cos_a * u + sin_a * n;  // thigh direction
+  const Vec3d knee = hip + leg.l1 * b;
+  const Vec3d c = (hip + d * u - knee).normalized();
+  LegPose out;
+  out.hip_world = bone_frame(b, n) * leg.thigh_rest.transpose();
+  out.knee_world = bone_frame(c, n) * leg.shin_rest.transpose();
+  return out;
+}
+
+}  // namespace
+
+void validate(const GaitOptions& o) {
+  auto finite = [](double x) { return std::isfinite(x); };
+  require(finite(o.speed) && o.speed > 0.05 && o.speed <= 3.0, "speed", "0.05 .. 3 m/s", o.speed);
+  require(finite(o.step_length) && o.step_length >= 0 && o.step_length <= 1.5, "step_length",
+          "0 (use cadence) or up to 1.5 m", o.step_length);
+  require(finite(o.cadence) && o.cadence >= 0 && o.cadence <= 240, "cadence",
+          "0 (use step_length) .. 240 steps/min", o.cadence);
+  if (o.step_length > 0 && o.cadence > 0)
+    throw ConfigError("gait options: give step_length or cadence, not both (the other follows)");
+  if (o.step_length == 0 && o.cadence == 0)
+    throw ConfigError("gait options: step_length and cadence are both 0; give one of them");
+  const double L = o.step_length > 0 ? o.step_length : 60.0 * o.speed / o.cadence;
+  require(L >= 0.1 && L <= 1.5, "step_length (derived from cadence)", "0.1 .. 1.5 m", L);
+  require(finite(o.arm_swing) && std::abs(o.arm_swing) <= 1.2, "arm_swing", "|.| <= 1.2 rad",
+          o.arm_swing);
+  require(finite(o.turn_rate) && std::abs(o.turn_rate) <= 2.0, "turn_rate", "|.| <= 2 rad/s",
+          o.turn_rate);
+  require(finite(o.duration) && o.duration >= 0.2 && o.duration <= 10, "duration", "0.2 .. 10 s",
+          o.duration);
+  require(finite(o.fps) && o.fps >= 1 && o.fps <= 1000, "fps", "1 .. 1000", o.fps);
+  require(finite(o.heading), "heading", "a finite angle", o.heading);
+  require(finite(o.phase) && o.phase >= 0 && o.phase < 1, "phase", "[0, 1)", o.phase);
+  require(finite(o.duty_factor) && o.duty_factor >= 0.5 && o.duty_factor <= 0.8, "duty_factor",
+          "0.5 .. 0.8", o.duty_factor);
+  require(finite(o.foot_clearance) && o.foot_clearance >= 0.01 && o.foot_clearance <= 0.3,
+          "foot_clearance", "0.01 .. 0.3 m", o.foot_clearance);
+  require(finite(o.lift_fraction) && o.lift_fraction >= 0 && o.lift_fraction <= 0.3,
+          "lift_fraction", "0 .. 0.3", o.lift_fraction);
+  require(finite(o.step_width) && o.step_width >= 0 && o.step_width <= 0.6, "step_width",
+          "0 (rest) .. 0.6 m", o.step_width);
+  require(finite(o.bob_fraction) && o.bob_fraction >= 0 && o.bob_fraction <= 1, "bob_fraction",
+          "0 .. 1", o.bob_fraction);
+  require(finite(o.sway_amplitude) && o.sway_amplitude >= 0 && o.sway_amplitude <= 0.1,
+          "sway_amplitude", "0 .. 0.1 m", o.sway_amplitude);
+  require(finite(o.pelvis_yaw) && std::abs(o.pelvis_yaw) <= 0.5, "pelvis_yaw", "|.| <= 0.5 rad",
+          o.pelvis_yaw);
+  require(finite(o.arm_down) && o.arm_down >= 0 && o.arm_down <= 1.6, "arm_down", "0 .. 1.6 rad",
+          o.arm_down);
+  require(finite(o.elbow_flexion) && o.elbow_flexion >= 0 && o.elbow_flexion <= 2.0,
+          "elbow_flexion", "0 .. 2 rad", o.elbow_flexion);
+  require(finite(o.max_leg_extension) && o.max_leg_extension >= 0.8 && o.max_leg_extension <= 0.999,
+          "max_leg_extension", "0.8 .. 0.999", o.max_leg_extension);
+  for (double b : o.betas) require(finite(b), "betas", "finite values", b);
+}
+
+Clip make_walk(const body::BodyModel& model, const GaitOptions& o, GaitInfo* info) {
+  validate(o);
+  const body::ShapedBody shaped = body::shape_body(model, o.betas);
+  const std::vector<Vec3d>& J = shaped.joints;
+  const double floor_y = shaped.vertices.col(1).minCoeff();
+  const double L = o.step_length > 0 ? o.step_length : 60.0 * o.speed / o.cadence;
+  const Mat3d C = canonical_to_world();
+
+  std::array<Leg, 2> legs;
+  const int hips[2] = {body::kLeftHip, body::kRightHip};
+  const int knees[2] = {body::kLeftKnee, body::kRightKnee};
+  const int ankles[2] = {body::kLeftAnkle, body::kRightAnkle};
+  std::array<double, 2> ankle_height{};
+  for (int s = 0; s < 2; ++s) {
+    Leg& g = legs[static_cast<std::size_t>(s)];
+    g.hip = hips[s];
+    g.knee = knees[s];
+    g.ankle = ankles[s];
+    const Vec3d thigh = J[g.knee] - J[g.hip], shin = J[g.ankle] - J[g.knee];
+    g.l1 = thigh.norm();
+    g.l2 = shin.norm();
+    MOGRAS_CHECK(g.l1 > 1e-3 && g.l2 > 1e-3,
+                 "body model " << model.source << ": degenerate leg bones");
+    g.b0 = thigh / g.l1;
+    g.c0 = shin / g.l2;
+    g.thigh_rest = bone_frame(g.b0, Vec3d::UnitZ());
+    g.shin_rest = bone_frame(g.c0, Vec3d::UnitZ());
+    ankle_height[static_cast<std::size_t>(s)] = J[g.ankle].y() - floor_y;
+  }
+  const double half_width =
+      o.step_width > 0 ? 0.5 * o.step_width
+                       : 0.5 * std::abs(J[body::kLeftAnkle].x() - J[body::kRightAnkle].x());
+  const Plan plan(o, L, ankle_height, half_width);
+
+  const int n = static_cast<int>(std::lround(o.duration * o.fps)) + 1;
+  std::vector<double> times(static_cast<std::size_t>(n));
+  for (int f = 0; f < n; ++f) times[static_cast<std::size_t>(f)] = f / o.fps;
+
+  // Pelvis height per frame: the soft minimum over the planted feet of the highest pelvis for
+  // which that ankle is at max_leg_extension of the leg (the rigid-leg arc), capped at the
+  // rest pelvis height, then blended toward its lowest value by 1 - bob_fraction.
+  const Vec3d j0 = J[body::kPelvis];
+  const double rest_height = j0.y() - floor_y;
+  const double k_soft = 0.01;  // m, soft-minimum scale
+  std::vector<double> heights(static_cast<std::size_t>(n));
+  double lowest = rest_height;
+  for (int f = 0; f < n; ++f) {
+    const double t = times[static_cast<std::size_t>(f)];
+    const Vec3d p = plan.pelvis(t, 0.0);
+    const Mat3d W0 = plan.pelvis_rotation(t);
+    double sum = 0.0, hmin = rest_height;
+    std::array<double, 3> h{};  // rest height, then both feet
+    int m = 0;
+    h[static_cast<std::size_t>(m++)] = rest_height;
+    for (int s = 0; s < 2; ++s) {
+      const Foot ft = plan.foot(s, t);
+      const Leg& g = legs[static_cast<std::size_t>(s)];
+      const Vec3d hip = p + W0 * (J[g.hip] - j0);  // with pelvis height 0
+      // A swinging foot may straighten the leg further (it is not fixed to the floor).
+      const double reach = (ft.planted ? o.max_leg_extension : 0.999) * (g.l1 + g.l2);
+      const double horiz = (hip - ft.ankle).head<2>().norm();
+      if (horiz >= reach) {
+        std::ostringstream os;
+        os << "gait options: step_length " << L << " m is too long for the leg (thigh + shin "
+           << g.l1 + g.l2 << " m): a planted ankle is " << horiz << " m from the hip horizontally";
+        throw ConfigError(os.str());
+      }
+      h[static_cast<std::size_t>(m++)] =
+          ft.ankle.z() - hip.z() + std::sqrt(reach * reach - horiz * horiz);
+    }
+    for (int i = 0; i < m; ++i) hmin = std::min(hmin, h[static_cast<std::size_t>(i)]);
+    for (int i = 0; i < m; ++i) sum += std::exp(-(h[static_cast<std::size_t>(i)] - hmin) / k_soft);
+    heights[static_cast<std::size_t>(f)] = hmin - k_soft * std::log(sum);
+    lowest = std::min(lowest, heights[static_cast<std::size_t>(f)]);
+  }
+  double mean_height = 0.0;
+  for (double& h : heights) {
+    h = lowest + o.bob_fraction * (h - lowest);
+    mean_height += h / n;
+  }
+
+  Clip clip;
+  clip.id = "procedural";
+  clip.source = "procedural";
+  clip.fps = o.fps;
+  clip.betas = o.betas;
+  clip.frames.resize(static_cast<std::size_t>(n));
+  if (info) {
+    *info = GaitInfo{};
+    info->step_length = L;
+    info->cadence = 60.0 * o.speed / L;
+    info->stride_time = plan.stride_time();
+    info->pelvis_height = mean_height;
+    info->floor_offset = floor_y;
+  }
+  auto set = [](ClipFrame& fr, int joint, const Mat3d& R) {
+    fr.body[static_cast<std::size_t>(joint - 1)] = body::axis_angle(R);
+  };
+  for (int f = 0; f < n; ++f) {
+    const double t = times[static_cast<std::size_t>(f)];
+    ClipFrame& fr = clip.frames[static_cast<std::size_t>(f)];
+    const Vec3d pelvis = plan.pelvis(t, heights[static_cast<std::size_t>(f)]);
+    const Mat3d W0 = plan.pelvis_rotation(t);
+    fr.transl = pelvis - j0;
+    fr.global_orient = body::axis_angle(W0);
+    const Mat3d W0r = body::rodrigues(fr.global_orient);
+
+    // Trunk: thorax against the pelvis, head on the heading.
+    const double yaw = plan.pelvis_yaw(t);
+    set(fr, body::kSpine1, rot_y(-0.5 * yaw));
+    set(fr, body::kSpine2, rot_y(-0.5 * yaw));
+    set(fr, body::kSpine3, rot_y(-0.5 * yaw));
+    set(fr, body::kNeck, rot_y(0.5 * yaw));
+
+    // Arms.
+    const double swing_left = plan.arm_swing(t);
+    const double swings[2] = {swing_left, -swing_left};
+    for (int s = 0; s < 2; ++s) {
+      const double side = s == 0 ? 1.0 : -1.0;  // left arm along +X at rest
+      const double sw = swings[s];
+      set(fr, s == 0 ? body::kLeftShoulder : body::kRightShoulder,
+          rot_x(-sw) * rot_z(-side * o.arm_down));
+      const double e = o.elbow_flexion + 0.3 * std::max(sw, 0.0);
+      set(fr, s == 0 ? body::kLeftElbow : body::kRightElbow, rot_y(-side * e));
+    }
+
+    // Legs.
+    for (int s = 0; s < 2; ++s) {
+      const Leg& g = legs[static_cast<std::size_t>(s)];
+      const Foot ft = plan.foot(s, t);
+      const Vec3d hip = pelvis + W0r * (J[g.hip] - j0);
+      const Vec3d forward(std::cos(ft.yaw), std::sin(ft.yaw), 0.0);
+      const LegPose lp = solve_leg(g, hip, ft.ankle, forward);
+      const Mat3d foot_world = rot_z(ft.yaw) * C;
+      set(fr, g.hip, W0r.transpose() * lp.hip_world);
+      const Mat3d Rh = body::rodrigues(fr.body[static_cast<std::size_t>(g.hip - 1)]);
+      const Mat3d Wh = W0r * Rh;
+      set(fr, g.knee, Wh.transpose() * lp.knee_world);
+      const Mat3d Wk = Wh * body::rodrigues(fr.body[static_cast<std::size_t>(g.knee - 1)]);
+      set(fr, g.ankle, Wk.transpose() * foot_world);
+      if (info) {
+        const Vec3d knee = hip + Wh * (J[g.knee] - J[g.hip]);
+        const Vec3d ankle = knee + Wk * (J[g.ankle] - J[g.knee]);
+        if (ft.planted)
+          info->max_planted_ik_error =
+              std::max(info->max_planted_ik_error, (ankle - ft.ankle).norm());
+      }
+      if (info) {
+        if (s == 0) {
+          info->planted.push_back({false, false});
+          info->ankle_target.push_back({Vec3d::Zero(), Vec3d::Zero()});
+        }
+        info->planted.back()[static_cast<std::size_t>(s)] = ft.planted;
+        info->ankle_target.back()[static_cast<std::size_t>(s)] = ft.ankle;
+      }
+    }
+  }
+  return clip;
+}
+
+}  // namespace mogras::motion

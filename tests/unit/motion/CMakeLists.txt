@@ -1,0 +1,2 @@
+mogras_unit_test(test_gait SOURCES test_gait.cpp LIBS mogras_motion)
+mogras_unit_test(test_amass SOURCES test_amass.cpp LIBS mogras_motion)
