@@ -102,6 +102,19 @@ Value to_value(const KeySpec& k, const toml::node& n, const std::string& at) {
       }
       return Value(out);
     }
+    case ValueType::string_list: {
+      auto a = n.as_array();
+      if (!a) return bad();
+      std::vector<std::string> out;
+      for (const auto& item : *a) {
+        auto str = item.as_string();
+        if (!str)
+          throw ConfigError(at + ": key '" + k.key + "': expected a list of strings, got an item " +
+                            describe(item));
+        out.push_back(**str);
+      }
+      return Value(out);
+    }
   }
   return bad();
 }
@@ -145,6 +158,14 @@ void check_consistency(const RunConfig& c, const std::string& origin) {
   if (c.scenes.source == "scannet" && c.scenes.root.empty())
     fail("scenes.source = \"scannet\" needs scenes.root (the folder holding scene*/ folders)");
   if (c.run.output.empty()) fail("run.output must name the output file");
+  if (c.clips.min_duration > c.clips.max_duration)
+    fail("clips.min_duration (" + format_value(c.clips.min_duration) +
+         ") must not exceed clips.max_duration (" + format_value(c.clips.max_duration) + ")");
+  if (c.alignment.min_reach > c.alignment.max_reach)
+    fail("alignment.min_reach (" + format_value(c.alignment.min_reach) +
+         ") must not exceed alignment.max_reach (" + format_value(c.alignment.max_reach) + ")");
+  if (!c.clips.babel.empty() && c.clips.amass_root.empty())
+    fail("clips.babel needs clips.amass_root (the folder BABEL's feat_p paths are relative to)");
 }
 
 std::string canonical_toml(const RunConfig& c) {

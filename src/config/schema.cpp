@@ -17,6 +17,7 @@ constexpr ValueType type_of() {
   if constexpr (std::is_same_v<T, double>) return ValueType::real;
   if constexpr (std::is_same_v<T, std::string>) return ValueType::string;
   if constexpr (std::is_same_v<T, std::vector<std::int64_t>>) return ValueType::integer_list;
+  if constexpr (std::is_same_v<T, std::vector<std::string>>) return ValueType::string_list;
 }
 
 struct Range {
@@ -174,6 +175,108 @@ std::vector<KeySpec> make_schema() {
                "Lowest receptacle surface height above the floor.", "m", {0.0, 5.0}),
       key_spec("receptacles.max_height", &C::receptacles, &C::Receptacles::max_height,
                "Highest receptacle surface height above the floor.", "m", {0.0, 5.0}),
+      // [clips]
+      key_spec("clips.procedural", &C::clips, &C::Clips::procedural,
+               "Built-in procedural walks in the clip library (speed, step length, arm swing, "
+               "turning rate and duration drawn from the run seed; docs/motion.md).",
+               "", {0.0, 1.0e5}),
+      key_spec("clips.amass", &C::clips, &C::Clips::amass,
+               "AMASS clips (`*_poses.npz` SMPL+H or `*_stageii.npz` SMPL-X), resampled to 30 "
+               "fps; clips longer than clips.max_duration keep their last seconds."),
+      key_spec("clips.babel", &C::clips, &C::Clips::babel,
+               "BABEL annotation files (.json); their walk segments are cut from the AMASS clips "
+               "under clips.amass_root."),
+      key_spec("clips.amass_root", &C::clips, &C::Clips::amass_root,
+               "Folder that BABEL's `feat_p` paths are relative to."),
+      key_spec("clips.bvh", &C::clips, &C::Clips::bvh,
+               "BVH files of any skeleton, retargeted onto the body model frame by frame."),
+      key_spec("clips.bvh_preset", &C::clips, &C::Clips::bvh_preset,
+               "Joint-name map of the BVH skeleton: `cmu`, `static_root` (a static root above "
+               "the hips) or `auto` (chosen from the joint names).",
+               "", {}, {"auto", "cmu", "static_root"}),
+      key_spec("clips.bvh_up_axis", &C::clips, &C::Clips::bvh_up_axis,
+               "Up axis of the BVH files; `auto` detects it from the rest pose (with a warning).",
+               "", {}, {"auto", "y", "z"}),
+      key_spec("clips.bvh_unit_scale", &C::clips, &C::Clips::bvh_unit_scale,
+               "Metres per BVH unit; 0 detects it from the rest pose height (with a warning).", "m",
+               {0.0, 100.0}),
+      key_spec("clips.min_duration", &C::clips, &C::Clips::min_duration,
+               "Shortest walking clip used (BABEL segments and files shorter are dropped).", "s",
+               {0.1, 60.0}),
+      key_spec("clips.max_duration", &C::clips, &C::Clips::max_duration,
+               "Longest walking clip; longer clips keep their last max_duration seconds (the "
+               "walk's end is what stands at the receptacle).",
+               "s", {0.1, 60.0}),
+      key_spec("clips.per_receptacle", &C::clips, &C::Clips::per_receptacle,
+               "Clips tried per receptacle, drawn without replacement from the library by a "
+               "stream keyed by (seed, scene id, receptacle).",
+               "", {1.0, 1.0e4}),
+      // [alignment]
+      key_spec("alignment.min_reach", &C::alignment, &C::Alignment::min_reach,
+               "Smallest distance in the plane from the receptacle's surface edge to the last "
+               "frame's pelvis.",
+               "m", {0.0, 5.0}),
+      key_spec("alignment.max_reach", &C::alignment, &C::Alignment::max_reach,
+               "Largest distance in the plane from the receptacle's surface edge to the last "
+               "frame's pelvis.",
+               "m", {0.0, 5.0}),
+      key_spec("alignment.max_facing_error", &C::alignment, &C::Alignment::max_facing_error,
+               "Largest angle between the last frame's forward direction and the direction to "
+               "the target point (the receptacle point nearest the pelvis).",
+               "rad", {0.0, 3.1416}),
+      key_spec("alignment.max_penetration", &C::alignment, &C::Alignment::max_penetration,
+               "Deepest body vertex allowed inside the scene's collision field in any frame.", "m",
+               {0.0, 1.0}),
+      key_spec("alignment.max_inside_fraction", &C::alignment, &C::Alignment::max_inside_fraction,
+               "Fraction of body vertices in occupied voxels that no frame may reach.", "1",
+               {0.0, 1.0}),
+      key_spec("alignment.max_sole_deviation", &C::alignment, &C::Alignment::max_sole_deviation,
+               "Largest distance between the lowest sole vertex of a frame and the floor.", "m",
+               {0.0, 1.0}),
+      key_spec("alignment.path_clearance", &C::alignment, &C::Alignment::path_clearance,
+               "Clearance of the pelvis path from furniture and the room's boundary on the "
+               "free-space map.",
+               "m", {0.0, 2.0}),
+      key_spec("alignment.grid_spacing", &C::alignment, &C::Alignment::grid_spacing,
+               "Spacing of the candidate end positions (HUMANISE: 0.1 m).", "m", {0.01, 1.0}),
+      key_spec("alignment.heading_step", &C::alignment, &C::Alignment::heading_step,
+               "Spacing of the candidate headings (HUMANISE: 36 headings).", "rad", {0.005, 1.6}),
+      key_spec("alignment.max_alignments", &C::alignment, &C::Alignment::max_alignments,
+               "Alignments kept per (receptacle, clip), spread out by farthest-point selection.",
+               "", {1.0, 100.0}),
+      key_spec("alignment.max_per_receptacle", &C::alignment, &C::Alignment::max_per_receptacle,
+               "Alignments kept per receptacle over all its clips (0 = no limit).", "",
+               {0.0, 1000.0}),
+      key_spec("alignment.min_separation", &C::alignment, &C::Alignment::min_separation,
+               "Smallest separation of two kept alignments (end positions, headings weighted "
+               "0.5 m per rad).",
+               "m", {0.0, 10.0}),
+      key_spec("alignment.max_receptacles", &C::alignment, &C::Alignment::max_receptacles,
+               "Receptacles used per scene, in output order (0 = all).", "", {0.0, 1.0e5}),
+      // [objects]
+      key_spec("objects.builtin", &C::objects, &C::Objects::builtin,
+               "Built-in procedural objects in the library (names in docs/objects.md), or "
+               "[\"all\"]; [] for none."),
+      key_spec("objects.files", &C::objects, &C::Objects::files,
+               "Object meshes (PLY or OBJ, metres, +Z up) added to the library."),
+      key_spec("objects.max_size", &C::objects, &C::Objects::max_size,
+               "Largest bounding-box extent of an object; larger meshes follow objects.oversize.",
+               "m", {0.01, 2.0}),
+      key_spec("objects.oversize", &C::objects, &C::Objects::oversize,
+               "Meshes larger than objects.max_size: `reject` (an error naming the file and the "
+               "size) or `rescale` (uniformly scaled down to max_size).",
+               "", {}, {"reject", "rescale"}),
+      key_spec("objects.sdf_voxel_size", &C::objects, &C::Objects::sdf_voxel_size,
+               "Resolution of each object's signed distance grid.", "m", {0.0005, 0.02}),
+      // [placement]
+      key_spec("placement.reach_radius", &C::placement, &C::Placement::reach_radius,
+               "Objects are placed within this distance (in the plane) of the walk's end pelvis.",
+               "m", {0.1, 3.0}),
+      key_spec("placement.edge_margin", &C::placement, &C::Placement::edge_margin,
+               "Smallest distance from the object's footprint to the receptacle surface's edge.",
+               "m", {0.0, 0.5}),
+      key_spec("placement.attempts", &C::placement, &C::Placement::attempts,
+               "Candidate surface points tried per placement.", "", {1.0, 1.0e5}),
       // [output]
       key_spec(
           "output.compression", &C::output, &C::Output::compression,
@@ -242,9 +345,29 @@ std::string type_name(ValueType t) {
       return "string";
     case ValueType::integer_list:
       return "list of integers";
+    case ValueType::string_list:
+      return "list of strings";
   }
   return "?";
 }
+
+namespace {
+/// A TOML basic string.
+void quote(std::ostream& os, const std::string& x) {
+  os << '"';
+  for (char c : x) {
+    if (c == '"' || c == '\\')
+      os << '\\' << c;
+    else if (c == '\n')
+      os << "\\n";
+    else if (c == '\t')
+      os << "\\t";
+    else
+      os << c;
+  }
+  os << '"';
+}
+}  // namespace
 
 std::string format_value(const Value& v) {
   std::ostringstream os;
@@ -271,18 +394,14 @@ std::string format_value(const Value& v) {
           if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
           os << s;
         } else if constexpr (std::is_same_v<T, std::string>) {
-          os << '"';
-          for (char c : x) {
-            if (c == '"' || c == '\\')
-              os << '\\' << c;
-            else if (c == '\n')
-              os << "\\n";
-            else if (c == '\t')
-              os << "\\t";
-            else
-              os << c;
+          quote(os, x);
+        } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+          os << '[';
+          for (std::size_t i = 0; i < x.size(); ++i) {
+            if (i) os << ", ";
+            quote(os, x[i]);
           }
-          os << '"';
+          os << ']';
         } else {
           os << '[';
           for (std::size_t i = 0; i < x.size(); ++i) os << (i ? ", " : "") << x[i];

@@ -71,6 +71,50 @@ struct RunConfig {
     double max_height = 2.0;  ///< m above the floor
   } receptacles;
 
+  struct Clips {
+    std::int64_t procedural = 12;      ///< built-in procedural walks in the library
+    std::vector<std::string> amass;    ///< AMASS .npz clips (SMPL+H or SMPL-X layout)
+    std::vector<std::string> babel;    ///< BABEL .json files: walk segments of AMASS clips
+    std::string amass_root;            ///< folder that BABEL's feat_p paths are relative to
+    std::vector<std::string> bvh;      ///< BVH files, retargeted onto the body model
+    std::string bvh_preset = "auto";   ///< "auto", "cmu" or "static_root"
+    std::string bvh_up_axis = "auto";  ///< "auto", "y" or "z"
+    double bvh_unit_scale = 0.0;       ///< m per BVH unit; 0 = detect
+    double min_duration = 1.0;         ///< s
+    double max_duration = 4.0;         ///< s
+    std::int64_t per_receptacle = 3;   ///< clips tried per receptacle
+  } clips;
+
+  struct Alignment {
+    double min_reach = 0.1;                        ///< m, receptacle edge to the end pelvis
+    double max_reach = 0.6;                        ///< m
+    double max_facing_error = 0.5235987755982988;  ///< rad (30 degrees)
+    double max_penetration = 0.01;                 ///< m
+    double max_inside_fraction = 0.005;            ///< per frame
+    double max_sole_deviation = 0.02;              ///< m
+    double path_clearance = 0.05;                  ///< m
+    double grid_spacing = 0.1;                     ///< m
+    double heading_step = 0.17453292519943295;     ///< rad (10 degrees)
+    std::int64_t max_alignments = 1;               ///< kept per (receptacle, clip)
+    std::int64_t max_per_receptacle = 2;           ///< kept per receptacle (0 = no limit)
+    double min_separation = 0.3;                   ///< m
+    std::int64_t max_receptacles = 4;              ///< receptacles used per scene (0 = all)
+  } alignment;
+
+  struct Objects {
+    std::vector<std::string> builtin = {"all"};  ///< built-in object names, or "all"
+    std::vector<std::string> files;              ///< PLY / OBJ meshes in metres
+    double max_size = 0.3;                       ///< m, largest bounding-box extent
+    std::string oversize = "reject";             ///< "reject" or "rescale"
+    double sdf_voxel_size = 0.002;               ///< m
+  } objects;
+
+  struct Placement {
+    double reach_radius = 0.8;   ///< m, from the end pelvis in the plane
+    double edge_margin = 0.02;   ///< m, footprint to the surface edge
+    std::int64_t attempts = 64;  ///< candidate points tried
+  } placement;
+
   struct Output {
     std::int64_t compression = 4;    ///< deflate level 0-9 (0 = none)
     std::int64_t chunk_rows = 1024;  ///< rows per chunk of per-scene tables

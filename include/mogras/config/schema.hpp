@@ -12,9 +12,10 @@
 
 namespace mogras::config {
 
-enum class ValueType { boolean, integer, real, string, integer_list };
+enum class ValueType { boolean, integer, real, string, integer_list, string_list };
 
-using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<std::int64_t>>;
+using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<std::int64_t>,
+                           std::vector<std::string>>;
 
 struct KeySpec {
   std::string key;  ///< "section.name"
@@ -32,7 +33,7 @@ const KeySpec* find_key(const std::string& key);
 /// The valid key closest to `key` by edit distance (for "did you mean" messages).
 std::string nearest_key(const std::string& key);
 std::string type_name(ValueType t);
-/// TOML spelling of a value ("true", "0.02", "\"skip\"", "[7, 12]").
+/// TOML spelling of a value ("true", "0.02", "\"skip\"", "[7, 12]", "[\"a.npz\"]").
 std::string format_value(const Value& v);
 /// Markdown reference of every key (the body of docs/configuration.md's key table).
 std::string schema_markdown();

@@ -145,3 +145,31 @@ TEST(Config, DocumentationListsEveryKeyWithItsDefault) {
       << "docs/configuration.md is out of date: regenerate the reference with "
          "`build/mogras config --docs`";
 }
+
+TEST(Config, StringListsReadOverrideAndRoundTrip) {
+  const auto c = parse_config(
+      "[clips]\namass = [\"a/b_poses.npz\", \"c \\\"q\\\".npz\"]\nbvh = []\n"
+      "[objects]\nfiles = [\"mug.ply\"]\n",
+      "t.toml", {"clips.bvh=[\"walk.bvh\"]"});
+  EXPECT_EQ(c.clips.amass, (std::vector<std::string>{"a/b_poses.npz", "c \"q\".npz"}));
+  EXPECT_EQ(c.clips.bvh, (std::vector<std::string>{"walk.bvh"}));
+  EXPECT_EQ(c.objects.files, (std::vector<std::string>{"mug.ply"}));
+  EXPECT_EQ(RunConfig{}.objects.builtin, (std::vector<std::string>{"all"}));
+  // The canonical text reads back to the same lists.
+  const auto back = parse_config(c.effective_toml, "effective.toml");
+  EXPECT_EQ(back.clips.amass, c.clips.amass);
+  EXPECT_EQ(back.clips.bvh, c.clips.bvh);
+  EXPECT_EQ(back.effective_toml, c.effective_toml);
+  const auto e = error_of("[clips]\namass = [\"a.npz\", 3]\n");
+  EXPECT_TRUE(contains(e, "clips.amass")) << e;
+  EXPECT_TRUE(contains(e, "list of strings")) << e;
+  EXPECT_TRUE(contains(error_of("[clips]\nbvh = \"one.bvh\"\n"), "expected list of strings"));
+}
+
+TEST(Config, MotionCrossKeyRules) {
+  EXPECT_TRUE(contains(error_of("[clips]\nmin_duration = 3.0\nmax_duration = 2.0\n"),
+                       "clips.min_duration"));
+  EXPECT_TRUE(contains(error_of("[alignment]\nmin_reach = 0.7\n"), "alignment.min_reach"));
+  EXPECT_TRUE(
+      contains(error_of("[clips]\nbabel = [\"b.json\"]\n"), "clips.babel needs clips.amass_root"));
+}
