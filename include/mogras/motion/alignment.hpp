@@ -1,0 +1,243 @@
+#pragma once
+// Walk-to-scene alignment (METHOD.md step 5, HUMANISE's method with collision fields): for a
+// (scene, receptacle, clip) find rigid motions x -> R_z(yaw) x + t of the whole clip such that
+// the walk ends next to the receptacle, facing it, without entering the scene, with the feet
+// on the floor. Full description: docs/alignment.md.
+//
+// Conventions:
+// - Scenes are floor-refined (floor at z = 0), Z-up, metres. Clips are Z-up (clip.hpp). The
+//   moved clip is motion::moved_rigidly(clip, rest_pelvis, R, t): its posed vertices are
+//   exactly R v + t of the clip's own.
+// - Pelvis = posed joint 0. End pelvis = the last frame's pelvis. Forward = the last frame's
+//   forward_direction (clip.hpp) rotated by yaw.
+// - Vertical offset t_z (per clip, independent of yaw and x-y): -min over frames and sole
+//   vertices of z, so the lowest sole point of the clip touches z = 0.
+// - Reach: d = distance in the plane from the end pelvis to the receptacle's footprint
+//   (receptacle_footprint.hpp), min_reach <= d <= max_reach. Target point = the footprint
+//   point nearest to the end pelvis, lifted onto the receptacle surface. Facing error = angle
+//   between the forward direction and (target - end pelvis) in the plane, <= max_facing_error.
+// - Path: every pelvis position of every frame, and points every `path_step` on the segments
+//   between consecutive frames, lies in a free-space-map cell (free_space_map.hpp) with
+//   clearance >= path_clearance ("inside the room and off furniture").
+// - Floor: for every frame, s_f = min over sole vertices of (z - floor height under it) with
+//   the floor height of the free-space map (0 where it has no measurement); |s_f| <=
+//   max_sole_deviation (one foot on the floor, none sunk into it).
+// - Penetration: a vertex is inside when its occupancy voxel is occupied
+//   (VoxelGrid::occupied); its depth is max(0, -sdf). In every frame: max depth <=
+//   max_penetration and (inside vertices) / (all vertices) < max_inside_fraction.
+// - Staged rejection, cheapest first: reach/facing, path, floor, collision subset, all
+//   vertices. The subset stage only rejects what it proves (a subset vertex deeper than the
+//   limit, or at least ceil(max_inside_fraction V) inside subset vertices in a frame), so
+//   staging never changes which candidates are accepted.
+// Search (per receptacle and clip):
+// - Coarse candidates: end positions on the world grid (grid_spacing m, aligned to the
+//   origin) with min_reach <= d <= max_reach, times heading offsets k heading_step within
+//   +-max_facing_error of the exact facing heading. Shuffled by
+//   Rng({seed, hash(scene id), receptacle index, hash(clip id)}), cut to max_candidates.
+// - Evaluated in that order (OpenMP over chunks of chunk_size candidates; the chunk is scanned
+//   in order afterwards) until pool_size valid ones are found: the first pool_size valid in
+//   the fixed order, so the thread count never changes the result. Statistics count exactly
+//   the candidates up to the last one needed.
+// - Local refinement (when the pool is not full): around the refine_seeds coarse candidates
+//   that failed only in the floor or collision stages, least violating first (ties: order),
+//   the 26 neighbours at half the grid spacing and half the heading step.
+// - Kept: up to max_alignments from the pool by farthest-point selection (first = the first
+//   valid), distance sqrt(|end_a - end_b|^2 + (heading_scale dyaw)^2), stopping below
+//   min_separation.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mogras/body/lbs.hpp"
+#include "mogras/body/vertex_groups.hpp"
+#include "mogras/core/types.hpp"
+#include "mogras/motion/clip.hpp"
+#include "mogras/motion/free_space_map.hpp"
+#include "mogras/motion/receptacle_footprint.hpp"
+#include "mogras/scene/collision.hpp"
+#include "mogras/scene/receptacles.hpp"
+#include "mogras/scene/scene.hpp"
+
+namespace mogras::motion {
+
+struct AlignmentOptions {
+  // Constraints.
+  double min_reach = 0.1;  ///< m, footprint edge to end pelvis
+  double max_reach = 0.6;  ///< m
+  double max_facing_error = 30.0 * 3.14159265358979323846 / 180.0;  ///< rad
+  double max_penetration = 0.01;                                    ///< m, deepest vertex per frame
+  double max_inside_fraction = 0.005;                               ///< per frame, strict (<)
+  double max_sole_deviation = 0.02;                                 ///< m
+  double path_clearance = 0.05;  ///< m, free-space clearance of the pelvis
+  double path_step = 0.02;       ///< m, path samples between frames
+  FreeSpaceOptions free_space;
+  // Search.
+  double grid_spacing = 0.1;                                  ///< m (HUMANISE: 0.1)
+  double heading_step = 10.0 * 3.14159265358979323846 / 180;  ///< rad (HUMANISE: 36 headings)
+  bool refine = true;
+  int refine_seeds = 16;
+  int max_candidates = 0;  ///< coarse candidates per (receptacle, clip) after shuffling; 0 = all
+  int pool_size = 12;      ///< valid candidates collected before spreading
+  int max_alignments = 3;  ///< kept per (receptacle, clip)
+  int max_per_receptacle = 0;   ///< kept per receptacle over all clips (farthest point); 0 = all
+  double min_separation = 0.3;  ///< m, in the selection distance
+  double heading_scale = 0.5;   ///< m per rad in the selection distance
+  std::uint64_t seed = 0;
+  /// Candidates evaluated per parallel chunk, 0 = auto (1 at one thread, else 8 x threads);
+  /// never changes the result.
+  int chunk_size = 0;
+  /// Skip a body part's vertices in a frame when the SDF at its bounding-sphere centre exceeds
+  /// radius + 2 voxels (provably no vertex of it is in an occupied voxel); exact, for speed.
+  bool part_culling = true;
+  int threads = 0;              ///< OpenMP threads, 0 = the OpenMP default
+  bool keep_moved_clip = true;  ///< fill Alignment::moved
+};
+
+/// Throws ConfigError naming the option for out-of-range values.
+void validate(const AlignmentOptions& options);
+
+/// Rejection reasons, in stage order.
+enum class Rejection : int {
+  reach = 0,      ///< end pelvis outside [min_reach, max_reach] of the footprint
+  facing,         ///< facing error above max_facing_error
+  path,           ///< a pelvis sample outside free space (room, furniture, clearance)
+  floor,          ///< a frame with |sole deviation| > max_sole_deviation
+  subset_depth,   ///< collision subset: a vertex deeper than max_penetration
+  subset_inside,  ///< collision subset: >= ceil(max_inside_fraction V) vertices inside
+  depth,          ///< all vertices: a vertex deeper than max_penetration
+  inside,         ///< all vertices: inside fraction >= max_inside_fraction
+};
+inline constexpr int kNumRejections = 8;
+std::string_view rejection_name(Rejection r);
+
+struct AlignmentStats {
+  std::int64_t generated = 0;  ///< candidates generated (coarse after the cut + refined)
+  std::int64_t refined = 0;    ///< of which refinement candidates
+  std::int64_t evaluated = 0;  ///< checked, up to the candidate that filled the pool
+  std::int64_t accepted = 0;   ///< valid among the evaluated (the pool)
+  std::int64_t kept = 0;       ///< after farthest-point selection
+  std::array<std::int64_t, kNumRejections> rejected{};  ///< per Rejection
+  double seconds = 0;                                   ///< wall time (not deterministic)
+  double acceptance_rate() const { return evaluated ? double(accepted) / evaluated : 0.0; }
+  void add(const AlignmentStats& o);
+};
+
+/// A clip posed once in its own frame (the part of the work that does not depend on the
+/// candidate). Points are stored frame-major, structure of arrays, float.
+struct PreparedClip {
+  int index = -1;  ///< position in the caller's clip list
+  Clip clip;       ///< the clip itself (for the moved parameters)
+  Vec3d rest_pelvis = Vec3d::Zero();
+  int num_frames = 0, num_vertices = 0, num_subset = 0, num_soles = 0;
+  /// Body parts: vertices grouped by their dominant skinning joint (hand joints count as the
+  /// wrist, jaw and eyes as the head); the point arrays below are ordered part by part.
+  int num_parts = 0;
+  std::vector<int> part_begin, subset_part_begin;  ///< num_parts + 1 offsets each
+  std::vector<std::uint32_t> vertex_order;         ///< model vertex at each stored position (V)
+  std::vector<std::uint32_t> subset_order;         ///< model vertex of each stored subset point
+  std::vector<float> px, py, pz, pr;  ///< per frame and part (F x num_parts): bounding sphere
+  std::vector<float> vx, vy, vz;      ///< all vertices, F x V (part order)
+  std::vector<float> sx, sy, sz;      ///< collision subset, F x num_subset (part order)
+  std::vector<float> fx, fy, fz;      ///< soles (both feet), F x num_soles
+  std::vector<Vec3d> pelvis;          ///< per frame
+  std::vector<Vec2d> path;            ///< pelvis x-y samples (frames and in between)
+  Vec2d end_forward = Vec2d::UnitX();
+  double end_heading = 0;  ///< atan2 of end_forward
+  double z_offset = 0;     ///< t_z
+  double prepare_seconds = 0;
+};
+
+/// Poses every frame (all vertices, the collision subset, the soles) with the clip's betas.
+/// Throws InputError for an invalid clip (motion::validate) and mogras::Error for empty
+/// vertex groups or betas the model does not have.
+PreparedClip prepare_clip(const body::BodyModel& model, const body::VertexGroups& groups,
+                          const Clip& clip, int index, const AlignmentOptions& options = {});
+
+/// What the alignment needs of a scene, built once per scene.
+struct AlignmentScene {
+  std::string id;
+  std::uint64_t key = 0;  ///< hash_string(id)
+  const scene::CollisionFields* fields = nullptr;
+  FreeSpaceMap free_space;
+  std::vector<ReceptacleFootprint> footprints;  ///< per receptacle
+};
+
+/// Throws mogras::Error when the fields have no signed distance field (penetration depths need
+/// it), plus the errors of build_free_space_map and make_footprint. `fields` must outlive the
+/// result.
+AlignmentScene prepare_scene(const scene::Scene& scene, const scene::CollisionFields& fields,
+                             std::span<const scene::Receptacle> receptacles,
+                             const AlignmentOptions& options = {});
+
+struct AlignmentDiagnostics {
+  double max_penetration = 0;     ///< m, over all vertices and frames
+  double inside_fraction = 0;     ///< max over frames
+  int worst_inside_frame = -1;    ///< frame of inside_fraction
+  double max_sole_deviation = 0;  ///< m, max over frames of |s_f|
+  double min_clearance = 0;       ///< m, min SDF over the collision subset and every inside vertex
+  double min_path_clearance = 0;  ///< m, min free-space clearance along the pelvis path
+};
+
+/// One candidate's outcome.
+struct CandidateCheck {
+  bool valid = false;
+  Rejection reason = Rejection::reach;  ///< when not valid
+  double violation = 0;                 ///< how far past the limit (ratio), for refinement
+  double reach = 0, facing_error = 0;
+  Vec3d target = Vec3d::Zero();
+  AlignmentDiagnostics diagnostics;  ///< complete only when asked for (full_diagnostics)
+};
+
+/// The rigid motion of a candidate: yaw about +Z and the translation that puts the end pelvis
+/// at (end_xy, its height + z_offset).
+Mat4d candidate_transform(const PreparedClip& clip, double yaw, const Vec2d& end_xy);
+
+/// Checks one candidate through the stages (early exit) or, with full_diagnostics, every
+/// constraint on every frame (the diagnostics then cover the whole clip).
+CandidateCheck check_candidate(const AlignmentScene& scene, int receptacle,
+                               const PreparedClip& clip, double yaw, const Vec2d& end_xy,
+                               const AlignmentOptions& options, bool full_diagnostics = false);
+
+/// An accepted alignment.
+struct Alignment {
+  int clip = -1;  ///< PreparedClip::index
+  std::string clip_id;
+  int receptacle = -1;
+  double yaw = 0;                       ///< rad about +Z
+  Vec3d translation = Vec3d::Zero();    ///< t
+  Mat4d transform = Mat4d::Identity();  ///< [R_z(yaw) t; 0 1]
+  Vec3d end_pelvis = Vec3d::Zero();     ///< world
+  Vec3d target = Vec3d::Zero();         ///< world, on the receptacle surface
+  double reach = 0, facing_error = 0;   ///< m, rad
+  double heading_offset = 0;            ///< rad, the candidate's offset from facing
+  bool refined = false;                 ///< from the refinement stage
+  std::int64_t candidate = -1;          ///< evaluation order index within its pair
+  AlignmentDiagnostics diagnostics;
+  Clip moved;  ///< the moved clip (when options.keep_moved_clip)
+};
+
+struct PairAlignment {
+  int receptacle = -1, clip = -1;
+  std::vector<Alignment> alignments;  ///< in selection order
+  AlignmentStats stats;
+};
+
+/// Search for one (receptacle, clip).
+PairAlignment align_clip(const AlignmentScene& scene, int receptacle, const PreparedClip& clip,
+                         const AlignmentOptions& options);
+
+struct SceneAlignment {
+  std::vector<Alignment> alignments;  ///< by receptacle, then clip, then selection order
+  std::vector<PairAlignment> pairs;   ///< receptacle-major; alignments moved out (empty)
+  AlignmentStats stats;               ///< sum over pairs
+  double seconds = 0;
+};
+
+/// Every (receptacle, clip) pair, then max_per_receptacle.
+SceneAlignment align_scene(const AlignmentScene& scene, std::span<const PreparedClip> clips,
+                           const AlignmentOptions& options);
+
+}  // namespace mogras::motion

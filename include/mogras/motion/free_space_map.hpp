@@ -1,0 +1,112 @@
+#pragma once
+// 2-D free-space map of a scene for walk alignment (docs/alignment.md): where a walking body's
+// pelvis may pass. Built once per scene from the collision occupancy grid and the
+// floor-labelled faces of the (floor-refined, floor at z = 0) scene.
+//
+// Rules:
+// - Lattice: the x-y lattice of the occupancy grid (same origin x, y, same cell size h, nx x ny
+//   cells); cell (i, j) is the square origin + h [i, i+1] x [j, j+1]. Points outside read as
+//   not free.
+// - Floor faces: faces with at least two of three vertices labelled floor or floor mat (the
+//   majority rule of scene/collision.hpp), whose unit normal has |n_z| >= floor_min_normal_z
+//   and whose three vertices lie within floor_max_abs_z of z = 0. A cell has floor when the
+//   x-y projection of a floor face meets the closed cell square (exact 2-D separating-axis
+//   test). Its floor height is the mean over those faces of the face's plane evaluated at the
+//   cell centre. Holes are then closed morphologically (floor_close_radius, disc, exact EDT):
+//   cells filled this way have floor but no measured height (NaN).
+// - Blocked column: a cell is blocked when any occupancy voxel of its column whose z span
+//   [z_k, z_k + h] meets [min_height, max_height] (ankle to head height above z = 0) is occupied.
+// - free = floor && !blocked. clearance = for free cells h (d - 1/2) with d the distance in
+//   cells between the cell centre and the nearest non-free cell centre (exact EDT; cells
+//   outside the lattice count as non-free, so clearance also measures the distance to the map
+//   border); -1 for cells that are not free.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "mogras/core/types.hpp"
+#include "mogras/scene/collision.hpp"
+#include "mogras/scene/scene.hpp"
+
+namespace mogras::motion {
+
+struct FreeSpaceOptions {
+  double min_height = 0.1;          ///< m above the floor: ankle height (bottom of the column)
+  double max_height = 1.8;          ///< m above the floor: head height (top of the column)
+  double floor_max_abs_z = 0.1;     ///< m: floor faces farther from z = 0 are ignored
+  double floor_min_normal_z = 0.5;  ///< |n_z| of a floor face (steeper faces are ignored)
+  double floor_close_radius = 0.1;  ///< m: floor holes closed by dilation + erosion; 0 = off
+};
+
+class FreeSpaceMap {
+ public:
+  FreeSpaceMap() = default;
+
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  double cell_size() const { return h_; }
+  const Vec2d& origin() const { return origin_; }
+  bool empty() const { return free_.empty(); }
+
+  std::size_t index(int i, int j) const {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx_) * j;
+  }
+  bool in_map(int i, int j) const { return i >= 0 && j >= 0 && i < nx_ && j < ny_; }
+  /// Cell containing (x, y), possibly outside the map.
+  void cell_of(double x, double y, int& i, int& j) const {
+    i = static_cast<int>(std::floor((x - origin_.x()) * inv_h_));
+    j = static_cast<int>(std::floor((y - origin_.y()) * inv_h_));
+  }
+  Vec2d cell_center(int i, int j) const { return origin_ + h_ * Vec2d(i + 0.5, j + 0.5); }
+
+  bool free(int i, int j) const { return in_map(i, j) && free_[index(i, j)] != 0; }
+  bool has_floor(int i, int j) const { return in_map(i, j) && floor_[index(i, j)] != 0; }
+  bool blocked(int i, int j) const { return in_map(i, j) && blocked_[index(i, j)] != 0; }
+  /// Clearance (m) of the cell containing (x, y); -1 when it is not free or outside.
+  float clearance(double x, double y) const {
+    int i, j;
+    cell_of(x, y, i, j);
+    return in_map(i, j) ? clearance_[index(i, j)] : -1.0f;
+  }
+  /// Measured floor height (m) of the cell containing (x, y); NaN without a measurement
+  /// (no floor face, a closed hole, or outside the map).
+  float floor_height(double x, double y) const {
+    int i, j;
+    cell_of(x, y, i, j);
+    return in_map(i, j) ? floor_height_[index(i, j)] : std::nanf("");
+  }
+
+  const std::vector<std::uint8_t>& free_cells() const { return free_; }
+  const std::vector<float>& clearance_cells() const { return clearance_; }
+  const std::vector<float>& floor_height_cells() const { return floor_height_; }
+
+  std::size_t floor_cells = 0;    ///< cells with floor after hole closing
+  std::size_t filled_cells = 0;   ///< of which filled by the closing
+  std::size_t blocked_cells = 0;  ///< blocked columns
+  std::size_t num_free = 0;       ///< free cells
+  double build_seconds = 0;
+
+  friend FreeSpaceMap build_free_space_map(const scene::Scene&, const scene::CollisionFields&,
+                                           const FreeSpaceOptions&);
+
+ private:
+  Vec2d origin_ = Vec2d::Zero();
+  double h_ = 0.02, inv_h_ = 50.0;
+  int nx_ = 0, ny_ = 0;
+  std::vector<std::uint8_t> floor_, blocked_, free_;
+  std::vector<float> clearance_, floor_height_;
+};
+
+/// Builds the map (rules above). Throws ConfigError for min_height >= max_height, negative
+/// radii or tolerances, and InputError (naming the scene) when the label count differs from
+/// the vertex count or the occupancy grid is empty.
+FreeSpaceMap build_free_space_map(const scene::Scene& scene, const scene::CollisionFields& fields,
+                                  const FreeSpaceOptions& options = {});
+
+/// Does the x-y projection of triangle (a, b, c) meet the closed square [lo, hi]? Exact
+/// separating-axis test (2 square axes + 3 edge normals); degenerate triangles included.
+bool triangle_square_overlap_2d(const Vec2d& a, const Vec2d& b, const Vec2d& c, const Vec2d& lo,
+                                const Vec2d& hi);
+
+}  // namespace mogras::motion

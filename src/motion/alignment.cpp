@@ -1,0 +1,753 @@
+#include "mogras/motion/alignment.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <string>
+#include <tuple>
+
+#include "mogras/core/error.hpp"
+#include "mogras/core/rng.hpp"
+#include "mogras/core/timer.hpp"
+
+namespace mogras::motion {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kAngleEps = 1e-9;
+
+double wrap_angle(double a) {
+  a = std::remainder(a, 2 * kPi);  // [-pi, pi]
+  return a <= -kPi ? a + 2 * kPi : a;
+}
+
+void require(bool ok, const std::string& key, double value, const std::string& allowed) {
+  if (!ok)
+    throw ConfigError(std::string("alignment.") + key + " = " + std::to_string(value) +
+                      ": expected " + allowed);
+}
+
+// Read-only view of the occupancy grid for the fused transform + lookup kernels; the same
+// float arithmetic as VoxelGrid::occupied(const Vec3f&).
+struct GridRef {
+  const std::uint8_t* data = nullptr;
+  float ox = 0, oy = 0, oz = 0, inv = 0;
+  int nx = 0, ny = 0, nz = 0;
+  explicit GridRef(const geometry::VoxelGrid& g)
+      : data(g.data().data()),
+        ox(float(g.origin().x())),
+        oy(float(g.origin().y())),
+        oz(float(g.origin().z())),
+        inv(float(1.0 / g.voxel_size())),
+        nx(g.nx()),
+        ny(g.ny()),
+        nz(g.nz()) {}
+  bool occupied(float x, float y, float z) const {
+    const float ux = (x - ox) * inv, uy = (y - oy) * inv, uz = (z - oz) * inv;
+    if (!(ux >= 0.f && ux < float(nx) && uy >= 0.f && uy < float(ny) && uz >= 0.f &&
+          uz < float(nz)))
+      return false;
+    const std::size_t id =
+        std::size_t(int(ux)) + std::size_t(nx) * (std::size_t(int(uy)) + std::size_t(ny) * int(uz));
+    return data[id] != 0;
+  }
+};
+
+// The candidate's rigid motion in float for the kernels (and in double).
+struct Xf {
+  double c = 1, s = 0, tx = 0, ty = 0, tz = 0;
+  float cf = 1, sf = 0, txf = 0, tyf = 0, tzf = 0;
+  Xf(const PreparedClip& clip, double yaw, const Vec2d& end_xy) {
+    c = std::cos(yaw);
+    s = std::sin(yaw);
+    const Vec3d& pe = clip.pelvis.back();
+    tx = end_xy.x() - (c * pe.x() - s * pe.y());
+    ty = end_xy.y() - (s * pe.x() + c * pe.y());
+    tz = clip.z_offset;
+    cf = float(c);
+    sf = float(s);
+    txf = float(tx);
+    tyf = float(ty);
+    tzf = float(tz);
+  }
+};
+
+// Which parts of frame f may have a vertex in an occupied voxel (cull[q] = 1: provably not).
+// Bound: with D the distance to the nearest occupied voxel centre (1-Lipschitz), the trilinear
+// SDF satisfies D(c) >= sdf(c) - 0.37 h inside the centre box, and a vertex in an occupied
+// voxel has D <= 0.87 h; so sdf(c) > r + 2 h rules out every vertex within r of c.
+void cull_parts(const geometry::DistanceField& sdf, const PreparedClip& clip, const Xf& xf, int f,
+                bool enabled, std::vector<std::uint8_t>& cull) {
+  const int P = clip.num_parts;
+  cull.assign(std::size_t(P), 0);
+  if (!enabled) return;
+  const double h = sdf.voxel_size();
+  const Vec3d lo = sdf.origin() + Vec3d::Constant(0.5 * h);
+  const Vec3d hi = sdf.origin() +
+                   h * (Vec3d(sdf.dims()[0], sdf.dims()[1], sdf.dims()[2]) - Vec3d::Constant(0.5));
+  for (int q = 0; q < P; ++q) {
+    const std::size_t id = std::size_t(f) * P + q;
+    const Vec3d c(xf.c * clip.px[id] - xf.s * clip.py[id] + xf.tx,
+                  xf.s * clip.px[id] + xf.c * clip.py[id] + xf.ty, clip.pz[id] + xf.tz);
+    if ((c.array() < lo.array()).any() || (c.array() > hi.array()).any()) continue;
+    cull[std::size_t(q)] = sdf.value(c) > double(clip.pr[id]) + 2.0 * h ? 1 : 0;
+  }
+}
+
+// One frame of a point group: inside count, max depth, optionally min SDF over all points.
+struct GroupFrame {
+  int inside = 0;
+  double max_depth = 0;
+  double min_sdf = std::numeric_limits<double>::infinity();  ///< inside points (+ all if asked)
+};
+
+// Inside test of one frame's points; depth (SDF) only at inside points, all SDF when all_sdf.
+// Stops early when a depth exceeds depth_limit or the count reaches count_limit (if stop).
+GroupFrame check_group_frame(const GridRef& g, const geometry::DistanceField& sdf, const Xf& xf,
+                             const float* x, const float* y, const float* z, int n, bool stop,
+                             double depth_limit, int count_limit, bool all_sdf) {
+  GroupFrame r;
+  for (int k = 0; k < n; ++k) {
+    const float px = xf.cf * x[k] - xf.sf * y[k] + xf.txf;
+    const float py = xf.sf * x[k] + xf.cf * y[k] + xf.tyf;
+    const float pz = z[k] + xf.tzf;
+    const bool in = g.occupied(px, py, pz);
+    if (in || all_sdf) {
+      const double v = sdf.value(Vec3d(px, py, pz));
+      r.min_sdf = std::min(r.min_sdf, v);
+      if (in) {
+        ++r.inside;
+        r.max_depth = std::max(r.max_depth, std::max(0.0, -v));
+        if (stop && (r.max_depth > depth_limit || r.inside >= count_limit)) return r;
+      }
+    }
+  }
+  return r;
+}
+
+int inside_limit(double fraction, int n) {
+  return std::max(1, static_cast<int>(std::ceil(fraction * n - 1e-9)));
+}
+
+}  // namespace
+
+std::string_view rejection_name(Rejection r) {
+  switch (r) {
+    case Rejection::reach:
+      return "reach";
+    case Rejection::facing:
+      return "facing";
+    case Rejection::path:
+      return "path";
+    case Rejection::floor:
+      return "floor";
+    case Rejection::subset_depth:
+      return "subset_depth";
+    case Rejection::subset_inside:
+      return "subset_inside";
+    case Rejection::depth:
+      return "depth";
+    case Rejection::inside:
+      return "inside";
+  }
+  return "unknown";
+}
+
+void AlignmentStats::add(const AlignmentStats& o) {
+  generated += o.generated;
+  refined += o.refined;
+  evaluated += o.evaluated;
+  accepted += o.accepted;
+  kept += o.kept;
+  for (int k = 0; k < kNumRejections; ++k) rejected[k] += o.rejected[k];
+  seconds += o.seconds;
+}
+
+void validate(const AlignmentOptions& o) {
+  require(o.min_reach >= 0, "min_reach", o.min_reach, ">= 0");
+  require(o.max_reach >= o.min_reach, "max_reach", o.max_reach, ">= min_reach");
+  require(o.max_facing_error >= 0 && o.max_facing_error <= kPi, "max_facing_error",
+          o.max_facing_error, "in [0, pi]");
+  require(o.max_penetration >= 0, "max_penetration", o.max_penetration, ">= 0");
+  require(o.max_inside_fraction > 0 && o.max_inside_fraction <= 1, "max_inside_fraction",
+          o.max_inside_fraction, "in (0, 1]");
+  require(o.max_sole_deviation >= 0, "max_sole_deviation", o.max_sole_deviation, ">= 0");
+  require(o.path_clearance >= 0, "path_clearance", o.path_clearance, ">= 0");
+  require(o.path_step > 0, "path_step", o.path_step, "> 0");
+  require(o.grid_spacing > 0, "grid_spacing", o.grid_spacing, "> 0");
+  require(o.heading_step > 0, "heading_step", o.heading_step, "> 0");
+  require(o.refine_seeds >= 0, "refine_seeds", o.refine_seeds, ">= 0");
+  require(o.max_candidates >= 0, "max_candidates", o.max_candidates, ">= 0");
+  require(o.pool_size >= 1, "pool_size", o.pool_size, ">= 1");
+  require(o.max_alignments >= 1 && o.max_alignments <= o.pool_size, "max_alignments",
+          o.max_alignments, "in [1, pool_size]");
+  require(o.max_per_receptacle >= 0, "max_per_receptacle", o.max_per_receptacle, ">= 0");
+  require(o.min_separation >= 0, "min_separation", o.min_separation, ">= 0");
+  require(o.heading_scale >= 0, "heading_scale", o.heading_scale, ">= 0");
+  require(o.chunk_size >= 0, "chunk_size", o.chunk_size, ">= 0");
+  require(o.threads >= 0, "threads", o.threads, ">= 0");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Per clip.
+
+PreparedClip prepare_clip(const body::BodyModel& model, const body::VertexGroups& groups,
+                          const Clip& clip, int index, const AlignmentOptions& options) {
+  Stopwatch watch;
+  validate(clip);
+  MOGRAS_CHECK(!groups.collision.empty(), "alignment: the collision vertex group is empty");
+  body::VertexList soles = groups.soles[0];
+  soles.insert(soles.end(), groups.soles[1].begin(), groups.soles[1].end());
+  std::sort(soles.begin(), soles.end());
+  soles.erase(std::unique(soles.begin(), soles.end()), soles.end());
+  MOGRAS_CHECK(!soles.empty(), "alignment: the sole vertex groups are empty");
+  MOGRAS_CHECK(options.path_step > 0, "alignment: path_step must be positive");
+
+  PreparedClip pc;
+  pc.index = index;
+  pc.clip = clip;
+  const body::ShapedBody shaped = body::shape_body(model, clip.betas);
+  pc.rest_pelvis = shaped.joints[0];
+  const int F = clip.num_frames(), V = model.num_vertices();
+  const int S = static_cast<int>(groups.collision.size()), L = static_cast<int>(soles.size());
+  for (std::uint32_t v : groups.collision)
+    MOGRAS_CHECK(int(v) < V, "alignment: collision vertex out of range");
+  for (std::uint32_t v : soles) MOGRAS_CHECK(int(v) < V, "alignment: sole vertex out of range");
+  pc.num_frames = F;
+  pc.num_vertices = V;
+  pc.num_subset = S;
+  pc.num_soles = L;
+
+  // Parts: dominant joint per vertex, hands -> wrists, jaw and eyes -> head.
+  const int J = model.num_joints();
+  auto part_of_joint = [](int j) {
+    if (j >= body::kLeftHandJoints.begin && j < body::kLeftHandJoints.end)
+      return int(body::kLeftWrist);
+    if (j >= body::kRightHandJoints.begin && j < body::kRightHandJoints.end)
+      return int(body::kRightWrist);
+    if (j == body::kJaw || j == body::kLeftEye || j == body::kRightEye) return int(body::kHead);
+    return j;
+  };
+  std::vector<int> part(static_cast<std::size_t>(V), 0);
+  int P = 0;
+  for (int v = 0; v < V; ++v) {
+    int best = 0;
+    for (int j = 1; j < J; ++j)
+      if (model.weights(v, j) > model.weights(v, best)) best = j;
+    part[std::size_t(v)] = std::min(part_of_joint(best), int(body::kRightWrist));
+    P = std::max(P, part[std::size_t(v)] + 1);
+  }
+  pc.num_parts = P;
+  std::vector<std::uint32_t> order(static_cast<std::size_t>(V));  // vertices in part order
+  pc.part_begin.assign(std::size_t(P) + 1, 0);
+  for (int v = 0; v < V; ++v) ++pc.part_begin[std::size_t(part[std::size_t(v)]) + 1];
+  for (int q = 0; q < P; ++q) pc.part_begin[std::size_t(q) + 1] += pc.part_begin[std::size_t(q)];
+  {
+    std::vector<int> next(pc.part_begin.begin(), pc.part_begin.end() - 1);
+    for (int v = 0; v < V; ++v) order[std::size_t(next[std::size_t(part[std::size_t(v)])]++)] = v;
+  }
+  std::vector<std::uint32_t> subset(groups.collision.begin(), groups.collision.end());
+  std::stable_sort(subset.begin(), subset.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return part[a] < part[b]; });
+  pc.subset_part_begin.assign(std::size_t(P) + 1, 0);
+  for (std::uint32_t v : subset) ++pc.subset_part_begin[std::size_t(part[v]) + 1];
+  for (int q = 0; q < P; ++q)
+    pc.subset_part_begin[std::size_t(q) + 1] += pc.subset_part_begin[std::size_t(q)];
+  pc.vertex_order = order;
+  pc.subset_order = subset;
+  const std::size_t FP = std::size_t(F) * P;
+  pc.px.resize(FP), pc.py.resize(FP), pc.pz.resize(FP), pc.pr.resize(FP);
+  const std::size_t FV = std::size_t(F) * V, FS = std::size_t(F) * S, FL = std::size_t(F) * L;
+  pc.vx.resize(FV), pc.vy.resize(FV), pc.vz.resize(FV);
+  pc.sx.resize(FS), pc.sy.resize(FS), pc.sz.resize(FS);
+  pc.fx.resize(FL), pc.fy.resize(FL), pc.fz.resize(FL);
+  pc.pelvis.resize(F);
+
+  const int nt = options.threads > 0 ? options.threads : omp_get_max_threads();
+#pragma omp parallel num_threads(nt)
+  {
+    body::Kinematics kin;
+    body::RowMatX3d verts;
+#pragma omp for schedule(static)
+    for (int f = 0; f < F; ++f) {
+      const body::FullPose pose = frame_full_pose(clip.frames[std::size_t(f)]);
+      body::forward_kinematics(model, shaped, pose, kin);
+      body::pose_vertices(model, shaped, kin, verts);
+      pc.pelvis[f] = kin.positions[0];
+      const std::size_t o = std::size_t(f) * V;
+      for (int k = 0; k < V; ++k) {
+        const auto v = order[std::size_t(k)];
+        pc.vx[o + k] = float(verts(v, 0));
+        pc.vy[o + k] = float(verts(v, 1));
+        pc.vz[o + k] = float(verts(v, 2));
+      }
+      for (int q = 0; q < P; ++q) {
+        const int b = pc.part_begin[std::size_t(q)], e = pc.part_begin[std::size_t(q) + 1];
+        Vec3d c = Vec3d::Zero();
+        for (int k = b; k < e; ++k) c += Vec3d(pc.vx[o + k], pc.vy[o + k], pc.vz[o + k]);
+        if (e > b) c /= double(e - b);
+        const Vec3f cf = c.cast<float>();
+        float r = 0;
+        for (int k = b; k < e; ++k)
+          r = std::max(r, (Vec3f(pc.vx[o + k], pc.vy[o + k], pc.vz[o + k]) - cf).norm());
+        const std::size_t id = std::size_t(f) * P + q;
+        pc.px[id] = cf.x(), pc.py[id] = cf.y(), pc.pz[id] = cf.z();
+        pc.pr[id] = r * 1.0001f + 1e-5f;  // float rounding of the transformed points
+      }
+      for (int k = 0; k < S; ++k) {
+        const auto v = subset[std::size_t(k)];
+        pc.sx[std::size_t(f) * S + k] = float(verts(v, 0));
+        pc.sy[std::size_t(f) * S + k] = float(verts(v, 1));
+        pc.sz[std::size_t(f) * S + k] = float(verts(v, 2));
+      }
+      for (int k = 0; k < L; ++k) {
+        const auto v = soles[k];
+        pc.fx[std::size_t(f) * L + k] = float(verts(v, 0));
+        pc.fy[std::size_t(f) * L + k] = float(verts(v, 1));
+        pc.fz[std::size_t(f) * L + k] = float(verts(v, 2));
+      }
+    }
+  }
+  double zmin = std::numeric_limits<double>::infinity();
+  for (float z : pc.fz) zmin = std::min(zmin, double(z));
+  pc.z_offset = -zmin;
+
+  for (int f = 0; f < F; ++f) {
+    const Vec2d a = pc.pelvis[f].head<2>();
+    pc.path.push_back(a);
+    if (f + 1 < F) {
+      const Vec2d b = pc.pelvis[f + 1].head<2>();
+      const int n = static_cast<int>(std::ceil((b - a).norm() / options.path_step));
+      for (int k = 1; k < n; ++k) pc.path.push_back(a + (b - a) * (double(k) / n));
+    }
+  }
+  pc.end_forward = forward_direction(clip.frames.back());
+  pc.end_heading = std::atan2(pc.end_forward.y(), pc.end_forward.x());
+  pc.prepare_seconds = watch.seconds();
+  return pc;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Per scene.
+
+AlignmentScene prepare_scene(const scene::Scene& scene, const scene::CollisionFields& fields,
+                             std::span<const scene::Receptacle> receptacles,
+                             const AlignmentOptions& options) {
+  validate(options);
+  if (fields.sdf.empty())
+    throw Error("alignment of scene " + scene.id +
+                ": the collision fields have no signed distance field (penetration depths need "
+                "it; build them with signed_distance = true)");
+  AlignmentScene s;
+  s.id = scene.id;
+  s.key = hash_string(scene.id);
+  s.fields = &fields;
+  s.free_space = build_free_space_map(scene, fields, options.free_space);
+  for (const auto& r : receptacles) s.footprints.push_back(make_footprint(scene, r));
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One candidate.
+
+Mat4d candidate_transform(const PreparedClip& clip, double yaw, const Vec2d& end_xy) {
+  const Xf xf(clip, yaw, end_xy);
+  Mat4d T = Mat4d::Identity();
+  T(0, 0) = xf.c;
+  T(0, 1) = -xf.s;
+  T(1, 0) = xf.s;
+  T(1, 1) = xf.c;
+  T(0, 3) = xf.tx;
+  T(1, 3) = xf.ty;
+  T(2, 3) = xf.tz;
+  return T;
+}
+
+CandidateCheck check_candidate(const AlignmentScene& scene, int receptacle,
+                               const PreparedClip& clip, double yaw, const Vec2d& end_xy,
+                               const AlignmentOptions& opt, bool full) {
+  MOGRAS_CHECK(receptacle >= 0 && receptacle < int(scene.footprints.size()),
+               "alignment: receptacle index out of range");
+  MOGRAS_CHECK(scene.fields != nullptr, "alignment: scene not prepared");
+  CandidateCheck r;
+  AlignmentDiagnostics& dg = r.diagnostics;
+  bool failed = false;
+  auto fail = [&](Rejection why, double violation) {
+    if (!failed) {
+      failed = true;
+      r.reason = why;
+      r.violation = violation;
+    }
+  };
+  const Xf xf(clip, yaw, end_xy);
+
+  // Stage 0: reach and facing.
+  r.reach = scene.footprints[std::size_t(receptacle)].nearest(end_xy, r.target);
+  if (r.reach < opt.min_reach - 1e-9 || r.reach > opt.max_reach + 1e-9) {
+    fail(Rejection::reach, 0);
+    if (!full) return r;
+  }
+  {
+    const Vec2d fwd(xf.c * clip.end_forward.x() - xf.s * clip.end_forward.y(),
+                    xf.s * clip.end_forward.x() + xf.c * clip.end_forward.y());
+    const Vec2d dir = r.target.head<2>() - end_xy;
+    r.facing_error =
+        dir.norm() > 1e-12
+            ? std::abs(wrap_angle(std::atan2(dir.y(), dir.x()) - std::atan2(fwd.y(), fwd.x())))
+            : 0.0;
+    if (r.facing_error > opt.max_facing_error + kAngleEps) {
+      fail(Rejection::facing, 0);
+      if (!full) return r;
+    }
+  }
+
+  // Stage 1: pelvis path in free space.
+  const FreeSpaceMap& map = scene.free_space;
+  dg.min_path_clearance = std::numeric_limits<double>::infinity();
+  for (std::size_t k = clip.path.size(); k-- > 0;) {
+    const Vec2d& q = clip.path[k];
+    const double x = xf.c * q.x() - xf.s * q.y() + xf.tx, y = xf.s * q.x() + xf.c * q.y() + xf.ty;
+    const double c = map.clearance(x, y);
+    dg.min_path_clearance = std::min(dg.min_path_clearance, c);
+    if (c < 0 || c < opt.path_clearance) {
+      fail(Rejection::path, opt.path_clearance - c);
+      if (!full) return r;
+    }
+  }
+
+  // Stage 2: soles on the floor.
+  const int F = clip.num_frames, L = clip.num_soles;
+  for (int f = F - 1; f >= 0; --f) {
+    double s = std::numeric_limits<double>::infinity();
+    const std::size_t o = std::size_t(f) * L;
+    for (int k = 0; k < L; ++k) {
+      const double x = xf.c * clip.fx[o + k] - xf.s * clip.fy[o + k] + xf.tx;
+      const double y = xf.s * clip.fx[o + k] + xf.c * clip.fy[o + k] + xf.ty;
+      const float fh = map.floor_height(x, y);
+      s = std::min(s, double(clip.fz[o + k]) + xf.tz - (std::isnan(fh) ? 0.0 : double(fh)));
+    }
+    dg.max_sole_deviation = std::max(dg.max_sole_deviation, std::abs(s));
+    if (std::abs(s) > opt.max_sole_deviation) {
+      fail(Rejection::floor, std::abs(s) / std::max(opt.max_sole_deviation, 1e-12));
+      if (!full) return r;
+    }
+  }
+
+  // Stages 3 and 4: collision subset, then every vertex; frames from the last.
+  const GridRef grid(scene.fields->occupancy);
+  const geometry::DistanceField& sdf = scene.fields->sdf;
+  const int V = clip.num_vertices, S = clip.num_subset;
+  const int limit = inside_limit(opt.max_inside_fraction, V);
+  const int P = clip.num_parts;
+  std::vector<std::uint8_t> cull;
+  // One frame of a group (subset or all), part by part, culled parts skipped.
+  auto frame_check = [&](int f, const std::vector<int>& begin, int n, const std::vector<float>& X,
+                         const std::vector<float>& Y, const std::vector<float>& Z, bool use_cull,
+                         bool all_sdf) {
+    const std::size_t o = std::size_t(f) * n;
+    GroupFrame g;
+    for (int q = 0; q < P; ++q) {
+      if (use_cull && cull[std::size_t(q)]) continue;
+      const int b = begin[std::size_t(q)], e = begin[std::size_t(q) + 1];
+      const GroupFrame gq =
+          check_group_frame(grid, sdf, xf, &X[o + b], &Y[o + b], &Z[o + b], e - b, !full,
+                            opt.max_penetration, limit - g.inside, all_sdf);
+      g.inside += gq.inside;
+      g.max_depth = std::max(g.max_depth, gq.max_depth);
+      g.min_sdf = std::min(g.min_sdf, gq.min_sdf);
+      if (!full && (g.max_depth > opt.max_penetration || g.inside >= limit)) break;
+    }
+    return g;
+  };
+  dg.min_clearance = std::numeric_limits<double>::infinity();
+  for (int f = F - 1; f >= 0; --f) {
+    cull_parts(sdf, clip, xf, f, opt.part_culling && !full, cull);
+    const GroupFrame g =
+        frame_check(f, clip.subset_part_begin, S, clip.sx, clip.sy, clip.sz, !full, full);
+    dg.min_clearance = std::min(dg.min_clearance, g.min_sdf);
+    if (g.max_depth > opt.max_penetration) {
+      fail(Rejection::subset_depth, g.max_depth / std::max(opt.max_penetration, 1e-12));
+      if (!full) return r;
+    }
+    if (g.inside >= limit) {
+      fail(Rejection::subset_inside, double(g.inside) / limit);
+      if (!full) return r;
+    }
+  }
+  for (int f = F - 1; f >= 0; --f) {
+    cull_parts(sdf, clip, xf, f, opt.part_culling, cull);
+    const GroupFrame g = frame_check(f, clip.part_begin, V, clip.vx, clip.vy, clip.vz, true, false);
+    dg.min_clearance = std::min(dg.min_clearance, g.min_sdf);
+    dg.max_penetration = std::max(dg.max_penetration, g.max_depth);
+    const double frac = double(g.inside) / V;
+    if (dg.worst_inside_frame < 0 || frac > dg.inside_fraction) {
+      dg.inside_fraction = frac;
+      dg.worst_inside_frame = f;
+    }
+    if (g.max_depth > opt.max_penetration) {
+      fail(Rejection::depth, g.max_depth / std::max(opt.max_penetration, 1e-12));
+      if (!full) return r;
+    }
+    if (g.inside >= limit) {
+      fail(Rejection::inside, double(g.inside) / limit);
+      if (!full) return r;
+    }
+  }
+  r.valid = !failed;
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Search.
+
+namespace {
+
+struct Candidate {
+  Vec2d end = Vec2d::Zero();
+  double offset = 0;  ///< heading offset from the exact facing heading
+  double yaw = 0;
+  bool refined = false;
+};
+
+struct Pooled {
+  Candidate cand;
+  std::int64_t order = 0;
+};
+
+struct Seed {
+  double violation = 0;
+  std::int64_t order = 0;
+  Candidate cand;
+};
+
+bool is_collision_stage(Rejection r) {
+  return r == Rejection::floor || r == Rejection::subset_depth || r == Rejection::subset_inside ||
+         r == Rejection::depth || r == Rejection::inside;
+}
+
+double selection_distance(const Vec2d& ea, double ya, const Vec2d& eb, double yb, double scale) {
+  const double dy = wrap_angle(ya - yb) * scale;
+  return std::sqrt((ea - eb).squaredNorm() + dy * dy);
+}
+
+// Farthest-point selection over points (end, yaw), first = index 0; ties: lowest index.
+std::vector<std::size_t> farthest_points(const std::vector<Vec2d>& ends,
+                                         const std::vector<double>& yaws, int max_count,
+                                         double min_separation, double scale) {
+  std::vector<std::size_t> chosen;
+  const std::size_t n = ends.size();
+  if (n == 0 || max_count <= 0) return chosen;
+  std::vector<double> dmin(n, std::numeric_limits<double>::infinity());
+  std::size_t next = 0;
+  while (true) {
+    chosen.push_back(next);
+    if (int(chosen.size()) >= max_count) break;
+    double best = -1;
+    std::size_t arg = n;
+    for (std::size_t k = 0; k < n; ++k) {
+      dmin[k] =
+          std::min(dmin[k], selection_distance(ends[k], yaws[k], ends[next], yaws[next], scale));
+      if (dmin[k] > best) {
+        best = dmin[k];
+        arg = k;
+      }
+    }
+    if (arg == n || best < min_separation || best <= 0) break;
+    next = arg;
+  }
+  return chosen;
+}
+
+}  // namespace
+
+PairAlignment align_clip(const AlignmentScene& scene, int receptacle, const PreparedClip& clip,
+                         const AlignmentOptions& opt) {
+  Stopwatch watch;
+  validate(opt);
+  MOGRAS_CHECK(receptacle >= 0 && receptacle < int(scene.footprints.size()),
+               "alignment: receptacle index out of range");
+  const ReceptacleFootprint& fp = scene.footprints[std::size_t(receptacle)];
+  PairAlignment out;
+  out.receptacle = receptacle;
+  out.clip = clip.index;
+  AlignmentStats& st = out.stats;
+
+  const double s = opt.grid_spacing, a = opt.heading_step;
+  const int K = static_cast<int>(std::floor(opt.max_facing_error / a + 1e-9));
+  auto make = [&](const Vec2d& p, double offset, bool refined, Candidate& c) {
+    Vec3d q;
+    const double d = fp.nearest(p, q);
+    if (d < opt.min_reach - 1e-9 || d > opt.max_reach + 1e-9) return false;
+    const Vec2d dir = q.head<2>() - p;
+    const double phi = dir.norm() > 1e-12 ? std::atan2(dir.y(), dir.x()) : 0.0;
+    c.end = p;
+    c.offset = offset;
+    c.yaw = wrap_angle(phi + offset - clip.end_heading);
+    c.refined = refined;
+    return true;
+  };
+  auto key_of = [&](const Vec2d& p, double offset) {
+    return std::make_tuple(std::llround(p.x() / (0.5 * s)), std::llround(p.y() / (0.5 * s)),
+                           std::llround(offset / (0.5 * a)));
+  };
+
+  // Coarse candidates on the world grid.
+  std::vector<Candidate> coarse;
+  {
+    const double lox = fp.bounds.lo.x() - opt.max_reach, hix = fp.bounds.hi.x() + opt.max_reach;
+    const double loy = fp.bounds.lo.y() - opt.max_reach, hiy = fp.bounds.hi.y() + opt.max_reach;
+    const auto i0 = std::llround(std::ceil(lox / s)), i1 = std::llround(std::floor(hix / s));
+    const auto j0 = std::llround(std::ceil(loy / s)), j1 = std::llround(std::floor(hiy / s));
+    for (auto j = j0; j <= j1; ++j)
+      for (auto i = i0; i <= i1; ++i)
+        for (int k = -K; k <= K; ++k) {
+          Candidate c;
+          if (make(Vec2d(double(i) * s, double(j) * s), k * a, false, c)) coarse.push_back(c);
+        }
+    Rng rng(
+        {opt.seed, scene.key, static_cast<std::uint64_t>(receptacle), hash_string(clip.clip.id)});
+    for (std::size_t n = coarse.size(); n > 1; --n)
+      std::swap(coarse[n - 1], coarse[std::size_t(rng.uniform_int(0, std::int64_t(n) - 1))]);
+    if (opt.max_candidates > 0 && coarse.size() > std::size_t(opt.max_candidates))
+      coarse.resize(std::size_t(opt.max_candidates));
+  }
+  st.generated = std::int64_t(coarse.size());
+
+  std::vector<Pooled> pool;
+  std::vector<Seed> seeds;
+  std::int64_t order = 0;
+  const int nt = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  const int chunk = opt.chunk_size > 0 ? opt.chunk_size : (nt > 1 ? 8 * nt : 1);
+  // Evaluates `list` in order until the pool is full; parallel inside chunks.
+  auto evaluate = [&](const std::vector<Candidate>& list, bool collect_seeds) {
+    std::vector<CandidateCheck> res;
+    for (std::size_t b = 0; b < list.size() && int(pool.size()) < opt.pool_size;
+         b += std::size_t(chunk)) {
+      const std::size_t e = std::min(list.size(), b + std::size_t(chunk));
+      res.assign(e - b, CandidateCheck{});
+      const std::ptrdiff_t n = std::ptrdiff_t(e - b);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (n > 1 && nt > 1)
+      for (std::ptrdiff_t k = 0; k < n; ++k)
+        res[std::size_t(k)] = check_candidate(scene, receptacle, clip, list[b + std::size_t(k)].yaw,
+                                              list[b + std::size_t(k)].end, opt, false);
+      for (std::size_t k = b; k < e && int(pool.size()) < opt.pool_size; ++k) {
+        const CandidateCheck& r = res[k - b];
+        ++st.evaluated;
+        if (r.valid) {
+          pool.push_back({list[k], order});
+        } else {
+          ++st.rejected[std::size_t(r.reason)];
+          if (collect_seeds && is_collision_stage(r.reason))
+            seeds.push_back({r.violation, order, list[k]});
+        }
+        ++order;
+      }
+    }
+  };
+  evaluate(coarse, true);
+
+  if (opt.refine && int(pool.size()) < opt.pool_size && !seeds.empty() && opt.refine_seeds > 0) {
+    std::sort(seeds.begin(), seeds.end(), [](const Seed& x, const Seed& y) {
+      return x.violation != y.violation ? x.violation < y.violation : x.order < y.order;
+    });
+    if (seeds.size() > std::size_t(opt.refine_seeds)) seeds.resize(std::size_t(opt.refine_seeds));
+    std::set<std::tuple<long long, long long, long long>> seen;
+    for (const Candidate& c : coarse) seen.insert(key_of(c.end, c.offset));
+    std::vector<Candidate> fine;
+    for (const Seed& sd : seeds)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dk = -1; dk <= 1; ++dk) {
+            if (dx == 0 && dy == 0 && dk == 0) continue;
+            const Vec2d p = sd.cand.end + 0.5 * s * Vec2d(dx, dy);
+            const double off = sd.cand.offset + 0.5 * a * dk;
+            if (std::abs(off) > opt.max_facing_error + kAngleEps) continue;
+            if (!seen.insert(key_of(p, off)).second) continue;
+            Candidate c;
+            if (make(p, off, true, c)) fine.push_back(c);
+          }
+    st.generated += std::int64_t(fine.size());
+    st.refined = std::int64_t(fine.size());
+    evaluate(fine, false);
+  }
+  st.accepted = std::int64_t(pool.size());
+
+  // Spread.
+  std::vector<Vec2d> ends;
+  std::vector<double> yaws;
+  for (const Pooled& p : pool) {
+    ends.push_back(p.cand.end);
+    yaws.push_back(p.cand.yaw);
+  }
+  const auto chosen =
+      farthest_points(ends, yaws, opt.max_alignments, opt.min_separation, opt.heading_scale);
+  for (std::size_t idx : chosen) {
+    const Pooled& p = pool[idx];
+    const CandidateCheck r =
+        check_candidate(scene, receptacle, clip, p.cand.yaw, p.cand.end, opt, true);
+    MOGRAS_CHECK(r.valid, "alignment: staged and complete checks disagree (internal error)");
+    Alignment al;
+    al.clip = clip.index;
+    al.clip_id = clip.clip.id;
+    al.receptacle = receptacle;
+    al.yaw = p.cand.yaw;
+    al.transform = candidate_transform(clip, p.cand.yaw, p.cand.end);
+    al.translation = al.transform.block<3, 1>(0, 3);
+    al.end_pelvis = al.transform.block<3, 3>(0, 0) * clip.pelvis.back() + al.translation;
+    al.target = r.target;
+    al.reach = r.reach;
+    al.facing_error = r.facing_error;
+    al.heading_offset = p.cand.offset;
+    al.refined = p.cand.refined;
+    al.candidate = p.order;
+    al.diagnostics = r.diagnostics;
+    if (opt.keep_moved_clip) {
+      const Mat3d R = al.transform.block<3, 3>(0, 0);
+      al.moved = moved_rigidly(clip.clip, clip.rest_pelvis, R, al.translation);
+    }
+    out.alignments.push_back(std::move(al));
+  }
+  st.kept = std::int64_t(out.alignments.size());
+  st.seconds = watch.seconds();
+  return out;
+}
+
+SceneAlignment align_scene(const AlignmentScene& scene, std::span<const PreparedClip> clips,
+                           const AlignmentOptions& opt) {
+  Stopwatch watch;
+  validate(opt);
+  SceneAlignment out;
+  for (int r = 0; r < int(scene.footprints.size()); ++r) {
+    std::vector<Alignment> rec;
+    for (const PreparedClip& c : clips) {
+      PairAlignment pa = align_clip(scene, r, c, opt);
+      out.stats.add(pa.stats);
+      for (Alignment& al : pa.alignments) rec.push_back(std::move(al));
+      pa.alignments.clear();
+      out.pairs.push_back(std::move(pa));
+    }
+    if (opt.max_per_receptacle > 0 && int(rec.size()) > opt.max_per_receptacle) {
+      std::vector<Vec2d> ends;
+      std::vector<double> yaws;
+      for (const Alignment& al : rec) {
+        ends.push_back(al.end_pelvis.head<2>());
+        yaws.push_back(al.yaw);
+      }
+      auto chosen = farthest_points(ends, yaws, opt.max_per_receptacle, 0.0, opt.heading_scale);
+      std::sort(chosen.begin(), chosen.end());
+      std::vector<Alignment> kept;
+      for (std::size_t k : chosen) kept.push_back(std::move(rec[k]));
+      rec = std::move(kept);
+    }
+    for (Alignment& al : rec) out.alignments.push_back(std::move(al));
+  }
+  out.stats.kept = std::int64_t(out.alignments.size());
+  out.seconds = watch.seconds();
+  return out;
+}
+
+}  // namespace mogras::motion

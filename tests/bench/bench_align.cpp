@@ -1,0 +1,213 @@
+// Walk-to-scene alignment (motion/alignment.hpp) in typical procedural rooms (default
+// ProceduralOptions, floor refined, 2 cm collision fields) with the built-in body and a
+// 120-frame clip (4 s at 30 fps, 2 m straight walk of the rest body with lowered arms):
+// - BM_Candidates: every candidate of every (receptacle, clip) pair evaluated (pool never
+//   full), one thread: candidates per second per core, with the rejection mix.
+// - BM_AlignClip: align_clip with the default options (pool of 12, 3 kept), one thread: time
+//   to align the clip to one receptacle and the time per accepted alignment.
+// - BM_FullCheck: the complete check (every vertex of every frame, with diagnostics) of one
+//   accepted candidate: the cost of the final stage for a candidate that survives.
+// - BM_PrepareClip, BM_FreeSpaceMap: the per-clip and per-scene precomputation.
+#include <benchmark/benchmark.h>
+
+#include <time.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "mogras/body/skin.hpp"
+#include "mogras/body/vertex_groups.hpp"
+#include "mogras/motion/alignment.hpp"
+#include "mogras/scene/collision.hpp"
+#include "mogras/scene/floor_refine.hpp"
+#include "mogras/scene/procedural.hpp"
+#include "mogras/scene/receptacles.hpp"
+
+using namespace mogras;
+using namespace mogras::motion;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kRooms = 4;
+
+// CPU time of the calling thread (the machine is shared: wall time is not per core).
+double cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+struct Body {
+  body::BodyModel model;
+  body::VertexGroups groups;
+};
+const Body& the_body() {
+  static const Body b = [] {
+    Body x;
+    x.model = body::make_builtin_body();
+    x.groups = body::make_vertex_groups(x.model);
+    return x;
+  }();
+  return b;
+}
+
+Clip walk_clip() {
+  Clip c;
+  c.id = "bench/straight120";
+  c.source = "procedural";
+  c.fps = 30;
+  const Mat3d R = Eigen::AngleAxisd(kPi / 2, Vec3d::UnitZ()).toRotationMatrix() *
+                  Eigen::AngleAxisd(kPi / 2, Vec3d::UnitX()).toRotationMatrix();
+  const Eigen::AngleAxisd aa(R);
+  for (int f = 0; f < 120; ++f) {
+    ClipFrame fr;
+    fr.global_orient = aa.angle() * aa.axis();
+    fr.transl = Vec3d(2.0 * f / 119.0, 0, 0);
+    fr.body[body::kLeftShoulder - 1] = Vec3d(0, 0, -1.25);
+    fr.body[body::kRightShoulder - 1] = Vec3d(0, 0, 1.25);
+    c.frames.push_back(fr);
+  }
+  return c;
+}
+
+const PreparedClip& the_clip() {
+  static const PreparedClip pc = prepare_clip(the_body().model, the_body().groups, walk_clip(), 0);
+  return pc;
+}
+
+struct Room {
+  scene::Scene scene;
+  scene::CollisionFields fields;
+  std::vector<scene::Receptacle> receptacles;
+  AlignmentScene align;
+};
+const std::vector<Room>& rooms() {
+  static const std::vector<Room> r = [] {
+    std::vector<Room> out(kRooms);
+    for (int k = 0; k < kRooms; ++k) {
+      Room& x = out[std::size_t(k)];
+      x.scene = scene::build_scene(scene::make_room_spec(scene::ProceduralOptions{}, 1, k));
+      scene::refine_floor(x.scene, scene::FloorRefineOptions{});
+      x.fields = scene::build_collision_fields(x.scene, {});
+      x.receptacles = scene::extract_receptacles(x.scene, {});
+      x.align = prepare_scene(x.scene, x.fields, x.receptacles, {});
+      std::printf("room %s: %zu vertices, %zu receptacles, free-space map %.0f ms\n",
+                  x.scene.id.c_str(), x.scene.num_vertices(), x.receptacles.size(),
+                  1e3 * x.align.free_space.build_seconds);
+    }
+    return out;
+  }();
+  return r;
+}
+
+void BM_Candidates(benchmark::State& state) {
+  const PreparedClip& clip = the_clip();
+  AlignmentOptions opt;
+  opt.threads = 1;
+  opt.pool_size = 1 << 30;  // never full: every candidate is evaluated
+  opt.max_alignments = 1;
+  opt.refine = false;
+  opt.keep_moved_clip = false;
+  AlignmentStats total;
+  for (auto _ : state) {
+    AlignmentStats st;
+    for (const Room& room : rooms())
+      for (int r = 0; r < int(room.receptacles.size()); ++r)
+        st.add(align_clip(room.align, r, clip, opt).stats);
+    total.add(st);
+    benchmark::DoNotOptimize(st.accepted);
+  }
+  state.counters["candidates_per_s"] =
+      benchmark::Counter(double(total.evaluated), benchmark::Counter::kIsRate);
+  state.counters["acceptance"] = total.acceptance_rate();
+  const double n = double(std::max<std::int64_t>(1, total.evaluated));
+  for (int k = 0; k < kNumRejections; ++k)
+    state.counters[std::string(rejection_name(Rejection(k)))] = double(total.rejected[k]) / n;
+}
+BENCHMARK(BM_Candidates)->Unit(benchmark::kMillisecond);
+
+void BM_AlignClip(benchmark::State& state) {
+  const PreparedClip& clip = the_clip();
+  AlignmentOptions opt;
+  opt.threads = 1;
+  AlignmentStats total;
+  std::int64_t pairs = 0, with_result = 0;
+  double cpu = 0;
+  for (auto _ : state) {
+    for (const Room& room : rooms())
+      for (int r = 0; r < int(room.receptacles.size()); ++r) {
+        const double t0 = cpu_seconds();
+        const PairAlignment pa = align_clip(room.align, r, clip, opt);
+        cpu += cpu_seconds() - t0;
+        total.add(pa.stats);
+        ++pairs;
+        with_result += pa.alignments.empty() ? 0 : 1;
+      }
+  }
+  state.counters["ms_per_pair"] = 1e3 * cpu / double(std::max<std::int64_t>(1, pairs));
+  state.counters["ms_per_kept"] = 1e3 * cpu / double(std::max<std::int64_t>(1, total.kept));
+  state.counters["ms_per_accepted"] = 1e3 * cpu / double(std::max<std::int64_t>(1, total.accepted));
+  state.counters["pairs_with_result"] =
+      double(with_result) / double(std::max<std::int64_t>(1, pairs));
+  state.counters["candidates_per_s"] = double(total.evaluated) / std::max(cpu, 1e-12);
+  state.counters["acceptance"] = total.acceptance_rate();
+}
+BENCHMARK(BM_AlignClip)->Unit(benchmark::kMillisecond);
+
+void BM_FullCheck(benchmark::State& state) {
+  const PreparedClip& clip = the_clip();
+  AlignmentOptions opt;
+  opt.threads = 1;
+  opt.max_alignments = 1;
+  const Room* room = nullptr;
+  Alignment al;
+  for (const Room& x : rooms()) {
+    for (int r = 0; r < int(x.receptacles.size()) && !room; ++r) {
+      const PairAlignment pa = align_clip(x.align, r, clip, opt);
+      if (!pa.alignments.empty()) {
+        room = &x;
+        al = pa.alignments[0];
+      }
+    }
+    if (room) break;
+  }
+  if (!room) {
+    state.SkipWithError("no alignment found");
+    return;
+  }
+  const Vec2d end = al.end_pelvis.head<2>();
+  for (auto _ : state) {
+    const CandidateCheck c =
+        check_candidate(room->align, al.receptacle, clip, al.yaw, end, opt, true);
+    benchmark::DoNotOptimize(c.valid);
+  }
+  state.counters["vertices_per_s"] = benchmark::Counter(
+      double(clip.num_frames) * clip.num_vertices, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_FullCheck)->Unit(benchmark::kMillisecond);
+
+void BM_PrepareClip(benchmark::State& state) {
+  const Clip clip = walk_clip();
+  AlignmentOptions opt;
+  opt.threads = int(state.range(0));
+  for (auto _ : state) {
+    const PreparedClip pc = prepare_clip(the_body().model, the_body().groups, clip, 0, opt);
+    benchmark::DoNotOptimize(pc.z_offset);
+  }
+}
+BENCHMARK(BM_PrepareClip)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FreeSpaceMap(benchmark::State& state) {
+  const Room& room = rooms()[0];
+  for (auto _ : state) {
+    const FreeSpaceMap m = build_free_space_map(room.scene, room.fields, {});
+    benchmark::DoNotOptimize(m.num_free);
+  }
+}
+BENCHMARK(BM_FreeSpaceMap)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
