@@ -276,12 +276,13 @@ int fill_holes(geometry::TriMesh& mesh) {
 geometry::DistanceField signed_distance_field(const geometry::TriMesh& mesh,
                                               const ObjectOptions& opt, SdfStats* stats) {
   if (!(opt.sdf_voxel_size > 0))
-    throw ConfigError("objects.sdf_voxel_size must be > 0, got " +
+    throw ConfigError(std::string("objects.sdf_voxel_size must be > 0, got ") +
                       std::to_string(opt.sdf_voxel_size));
   if (!(opt.sdf_padding >= 0))
-    throw ConfigError("objects.sdf_padding must be >= 0, got " + std::to_string(opt.sdf_padding));
+    throw ConfigError(std::string("objects.sdf_padding must be >= 0, got ") +
+                      std::to_string(opt.sdf_padding));
   if (opt.sign_rays < 1 || opt.sign_rays % 2 == 0)
-    throw ConfigError("objects.sign_rays must be odd and >= 1, got " +
+    throw ConfigError(std::string("objects.sign_rays must be odd and >= 1, got ") +
                       std::to_string(opt.sign_rays));
   if (mesh.faces.empty()) throw Error("signed_distance_field: mesh without faces");
   Stopwatch timer;
@@ -293,7 +294,7 @@ geometry::DistanceField signed_distance_field(const geometry::TriMesh& mesh,
   for (int a = 0; a < 3; ++a) dims[a] = std::max(1, int(std::ceil(ext[a] / h - 1e-9)));
   const std::size_t n = std::size_t(dims[0]) * dims[1] * dims[2];
   if (n > opt.max_sdf_voxels)
-    throw ConfigError("objects: the SDF grid would have " + std::to_string(n) +
+    throw ConfigError(std::string("objects: the SDF grid would have ") + std::to_string(n) +
                       " voxels, above objects.max_sdf_voxels = " +
                       std::to_string(opt.max_sdf_voxels) + "; use a larger sdf_voxel_size");
   // Centre the grid on the mesh bounds.

@@ -1,0 +1,224 @@
+#include "mogras/object/object_library.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/convex_hull_3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "mogras/core/error.hpp"
+#include "mogras/core/log.hpp"
+#include "mogras/geometry/mesh_predicates.hpp"
+#include "mogras/io/mesh_io.hpp"
+#include "mogras/object/procedural_objects.hpp"
+
+namespace mogras::object {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using HullMesh = CGAL::Surface_mesh<Kernel::Point_3>;
+using Vec2 = Eigen::Vector2d;
+
+double cross2(const Vec2& a, const Vec2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+/// Counter-clockwise convex hull of 2-D points (monotone chain; collinear points dropped).
+std::vector<Vec2> hull2d(std::vector<Vec2> p) {
+  std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (p.size() < 3) return p;
+  std::vector<Vec2> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross2(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross2(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+/// Centre of mass at uniform density (divergence theorem) for closed meshes, else the bounds
+/// centre.
+Vec3d centre_of_mass(const geometry::TriMesh& m) {
+  const auto st = geometry::edge_stats(m);
+  const Box3d b = m.bounds();
+  if (st.border_edges == 0 && st.nonmanifold_edges == 0 && st.misoriented_edges == 0) {
+    double vol = 0;
+    Vec3d c = Vec3d::Zero();
+    for (const auto& f : m.faces) {
+      const Vec3d a = m.vertices[f[0]].cast<double>(), bb = m.vertices[f[1]].cast<double>(),
+                  cc = m.vertices[f[2]].cast<double>();
+      const double v = a.dot(bb.cross(cc)) / 6.0;
+      vol += v;
+      c += v * (a + bb + cc) / 4.0;
+    }
+    if (std::abs(vol) > 0) return c / vol;
+  }
+  return 0.5 * (b.lo + b.hi);
+}
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(4);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+Mat3d up_axis_rotation(const std::string& up) {
+  const double c = M_PI / 2;
+  if (up == "+z") return Mat3d::Identity();
+  if (up == "-z") return Eigen::AngleAxisd(M_PI, Vec3d::UnitX()).toRotationMatrix();
+  if (up == "+y") return Eigen::AngleAxisd(c, Vec3d::UnitX()).toRotationMatrix();
+  if (up == "-y") return Eigen::AngleAxisd(-c, Vec3d::UnitX()).toRotationMatrix();
+  if (up == "+x") return Eigen::AngleAxisd(-c, Vec3d::UnitY()).toRotationMatrix();
+  if (up == "-x") return Eigen::AngleAxisd(c, Vec3d::UnitY()).toRotationMatrix();
+  throw ConfigError(std::string("objects.up_axis must be one of +z, -z, +y, -y, +x, -x; got '") +
+                    up + "'");
+}
+
+Mat3d stable_rest_rotation(const geometry::TriMesh& mesh, double* stability) {
+  MOGRAS_CHECK(mesh.vertices.size() >= 4, "stable_rest_rotation needs at least 4 vertices");
+  std::vector<Kernel::Point_3> pts;
+  pts.reserve(mesh.vertices.size());
+  for (const auto& v : mesh.vertices) pts.emplace_back(v.x(), v.y(), v.z());
+  HullMesh hull;
+  CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
+  std::vector<Vec3d> hv;
+  for (const auto v : hull.vertices()) {
+    const auto& p = hull.point(v);
+    hv.emplace_back(p.x(), p.y(), p.z());
+  }
+  const Vec3d com = centre_of_mass(mesh);
+  constexpr double kPlaneTol = 5e-4;
+  double best = -std::numeric_limits<double>::infinity(), best_down = -2;
+  Vec3d best_n = -Vec3d::UnitZ();
+  std::vector<std::pair<Vec3d, double>> seen;  // planes already evaluated
+  for (const auto f : hull.faces()) {
+    std::vector<Vec3d> fv;
+    for (const auto v : CGAL::vertices_around_face(hull.halfedge(f), hull)) {
+      const auto& p = hull.point(v);
+      fv.emplace_back(p.x(), p.y(), p.z());
+    }
+    Vec3d n = (fv[1] - fv[0]).cross(fv[2] - fv[0]);
+    if (!(n.norm() > 0)) continue;
+    n.normalize();
+    const double off = n.dot(fv[0]);
+    bool dup = false;
+    for (const auto& [sn, so] : seen)
+      if (sn.dot(n) > 1 - 1e-9 && std::abs(so - off) < kPlaneTol) dup = true;
+    if (dup) continue;
+    seen.emplace_back(n, off);
+    // Support polygon in plane coordinates.
+    const Vec3d u = n.unitOrthogonal(), w = n.cross(u);
+    std::vector<Vec2> sp;
+    for (const auto& p : hv)
+      if (std::abs(n.dot(p) - off) < kPlaneTol) sp.emplace_back(u.dot(p), w.dot(p));
+    const auto poly = hull2d(sp);
+    if (poly.size() < 3) continue;
+    const Vec2 c(u.dot(com), w.dot(com));
+    double s = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Vec2 e = poly[(i + 1) % poly.size()] - poly[i];
+      s = std::min(s, cross2(e, c - poly[i]) / e.norm());  // > 0 inside (counter-clockwise)
+    }
+    const double down = -n.z();
+    if (s > best + 1e-9 || (std::abs(s - best) <= 1e-9 && down > best_down)) {
+      best = s;
+      best_down = down;
+      best_n = n;
+    }
+  }
+  if (stability) *stability = best;
+  return Eigen::Quaterniond::FromTwoVectors(best_n, -Vec3d::UnitZ()).toRotationMatrix();
+}
+
+Object load_object(const std::filesystem::path& path, const LibraryOptions& opt) {
+  if (!(opt.max_size > 0) || !(opt.min_size >= 0) || opt.min_size >= opt.max_size)
+    throw ConfigError(std::string("objects: need 0 <= min_size < max_size, got min_size = ") +
+                      fmt(opt.min_size) + ", max_size = " + fmt(opt.max_size));
+  if (!(opt.unit_scale > 0))
+    throw ConfigError(std::string("objects.unit_scale must be > 0, got ") + fmt(opt.unit_scale));
+  geometry::TriMesh mesh = io::read_mesh(path);
+  if (mesh.faces.empty()) throw InputError(path.string(), "faces", "an object mesh needs faces");
+  const std::string file = path.string();
+  Mat3d R = opt.unit_scale * up_axis_rotation(opt.up_axis);
+  if (opt.stable_rest) {
+    geometry::TriMesh tmp = mesh;
+    for (auto& v : tmp.vertices) v = (R * v.cast<double>()).cast<float>();
+    R = stable_rest_rotation(tmp) * R;
+  }
+  Box3d b;
+  for (const auto& v : mesh.vertices) b.extend(R * v.cast<double>());
+  const double size =
+      opt.size_measure == SizeMeasure::diagonal ? b.size().norm() : b.size().maxCoeff();
+  const char* measure =
+      opt.size_measure == SizeMeasure::diagonal ? "bounding-box diagonal" : "largest extent";
+  auto fits = [&](double factor) {
+    const double s = size * factor;
+    return s >= opt.min_size && s <= opt.max_size;
+  };
+  if (size < opt.min_size)
+    throw InputError(file, "mesh size",
+                     std::string("the object's ") + measure + " is " + fmt(size) +
+                         " m, below objects.min_size = " + fmt(opt.min_size) +
+                         " m; if the mesh is not in metres, set objects.unit_scale");
+  double scale = 1.0;
+  if (size > opt.max_size) {
+    std::string hint;
+    if (fits(0.01))
+      hint = "; it is likely in centimetres (x 0.01 = " + fmt(size * 0.01) +
+             " m): set objects.unit_scale = 0.01";
+    else if (fits(0.001))
+      hint = "; it is likely in millimetres (x 0.001 = " + fmt(size * 0.001) +
+             " m): set objects.unit_scale = 0.001";
+    if (opt.size_policy == SizePolicy::reject)
+      throw InputError(file, "mesh size",
+                       std::string("the object's ") + measure + " is " + fmt(size) +
+                           " m, above objects.max_size = " + fmt(opt.max_size) +
+                           " m (size_policy = reject)" + hint);
+    scale = opt.max_size / size;
+    log::warn("object ", file, ": ", measure, " ", fmt(size),
+              " m above objects.max_size = ", fmt(opt.max_size), " m; rescaled by ", fmt(scale),
+              hint);
+  }
+  Mat4d T = Mat4d::Identity();
+  T.topLeftCorner<3, 3>() = scale * R;
+  const std::string stem = path.stem().string();
+  Object o = make_object(std::move(mesh), stem, file, stem, opt.object, T);
+  if (!o.check.watertight)
+    log::warn("object ", file, ": not watertight after hole filling (", o.check.border_edges,
+              " border, ", o.check.nonmanifold_edges,
+              " non-manifold edges); SDF sign by ray parity");
+  return o;
+}
+
+std::vector<Object> load_objects(const std::vector<std::string>& entries,
+                                 const LibraryOptions& opt) {
+  std::vector<Object> out;
+  std::map<std::string, int> count;
+  for (const auto& e : entries) {
+    Object o;
+    if (e.rfind("builtin:", 0) == 0)
+      o = make_builtin_object(e.substr(8), {}, opt.object);
+    else
+      o = load_object(e, opt);
+    const int n = ++count[o.id];
+    if (n > 1) o.id += std::string("_") + std::to_string(n);
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+}  // namespace mogras::object
