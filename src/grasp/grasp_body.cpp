@@ -114,7 +114,14 @@ GraspBody make_grasp_body(const BodyModel& model, std::span<const double> betas,
     if (!std::binary_search(gb.hand_vertices.begin(), gb.hand_vertices.end(), v))
       gb.body_vertices.push_back(v);
   for (int s = 0; s < 2; ++s) {
-    const VertexList sample = farthest_points(gb.shaped, gb.groups.soles[s], options.sole_samples);
+    // The flat part of the sole: within sole_flat_tolerance of its lowest rest vertex (+Y up).
+    const VertexList& sole = gb.groups.soles[s];
+    double lowest = std::numeric_limits<double>::infinity();
+    for (std::uint32_t v : sole) lowest = std::min(lowest, gb.shaped.vertices(v, 1));
+    VertexList flat;
+    for (std::uint32_t v : sole)
+      if (gb.shaped.vertices(v, 1) <= lowest + options.sole_flat_tolerance) flat.push_back(v);
+    const VertexList sample = farthest_points(gb.shaped, flat, options.sole_samples);
     gb.sole_vertices.insert(gb.sole_vertices.end(), sample.begin(), sample.end());
   }
   std::sort(gb.sole_vertices.begin(), gb.sole_vertices.end());

@@ -9,6 +9,7 @@
 
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/timer.hpp"
 
 namespace mogras::grasp {
 
@@ -16,8 +17,9 @@ using namespace mogras::body;
 
 std::string_view block_name(Block b) {
   static constexpr std::array<std::string_view, kNumBlocks> names = {
-      "contact", "hand_object", "body_object", "body_scene", "floor_contact", "floor_penetration",
-      "prior",   "gaze",        "wrist",       "balance",    "continuity",    "self_penetration"};
+      "contact",       "palm_target",       "hand_object",     "body_object", "body_scene",
+      "floor_contact", "floor_penetration", "prior",           "gaze",        "wrist",
+      "balance",       "continuity",        "self_penetration"};
   return names[static_cast<int>(b)];
 }
 
@@ -25,6 +27,8 @@ double& GraspWeights::operator[](Block b) {
   switch (b) {
     case Block::kContact:
       return contact;
+    case Block::kPalmTarget:
+      return palm_target;
     case Block::kHandObject:
       return hand_object;
     case Block::kBodyObject:
@@ -143,6 +147,7 @@ GraspProblem::GraspProblem(const GraspBody& body, const GraspInputs& inputs,
        {static_cast<const VertexList*>(&contact_vertices_), &body.hand_vertices,
         &body.body_vertices, &body.collision_vertices, &body.sole_vertices})
     union_.insert(union_.end(), list->begin(), list->end());
+  union_.push_back(body.palm_centre);
   std::sort(union_.begin(), union_.end());
   union_.erase(std::unique(union_.begin(), union_.end()), union_.end());
   contact_u_ = local_indices(union_, contact_vertices_);
@@ -150,38 +155,56 @@ GraspProblem::GraspProblem(const GraspBody& body, const GraspInputs& inputs,
   body_u_ = local_indices(union_, body.body_vertices);
   collision_u_ = local_indices(union_, body.collision_vertices);
   sole_u_ = local_indices(union_, body.sole_vertices);
+  palm_u_ = local_indices(union_, {body.palm_centre})[0];
+
+  // Pre-grasp point: from the object centre along -approach to the surface, then the offset.
+  {
+    const GraspObject& o = inputs_.object;
+    Vec3d g;
+    auto phi = [&](double t) { return o.value_and_gradient(o.centre - t * inputs_.approach, g); };
+    double lo = 0.0, hi = 0.0;
+    if (phi(0.0) < 0.0) {
+      hi = 0.001;
+      while (phi(hi) < 0.0 && hi < 1.0) {
+        lo = hi;
+        hi *= 1.5;
+      }
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (phi(mid) < 0.0 ? lo : hi) = mid;
+      }
+    }
+    const double offset = options_.pregrasp_offset[static_cast<int>(inputs_.grasp_template.kind)];
+    pregrasp_point_ = o.centre - (hi + offset) * inputs_.approach;
+  }
 
   // Prior rows: every free rotation component.
   const Eigen::VectorXd prior_full = to_vector(inputs_.prior);
-  const auto& w = options_.weights;
   for (int k = 0; k < n; ++k) {
     const int f = params_.full_index[k];
     if (f < 3) continue;
-    const int j = (f - 3) / 3;
-    double wj = w.prior_body;
-    if (j == kPelvis)
-      wj = w.prior_global;
-    else if (j == kRightCollar || j == kRightShoulder || j == kRightElbow || j == kRightWrist)
-      wj = w.prior_reach_arm;
-    else if (kRightHandJoints.contains(j))
-      wj = w.prior_hand;
     prior_columns_.push_back(k);
-    prior_weights_.push_back(wj);
     prior_values_.push_back(prior_full[f]);
   }
+  set_weights(options_.weights);
 
-  const std::array<int, kNumBlocks> counts = {int(contact_u_.size()),
-                                              int(hand_u_.size()),
-                                              int(body_u_.size()),
-                                              inputs_.scene_sdf ? int(collision_u_.size()) : 0,
-                                              options_.standing ? int(sole_u_.size()) : 0,
-                                              int(collision_u_.size()),
-                                              int(prior_columns_.size()),
-                                              3,
-                                              3,
-                                              1,
-                                              2,
-                                              int(body.capsule_pairs.size())};
+  std::array<int, kNumBlocks> counts;
+  counts.fill(-1);
+  auto count = [&](Block b, std::size_t c) { counts[static_cast<int>(b)] = int(c); };
+  count(Block::kContact, contact_u_.size());
+  count(Block::kPalmTarget, 3);
+  count(Block::kHandObject, hand_u_.size());
+  count(Block::kBodyObject, body_u_.size());
+  count(Block::kBodyScene, inputs_.scene_sdf ? collision_u_.size() : 0);
+  count(Block::kFloorContact, options_.standing ? sole_u_.size() : 0);
+  count(Block::kFloorPenetration, collision_u_.size());
+  count(Block::kPrior, prior_columns_.size());
+  count(Block::kGaze, 3);
+  count(Block::kWrist, 3);
+  count(Block::kBalance, 1);
+  count(Block::kContinuity, 2);
+  count(Block::kSelfPenetration, body.capsule_pairs.size());
+  for (int c : counts) MOGRAS_CHECK(c >= 0, "GraspProblem: a block without a row count");
   for (int b = 0; b < kNumBlocks; ++b) {
     rows_[b] = {num_rows_, num_rows_ + counts[b]};
     num_rows_ += counts[b];
@@ -209,6 +232,22 @@ GraspProblem::GraspProblem(const GraspBody& body, const GraspInputs& inputs,
   active_.reserve(union_.size());
   vrows_.reserve(num_rows_);
   pair_state_.resize(body.capsule_pairs.size());
+}
+
+void GraspProblem::set_weights(const GraspWeights& w) {
+  options_.weights = w;
+  prior_weights_.resize(prior_columns_.size());
+  for (std::size_t k = 0; k < prior_columns_.size(); ++k) {
+    const int j = (params_.full_index[prior_columns_[k]] - 3) / 3;
+    double wj = w.prior_body;
+    if (j == kPelvis)
+      wj = w.prior_global;
+    else if (j == kRightCollar || j == kRightShoulder || j == kRightElbow || j == kRightWrist)
+      wj = w.prior_reach_arm;
+    else if (kRightHandJoints.contains(j))
+      wj = w.prior_hand;
+    prior_weights_[k] = wj;
+  }
 }
 
 Eigen::VectorXd GraspProblem::initial_point() const {
@@ -326,6 +365,15 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
     if (jac) vrows_.push_back({row, u, w.contact * g});
     ++row;
   }
+  {
+    const Vec3d d = P(palm_u_) - pregrasp_point_;
+    for (int c = 0; c < 3; ++c) {
+      r[row] = w.palm_target * d[c];
+      if (jac && w.palm_target != 0.0)
+        vrows_.push_back({row, palm_u_, w.palm_target * Vec3d::Unit(c)});
+      ++row;
+    }
+  }
   auto penetration = [&](const std::vector<int>& us, double weight, double margin, auto&& field) {
     for (int u : us) {
       const double phi = field(P(u), g);
@@ -356,7 +404,7 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
     grad = Vec3d::UnitZ();
     return p.z();
   });
-  MOGRAS_ASSERT(row == rows_[int(Block::kFloorPenetration)].second);
+  MOGRAS_CHECK(row == rows_[int(Block::kFloorPenetration)].second, "GraspProblem: row layout");
 
   // Prior.
   for (std::size_t k = 0; k < prior_columns_.size(); ++k)
@@ -404,7 +452,7 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
     r[row++] = w.self_penetration * hinge(A.radius + B.radius - d, hw, dh);
     pair_state_[p] = {s, t, d, dh};
   }
-  MOGRAS_ASSERT(row == num_rows_);
+  MOGRAS_CHECK(row == num_rows_, "GraspProblem: row layout");
   if (!jac) return;
 
   // Jacobian: vertex Jacobians of the active vertices only.
@@ -486,8 +534,37 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
   MOGRAS_ASSERT(jacobian->num_rows() == num_rows_);
 }
 
-std::vector<GraspSolution> solve_grasps(std::span<GraspProblem> problems, const LmOptions& options,
-                                        int threads) {
+GraspSolution solve_grasp(GraspProblem& problem, const GraspSolveOptions& options,
+                          LmWorkspace& ws) {
+  Stopwatch clock;
+  GraspSolution out;
+  Eigen::VectorXd x = problem.initial_point();
+  if (options.pregrasp_stage) {
+    const GraspWeights original = problem.options().weights;
+    GraspWeights stage = original;
+    stage.contact *= options.pregrasp_contact_scale;
+    stage.palm_target = options.pregrasp_palm_target;
+    problem.set_weights(stage);
+    try {
+      out.pregrasp = solve_lm(problem, x, options.pregrasp_lm, ws);
+    } catch (...) {
+      problem.set_weights(original);
+      throw;
+    }
+    problem.set_weights(original);
+    x = out.pregrasp.x;
+  }
+  out.solve = solve_lm(problem, x, options.lm, ws);
+  out.pose = problem.parameters().pose(out.solve.x);
+  Eigen::VectorXd r;
+  problem.evaluate(out.solve.x, r, nullptr);
+  out.block_costs = problem.block_costs(r);
+  out.seconds = clock.seconds();
+  return out;
+}
+
+std::vector<GraspSolution> solve_grasps(std::span<GraspProblem> problems,
+                                        const GraspSolveOptions& options, int threads) {
   std::vector<GraspSolution> out(problems.size());
   std::vector<std::exception_ptr> errors(problems.size());
   const int count = static_cast<int>(problems.size());
@@ -495,15 +572,10 @@ std::vector<GraspSolution> solve_grasps(std::span<GraspProblem> problems, const 
 #pragma omp parallel num_threads(nthreads)
   {
     LmWorkspace ws;
-    Eigen::VectorXd r;
 #pragma omp for schedule(dynamic, 1)
     for (int i = 0; i < count; ++i) {
       try {
-        GraspProblem& p = problems[i];
-        out[i].solve = solve_lm(p, p.initial_point(), options, ws);
-        out[i].pose = p.parameters().pose(out[i].solve.x);
-        p.evaluate(out[i].solve.x, r, nullptr);
-        out[i].block_costs = p.block_costs(r);
+        out[i] = solve_grasp(problems[i], options, ws);
       } catch (...) {
         errors[i] = std::current_exception();
       }

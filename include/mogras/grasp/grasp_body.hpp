@@ -8,13 +8,14 @@
 //   vertices; -Y at rest for SMPL-X's T-pose);
 // - hand vertices: every right-hand vertex (object penetration);
 // - body vertices: the collision subset without right-hand vertices (object penetration);
-// - sole samples: up to `sole_samples` vertices per sole by farthest-point sampling;
+// - sole samples: up to `sole_samples` vertices per sole by farthest-point sampling among the
+//   sole vertices within sole_flat_tolerance of the sole's lowest rest vertex (the flat part);
 // - capsules per bone (segment between two posed joints, radius = capsule_radius_scale x the
 //   median rest distance of the bone's dominant vertices to the segment) and the pairs tested
 //   for self-penetration: each forearm and hand against the lower and upper torso, thigh
 //   against thigh, shin against shin;
-// - segment masses per joint for the centre of mass (fractions of body mass after de Leva
-//   1996, assigned to the joint that starts the segment), normalised to sum 1.
+// - masses per joint for the centre of mass: segment masses (fractions of body mass after de
+//   Leva 1996) split evenly between the segment's two end joints, normalised to sum 1.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -32,7 +33,8 @@ struct Capsule {
 
 struct GraspBodyOptions {
   body::VertexGroupOptions groups;
-  int sole_samples = 12;  ///< per foot
+  int sole_samples = 12;               ///< per foot
+  double sole_flat_tolerance = 0.002;  ///< m above the sole's lowest rest vertex
   double capsule_radius_scale = 0.8;
 };
 

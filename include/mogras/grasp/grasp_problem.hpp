@@ -8,6 +8,10 @@
 // h(s) = 0 (s <= 0), s^2 / (2 d) (0 < s < d), s - d / 2 (s >= d), d = hinge_width; phi_o =
 // object SDF (negative inside), phi_s = scene SDF; v = posed vertex in the world):
 //  kContact          per template contact vertex c:  w phi_o(v_c)
+//  kPalmTarget       3 rows: w (v_palm - p*), the pre-grasp point p* = centre - a (t_s +
+//                    pregrasp_offset[template]), t_s the distance from the object centre to
+//                    its surface along -a (zero weight by default: used by the pre-grasp
+//                    stage of solve_grasps)
 //  kHandObject       per right-hand vertex:           w h(hand_margin - phi_o(v))
 //  kBodyObject       per collision vertex off the right hand: w h(body_margin - phi_o(v))
 //  kBodyScene        per collision vertex:            w h(scene_margin - phi_s(v)) (no rows
@@ -46,6 +50,7 @@ namespace mogras::grasp {
 
 enum class Block : int {
   kContact,
+  kPalmTarget,
   kHandObject,
   kBodyObject,
   kBodyScene,
@@ -58,11 +63,12 @@ enum class Block : int {
   kContinuity,
   kSelfPenetration,
 };
-inline constexpr int kNumBlocks = 12;
+inline constexpr int kNumBlocks = 13;
 std::string_view block_name(Block b);
 
 struct GraspWeights {
   double contact = 100.0;            ///< per m of SDF at a contact vertex
+  double palm_target = 0.0;          ///< per m from the pre-grasp point
   double hand_object = 300.0;        ///< per m of hand depth in the object
   double body_object = 100.0;        ///< per m
   double body_scene = 100.0;         ///< per m
@@ -73,7 +79,7 @@ struct GraspWeights {
   double prior_body = 1.0;           ///< per rad, other body joints
   double prior_hand = 0.2;           ///< per rad, right-hand joints
   double gaze = 0.5;                 ///< per unit of direction difference
-  double wrist = 2.0;                ///< per unit of normal difference
+  double wrist = 8.0;                ///< per unit of normal difference
   double balance = 20.0;             ///< per m outside the support radius
   double continuity = 5.0;           ///< per m of horizontal root displacement
   double self_penetration = 100.0;   ///< per m of capsule overlap
@@ -89,6 +95,9 @@ struct GraspOptions {
   double support_radius = 0.06;  ///< m, balance dead zone around the mid-feet point
   bool standing = true;          ///< soles on the floor (kFloorContact rows)
   bool joint_limits = true;      ///< box bounds from body::smplx_joint_limits()
+  /// m, palm centre to the object surface at the pre-grasp point, by GraspKind
+  /// (power, tripod, pinch).
+  std::array<double, 3> pregrasp_offset{0.005, 0.035, 0.04};
 };
 
 /// The object: its SDF in the object frame and its pose x_world = rotation x_object +
@@ -141,6 +150,10 @@ class GraspProblem : public LeastSquaresProblem {
   const PoseParameters& parameters() const { return params_; }
   const GraspInputs& inputs() const { return inputs_; }
   const GraspOptions& options() const { return options_; }
+  /// Changes the weights (e.g. between solver stages); rows stay the same.
+  void set_weights(const GraspWeights& weights);
+  /// The pre-grasp point p* (world).
+  const Vec3d& pregrasp_point() const { return pregrasp_point_; }
   /// Rows [first, second) of a block.
   std::pair<int, int> block_rows(Block b) const { return rows_[static_cast<int>(b)]; }
   /// 1/2 sum r^2 per block of a residual vector.
@@ -170,6 +183,8 @@ class GraspProblem : public LeastSquaresProblem {
   std::vector<int> contact_u_, hand_u_, body_u_, collision_u_, sole_u_;
   std::vector<int> prior_columns_;
   std::vector<double> prior_weights_, prior_values_;
+  int palm_u_ = 0;
+  Vec3d pregrasp_point_ = Vec3d::Zero();
   Eigen::VectorXd lower_, upper_;
 
   // Workspace (reused; no allocation once warm).
@@ -190,16 +205,37 @@ class GraspProblem : public LeastSquaresProblem {
   std::vector<std::array<double, 4>> pair_state_;  // s, t, distance, hinge derivative
 };
 
+/// Two stages: a pre-grasp stage (contact weight scaled by pregrasp_contact_scale, palm
+/// target weight pregrasp_palm_target: the hand moves to the pre-grasp point with the palm
+/// facing the object), then the problem's own weights from the stage's result. Without
+/// pregrasp_stage: one solve with the problem's weights.
+struct GraspSolveOptions {
+  LmOptions lm;  ///< the final stage
+  bool pregrasp_stage = true;
+  LmOptions pregrasp_lm = [] {
+    LmOptions o;
+    o.max_iterations = 30;
+    return o;
+  }();
+  double pregrasp_contact_scale = 0.0;
+  double pregrasp_palm_target = 100.0;
+};
+
 /// One solved grasp.
 struct GraspSolution {
   body::FullPose pose;
-  LmResult solve;
-  std::array<double, kNumBlocks> block_costs{};
+  LmResult solve;                                ///< the final stage
+  LmResult pregrasp;                             ///< the pre-grasp stage (iterations 0 when off)
+  std::array<double, kNumBlocks> block_costs{};  ///< final weights, at the solution
+  double seconds = 0.0;                          ///< both stages
 };
 
+/// Solves one problem (its weights are restored afterwards).
+GraspSolution solve_grasp(GraspProblem& problem, const GraspSolveOptions& options,
+                          LmWorkspace& workspace);
 /// Solves each problem from its initial point (OpenMP over problems; results do not depend on
 /// the thread count). threads <= 0: OpenMP's default.
 std::vector<GraspSolution> solve_grasps(std::span<GraspProblem> problems,
-                                        const LmOptions& options = {}, int threads = 0);
+                                        const GraspSolveOptions& options = {}, int threads = 0);
 
 }  // namespace mogras::grasp

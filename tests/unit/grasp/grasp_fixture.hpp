@@ -3,6 +3,7 @@
 // analytic object distance fields sampled into geometry::DistanceField, a standing start pose.
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "mogras/body/joint_limits.hpp"
@@ -35,7 +36,8 @@ inline geometry::DistanceField sample_field(const std::function<double(const Vec
                                             const Vec3d& lo, const Vec3d& hi, double h) {
   std::array<int, 3> dims;
   for (int a = 0; a < 3; ++a) dims[a] = std::max(1, int(std::ceil((hi[a] - lo[a]) / h)));
-  std::vector<float> values(std::size_t(dims[0]) * dims[1] * dims[2]);
+  const std::size_t count = std::size_t(dims[0]) * dims[1] * dims[2];
+  std::vector<float> values(count);
   std::size_t i = 0;
   for (int z = 0; z < dims[2]; ++z)
     for (int y = 0; y < dims[1]; ++y)
@@ -89,7 +91,9 @@ inline body::FullPose standing_pose(double arm_drop = 1.2) {
   body::forward_kinematics(f.model, f.grasp_body.shaped, p, kin);
   body::RowMatX3d v;
   body::pose_vertices(f.model, f.grasp_body.shaped, kin, f.grasp_body.sole_vertices, v);
-  p.transl.z() = -v.col(2).minCoeff();
+  double lowest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < v.rows(); ++i) lowest = std::min(lowest, v(i, 2));
+  p.transl.z() = -lowest;
   return p;
 }
 
