@@ -1,6 +1,6 @@
 // Walk-to-scene alignment (motion/alignment.hpp) in typical procedural rooms (default
 // ProceduralOptions, floor refined, 2 cm collision fields) with the built-in body and a
-// 120-frame clip (4 s at 30 fps, 2 m straight walk of the rest body with lowered arms):
+// 120-frame procedural walk (motion/gait.hpp, 0.7 m/s):
 // - BM_Candidates: every candidate of every (receptacle, clip) pair evaluated (pool never
 //   full), one thread: candidates per second per core, with the rejection mix.
 // - BM_AlignClip: align_clip with the default options (pool of 12, 3 kept), one thread: time
@@ -19,6 +19,7 @@
 #include "mogras/body/skin.hpp"
 #include "mogras/body/vertex_groups.hpp"
 #include "mogras/motion/alignment.hpp"
+#include "mogras/motion/gait.hpp"
 #include "mogras/scene/collision.hpp"
 #include "mogras/scene/floor_refine.hpp"
 #include "mogras/scene/procedural.hpp"
@@ -29,7 +30,6 @@ using namespace mogras::motion;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kRooms = 4;
 
 // CPU time of the calling thread (the machine is shared: wall time is not per core).
@@ -53,22 +53,14 @@ const Body& the_body() {
   return b;
 }
 
+// 120 frames (3.97 s at 30 fps) of the procedural gait at 0.7 m/s (a 2.8 m walk).
 Clip walk_clip() {
-  Clip c;
-  c.id = "bench/straight120";
-  c.source = "procedural";
-  c.fps = 30;
-  const Mat3d R = Eigen::AngleAxisd(kPi / 2, Vec3d::UnitZ()).toRotationMatrix() *
-                  Eigen::AngleAxisd(kPi / 2, Vec3d::UnitX()).toRotationMatrix();
-  const Eigen::AngleAxisd aa(R);
-  for (int f = 0; f < 120; ++f) {
-    ClipFrame fr;
-    fr.global_orient = aa.angle() * aa.axis();
-    fr.transl = Vec3d(2.0 * f / 119.0, 0, 0);
-    fr.body[body::kLeftShoulder - 1] = Vec3d(0, 0, -1.25);
-    fr.body[body::kRightShoulder - 1] = Vec3d(0, 0, 1.25);
-    c.frames.push_back(fr);
-  }
+  GaitOptions g;
+  g.duration = 119.0 / 30.0;
+  g.speed = 0.7;
+  g.step_length = 0.55;
+  Clip c = make_walk(the_body().model, g);
+  c.id = "bench/walk120";
   return c;
 }
 

@@ -13,6 +13,7 @@
 #include "mogras/core/error.hpp"
 #include "mogras/motion/alignment.hpp"
 #include "mogras/motion/free_space_map.hpp"
+#include "mogras/motion/gait.hpp"
 #include "mogras/motion/receptacle_footprint.hpp"
 #include "mogras/scene/collision.hpp"
 #include "mogras/scene/receptacles.hpp"
@@ -343,7 +344,7 @@ TEST(ReceptacleFootprint, NearestPointAndTarget) {
 
 // ---- prepared clip ------------------------------------------------------------------------
 
-TEST(Alignment, PreparedClipIsThePosedClip) {
+static void prepared_clip_is_the_posed_clip() {
   const PreparedClip& pc = the_clip();
   const body::BodyModel& model = the_body().model;
   ASSERT_EQ(pc.num_frames, 37);
@@ -390,7 +391,7 @@ TEST(Alignment, PreparedClipIsThePosedClip) {
     EXPECT_LE((pc.path[k] - pc.path[k - 1]).norm(), AlignmentOptions{}.path_step + 1e-12);
 }
 
-TEST(Alignment, TransformMovesThePosedVertices) {
+static void transform_moves_the_posed_vertices() {
   const PreparedClip& pc = the_clip();
   const double yaw = 0.7;
   const Vec2d end(1.9, 1.6);
@@ -411,7 +412,7 @@ TEST(Alignment, TransformMovesThePosedVertices) {
 
 // ---- search -------------------------------------------------------------------------------
 
-TEST(Alignment, AcceptedAlignmentsPassAnIndependentCheck) {
+static void accepted_alignments_pass_an_independent_check() {
   const SceneData& d = the_room();
   AlignmentOptions opt;
   opt.seed = 7;
@@ -445,7 +446,28 @@ TEST(Alignment, AcceptedAlignmentsPassAnIndependentCheck) {
     }
 }
 
-TEST(Alignment, StagedChecksAgreeWithCompleteChecks) {
+static void procedural_walk_passes_an_independent_check() {
+  // A real gait (swinging feet, arm swing, pelvis bob), 1.2 m along +X.
+  GaitOptions g;
+  g.duration = 1.0;
+  const Clip walk = make_walk(the_body().model, g);
+  const SceneData& d = the_room();
+  AlignmentOptions opt;
+  opt.seed = 3;
+  const PreparedClip pc = prepare_clip(the_body().model, the_body().groups, walk, 5, opt);
+  EXPECT_NEAR(pc.end_heading, 0.0, 0.1);  // walks along +X (pelvis yaw oscillation aside)
+  const AlignmentScene as = prepare_scene(d.scene, d.fields, d.receptacles, opt);
+  const PairAlignment pa = align_clip(as, 0, pc, opt);
+  ASSERT_FALSE(pa.alignments.empty());
+  for (const Alignment& al : pa.alignments) {
+    SCOPED_TRACE("candidate " + std::to_string(al.candidate));
+    EXPECT_EQ(al.clip, 5);
+    EXPECT_EQ(al.clip_id, walk.id);
+    recheck(d, al, opt, kTable, {kTable, kObstacle});
+  }
+}
+
+static void staged_checks_agree_with_complete_checks() {
   const SceneData& d = the_room();
   AlignmentOptions opt;
   const AlignmentScene as = prepare_scene(d.scene, d.fields, d.receptacles, opt);
@@ -490,7 +512,7 @@ TEST(Alignment, StagedChecksAgreeWithCompleteChecks) {
   EXPECT_GT(reasons[int(Rejection::path)], 0);
 }
 
-TEST(Alignment, NoneWhereTheWalkDoesNotFit) {
+static void none_where_the_walk_does_not_fit() {
   // A 0.9 m x 0.9 m room: a 1.2 m walk fits in no direction (diagonal 1.27 m minus
   // clearances).
   Scene s;
@@ -510,7 +532,7 @@ TEST(Alignment, NoneWhereTheWalkDoesNotFit) {
   EXPECT_EQ(pa.stats.refined, 0);  // no collision-stage near misses to refine around
 }
 
-TEST(Alignment, NoneWhenLowClutterCoversTheFloor) {
+static void none_when_low_clutter_covers_the_floor() {
   // 6 cm boxes everywhere but under the table: the pelvis path is free (below ankle height),
   // the feet are not.
   const SceneData d = make_scene_data(room(true));
@@ -533,7 +555,7 @@ TEST(Alignment, NoneWhenLowClutterCoversTheFloor) {
   EXPECT_GT(pa.stats.refined, 0);  // collision near misses are refined around
 }
 
-TEST(Alignment, SameResultAtOneAndTwoThreadsAndDeterministic) {
+static void same_result_at_one_and_two_threads_and_deterministic() {
   const SceneData& d = the_room();
   AlignmentOptions opt;
   opt.seed = 11;
@@ -584,4 +606,44 @@ TEST(Alignment, OptionsAreValidated) {
   scene::CollisionFields no_sdf;
   no_sdf.occupancy = d.fields.occupancy;
   EXPECT_THROW(prepare_scene(d.scene, no_sdf, d.receptacles, o), Error);
+}
+
+// The checks sharing the built-in body are grouped in two tests: ctest runs every test in its
+// own process, and building the body takes ~2.5 s.
+TEST(Alignment, ClipPreparationSearchAndDeterminism) {
+  {
+    SCOPED_TRACE("prepared clip");
+    prepared_clip_is_the_posed_clip();
+  }
+  {
+    SCOPED_TRACE("transform");
+    transform_moves_the_posed_vertices();
+  }
+  {
+    SCOPED_TRACE("accepted alignments, test clip");
+    accepted_alignments_pass_an_independent_check();
+  }
+  {
+    SCOPED_TRACE("accepted alignments, procedural walk");
+    procedural_walk_passes_an_independent_check();
+  }
+  {
+    SCOPED_TRACE("staged vs complete checks");
+    staged_checks_agree_with_complete_checks();
+  }
+  {
+    SCOPED_TRACE("threads and determinism");
+    same_result_at_one_and_two_threads_and_deterministic();
+  }
+}
+
+TEST(Alignment, NoAlignmentWhereNoneIsPossible) {
+  {
+    SCOPED_TRACE("closet");
+    none_where_the_walk_does_not_fit();
+  }
+  {
+    SCOPED_TRACE("low clutter");
+    none_when_low_clutter_covers_the_floor();
+  }
 }
