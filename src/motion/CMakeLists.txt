@@ -1,7 +1,7 @@
 # Walking clips (sources, retargeting) and their alignment to scenes. Each source group has
 # its own list so the parts can grow independently.
 set(MOTION_CLIP_SOURCES clip.cpp gait.cpp amass.cpp babel.cpp)
-set(MOTION_RETARGET_SOURCES)
+set(MOTION_RETARGET_SOURCES retarget.cpp bvh_clip.cpp)
 set(MOTION_ALIGN_SOURCES free_space_map.cpp receptacle_footprint.cpp alignment.cpp)
 mogras_module(mogras_motion
   SOURCES ${MOTION_CLIP_SOURCES} ${MOTION_RETARGET_SOURCES} ${MOTION_ALIGN_SOURCES}

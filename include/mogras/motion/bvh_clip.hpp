@@ -2,36 +2,90 @@
 // A BVH file as a walking clip: parsed by io::read_bvh, converted to a Z-up world in metres,
 // and retargeted onto the body model by fitting the model's joints to the BVH joint positions
 // frame by frame (motion/retarget.hpp). Any skeleton, units and channel layout.
+//
+// Steps (docs/motion-bvh.md):
+// 1. Joint map: BVH joint name -> SMPL-X body joint (0..21) from a preset, overridden by
+//    options.joint_map. Preset names match a BVH joint's name, or its name after a namespace
+//    prefix up to ':' (e.g. "mixamorig:Hips"). The pelvis, both hips, knees and ankles must
+//    be mapped.
+//      "cmu"         Hips, LeftUpLeg/LeftLeg/LeftFoot/LeftToeBase, Spine -> spine1,
+//                    Spine1 -> spine3, Neck1 -> neck, Head, LeftArm/LeftForeArm/LeftHand
+//                    (and Right*). LHipJoint, LowerBack, Neck, LeftShoulder, fingers are
+//                    unmapped: they sit on other joints' positions (zero offsets).
+//      "static_root" a Hips joint (under a static root, or itself the root), Spine/Spine1/
+//                    Spine2 -> spine1/2/3, Neck, Head, LeftShoulder -> collar, LeftArm,
+//                    LeftForeArm, LeftHand, LeftUpLeg, LeftLeg, LeftFoot, LeftToeBase or
+//                    LeftToe (Mixamo, LAFAN-like, Truebones-like skeletons).
+//      "smplx"       SMPL-X's own joint names (pelvis, left_hip, ...).
+//      "auto"        "smplx" if there are joints pelvis and left_hip; else "cmu" if the ROOT
+//                    is Hips and LHipJoint or LowerBack exists; else "static_root" if a Hips
+//                    joint exists; else a ConfigError.
+// 2. World: up axis 'y' maps BVH (x, y, z) to (x, -z, y) (a +90 deg turn about X), 'z' keeps
+//    it; then metres = units * unit_scale. "auto" up: the axis of the head (or highest mapped
+//    trunk joint) minus the mean ankle in the rest pose (all channels 0), which must be +Y or
+//    +Z. unit_scale 0: the rest pelvis height above the lowest rest point h (BVH units) is
+//    taken as 0.55 of the stature; the unit is the first of metre, centimetre, millimetre,
+//    inch, foot and CMU's ASF unit (1/0.45 inch = 0.056444 m) whose stature 1.2 .. 2.3 m is
+//    closest to 1.70 m in ratio, else 1.70 * 0.55 / h. Both detections add a warning.
+// 3. A leading reference frame is dropped (options.drop_reference_frame).
+// 4. Fit (retarget_joint_track) at the file's rate, floor shift, then resample_by_stride to
+//    target_fps. The source rate 1 / frame_time is rounded to an integer when within 1e-4 of
+//    one (".0083333" -> 120).
 #include <map>
 #include <string>
 #include <vector>
 
 #include "mogras/body/lbs.hpp"
+#include "mogras/body/vertex_groups.hpp"
+#include "mogras/io/bvh.hpp"
 #include "mogras/motion/clip.hpp"
+#include "mogras/motion/retarget.hpp"
 
 namespace mogras::motion {
 
 struct BvhClipOptions {
-  /// Joint-name map preset: "cmu" (Hips root, LHipJoint/LeftUpLeg/...), "static_root" (a
-  /// static root above the hips), or "auto" (chosen from the joint names).
+  /// Joint-name map preset: "cmu", "static_root", "smplx" or "auto" (see above).
   std::string preset = "auto";
-  /// BVH joint name -> SMPL-X joint name; entries override the preset's.
+  /// BVH joint name -> SMPL-X joint name; entries override the preset's. The value "" or
+  /// "none" unmaps the BVH joint.
   std::map<std::string, std::string> joint_map;
   /// Metres per BVH unit; 0 = detect from the rest pose height (with a warning).
   double unit_scale = 0.0;
   /// "y", "z" or "auto" (detected from the rest pose, with a warning).
   std::string up_axis = "auto";
-  double target_fps = 30.0;  ///< resampled by stride (resample_by_stride)
-  int max_iterations = 30;   ///< per frame, Gauss-Newton / LM
-  double pose_prior = 1e-3;  ///< weight keeping unmapped joints near zero
+  double target_fps = 30.0;    ///< resampled by stride (resample_by_stride)
+  int max_iterations = 30;     ///< per frame, Levenberg-Marquardt
+  double pose_prior = 1e-4;    ///< weight keeping undetermined rotations near zero
+  double body_scale = 0.0;     ///< trajectory scale (model / BVH leg length); 0 = measured
+  bool floor = true;           ///< shift so the planted soles touch z = 0
+  double planted_speed = 0.3;  ///< m/s, sole centroid speed below which a foot is planted
+  bool level_floor = true;     ///< level a tilted capture floor (retarget.hpp)
+  std::vector<double> betas;   ///< body shape to fit with (stored in the clip); empty = mean
+  /// Drop frame 0 when it is a reference pose: its mean pelvis-relative joint change to frame
+  /// 1 exceeds 5 times the median frame-to-frame change and 2 cm (cgspeed's CMU files start
+  /// with a T-pose frame at frame 1's root position).
+  bool drop_reference_frame = true;
 };
 
 struct RetargetReport {
-  int frames = 0;
-  int mapped_joints = 0;
-  double unit_scale = 0.0;  ///< used
-  char up_axis = 'y';       ///< used
-  double mean_error = 0.0, max_error = 0.0;  ///< m, fitted joints vs BVH joints
+  int frames = 0;                    ///< source frames fitted
+  bool dropped_first_frame = false;  ///< a leading reference pose was dropped
+  int mapped_joints = 0;             ///< model joints with a BVH target (pelvis included)
+  std::string preset;                ///< used ("cmu", ...)
+  std::vector<std::pair<std::string, std::string>> joint_map;  ///< BVH -> SMPL-X, used
+  double unit_scale = 0.0;                                     ///< used, m per BVH unit
+  char up_axis = 'y';                                          ///< used
+  double stature_estimate = 0.0;  ///< m, from the rest pelvis height (0.55 of the stature)
+  double source_fps = 0.0;
+  double body_scale = 1.0;   ///< used (model / BVH leg length)
+  double floor_shift = 0.0;  ///< m added to transl.z
+  double floor_tilt = 0.0;   ///< degrees the clip was turned to level a tilted capture floor
+  double mean_error = 0.0, max_error = 0.0;  ///< m, fitted joints vs scaled BVH joints
+  double mean_direction_error = 0.0, max_direction_error = 0.0;  ///< degrees, per segment
+  double mean_iterations = 0.0;
+  int planted_frames = 0;
+  std::vector<std::array<double, 2>> sole_height;  ///< per source frame, [side], after the shift
+  std::vector<std::array<bool, 2>> planted;        ///< per source frame, [side]
   std::vector<std::string> warnings;
 };
 
@@ -39,5 +93,12 @@ struct RetargetReport {
 /// mogras::ConfigError for a bad option (unknown preset, map naming unknown joints).
 Clip load_bvh_clip(const std::string& path, const body::BodyModel& model,
                    const BvhClipOptions& options = {}, RetargetReport* report = nullptr);
+/// The same with the model's vertex groups already made (make_vertex_groups takes ~0.1 s).
+Clip load_bvh_clip(const std::string& path, const body::BodyModel& model,
+                   const body::VertexGroups& groups, const BvhClipOptions& options = {},
+                   RetargetReport* report = nullptr);
+/// A parsed BVH (its `source` names the file in errors and becomes the clip's file).
+Clip bvh_to_clip(const io::Bvh& bvh, const body::BodyModel& model, const body::VertexGroups& groups,
+                 const BvhClipOptions& options = {}, RetargetReport* report = nullptr);
 
 }  // namespace mogras::motion
