@@ -362,7 +362,7 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
   for (int u : contact_u_) {
     const double phi = inputs_.object.value_and_gradient(P(u), g);
     r[row] = w.contact * phi;
-    if (jac) vrows_.push_back({row, u, w.contact * g});
+    if (jac && w.contact != 0.0) vrows_.push_back({row, u, w.contact * g});
     ++row;
   }
   {
@@ -374,7 +374,12 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
       ++row;
     }
   }
+  // A block of weight 0 has zero rows (not evaluated).
   auto penetration = [&](const std::vector<int>& us, double weight, double margin, auto&& field) {
+    if (weight == 0.0) {
+      row += int(us.size());
+      return;
+    }
     for (int u : us) {
       const double phi = field(P(u), g);
       double dh;
@@ -396,7 +401,7 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
   if (options_.standing) {
     for (int u : sole_u_) {
       r[row] = w.floor_contact * P(u).z();
-      if (jac) vrows_.push_back({row, u, Vec3d(0, 0, w.floor_contact)});
+      if (jac && w.floor_contact != 0.0) vrows_.push_back({row, u, Vec3d(0, 0, w.floor_contact)});
       ++row;
     }
   }
