@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "hull2d.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
@@ -23,29 +24,8 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using HullMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 using Vec2 = Eigen::Vector2d;
 
-double cross2(const Vec2& a, const Vec2& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
-
-/// Counter-clockwise convex hull of 2-D points (monotone chain; collinear points dropped).
-std::vector<Vec2> hull2d(std::vector<Vec2> p) {
-  std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  if (p.size() < 3) return p;
-  std::vector<Vec2> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross2(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
-    while (k >= t && cross2(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  h.resize(k - 1);
-  return h;
-}
+using detail::cross2;
+using detail::hull2d;
 
 /// Centre of mass at uniform density (divergence theorem) for closed meshes, else the bounds
 /// centre.

@@ -1,3 +1,4 @@
 mogras_unit_test(test_object SOURCES test_object.cpp LIBS mogras_object)
 mogras_unit_test(test_procedural_objects SOURCES test_procedural_objects.cpp LIBS mogras_object)
 mogras_unit_test(test_object_library SOURCES test_object_library.cpp LIBS mogras_object)
+mogras_unit_test(test_placement SOURCES test_placement.cpp LIBS mogras_object)

@@ -1,0 +1,359 @@
+#include "mogras/object/placement.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nanoflann.hpp>
+
+#include "hull2d.hpp"
+#include "mogras/core/error.hpp"
+#include "mogras/geometry/ray_caster.hpp"
+
+namespace mogras::object {
+
+struct PlacementScene::Impl {
+  const scene::Scene* scene = nullptr;
+  const scene::CollisionFields* fields = nullptr;
+  geometry::RayCaster rays;
+  // x-y bucket grid of faces (by their x-y bounding boxes).
+  Vec2d lo = Vec2d::Zero();
+  double cell = 0.1;
+  int nx = 1, ny = 1;
+  std::vector<std::vector<std::uint32_t>> buckets;
+
+  Impl(const scene::Scene& s, const scene::CollisionFields* f)
+      : scene(&s), fields(f), rays(s.mesh, s.id) {
+    const Box3d b = s.mesh.bounds();
+    lo = b.lo.head<2>();
+    nx = std::max(1, int(std::ceil((b.hi.x() - b.lo.x()) / cell)) + 1);
+    ny = std::max(1, int(std::ceil((b.hi.y() - b.lo.y()) / cell)) + 1);
+    buckets.resize(std::size_t(nx) * ny);
+    const auto& V = s.mesh.vertices;
+    for (std::uint32_t fi = 0; fi < s.mesh.faces.size(); ++fi) {
+      const auto& F = s.mesh.faces[fi];
+      Vec2d a = V[F[0]].head<2>().cast<double>(), c = a;
+      for (int k = 1; k < 3; ++k) {
+        a = a.cwiseMin(V[F[k]].head<2>().cast<double>());
+        c = c.cwiseMax(V[F[k]].head<2>().cast<double>());
+      }
+      const int i0 = cell_x(a.x()), i1 = cell_x(c.x()), j0 = cell_y(a.y()), j1 = cell_y(c.y());
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) buckets[std::size_t(i) + std::size_t(nx) * j].push_back(fi);
+    }
+  }
+  int cell_x(double x) const { return std::clamp(int(std::floor((x - lo.x()) / cell)), 0, nx - 1); }
+  int cell_y(double y) const { return std::clamp(int(std::floor((y - lo.y()) / cell)), 0, ny - 1); }
+};
+
+PlacementScene::PlacementScene(const scene::Scene& scene, const scene::CollisionFields* fields)
+    : impl_(std::make_unique<Impl>(scene, fields)) {}
+PlacementScene::~PlacementScene() = default;
+PlacementScene::PlacementScene(PlacementScene&&) noexcept = default;
+PlacementScene& PlacementScene::operator=(PlacementScene&&) noexcept = default;
+
+namespace {
+
+/// x-y points for nanoflann.
+struct Cloud {
+  std::vector<Vec2d> pts;
+  std::size_t kdtree_get_point_count() const { return pts.size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i][int(d)]; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const {
+    return false;
+  }
+};
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>,
+                                                   Cloud, 2, std::uint32_t>;
+
+struct FootSample {
+  Vec2d xy;           ///< object frame
+  double bottom = 0;  ///< object's bottom height there; NaN: not a support sample
+};
+
+/// Footprint samples (rule 3) and the base vertices, object frame.
+struct Footprint {
+  std::vector<FootSample> samples;
+  std::vector<Vec3d> base_vertices;
+};
+
+Footprint make_footprint(const Object& o, const PlacementOptions& opt) {
+  Footprint fp;
+  std::vector<Vec2d> base;
+  for (const auto& v : o.mesh.vertices)
+    if (v.z() <= opt.base_height) {
+      base.emplace_back(v.x(), v.y());
+      fp.base_vertices.push_back(v.cast<double>());
+    }
+  MOGRAS_CHECK(!base.empty(), "object " << o.id << " has no vertex near z = 0");
+  std::vector<Vec2d> hull = detail::hull2d(base);
+  Vec2d c = Vec2d::Zero();
+  for (const auto& p : hull) c += p;
+  c /= double(hull.size());
+  geometry::RayCaster rc(o.mesh, o.id);
+  auto bottom_at = [&](const Vec2d& p) {
+    geometry::Ray r;
+    r.origin = Vec3d(p.x(), p.y(), -1.0);
+    r.direction = Vec3d::UnitZ();
+    const auto h = rc.intersect(r);
+    return h.hit ? h.t - 1.0 : std::numeric_limits<double>::quiet_NaN();
+  };
+  for (const auto& p : hull) {
+    const Vec2d d = p - c;
+    const double len = d.norm();
+    const Vec2d in = len > 1e-4 ? Vec2d(p - 5e-4 * d / len) : p;
+    fp.samples.push_back({p, bottom_at(in)});
+    if (len > 0 && opt.edge_margin > 0)
+      fp.samples.push_back(
+          {p + opt.edge_margin * d / len, std::numeric_limits<double>::quiet_NaN()});
+  }
+  // The base vertices themselves, with their own heights: none of them can sink.
+  for (const auto& v : fp.base_vertices) fp.samples.push_back({v.head<2>(), v.z()});
+  if (hull.size() >= 3) {
+    Box3d b;
+    for (const auto& p : hull) b.extend(Vec3d(p.x(), p.y(), 0));
+    const double s = opt.footprint_spacing;
+    for (double y = b.lo.y() + 0.5 * s; y < b.hi.y(); y += s)
+      for (double x = b.lo.x() + 0.5 * s; x < b.hi.x(); x += s) {
+        const Vec2d p(x, y);
+        bool inside = true;
+        for (std::size_t i = 0; i < hull.size() && inside; ++i)
+          inside = detail::cross2(hull[(i + 1) % hull.size()] - hull[i], p - hull[i]) >= 0;
+        if (inside) fp.samples.push_back({p, bottom_at(p)});
+      }
+  }
+  return fp;
+}
+
+void check_options(const PlacementOptions& o) {
+  auto bad = [](const char* key, double v, const char* want) {
+    throw ConfigError(std::string("placement.") + key + " must be " + want + ", got " +
+                      std::to_string(v));
+  };
+  if (!(o.reach_radius > 0)) bad("reach_radius", o.reach_radius, "> 0");
+  if (!(o.sample_spacing > 0)) bad("sample_spacing", o.sample_spacing, "> 0");
+  if (o.max_samples < 1) bad("max_samples", double(o.max_samples), ">= 1");
+  if (o.max_candidates < 1) bad("max_candidates", o.max_candidates, ">= 1");
+  if (!(o.base_height >= 0)) bad("base_height", o.base_height, ">= 0");
+  if (!(o.footprint_spacing > 0)) bad("footprint_spacing", o.footprint_spacing, "> 0");
+  if (!(o.edge_margin >= 0)) bad("edge_margin", o.edge_margin, ">= 0");
+  if (!(o.ray_start_above > 0)) bad("ray_start_above", o.ray_start_above, "> 0");
+  if (!(o.support_tolerance >= 0)) bad("support_tolerance", o.support_tolerance, ">= 0");
+  if (!(o.clutter_sample_spacing > 0))
+    bad("clutter_sample_spacing", o.clutter_sample_spacing, "> 0");
+  if (!(o.occupancy_ignore >= 0)) bad("occupancy_ignore", o.occupancy_ignore, ">= 0");
+}
+
+Mat3d rot_z(double yaw) {
+  return Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix();
+}
+
+}  // namespace
+
+geometry::TriMesh placed_mesh(const Object& object, const Mat4d& pose) {
+  geometry::TriMesh m = object.mesh;
+  const Mat3d R = pose.topLeftCorner<3, 3>();
+  const Vec3d t = pose.topRightCorner<3, 1>();
+  for (auto& v : m.vertices) v = (R * v.cast<double>() + t).cast<float>();
+  for (auto& n : m.normals) n = (R * n.cast<double>()).cast<float>();
+  return m;
+}
+
+PlacementResult place_object(const PlacementScene& ps, const scene::Receptacle& rec,
+                             const Object& obj, const Vec2d& reach_centre, Rng& rng,
+                             const PlacementOptions& opt) {
+  check_options(opt);
+  const auto& S = ps.impl();
+  const auto& mesh = S.scene->mesh;
+  MOGRAS_CHECK(!rec.faces.empty(), "place_object: receptacle without faces");
+  for (const auto f : rec.faces)
+    MOGRAS_CHECK(f < mesh.faces.size(),
+                 "place_object: receptacle face " << f << " outside the scene " << S.scene->id);
+  PlacementResult res;
+  // 1. Candidate points, area-weighted.
+  std::vector<double> cdf;
+  cdf.reserve(rec.faces.size());
+  double area = 0;
+  for (const auto f : rec.faces) {
+    area += 0.5 * geometry::face_normal_scaled(mesh, f).norm();
+    cdf.push_back(area);
+  }
+  MOGRAS_CHECK(area > 0, "place_object: receptacle of zero area");
+  const auto n_samples = std::size_t(std::clamp(
+      std::ceil(area / (opt.sample_spacing * opt.sample_spacing)), 1.0, double(opt.max_samples)));
+  Cloud cloud;
+  std::vector<double> sample_z;
+  cloud.pts.reserve(n_samples);
+  for (std::size_t s = 0; s < n_samples; ++s) {
+    const double u = rng.uniform() * area;
+    const std::size_t k = std::size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
+    const auto& F = mesh.faces[rec.faces[std::min(k, cdf.size() - 1)]];
+    double a = rng.uniform(), b = rng.uniform();
+    if (a + b > 1) {
+      a = 1 - a;
+      b = 1 - b;
+    }
+    const Vec3d p0 = mesh.vertices[F[0]].cast<double>(), p1 = mesh.vertices[F[1]].cast<double>(),
+                p2 = mesh.vertices[F[2]].cast<double>();
+    const Vec3d p = p0 + a * (p1 - p0) + b * (p2 - p0);
+    cloud.pts.push_back(p.head<2>());
+    sample_z.push_back(p.z());
+  }
+  res.samples = n_samples;
+  // 2. Within reach.
+  KdTree tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  std::vector<std::pair<std::uint32_t, double>> hits;
+  const double q[2] = {reach_centre.x(), reach_centre.y()};
+  tree.radiusSearch(q, opt.reach_radius * opt.reach_radius, hits,
+                    nanoflann::SearchParams(32, 0, false));
+  std::vector<std::size_t> order;
+  order.reserve(hits.size());
+  for (const auto& h : hits) order.push_back(h.first);
+  std::sort(order.begin(), order.end());
+  res.in_reach = order.size();
+  for (std::size_t i = order.size(); i > 1; --i)
+    std::swap(order[i - 1], order[std::size_t(rng.uniform_int(0, std::int64_t(i) - 1))]);
+
+  // 3. Footprint and the object's samples for the occupancy test.
+  const Footprint fp = make_footprint(obj, opt);
+  std::vector<Vec3d> interior;
+  if (opt.use_occupancy && S.fields && !S.fields->occupancy.empty()) {
+    const auto& f = obj.sdf;
+    for (int k = 0; k < f.dims()[2]; k += 4)
+      for (int j = 0; j < f.dims()[1]; j += 4)
+        for (int i = 0; i < f.dims()[0]; i += 4)
+          if (f.at(i, j, k) < 0)
+            interior.push_back(f.origin() + f.voxel_size() * Vec3d(i + 0.5, j + 0.5, k + 0.5));
+    const std::size_t stride = std::max<std::size_t>(1, obj.mesh.num_vertices() / 2000);
+    for (std::size_t v = 0; v < obj.mesh.num_vertices(); v += stride)
+      interior.push_back(obj.mesh.vertices[v].cast<double>());
+  }
+  double r_obj = 0;
+  for (const auto& v : obj.mesh.vertices) r_obj = std::max(r_obj, double(v.head<2>().norm()));
+  const double height = obj.bounds.hi.z();
+  const double z_start = rec.bounds.hi.z() + opt.ray_start_above;
+  const double z_floor = rec.bounds.lo.z() - opt.support_tolerance;
+  auto is_rec = [&](std::uint32_t f) {
+    return std::binary_search(rec.faces.begin(), rec.faces.end(), f);
+  };
+  std::vector<std::uint32_t> stamp(mesh.faces.size(), 0);
+  std::uint32_t cur = 0;
+  std::vector<geometry::Ray> rays(fp.samples.size());
+
+  const int max_tries = int(std::min<std::size_t>(order.size(), std::size_t(opt.max_candidates)));
+  for (int c = 0; c < max_tries; ++c) {
+    const Vec3d p(cloud.pts[order[std::size_t(c)]].x(), cloud.pts[order[std::size_t(c)]].y(),
+                  sample_z[order[std::size_t(c)]]);
+    const double yaw = opt.random_yaw ? rng.uniform(0, 2 * M_PI) : 0.0;
+    ++res.tried;
+    const Mat3d R = rot_z(yaw);
+    const Eigen::Matrix2d R2 = R.topLeftCorner<2, 2>();
+    // 4. Support rays.
+    for (std::size_t s = 0; s < fp.samples.size(); ++s) {
+      const Vec2d w = p.head<2>() + R2 * fp.samples[s].xy;
+      rays[s].origin = Vec3d(w.x(), w.y(), z_start);
+      rays[s].direction = -Vec3d::UnitZ();
+      rays[s].tnear = 0;
+      rays[s].tfar = z_start - z_floor;
+    }
+    const auto hit = S.rays.intersect(std::span<const geometry::Ray>(rays));
+    bool ok = true;
+    double support = -std::numeric_limits<double>::infinity();
+    for (std::size_t s = 0; s < hit.size() && ok; ++s) {
+      if (!hit[s].hit) {
+        ++res.rejected.off_surface;
+        ok = false;
+      } else if (!is_rec(hit[s].face)) {
+        ++res.rejected.on_clutter;
+        ok = false;
+      } else if (!std::isnan(fp.samples[s].bottom)) {
+        support = std::max(support, z_start - hit[s].t - fp.samples[s].bottom);
+      }
+    }
+    if (!ok) continue;
+    if (!std::isfinite(support)) support = p.z();
+    const Vec3d t(p.x(), p.y(), support);
+    // 5. Clutter.
+    if (opt.avoid_clutter) {
+      bool collide = false;
+      const Vec3d blo(p.x() - r_obj, p.y() - r_obj, support),
+          bhi(p.x() + r_obj, p.y() + r_obj, support + height);
+      const Vec3d olo = obj.bounds.lo - Vec3d::Constant(opt.clutter_clearance),
+                  ohi = obj.bounds.hi + Vec3d::Constant(opt.clutter_clearance);
+      ++cur;
+      auto test_point = [&](const Vec3d& w) {
+        if (w.z() < support + opt.support_tolerance) return false;
+        const Vec3d o = R.transpose() * (w - t);
+        if ((o.array() < olo.array()).any() || (o.array() > ohi.array()).any()) return false;
+        return obj.sdf.value(o) < opt.clutter_clearance;
+      };
+      for (int j = S.cell_y(blo.y()); j <= S.cell_y(bhi.y()) && !collide; ++j)
+        for (int i = S.cell_x(blo.x()); i <= S.cell_x(bhi.x()) && !collide; ++i)
+          for (const auto f : S.buckets[std::size_t(i) + std::size_t(S.nx) * j]) {
+            if (stamp[f] == cur) continue;
+            stamp[f] = cur;
+            if (is_rec(f)) continue;
+            const auto& F = mesh.faces[f];
+            const Vec3d a = mesh.vertices[F[0]].cast<double>(),
+                        b = mesh.vertices[F[1]].cast<double>(),
+                        cc = mesh.vertices[F[2]].cast<double>();
+            const Vec3d flo = a.cwiseMin(b).cwiseMin(cc), fhi = a.cwiseMax(b).cwiseMax(cc);
+            if ((fhi.array() < blo.array() - opt.clutter_clearance).any() ||
+                (flo.array() > bhi.array() + opt.clutter_clearance).any())
+              continue;
+            const double longest = std::max({(b - a).norm(), (cc - b).norm(), (a - cc).norm()});
+            const int n = std::clamp(int(std::ceil(longest / opt.clutter_sample_spacing)), 1, 100);
+            for (int u = 0; u <= n && !collide; ++u)
+              for (int v = 0; u + v <= n && !collide; ++v)
+                collide = test_point(a + (double(u) / n) * (b - a) + (double(v) / n) * (cc - a));
+            if (collide) break;
+          }
+      if (collide) {
+        ++res.rejected.collision;
+        continue;
+      }
+      if (!interior.empty()) {
+        bool occ = false;
+        for (const auto& o : interior) {
+          if (o.z() < opt.occupancy_ignore) continue;
+          if (S.fields->occupancy.occupied(Vec3f((R * o + t).cast<float>()))) {
+            occ = true;
+            break;
+          }
+        }
+        if (occ) {
+          ++res.rejected.occupancy;
+          continue;
+        }
+      }
+    }
+    // 6. Accept; measure the gap and penetration at the base vertices.
+    res.placed = true;
+    res.yaw = yaw;
+    res.translation = t;
+    res.support_height = support;
+    res.pose = Mat4d::Identity();
+    res.pose.topLeftCorner<3, 3>() = R;
+    res.pose.topRightCorner<3, 1>() = t;
+    res.reach_distance = (p.head<2>() - reach_centre).norm();
+    std::vector<geometry::Ray> br(fp.base_vertices.size());
+    for (std::size_t k = 0; k < br.size(); ++k) {
+      const Vec3d w = R * fp.base_vertices[k] + t;
+      br[k].origin = w + Vec3d(0, 0, opt.ray_start_above);
+      br[k].direction = -Vec3d::UnitZ();
+      br[k].tfar = 2 * opt.ray_start_above;
+    }
+    const auto bh = S.rays.intersect(std::span<const geometry::Ray>(br));
+    double min_clear = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < bh.size(); ++k)
+      if (bh[k].hit) min_clear = std::min(min_clear, bh[k].t - opt.ray_start_above);
+    if (std::isfinite(min_clear)) {
+      res.gap = std::max(0.0, min_clear);
+      res.penetration = std::max(0.0, -min_clear);
+    }
+    return res;
+  }
+  return res;
+}
+
+}  // namespace mogras::object
