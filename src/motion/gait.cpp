@@ -45,11 +45,6 @@ Mat3d bone_frame(const Vec3d& bone, const Vec3d& forward) {
   return F;
 }
 
-double smoothstep(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * (3.0 - 2.0 * x);
-}
-
 void require(bool ok, const std::string& key, const std::string& expected, double value) {
   if (ok) return;
   std::ostringstream os;
@@ -105,11 +100,20 @@ class Plan {
     const Foot b = footprint(s, k + 1);
     const double u = std::clamp((local - stance) / (T_ - stance), 0.0, 1.0);
     const double lf = o_.lift_fraction;
-    const double g = smoothstep((u - lf) / (1.0 - 2.0 * lf));
+    // Horizontal progress: a cubic with end slopes m such that the foot starts and ends its
+    // travel at about the walking speed (so it neither trails the hip after lift-off nor waits
+    // ahead of it before touch-down); m <= 1 keeps it monotone.
+    const double travel = (b.ankle - a.ankle).head<2>().norm();
+    const double moving = (1.0 - 2.0 * lf) * (T_ - stance);
+    const double m = travel > 1e-9 ? std::clamp(o_.speed * moving / travel, 0.0, 1.0) : 0.0;
+    const double x = std::clamp((u - lf) / (1.0 - 2.0 * lf), 0.0, 1.0);
+    const double g = (2.0 * m - 2.0) * x * x * x + (3.0 - 3.0 * m) * x * x + m * x;
+    // Vertical: clearance (2 s - s^2), s = sin(pi u): twice sin's initial rise, peak at u = 1/2.
+    const double sn = std::sin(kPi * u);
     Foot f;
     f.ankle = a.ankle + g * (b.ankle - a.ankle);
     f.ankle.z() =
-        a.ankle.z() + (b.ankle.z() - a.ankle.z()) * g + o_.foot_clearance * std::sin(kPi * u);
+        a.ankle.z() + (b.ankle.z() - a.ankle.z()) * g + o_.foot_clearance * (2.0 * sn - sn * sn);
     f.yaw = a.yaw + g * (b.yaw - a.yaw);
     f.planted = false;
     return f;

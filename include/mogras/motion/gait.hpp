@@ -20,9 +20,11 @@
 // the heading there. A planted foot is flat and does not move at all: its ankle joint is
 // exactly at the footprint (height: the rest ankle above the rest floor) and its world
 // rotation is Rz(foot heading) * canonical. A swinging foot stays flat, rises
-// (foot_clearance sin(pi u), u the swing fraction), and travels to the next footprint during
-// u in [lift_fraction, 1 - lift_fraction] (smoothstep in position and heading), so the sole
-// leaves and meets the floor vertically.
+// foot_clearance (2 s - s^2), s = sin(pi u) (u the swing fraction), and travels to the next
+// footprint during u in [lift_fraction, 1 - lift_fraction] (position and heading along a
+// cubic whose end slopes make the foot start and end its travel at about the walking speed,
+// so it neither trails the hip after lift-off nor waits ahead of it), so the sole leaves and
+// meets the floor vertically.
 //
 // Legs: analytic two-bone IK (hip-knee-ankle, bone lengths of the rest skeleton) with the knee
 // in the plane through the hip-ankle line and the foot's forward direction; the hip and shin
@@ -64,7 +66,7 @@ struct GaitOptions {
   double phase = 0.0;               ///< gait phase at t = 0, fraction of a stride in [0, 1)
   double duty_factor = 0.6;         ///< fraction of a stride a foot is planted (0.5 .. 0.8)
   double foot_clearance = 0.06;     ///< m, peak lift of a swinging foot
-  double lift_fraction = 0.1;       ///< of the swing spent lifting / setting down vertically
+  double lift_fraction = 0.05;      ///< of the swing spent lifting / setting down vertically
   double step_width = 0.0;          ///< m, lateral ankle separation; 0 = the rest ankles'
   double bob_fraction = 0.6;        ///< of the rigid-leg pelvis arc kept (0: level pelvis)
   double sway_amplitude = 0.02;     ///< m, pelvis lateral sway

@@ -136,6 +136,7 @@ TEST(Gait, PlantedAnklesAreAtTheirFootprintsInTheForwardModel) {
   const Clip clip = make_walk(fixture().model, o, &info);
   ASSERT_EQ(info.planted.size(), static_cast<std::size_t>(clip.num_frames()));
   int planted = 0;
+  double max_knee = 0;  // flexion of a planted leg
   std::vector<Vec3d> prev;
   for (int f = 0; f < clip.num_frames(); ++f) {
     const auto J = body::pose_joints(fixture().model, frame_pose(clip, f));
@@ -147,6 +148,8 @@ TEST(Gait, PlantedAnklesAreAtTheirFootprintsInTheForwardModel) {
       const int hip = s == 0 ? body::kLeftHip : body::kRightHip;
       if (info.planted[fi][static_cast<std::size_t>(s)]) {
         ++planted;
+        max_knee =
+            std::max(max_knee, clip.frames[fi].body[static_cast<std::size_t>(knee - 1)].norm());
         EXPECT_LT((J[ankle] - info.ankle_target[fi][static_cast<std::size_t>(s)]).norm(), 1e-9);
       }
       // The knee bends forward: ahead of the hip-ankle line along the body's facing.
@@ -164,6 +167,8 @@ TEST(Gait, PlantedAnklesAreAtTheirFootprintsInTheForwardModel) {
     prev = J;
   }
   EXPECT_GT(planted, clip.num_frames());  // double support
+  std::printf("largest knee flexion of a planted leg: %.1f deg\n", max_knee * 180 / kPi);
+  EXPECT_LT(max_knee, 0.9);
 }
 
 TEST(Gait, PelvisSpeedAndStepLengthMatchTheOptions) {
@@ -326,5 +331,4 @@ TEST(Gait, BadOptionsAreRefused) {
   o = {};
   o.turn_rate = std::nan("");
   expect_config_error(o, "turn_rate");
-  (void)kPi;
 }
