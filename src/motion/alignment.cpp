@@ -334,6 +334,25 @@ PreparedClip prepare_clip(const body::BodyModel& model, const body::VertexGroups
 // ---------------------------------------------------------------------------------------------
 // Per scene.
 
+std::vector<EndPosition> grid_end_positions(const ReceptacleFootprint& fp, double spacing,
+                                            double min_reach, double max_reach) {
+  std::vector<EndPosition> out;
+  if (fp.triangles.empty()) return out;
+  const double s = spacing;
+  const double lox = fp.bounds.lo.x() - max_reach, hix = fp.bounds.hi.x() + max_reach;
+  const double loy = fp.bounds.lo.y() - max_reach, hiy = fp.bounds.hi.y() + max_reach;
+  const auto i0 = std::llround(std::ceil(lox / s)), i1 = std::llround(std::floor(hix / s));
+  const auto j0 = std::llround(std::ceil(loy / s)), j1 = std::llround(std::floor(hiy / s));
+  for (auto j = j0; j <= j1; ++j)
+    for (auto i = i0; i <= i1; ++i) {
+      EndPosition e;
+      e.end = Vec2d(double(i) * s, double(j) * s);
+      e.reach = fp.nearest(e.end, e.target);
+      if (e.reach >= min_reach - 1e-9 && e.reach <= max_reach + 1e-9) out.push_back(e);
+    }
+  return out;
+}
+
 AlignmentScene prepare_scene(const scene::Scene& scene, const scene::CollisionFields& fields,
                              std::span<const scene::Receptacle> receptacles,
                              const AlignmentOptions& options) {
@@ -348,6 +367,12 @@ AlignmentScene prepare_scene(const scene::Scene& scene, const scene::CollisionFi
   s.fields = &fields;
   s.free_space = build_free_space_map(scene, fields, options.free_space);
   for (const auto& r : receptacles) s.footprints.push_back(make_footprint(scene, r));
+  s.end_grid_spacing = options.grid_spacing;
+  s.end_min_reach = options.min_reach;
+  s.end_max_reach = options.max_reach;
+  for (const auto& fp : s.footprints)
+    s.end_positions.push_back(
+        grid_end_positions(fp, options.grid_spacing, options.min_reach, options.max_reach));
   return s;
 }
 
@@ -367,12 +392,12 @@ Mat4d candidate_transform(const PreparedClip& clip, double yaw, const Vec2d& end
   return T;
 }
 
-CandidateCheck check_candidate(const AlignmentScene& scene, int receptacle,
-                               const PreparedClip& clip, double yaw, const Vec2d& end_xy,
-                               const AlignmentOptions& opt, bool full) {
-  MOGRAS_CHECK(receptacle >= 0 && receptacle < int(scene.footprints.size()),
-               "alignment: receptacle index out of range");
-  MOGRAS_CHECK(scene.fields != nullptr, "alignment: scene not prepared");
+namespace {
+
+// The check with the footprint distance and target of end_xy already known.
+CandidateCheck check_impl(const AlignmentScene& scene, const PreparedClip& clip, double yaw,
+                          const Vec2d& end_xy, double reach, const Vec3d& target,
+                          const AlignmentOptions& opt, bool full) {
   CandidateCheck r;
   AlignmentDiagnostics& dg = r.diagnostics;
   bool failed = false;
@@ -386,7 +411,8 @@ CandidateCheck check_candidate(const AlignmentScene& scene, int receptacle,
   const Xf xf(clip, yaw, end_xy);
 
   // Stage 0: reach and facing.
-  r.reach = scene.footprints[std::size_t(receptacle)].nearest(end_xy, r.target);
+  r.reach = reach;
+  r.target = target;
   if (r.reach < opt.min_reach - 1e-9 || r.reach > opt.max_reach + 1e-9) {
     fail(Rejection::reach, 0);
     if (!full) return r;
@@ -501,6 +527,19 @@ CandidateCheck check_candidate(const AlignmentScene& scene, int receptacle,
   return r;
 }
 
+}  // namespace
+
+CandidateCheck check_candidate(const AlignmentScene& scene, int receptacle,
+                               const PreparedClip& clip, double yaw, const Vec2d& end_xy,
+                               const AlignmentOptions& opt, bool full) {
+  MOGRAS_CHECK(receptacle >= 0 && receptacle < int(scene.footprints.size()),
+               "alignment: receptacle index out of range");
+  MOGRAS_CHECK(scene.fields != nullptr, "alignment: scene not prepared");
+  Vec3d target;
+  const double reach = scene.footprints[std::size_t(receptacle)].nearest(end_xy, target);
+  return check_impl(scene, clip, yaw, end_xy, reach, target, opt, full);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Search.
 
@@ -508,6 +547,8 @@ namespace {
 
 struct Candidate {
   Vec2d end = Vec2d::Zero();
+  Vec3d target = Vec3d::Zero();
+  double reach = 0;
   double offset = 0;  ///< heading offset from the exact facing heading
   double yaw = 0;
   bool refined = false;
@@ -578,16 +619,22 @@ PairAlignment align_clip(const AlignmentScene& scene, int receptacle, const Prep
 
   const double s = opt.grid_spacing, a = opt.heading_step;
   const int K = static_cast<int>(std::floor(opt.max_facing_error / a + 1e-9));
-  auto make = [&](const Vec2d& p, double offset, bool refined, Candidate& c) {
-    Vec3d q;
-    const double d = fp.nearest(p, q);
-    if (d < opt.min_reach - 1e-9 || d > opt.max_reach + 1e-9) return false;
-    const Vec2d dir = q.head<2>() - p;
+  auto make_at = [&](const EndPosition& e, double offset, bool refined, Candidate& c) {
+    const Vec2d dir = e.target.head<2>() - e.end;
     const double phi = dir.norm() > 1e-12 ? std::atan2(dir.y(), dir.x()) : 0.0;
-    c.end = p;
+    c.end = e.end;
+    c.target = e.target;
+    c.reach = e.reach;
     c.offset = offset;
     c.yaw = wrap_angle(phi + offset - clip.end_heading);
     c.refined = refined;
+  };
+  auto make = [&](const Vec2d& p, double offset, bool refined, Candidate& c) {
+    EndPosition e;
+    e.end = p;
+    e.reach = fp.nearest(p, e.target);
+    if (e.reach < opt.min_reach - 1e-9 || e.reach > opt.max_reach + 1e-9) return false;
+    make_at(e, offset, refined, c);
     return true;
   };
   auto key_of = [&](const Vec2d& p, double offset) {
@@ -598,16 +645,18 @@ PairAlignment align_clip(const AlignmentScene& scene, int receptacle, const Prep
   // Coarse candidates on the world grid.
   std::vector<Candidate> coarse;
   {
-    const double lox = fp.bounds.lo.x() - opt.max_reach, hix = fp.bounds.hi.x() + opt.max_reach;
-    const double loy = fp.bounds.lo.y() - opt.max_reach, hiy = fp.bounds.hi.y() + opt.max_reach;
-    const auto i0 = std::llround(std::ceil(lox / s)), i1 = std::llround(std::floor(hix / s));
-    const auto j0 = std::llround(std::ceil(loy / s)), j1 = std::llround(std::floor(hiy / s));
-    for (auto j = j0; j <= j1; ++j)
-      for (auto i = i0; i <= i1; ++i)
-        for (int k = -K; k <= K; ++k) {
-          Candidate c;
-          if (make(Vec2d(double(i) * s, double(j) * s), k * a, false, c)) coarse.push_back(c);
-        }
+    const bool cached = receptacle < int(scene.end_positions.size()) &&
+                        scene.end_grid_spacing == s && scene.end_min_reach == opt.min_reach &&
+                        scene.end_max_reach == opt.max_reach;
+    const std::vector<EndPosition> ends =
+        cached ? std::vector<EndPosition>()
+               : grid_end_positions(fp, s, opt.min_reach, opt.max_reach);
+    for (const EndPosition& e : cached ? scene.end_positions[std::size_t(receptacle)] : ends)
+      for (int k = -K; k <= K; ++k) {
+        Candidate c;
+        make_at(e, k * a, false, c);
+        coarse.push_back(c);
+      }
     Rng rng(
         {opt.seed, scene.key, static_cast<std::uint64_t>(receptacle), hash_string(clip.clip.id)});
     for (std::size_t n = coarse.size(); n > 1; --n)
@@ -631,9 +680,10 @@ PairAlignment align_clip(const AlignmentScene& scene, int receptacle, const Prep
       res.assign(e - b, CandidateCheck{});
       const std::ptrdiff_t n = std::ptrdiff_t(e - b);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (n > 1 && nt > 1)
-      for (std::ptrdiff_t k = 0; k < n; ++k)
-        res[std::size_t(k)] = check_candidate(scene, receptacle, clip, list[b + std::size_t(k)].yaw,
-                                              list[b + std::size_t(k)].end, opt, false);
+      for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const Candidate& c = list[b + std::size_t(k)];
+        res[std::size_t(k)] = check_impl(scene, clip, c.yaw, c.end, c.reach, c.target, opt, false);
+      }
       for (std::size_t k = b; k < e && int(pool.size()) < opt.pool_size; ++k) {
         const CandidateCheck& r = res[k - b];
         ++st.evaluated;

@@ -156,6 +156,18 @@ struct PreparedClip {
 PreparedClip prepare_clip(const body::BodyModel& model, const body::VertexGroups& groups,
                           const Clip& clip, int index, const AlignmentOptions& options = {});
 
+/// A candidate end position of the pelvis with its footprint distance and target point.
+struct EndPosition {
+  Vec2d end = Vec2d::Zero();
+  Vec3d target = Vec3d::Zero();
+  double reach = 0;
+};
+
+/// The coarse end positions of a receptacle: points (i spacing, j spacing) of the world grid
+/// with min_reach <= reach <= max_reach, j-major then i. Clip-independent.
+std::vector<EndPosition> grid_end_positions(const ReceptacleFootprint& footprint, double spacing,
+                                            double min_reach, double max_reach);
+
 /// What the alignment needs of a scene, built once per scene.
 struct AlignmentScene {
   std::string id;
@@ -163,6 +175,10 @@ struct AlignmentScene {
   const scene::CollisionFields* fields = nullptr;
   FreeSpaceMap free_space;
   std::vector<ReceptacleFootprint> footprints;  ///< per receptacle
+  /// grid_end_positions per receptacle for these parameters (align_clip recomputes them when
+  /// called with other grid_spacing / reach options).
+  std::vector<std::vector<EndPosition>> end_positions;
+  double end_grid_spacing = 0, end_min_reach = 0, end_max_reach = 0;
 };
 
 /// Throws mogras::Error when the fields have no signed distance field (penetration depths need
