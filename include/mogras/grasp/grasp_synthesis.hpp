@@ -1,0 +1,188 @@
+#pragma once
+// Multi-start grasp synthesis with scene-aware selection and a contact consistency check
+// (METHOD.md step 6; docs/grasp-synthesis.md). World frame: +Z up, floor at z = 0, metres.
+//
+// Starts (grasp_starts): approach directions x postures, all from the given start pose (the
+// walk's last frame):
+// - approaches: the horizontal direction a0 from the start root (pelvis) to the object centre,
+//   rotated about +Z by each of approach_offsets (default 0, -30, +30 deg); plus a top-down
+//   approach (-Z) when the object is low (its top below top_down_max_top) or flat (height <
+//   top_down_flatness x its grasp width).
+// - postures: stand (the start pose), lean (spine flexed forward by lean_spine, split over
+//   spine1..3, with the pelvis pitched forward by lean_pelvis and the hips extended by the
+//   same amount, so the legs stay put), crouch (hips flexed by crouch_hip, knees by
+//   crouch_knee, ankles by crouch_hip - crouch_knee so the feet stay flat, spine forward by
+//   crouch_spine) - crouch only when the object centre is below crouch_max_height, lean only
+//   below lean_max_height. Every posture is re-grounded: transl.z moves the lowest sole vertex
+//   to z = 0. Each start's pose prior is its own posture; the root target is the start's
+//   transl. Order: postures outer (stand, lean, crouch), approaches inner (offsets in order,
+//   then top-down); candidate ids follow that order.
+// Hand-scene rows: the scene residuals (kBodyScene) use GraspBody::collision_vertices, a
+// subset spread over the body by area that holds few hand vertices, so fingers sink into a
+// table top between the samples. synthesize_grasp therefore solves with a copy of the body
+// whose collision list also holds hand_scene_samples right-hand vertices (with_hand_samples:
+// farthest-point sampling over the rest hand, starting from its lowest-index vertex).
+// Floor snap: after each solve, the body is lifted (transl.z) so that its lowest foot vertex
+// (feet_lower_legs) is at z = 0 when it lies below by at most floor_snap_max (the sole rows
+// settle a hinge width below the floor); the hand re-solve then closes any contact gap.
+// Solve: every start as a GraspProblem (grasp_problem.hpp), one batch: solve_grasps (two LM
+// stages: pre-grasp, then the full weights) with backend lm, or solve_batch (one stage) with
+// backend tao.
+// Hard limits (check_hard_limits, from eval::grasp_metrics of the full posed body):
+//   scene penetration  > max_scene_penetration (fraction of vertices in occupied voxels)
+//   floor penetration  > max_floor_penetration (fraction of foot vertices below z = 0)
+//   feet height        > max_feet_height (the worse foot's lowest sole vertex, |z|)
+//   hand contact       < min_fingertips fingertips, or no palm when require_palm (5 mm)
+//   hand-object depth  > max_hand_depth (deepest right-hand vertex inside the object)
+// Contact consistency (FLEX-style, contact_check): a candidate that passes the scene, floor
+// and feet limits but has a template contact (fingertip of the template's finger set, or the
+// palm for templates with the palm) farther than contact_gap from the surface is re-solved
+// with the right wrist and right-hand joints free only (body fixed, same residuals), then
+// re-checked; the re-solved pose replaces the candidate's when it violates no more limits
+// than before.
+// Selection: among candidates meeting every limit, the lowest final cost (ties: lower id);
+// success = such a candidate exists. Otherwise the candidate with the fewest violated limits
+// (then lowest cost) is returned with success = false.
+// Determinism: the result does not depend on the thread count (per-candidate work is
+// independent and written to fixed slots).
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mogras/eval/grasp_metrics.hpp"
+#include "mogras/geometry/distance_field.hpp"
+#include "mogras/geometry/voxel_grid.hpp"
+#include "mogras/grasp/grasp_problem.hpp"
+#include "mogras/grasp/solver_backend.hpp"
+
+namespace mogras::grasp {
+
+enum class Posture { kStand, kLean, kCrouch };
+std::string_view to_string(Posture p);
+
+struct StartKind {
+  Posture posture = Posture::kStand;
+  bool top_down = false;
+  double yaw_offset = 0.0;  ///< rad about +Z from the horizontal approach (not top-down)
+  /// e.g. "stand/+30" or "crouch/top".
+  std::string name() const;
+};
+
+/// The scene as the grasp sees it (either may be null: no scene rows / no scene metric).
+struct SceneFieldsView {
+  const geometry::DistanceField* sdf = nullptr;    ///< world frame
+  const geometry::VoxelGrid* occupancy = nullptr;  ///< column-filled occupancy
+};
+
+struct HardLimits {
+  double max_scene_penetration = 0.01;  ///< fraction of body vertices
+  double max_floor_penetration = 1e-4;  ///< fraction of foot vertices
+  double max_feet_height = 0.02;        ///< m
+  int min_fingertips = 3;               ///< within metrics.contact_distance
+  bool require_palm = true;
+  double max_hand_depth = 0.002;  ///< m, deepest hand vertex
+};
+
+struct SynthesisOptions {
+  GraspOptions grasp;            ///< weights and margins of every problem
+  GraspSolveOptions solve;       ///< LM stages (backend lm)
+  SolverOptions solver;          ///< backend switch; tao settings (backend tao)
+  TemplateChoiceOptions choice;  ///< grasp template by object width
+  // Starts.
+  std::vector<double> approach_offsets = {0.0, -0.5235987755982988, 0.5235987755982988};
+  bool top_down = true;
+  double top_down_max_top = 0.6;   ///< m: objects whose top is lower get a top-down start
+  double top_down_flatness = 0.5;  ///< height / width below this: flat, top-down start
+  bool lean = true, crouch = true;
+  double lean_max_height = 1.2;                                     ///< m, object centre
+  double crouch_max_height = 0.75;                                  ///< m, object centre
+  double lean_spine = 0.45, lean_pelvis = 0.2;                      ///< rad
+  double crouch_hip = 1.0, crouch_knee = 1.35, crouch_spine = 0.3;  ///< rad
+  int hand_scene_samples = 200;   ///< right-hand vertices added to the scene rows (0: none)
+  double floor_snap_max = 0.005;  ///< m
+  // Selection and contact check.
+  HardLimits limits;
+  bool contact_check = true;
+  double contact_gap = 0.005;  ///< m
+  int hand_iterations = 40;    ///< LM iterations of the hand re-solve
+  eval::MetricOptions metrics;
+  int threads = 0;  ///< OpenMP threads for the batch (0: OpenMP's default)
+};
+
+/// Hard-limit values of a candidate and the violations.
+struct LimitCheck {
+  double scene_penetration = 0.0, floor_penetration = 0.0, feet_height = 0.0;
+  double hand_depth = 0.0;
+  int fingertips = 0;
+  bool palm = false;
+  int violations = 0;
+  std::string reason;  ///< "" when every limit holds; else the violations joined by "; "
+};
+LimitCheck check_hard_limits(const eval::GraspMetrics& metrics, const HardLimits& limits);
+
+struct CandidateDiagnostics {
+  StartKind start;
+  GraspKind kind = GraspKind::kPower;
+  int iterations = 0;  ///< both LM stages (+ the hand re-solve)
+  double initial_cost = 0.0, cost = 0.0;
+  std::array<double, kNumBlocks> block_costs{};
+  LimitCheck limits;
+  bool contact_resolved = false;             ///< the hand re-solve ran
+  bool contact_adopted = false;              ///< and its pose was kept
+  double gap_before = 0.0, gap_after = 0.0;  ///< largest template contact gap, m
+  bool accepted = false;
+  double seconds = 0.0;  ///< solve + metrics (+ re-solve) of this candidate
+  body::FullPose pose;
+};
+
+struct GraspResult {
+  bool success = false;
+  int chosen = -1;  ///< index into candidates
+  body::FullPose pose;
+  GraspKind kind = GraspKind::kPower;
+  eval::GraspMetrics metrics;                   ///< of the chosen pose
+  std::vector<std::uint32_t> contact_vertices;  ///< metrics.object_contact of the chosen pose
+  std::vector<CandidateDiagnostics> candidates;
+  double seconds = 0.0;
+};
+
+/// The starts for an object (rules above); `root` = the start pose's posed pelvis.
+std::vector<StartKind> grasp_starts(const GraspObject& object, const SynthesisOptions& options);
+
+/// The start pose in a posture (rules above).
+body::FullPose posture_pose(const GraspBody& body, const body::FullPose& start, Posture posture,
+                            const SynthesisOptions& options = {});
+
+/// A copy of `body` whose collision_vertices also hold `samples` right-hand vertices
+/// (farthest-point sampling at rest; sorted, unique).
+GraspBody with_hand_samples(const GraspBody& body, int samples);
+
+/// The whole synthesis. The start pose must have 55 rotations; object.sdf must be set.
+GraspResult synthesize_grasp(const GraspBody& body, const body::FullPose& start,
+                             const GraspObject& object, const SceneFieldsView& scene,
+                             const SynthesisOptions& options = {});
+
+/// Problem with only the right wrist and right-hand joints of `inner` free (the others fixed
+/// at inner's start): the contact re-solve. `inner` must outlive it.
+class HandOnlyProblem : public LeastSquaresProblem {
+ public:
+  explicit HandOnlyProblem(GraspProblem& inner);
+  int num_parameters() const override { return int(columns_.size()); }
+  int num_residuals() const override { return inner_->num_residuals(); }
+  Eigen::VectorXd initial_point() const override;
+  void bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const override;
+  void evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& residuals,
+                JacobianRows* jacobian) override;
+  /// The inner problem's free values for hand values x.
+  Eigen::VectorXd inner_point(const Eigen::VectorXd& x) const;
+
+ private:
+  GraspProblem* inner_;
+  std::vector<int> columns_;   ///< inner column of each hand parameter
+  std::vector<int> local_of_;  ///< inner column -> hand parameter or -1
+  Eigen::VectorXd x0_, full_;
+  JacobianRows inner_jac_;
+};
+
+}  // namespace mogras::grasp

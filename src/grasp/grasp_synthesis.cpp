@@ -1,0 +1,423 @@
+#include "mogras/grasp/grasp_synthesis.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <limits>
+
+#include "mogras/body/joint_limits.hpp"
+#include "mogras/body/rotation.hpp"
+#include "mogras/core/error.hpp"
+#include "mogras/core/timer.hpp"
+
+namespace mogras::grasp {
+
+using body::FullPose;
+
+std::string_view to_string(Posture p) {
+  switch (p) {
+    case Posture::kStand:
+      return "stand";
+    case Posture::kLean:
+      return "lean";
+    case Posture::kCrouch:
+      return "crouch";
+  }
+  return "?";
+}
+
+std::string StartKind::name() const {
+  std::string s(to_string(posture));
+  if (top_down) return s + "/top";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "/%+.0f", yaw_offset * 180.0 / M_PI);
+  return s + buf;
+}
+
+std::vector<StartKind> grasp_starts(const GraspObject& object, const SynthesisOptions& options) {
+  const double centre_z = object.centre.z();
+  const Vec3d size = object.bounds.size();
+  const bool low = object.bounds.hi.z() < options.top_down_max_top;
+  const bool flat = size.z() < options.top_down_flatness * grasp_width(object.bounds);
+  std::vector<Posture> postures = {Posture::kStand};
+  if (options.lean && centre_z < options.lean_max_height) postures.push_back(Posture::kLean);
+  if (options.crouch && centre_z < options.crouch_max_height) postures.push_back(Posture::kCrouch);
+  std::vector<StartKind> out;
+  for (Posture p : postures) {
+    for (double offset : options.approach_offsets) out.push_back({p, false, offset});
+    if (options.top_down && (low || flat)) out.push_back({p, true, 0.0});
+  }
+  return out;
+}
+
+namespace {
+
+// theta_j <- theta_j composed with a rotation about the joint's local X (the body's left
+// axis in the canonical frame: positive rotates +Y toward +Z, i.e. flexes the trunk forward).
+void add_pitch(FullPose& p, int joint, double angle) {
+  p.rotations[joint] = body::compose(p.rotations[joint], Vec3d(angle, 0, 0));
+}
+
+void reground(const GraspBody& gb, FullPose& p) {
+  body::Kinematics kin;
+  body::forward_kinematics(*gb.model, gb.shaped, p, kin);
+  body::VertexList soles = gb.groups.soles[0];
+  soles.insert(soles.end(), gb.groups.soles[1].begin(), gb.groups.soles[1].end());
+  body::RowMatX3d v;
+  body::pose_vertices(*gb.model, gb.shaped, kin, soles, v);
+  p.transl.z() -= v.col(2).minCoeff();
+}
+
+}  // namespace
+
+FullPose posture_pose(const GraspBody& gb, const FullPose& start, Posture posture,
+                      const SynthesisOptions& o) {
+  MOGRAS_CHECK(start.rotations.size() == std::size_t(body::kNumJoints),
+               "posture_pose: the start pose must have 55 rotations");
+  FullPose p = start;
+  if (posture == Posture::kStand) return p;
+  if (posture == Posture::kLean) {
+    add_pitch(p, body::kPelvis, o.lean_pelvis);
+    add_pitch(p, body::kLeftHip, -o.lean_pelvis);
+    add_pitch(p, body::kRightHip, -o.lean_pelvis);
+    for (int j : {body::kSpine1, body::kSpine2, body::kSpine3}) add_pitch(p, j, o.lean_spine / 3);
+  } else {
+    for (int side = 0; side < 2; ++side) {
+      add_pitch(p, side ? body::kRightHip : body::kLeftHip, -o.crouch_hip);
+      add_pitch(p, side ? body::kRightKnee : body::kLeftKnee, o.crouch_knee);
+      add_pitch(p, side ? body::kRightAnkle : body::kLeftAnkle, o.crouch_hip - o.crouch_knee);
+    }
+    for (int j : {body::kSpine1, body::kSpine2, body::kSpine3}) add_pitch(p, j, o.crouch_spine / 3);
+  }
+  p = body::clamp_to_limits(p);
+  reground(gb, p);
+  return p;
+}
+
+LimitCheck check_hard_limits(const eval::GraspMetrics& m, const HardLimits& l) {
+  LimitCheck c;
+  c.scene_penetration = m.scene_penetration;
+  c.floor_penetration = m.floor_penetration;
+  c.feet_height = m.feet_height;
+  c.hand_depth = m.hand_max_depth;
+  c.fingertips = m.fingertips_in_contact;
+  c.palm = m.palm_contact;
+  char buf[96];
+  auto fail = [&](const char* text) {
+    if (!c.reason.empty()) c.reason += "; ";
+    c.reason += text;
+    ++c.violations;
+  };
+  if (c.scene_penetration > l.max_scene_penetration) {
+    std::snprintf(buf, sizeof buf, "scene penetration %.2f%% > %.2f%%", 100 * c.scene_penetration,
+                  100 * l.max_scene_penetration);
+    fail(buf);
+  }
+  if (c.floor_penetration > l.max_floor_penetration) {
+    std::snprintf(buf, sizeof buf, "floor penetration %.3f%% > %.3f%%", 100 * c.floor_penetration,
+                  100 * l.max_floor_penetration);
+    fail(buf);
+  }
+  if (c.feet_height > l.max_feet_height) {
+    std::snprintf(buf, sizeof buf, "feet %.1f mm from the floor > %.1f mm", 1e3 * c.feet_height,
+                  1e3 * l.max_feet_height);
+    fail(buf);
+  }
+  if (c.fingertips < l.min_fingertips || (l.require_palm && !c.palm)) {
+    std::snprintf(buf, sizeof buf, "hand not in contact (%d fingertips%s)", c.fingertips,
+                  c.palm ? " + palm" : ", no palm");
+    fail(buf);
+  }
+  if (c.hand_depth > l.max_hand_depth) {
+    std::snprintf(buf, sizeof buf, "hand %.2f mm inside the object > %.2f mm", 1e3 * c.hand_depth,
+                  1e3 * l.max_hand_depth);
+    fail(buf);
+  }
+  return c;
+}
+
+GraspBody with_hand_samples(const GraspBody& gb, int samples) {
+  GraspBody out = gb;
+  const body::VertexList& hand = gb.hand_vertices;
+  if (samples <= 0 || hand.empty()) return out;
+  const int k = std::min<int>(samples, int(hand.size()));
+  std::vector<double> d(hand.size(), std::numeric_limits<double>::infinity());
+  std::size_t next = 0;
+  for (int s = 0; s < k; ++s) {
+    const std::uint32_t v = hand[next];
+    out.collision_vertices.push_back(v);
+    const Vec3d p = gb.shaped.vertices.row(v).transpose();
+    std::size_t far = 0;
+    for (std::size_t i = 0; i < hand.size(); ++i) {
+      d[i] = std::min(d[i], (Vec3d(gb.shaped.vertices.row(hand[i]).transpose()) - p).squaredNorm());
+      if (d[i] > d[far]) far = i;
+    }
+    next = far;
+  }
+  std::sort(out.collision_vertices.begin(), out.collision_vertices.end());
+  out.collision_vertices.erase(
+      std::unique(out.collision_vertices.begin(), out.collision_vertices.end()),
+      out.collision_vertices.end());
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hand-only problem.
+
+HandOnlyProblem::HandOnlyProblem(GraspProblem& inner) : inner_(&inner) {
+  const PoseParameters& params = inner.parameters();
+  local_of_.assign(params.size(), -1);
+  std::vector<int> joints = {body::kRightWrist};
+  for (int j = body::kRightHandJoints.begin; j < body::kRightHandJoints.end; ++j)
+    joints.push_back(j);
+  for (int j : joints)
+    for (int a = 0; a < 3; ++a) {
+      const int col = params.rotation_column(j, a);
+      MOGRAS_CHECK(col >= 0, "HandOnlyProblem: a right-hand joint is not free in the problem");
+      columns_.push_back(col);
+    }
+  std::sort(columns_.begin(), columns_.end());
+  for (std::size_t k = 0; k < columns_.size(); ++k) local_of_[columns_[k]] = int(k);
+  x0_ = inner.initial_point();
+  full_ = x0_;
+}
+
+Eigen::VectorXd HandOnlyProblem::initial_point() const {
+  Eigen::VectorXd x(columns_.size());
+  for (std::size_t k = 0; k < columns_.size(); ++k) x[k] = x0_[columns_[k]];
+  return x;
+}
+
+void HandOnlyProblem::bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+  Eigen::VectorXd lo, hi;
+  inner_->bounds(lo, hi);
+  lower.resize(columns_.size());
+  upper.resize(columns_.size());
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    lower[k] = lo[columns_[k]];
+    upper[k] = hi[columns_[k]];
+  }
+}
+
+Eigen::VectorXd HandOnlyProblem::inner_point(const Eigen::VectorXd& x) const {
+  Eigen::VectorXd full = x0_;
+  for (std::size_t k = 0; k < columns_.size(); ++k) full[columns_[k]] = x[k];
+  return full;
+}
+
+void HandOnlyProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& residuals,
+                               JacobianRows* jacobian) {
+  for (std::size_t k = 0; k < columns_.size(); ++k) full_[columns_[k]] = x[k];
+  inner_->evaluate(full_, residuals, jacobian ? &inner_jac_ : nullptr);
+  if (!jacobian) return;
+  jacobian->begin(num_parameters());
+  for (int r = 0; r < inner_jac_.num_rows(); ++r) {
+    for (int e = inner_jac_.offsets[r]; e < inner_jac_.offsets[r + 1]; ++e) {
+      const int local = local_of_[inner_jac_.cols[e]];
+      if (local >= 0) jacobian->add(local, inner_jac_.values[e]);
+    }
+    jacobian->end_row();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+struct Evaluated {
+  eval::GraspMetrics metrics;
+  LimitCheck limits;
+  double gap = 0.0;  // largest template contact gap (0 if all within)
+};
+
+Evaluated evaluate_pose(const GraspBody& gb, const FullPose& pose, const GraspTemplate& tmpl,
+                        const eval::PlacedObject& placed, const SceneFieldsView& scene,
+                        const SynthesisOptions& o) {
+  body::Kinematics kin;
+  body::forward_kinematics(*gb.model, gb.shaped, pose, kin);
+  body::RowMatX3d v;
+  body::pose_vertices(*gb.model, gb.shaped, kin, v);
+  Evaluated e;
+  e.metrics = eval::grasp_metrics(v, gb.groups, placed, scene.occupancy, o.metrics);
+  e.limits = check_hard_limits(e.metrics, o.limits);
+  for (int f = 0; f < 5; ++f)
+    if (tmpl.fingers[f]) e.gap = std::max(e.gap, e.metrics.fingertip_distance[f]);
+  if (tmpl.palm) e.gap = std::max(e.gap, e.metrics.palm_distance);
+  return e;
+}
+
+// Lifts the body so that its lowest foot vertex is at z = 0 when it is below by at most
+// max_lift.
+void floor_snap(const GraspBody& gb, FullPose& pose, double max_lift) {
+  if (max_lift <= 0) return;
+  body::VertexList feet = gb.groups.feet_lower_legs[0];
+  feet.insert(feet.end(), gb.groups.feet_lower_legs[1].begin(), gb.groups.feet_lower_legs[1].end());
+  body::Kinematics kin;
+  body::forward_kinematics(*gb.model, gb.shaped, pose, kin);
+  body::RowMatX3d v;
+  body::pose_vertices(*gb.model, gb.shaped, kin, feet, v);
+  const double lowest = v.col(2).minCoeff();
+  if (lowest < 0.0 && lowest >= -max_lift) pose.transl.z() += -lowest + 1e-6;
+}
+
+bool body_limits_hold(const LimitCheck& c, const HardLimits& l) {
+  return c.scene_penetration <= l.max_scene_penetration &&
+         c.floor_penetration <= l.max_floor_penetration && c.feet_height <= l.max_feet_height;
+}
+
+template <typename F>
+void parallel_for(int count, int threads, F&& f) {
+  std::vector<std::exception_ptr> errors(count);
+  const int n = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(n)
+  for (int i = 0; i < count; ++i) {
+    try {
+      f(i);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+}  // namespace
+
+GraspResult synthesize_grasp(const GraspBody& body_in, const FullPose& start,
+                             const GraspObject& object, const SceneFieldsView& scene,
+                             const SynthesisOptions& o) {
+  Stopwatch total;
+  MOGRAS_CHECK(body_in.model != nullptr, "synthesize_grasp: GraspBody without a model");
+  MOGRAS_CHECK(object.sdf != nullptr && !object.sdf->empty(),
+               "synthesize_grasp: the object has no distance field");
+  MOGRAS_CHECK(start.rotations.size() == std::size_t(body::kNumJoints),
+               "synthesize_grasp: the start pose must have 55 rotations");
+  GraspResult result;
+  const GraspBody gb = with_hand_samples(body_in, o.hand_scene_samples);
+  const std::vector<StartKind> starts = grasp_starts(object, o);
+  const int n = int(starts.size());
+  MOGRAS_CHECK(n > 0, "synthesize_grasp: no starts (empty approach_offsets and no top-down)");
+
+  // Problems.
+  std::array<FullPose, 3> postures;
+  for (int p = 0; p < 3; ++p) postures[p] = posture_pose(gb, start, Posture(p), o);
+  const Vec3d root = start.transl + gb.shaped.joints[body::kPelvis];
+  const Vec3d a0 = horizontal_approach(root, object.centre);
+  std::vector<GraspProblem> problems;
+  problems.reserve(n);
+  for (const StartKind& s : starts) {
+    const FullPose& pose = postures[int(s.posture)];
+    GraspInputs in = default_grasp_inputs(gb, pose, object, scene.sdf, o.choice);
+    in.approach =
+        s.top_down ? Vec3d(0, 0, -1) : Eigen::AngleAxisd(s.yaw_offset, Vec3d::UnitZ()) * a0;
+    in.root_target = start.transl;
+    in.prior = pose;
+    problems.emplace_back(gb, in, o.grasp);
+  }
+  result.kind = problems.front().inputs().grasp_template.kind;
+  const GraspTemplate tmpl = problems.front().inputs().grasp_template;
+
+  // Batch solve.
+  std::vector<CandidateDiagnostics>& cands = result.candidates;
+  cands.resize(n);
+  if (o.solver.backend == SolverBackend::kLm) {
+    const std::vector<GraspSolution> sols = solve_grasps(problems, o.solve, o.threads);
+    for (int i = 0; i < n; ++i) {
+      cands[i].pose = sols[i].pose;
+      cands[i].iterations = sols[i].pregrasp.iterations + sols[i].solve.iterations;
+      cands[i].initial_cost =
+          sols[i].pregrasp.iterations ? sols[i].pregrasp.initial_cost : sols[i].solve.initial_cost;
+      cands[i].cost = sols[i].solve.cost;
+      cands[i].block_costs = sols[i].block_costs;
+      cands[i].seconds = sols[i].seconds;
+    }
+  } else {
+    std::vector<LeastSquaresProblem*> ptrs;
+    for (GraspProblem& p : problems) ptrs.push_back(&p);
+    SolverOptions so = o.solver;
+    so.threads = o.threads;
+    const std::vector<LmResult> res = solve_batch(ptrs, so);
+    Eigen::VectorXd r;
+    for (int i = 0; i < n; ++i) {
+      cands[i].pose = problems[i].parameters().pose(res[i].x);
+      cands[i].iterations = res[i].iterations;
+      cands[i].initial_cost = res[i].initial_cost;
+      cands[i].cost = res[i].cost;
+      problems[i].evaluate(res[i].x, r, nullptr);
+      cands[i].block_costs = problems[i].block_costs(r);
+      cands[i].seconds = res[i].seconds;
+    }
+  }
+
+  eval::PlacedObject placed;
+  placed.sdf = object.sdf;
+  placed.rotation = object.rotation;
+  placed.translation = object.translation;
+
+  // Metrics, hard limits, contact re-solve: independent per candidate.
+  std::vector<eval::GraspMetrics> metrics(n);
+  parallel_for(n, o.threads, [&](int i) {
+    Stopwatch watch;
+    CandidateDiagnostics& c = cands[i];
+    c.start = starts[i];
+    c.kind = problems[i].inputs().grasp_template.kind;
+    floor_snap(gb, c.pose, o.floor_snap_max);
+    Evaluated e = evaluate_pose(gb, c.pose, tmpl, placed, scene, o);
+    c.gap_before = c.gap_after = e.gap;
+    if (o.contact_check && e.gap > o.contact_gap && body_limits_hold(e.limits, o.limits)) {
+      c.contact_resolved = true;
+      GraspInputs in = problems[i].inputs();
+      in.start = c.pose;
+      GraspProblem inner(gb, in, o.grasp);
+      HandOnlyProblem hand(inner);
+      LmOptions lm = o.solve.lm;
+      lm.max_iterations = o.hand_iterations;
+      LmWorkspace ws;
+      const LmResult res = solve_lm(hand, hand.initial_point(), lm, ws);
+      const FullPose pose = inner.parameters().pose(hand.inner_point(res.x));
+      Evaluated e2 = evaluate_pose(gb, pose, tmpl, placed, scene, o);
+      c.iterations += res.iterations;
+      c.gap_after = e2.gap;
+      if (e2.limits.violations <= e.limits.violations) {
+        c.contact_adopted = true;
+        c.pose = pose;
+        c.cost = res.cost;
+        Eigen::VectorXd r;
+        inner.evaluate(hand.inner_point(res.x), r, nullptr);
+        c.block_costs = inner.block_costs(r);
+        e = std::move(e2);
+      }
+    }
+    c.limits = e.limits;
+    c.accepted = e.limits.violations == 0;
+    metrics[i] = std::move(e.metrics);
+    c.seconds += watch.seconds();
+  });
+
+  // Selection.
+  int best = -1;
+  for (int i = 0; i < n; ++i) {
+    if (best < 0) {
+      best = i;
+      continue;
+    }
+    const CandidateDiagnostics &a = cands[i], &b = cands[best];
+    if (a.limits.violations != b.limits.violations) {
+      if (a.limits.violations < b.limits.violations) best = i;
+    } else if (a.cost < b.cost) {
+      best = i;
+    }
+  }
+  result.chosen = best;
+  result.success = cands[best].accepted;
+  result.pose = cands[best].pose;
+  result.metrics = std::move(metrics[best]);
+  result.contact_vertices = result.metrics.object_contact;
+  result.seconds = total.seconds();
+  return result;
+}
+
+}  // namespace mogras::grasp
