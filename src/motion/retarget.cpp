@@ -105,12 +105,22 @@ class FrameFitter {
           (p[static_cast<std::size_t>(sg.b)] - p[static_cast<std::size_t>(sg.a)]) - sg.length * u;
       cost += 0.5 * r.squaredNorm();
       if (!with_jacobian) continue;
-      // Row block: d(p_b - p_a)/dx; transl cancels.
-      rows_.setZero();
+      // d(p_b - p_a)/dx as 3x3 blocks per rotation (transl cancels); only the two joints'
+      // ancestors have non-zero blocks. Upper triangle of H; mirrored in solve().
+      nz_.clear();
       add_point_jacobian(sg.b, 1.0);
       add_point_jacobian(sg.a, -1.0);
-      H_.noalias() += rows_.transpose() * rows_;
-      g_.noalias() += rows_.transpose() * r;
+      for (std::size_t i = 0; i < nz_.size(); ++i) {
+        const int k = nz_[i];
+        const Mat3d& Bk = blk_[static_cast<std::size_t>(k)];
+        g_.segment<3>(3 + 3 * k).noalias() += Bk.transpose() * r;
+        for (std::size_t j = 0; j < nz_.size(); ++j) {
+          const int l = nz_[j];
+          if (l < k) continue;
+          H_.block<3, 3>(3 + 3 * k, 3 + 3 * l).noalias() +=
+              Bk.transpose() * blk_[static_cast<std::size_t>(l)];
+        }
+      }
     }
     // Contacts: w z of the lowest sole vertex of each planted foot (floor at z = 0).
     for (std::size_t side = 0; side < 2; ++side) {
@@ -154,7 +164,7 @@ class FrameFitter {
     for (; it < opt_.max_iterations; ++it) {
       bool accepted = false;
       for (int tries = 0; tries < 12 && !accepted; ++tries) {
-        ParamMat A = H_;
+        ParamMat A = H_.selfadjointView<Eigen::Upper>();
         ParamVec rhs = g_;
         for (int i = 0; i < kParams; ++i) A(i, i) += lambda * H_(i, i) + 1e-12;
         // Projected Newton: components at a bound whose gradient pushes outward stay fixed.
@@ -173,7 +183,9 @@ class FrameFitter {
               }
             }
         }
-        const ParamVec step = -A.ldlt().solve(rhs);
+        const Eigen::LLT<ParamMat> llt(A);
+        const ParamVec step = llt.info() == Eigen::Success ? ParamVec(-llt.solve(rhs))
+                                                           : ParamVec(-A.ldlt().solve(rhs));
         ParamVec xn = x + step;
         if (opt_.joint_limits)
           for (int k = 1; k < kFitJoints; ++k)
@@ -210,7 +222,12 @@ class FrameFitter {
     for (std::uint32_t o = pj.offsets[j]; o < pj.offsets[j + 1]; ++o) {
       const int k = pj.joints[o];
       if (k >= kFitJoints) continue;
-      rows_.block<3, 3>(0, 3 + 3 * k) += sign * pj.blocks[o];
+      auto& b = blk_[static_cast<std::size_t>(k)];
+      if (std::find(nz_.begin(), nz_.end(), k) == nz_.end()) {
+        nz_.push_back(k);
+        b.setZero();
+      }
+      b += sign * pj.blocks[o];
     }
   }
 
@@ -222,7 +239,8 @@ class FrameFitter {
   body::PosedPoints jac_;
   ParamMat H_;
   ParamVec g_;
-  Eigen::Matrix<double, 3, kParams> rows_;
+  std::array<Mat3d, kFitJoints> blk_;
+  std::vector<int> nz_;
   const std::array<body::VertexList, 2>* soles_ = nullptr;
   std::array<bool, 2> contact_{false, false};
   body::RowMatX3d verts_;

@@ -14,3 +14,6 @@ target_link_libraries(bench_motion PRIVATE mogras_motion benchmark::benchmark mo
 add_executable(bench_grasp bench_grasp.cpp)
 target_link_libraries(bench_grasp PRIVATE mogras_grasp benchmark::benchmark mogras_options)
 target_include_directories(bench_grasp PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/grasp)
+add_executable(bench_bvh bench_bvh.cpp)
+target_link_libraries(bench_bvh PRIVATE mogras_motion benchmark::benchmark mogras_options
+                      mogras_test_support)
