@@ -17,3 +17,6 @@ target_include_directories(bench_grasp PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/
 add_executable(bench_bvh bench_bvh.cpp)
 target_link_libraries(bench_bvh PRIVATE mogras_motion benchmark::benchmark mogras_options
                       mogras_test_support)
+add_executable(bench_object bench_object.cpp)
+target_link_libraries(bench_object PRIVATE mogras_object benchmark::benchmark mogras_options
+                      mogras_test_support)
