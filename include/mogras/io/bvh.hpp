@@ -18,7 +18,7 @@
 // spaces in some exporters: the name is the rest of the ROOT/JOINT line. End Sites keep their
 // offset and have no channels. Values must be finite numbers.
 //
-// Forward kinematics (angles in degrees in the file, radians nowhere in this header's data):
+// Forward kinematics (angles are degrees, in the file and in every function here):
 //   local rotation   R_k = R_{c1}(a_1) R_{c2}(a_2) ... over the joint's rotation channels in
 //                    the order listed (column vectors; equivalently intrinsic rotations about
 //                    the moving axes in the listed order, or extrinsic in the reverse order);
