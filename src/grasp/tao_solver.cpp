@@ -418,6 +418,11 @@ LmResult solve_tao_locked(LeastSquaresProblem& problem, const Eigen::VectorXd& x
   ctx.record = options.record_history;
   ctx.x.resize(n);
   const Eigen::VectorXd start = x0.cwiseMax(lower).cwiseMin(upper);
+  if (options.regularization == TaoRegularization::kLm &&
+      (lower.array().isFinite().any() || upper.array().isFinite().any()))
+    throw ConfigError(
+        "TAO regularization \"lm\" uses a unit line search that leaves the bounds: use "
+        "\"l2prox\" or \"l2pure\" for a bounded problem");
 
   // Options: TaoOptions as defaults, then the configured string, then PETSC_OPTIONS.
   OptionsScope db;
@@ -505,6 +510,11 @@ LmResult solve_tao_locked(LeastSquaresProblem& problem, const Eigen::VectorXd& x
   Vec solution = nullptr;
   MOGRAS_PETSC_CALL(TaoGetSolution(tao.t, &solution));
   ctx.evaluate_at(solution);
+  // BNLS keeps its iterates feasible; a unit line search (regularization "lm", or one chosen
+  // through the options) need not: the result is projected back into the bounds.
+  const Eigen::VectorXd projected = ctx.x.cwiseMax(lower).cwiseMin(upper);
+  const bool clamped = projected != ctx.x;
+  if (clamped) ctx.evaluate_at(projected.data());
 
   result.x = ctx.x;
   result.cost = half_squared_norm(ctx.r);
@@ -517,6 +527,7 @@ LmResult solve_tao_locked(LeastSquaresProblem& problem, const Eigen::VectorXd& x
     report->reason = TaoConvergedReasons[reason];
     report->linear_iterations = static_cast<int>(ksp_its);
     report->gradient_norm = gnorm;
+    report->projected = clamped;
   }
   result.seconds = clock.seconds();
   return result;

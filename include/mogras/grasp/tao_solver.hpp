@@ -13,6 +13,11 @@
 //   problem.evaluate() once with the Jacobian and serves both from that (LmResult::evaluations
 //   counts evaluate() calls).
 // - x0 is clamped into the bounds; -inf / +inf bounds become PETSC_NINFINITY / PETSC_INFINITY.
+// - The returned x lies inside the bounds (a TAO solution outside them - possible only with a
+//   unit line search chosen through the PETSc options - is projected; TaoReport::projected).
+//   l2prox / l2pure: BNLS's projected line search never evaluates outside the bounds.
+//   l2prox stops at a stationary point of cost + lambda/2 |x - x_prev|^2, so the gradient of
+//   the cost there is up to lambda |last step| (use a small weight for tight agreement).
 // - The returned cost is 1/2 |r|^2 at the returned x (without the regulariser).
 //   LmResult::iterations and ::accepted are TAO's iteration count (each accepted Newton step);
 //   cost_history is the cost before iteration 0 and after each TAO iteration.
@@ -51,7 +56,8 @@ namespace mogras::grasp {
 enum class TaoRegularization {
   kL2Prox,  ///< lambda/2 |x - x_k|^2 (proximal point; PETSc's default "l2prox")
   kL2Pure,  ///< lambda/2 |x|^2 ("l2pure")
-  kLm,      ///< Levenberg-Marquardt-like damping lambda diag(J^T J) ("lm")
+  kLm,      ///< damping lambda diag(J^T J) in the Hessian only, unit line search ("lm");
+            ///< unbounded problems only (its iterates leave the bounds: ConfigError otherwise)
 };
 const char* to_string(TaoRegularization r);
 /// "l2prox" | "l2pure" | "lm"; throws ConfigError naming `key` otherwise.
@@ -78,6 +84,7 @@ struct TaoReport {
   std::string reason;         ///< TaoConvergedReasons name, e.g. "CONVERGED_GATOL"
   int linear_iterations = 0;  ///< total KSP iterations
   double gradient_norm = 0.0;
+  bool projected = false;  ///< TAO's solution was outside the bounds and was projected
 };
 
 /// Solves from x0 (clamped into the bounds).

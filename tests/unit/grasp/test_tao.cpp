@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -13,6 +14,7 @@
 #include "mogras/grasp/levenberg_marquardt.hpp"
 #include "mogras/grasp/solver_backend.hpp"
 #include "mogras/grasp/tao_solver.hpp"
+#include "tao_grasp_scenarios.hpp"
 
 using namespace mogras;
 using namespace mogras::grasp;
@@ -324,6 +326,17 @@ TEST(TaoSolver, RegularizationTypes) {
     EXPECT_NEAR(r.x[1], ExponentialFit::b, 1e-5) << to_string(reg);
   }
   EXPECT_EQ(tao_regularization_from_string("lm"), TaoRegularization::kLm);
+  // "lm" (unit line search) on a bounded problem: refused as an option, projected into the
+  // bounds when chosen through the PETSc options.
+  Rosenbrock bounded(2, 0.5);
+  TaoOptions o = strict();
+  o.regularization = TaoRegularization::kLm;
+  EXPECT_THROW(solve_tao(bounded, bounded.initial_point(), o), ConfigError);
+  o.regularization = TaoRegularization::kL2Prox;
+  o.petsc_options = "-mogras_tao_brgn_regularization_type lm";
+  const LmResult r = solve_tao(bounded, bounded.initial_point(), o);
+  EXPECT_LE(r.x[1], 0.5);
+  EXPECT_LE(r.x[3], 0.5);
   EXPECT_THROW(tao_regularization_from_string("l1"), ConfigError);
 }
 
@@ -389,6 +402,32 @@ TEST(SolverBackend, DispatchAndCommonOptions) {
   // max_iterations reaches the backend.
   o.max_iterations = 1;
   EXPECT_EQ(solve(*ptrs[2], ptrs[2]->initial_point(), o).iterations, 1);
+}
+
+// Both backends on a grasp problem of grasp_problem.hpp (built-in body, a sphere on a table):
+// both bring the cost down by more than 3 orders of magnitude within the default 60
+// iterations, stay within the joint limits, and end at grasps of similar quality.
+TEST(TaoSolver, GraspProblemBothBackends) {
+  grasp::testing::SolverScenarios scenarios(1);
+  LeastSquaresProblem& problem = *scenarios.pointers()[0];
+  SolverOptions o;
+  const LmResult lm = solve(problem, problem.initial_point(), o);
+  o.backend = SolverBackend::kTao;
+  const LmResult tao = solve(problem, problem.initial_point(), o);
+  EXPECT_EQ(lm.initial_cost, tao.initial_cost);
+  for (const LmResult* r : {&lm, &tao}) {
+    EXPECT_LT(r->cost, 1e-3 * r->initial_cost);
+    const grasp::testing::GraspChecks c = scenarios.check(0, r->x);
+    EXPECT_EQ(c.bound_violation, 0.0);
+    EXPECT_TRUE(c.within_joint_limits);
+    EXPECT_LT(c.contact_distance, 0.01);
+    EXPECT_LT(c.hand_depth, 0.003);
+    EXPECT_LT(c.floor_depth, 0.003);
+  }
+  EXPECT_LT(tao.cost, 2.0 * lm.cost);
+  EXPECT_LT(lm.cost, 2.0 * tao.cost);
+  std::printf("grasp: lm cost %.4g (%d it, %.3f s), tao cost %.4g (%d it, %.3f s)\n", lm.cost,
+              lm.iterations, lm.seconds, tao.cost, tao.iterations, tao.seconds);
 }
 
 }  // namespace
