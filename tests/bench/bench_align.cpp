@@ -6,7 +6,7 @@
 // - BM_AlignClip: align_clip with the default options (pool of 12, 3 kept), one thread: time
 //   to align the clip to one receptacle and the time per accepted alignment.
 // - BM_FullCheck: the complete check (every vertex of every frame, with diagnostics) of one
-//   accepted candidate: the cost of the final stage for a candidate that survives.
+//   accepted candidate, with and without part culling.
 // - BM_PrepareClip, BM_FreeSpaceMap: the per-clip and per-scene precomputation.
 #include <benchmark/benchmark.h>
 
@@ -170,6 +170,7 @@ void BM_FullCheck(benchmark::State& state) {
     return;
   }
   const Vec2d end = al.end_pelvis.head<2>();
+  opt.part_culling = state.range(0) != 0;
   for (auto _ : state) {
     const CandidateCheck c =
         check_candidate(room->align, al.receptacle, clip, al.yaw, end, opt, true);
@@ -178,7 +179,7 @@ void BM_FullCheck(benchmark::State& state) {
   state.counters["vertices_per_s"] = benchmark::Counter(
       double(clip.num_frames) * clip.num_vertices, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_FullCheck)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullCheck)->ArgName("culling")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 void BM_PrepareClip(benchmark::State& state) {
   const Clip clip = walk_clip();

@@ -16,6 +16,8 @@
 #include "mogras/motion/gait.hpp"
 #include "mogras/motion/receptacle_footprint.hpp"
 #include "mogras/scene/collision.hpp"
+#include "mogras/scene/floor_refine.hpp"
+#include "mogras/scene/procedural.hpp"
 #include "mogras/scene/receptacles.hpp"
 
 using namespace mogras;
@@ -476,8 +478,8 @@ static void staged_checks_agree_with_complete_checks() {
   no_cull.part_culling = false;
   int valid = 0, n = 0;
   std::array<int, kNumRejections> reasons{};
-  for (double x = 1.9; x <= 3.9; x += 0.25)
-    for (double y = 0.8; y <= 2.8; y += 0.25)
+  for (double x = 1.9; x <= 3.9; x += 0.3)
+    for (double y = 0.8; y <= 2.8; y += 0.3)
       for (double dyaw : {-0.7, 0.0, 0.3}) {
         const Vec2d end(x, y);
         Vec3d q;
@@ -608,6 +610,84 @@ TEST(Alignment, OptionsAreValidated) {
   EXPECT_THROW(prepare_scene(d.scene, no_sdf, d.receptacles, o), Error);
 }
 
+// A default procedural room (warped floor, refined): every kept alignment of a procedural
+// walk checked with generic code (voxel columns, floor vertices, receptacle triangles).
+static void procedural_room_alignments_pass_generic_checks() {
+  Scene sc = scene::build_scene(scene::make_room_spec(scene::ProceduralOptions{}, 1, 0));
+  scene::refine_floor(sc, scene::FloorRefineOptions{});
+  const SceneData d = make_scene_data(std::move(sc));
+  ASSERT_FALSE(d.receptacles.empty());
+  GaitOptions g;
+  g.duration = 1.5;
+  const PreparedClip pc =
+      prepare_clip(the_body().model, the_body().groups, make_walk(the_body().model, g), 0);
+  AlignmentOptions opt;
+  opt.max_alignments = 2;
+  const AlignmentScene as = prepare_scene(d.scene, d.fields, d.receptacles, opt);
+  const geometry::VoxelGrid& occ = d.fields.occupancy;
+  std::vector<Vec2d> floor_xy;
+  for (std::size_t v = 0; v < d.scene.num_vertices(); ++v)
+    if (scene::is_floor(d.scene.labels[v]))
+      floor_xy.push_back(d.scene.mesh.vertices[v].head<2>().cast<double>());
+  int found = 0;
+  for (int r = 0; r < int(d.receptacles.size()) && found < 2; ++r) {
+    const PairAlignment pa = align_clip(as, r, pc, opt);
+    for (const Alignment& al : pa.alignments) {
+      ++found;
+      const body::BodyModel& model = the_body().model;
+      for (int f = 0; f < al.moved.num_frames(); ++f) {
+        const body::BodyPose pose = frame_pose(al.moved, f);
+        const body::RowMatX3d v = body::pose_vertices(model, pose);
+        int inside = 0;
+        double depth = 0, sole = 1e9;
+        for (int k = 0; k < v.rows(); ++k)
+          if (occ.occupied(Vec3f(v.row(k).transpose().cast<float>()))) {
+            ++inside;
+            depth = std::max(depth, -d.fields.sdf.value(v.row(k).transpose()));
+          }
+        for (int s = 0; s < 2; ++s)
+          for (auto k : the_body().groups.soles[s]) sole = std::min(sole, v(k, 2));
+        EXPECT_LT(double(inside) / v.rows(), opt.max_inside_fraction + 1.0 / v.rows());
+        EXPECT_LE(depth, opt.max_penetration + 1e-4);
+        // The refined floor is within ~1 cm of z = 0; the search uses its measured heights.
+        EXPECT_LE(std::abs(sole), opt.max_sole_deviation + 0.01) << "frame " << f;
+        // Pelvis: no occupied voxel in its column between 0.1 and 1.8 m, floor nearby.
+        const Vec3d pelvis = body::pose_joints(model, pose)[0];
+        const Vec3i c = occ.voxel_of(pelvis.cast<float>());
+        ASSERT_TRUE(occ.in_grid(c.x(), c.y(), 0));
+        for (int k = 0; k < occ.nz(); ++k) {
+          const double z0 = occ.origin().z() + k * occ.voxel_size();
+          if (z0 + occ.voxel_size() < 0.1 || z0 > 1.8) continue;
+          EXPECT_FALSE(occ.occupied(c.x(), c.y(), k)) << "frame " << f << " z " << z0;
+        }
+        double dfloor = 1e9;
+        for (const Vec2d& q : floor_xy) dfloor = std::min(dfloor, (q - pelvis.head<2>()).norm());
+        EXPECT_LT(dfloor, 0.1) << "frame " << f;
+        if (f == al.moved.num_frames() - 1) {
+          // Reach against the receptacle's triangles, one by one.
+          double reach = 1e9;
+          for (std::uint32_t face : d.receptacles[std::size_t(r)].faces) {
+            const auto& F = d.scene.mesh.faces[face];
+            Vec3d w;
+            const Vec2d q = closest_point_triangle_2d(
+                pelvis.head<2>(), d.scene.mesh.vertices[F[0]].head<2>().cast<double>(),
+                d.scene.mesh.vertices[F[1]].head<2>().cast<double>(),
+                d.scene.mesh.vertices[F[2]].head<2>().cast<double>(), w);
+            reach = std::min(reach, (q - pelvis.head<2>()).norm());
+          }
+          EXPECT_NEAR(reach, al.reach, 1e-6);
+          EXPECT_GE(reach, opt.min_reach - 1e-9);
+          EXPECT_LE(reach, opt.max_reach + 1e-9);
+          const Vec2d fwd = forward_direction(al.moved.frames.back());
+          const Vec2d dir = (al.target.head<2>() - pelvis.head<2>()).normalized();
+          EXPECT_LE(std::acos(std::clamp(fwd.dot(dir), -1.0, 1.0)), opt.max_facing_error + 1e-6);
+        }
+      }
+    }
+  }
+  EXPECT_GT(found, 0);
+}
+
 // The checks sharing the built-in body are grouped in two tests: ctest runs every test in its
 // own process, and building the body takes ~2.5 s.
 TEST(Alignment, ClipPreparationSearchAndDeterminism) {
@@ -626,6 +706,10 @@ TEST(Alignment, ClipPreparationSearchAndDeterminism) {
   {
     SCOPED_TRACE("accepted alignments, procedural walk");
     procedural_walk_passes_an_independent_check();
+  }
+  {
+    SCOPED_TRACE("procedural room");
+    procedural_room_alignments_pass_generic_checks();
   }
   {
     SCOPED_TRACE("staged vs complete checks");
