@@ -283,6 +283,14 @@ TEST(Bvh, RealCmuWalk) {
     EXPECT_GT(p.positions[head].y(), p.positions[hips].y() + 5) << "frame " << f;
   }
   EXPECT_LT(max_bone_error, 1e-9);
+  // The writer round-trips the real file exactly.
+  const Bvh c = parse_bvh(format_bvh(b), "rewritten.bvh");
+  EXPECT_EQ(c.values, b.values);
+  ASSERT_EQ(c.joints.size(), b.joints.size());
+  for (std::size_t j = 0; j < b.joints.size(); ++j) {
+    EXPECT_EQ(c.joints[j].offset, b.joints[j].offset);
+    EXPECT_EQ(c.joints[j].channels, b.joints[j].channels);
+  }
   // A walk of about 65 units along +Z, little sideways drift.
   const Vec3d d = p.positions[hips] - p0.positions[hips];
   EXPECT_NEAR(d.z(), 65, 3);
