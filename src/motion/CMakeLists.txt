@@ -1,6 +1,6 @@
 # Walking clips (sources, retargeting) and their alignment to scenes. Each source group has
 # its own list so the parts can grow independently.
-set(MOTION_CLIP_SOURCES clip.cpp gait.cpp amass.cpp babel.cpp)
+set(MOTION_CLIP_SOURCES clip.cpp gait.cpp amass.cpp babel.cpp clip_library.cpp)
 set(MOTION_RETARGET_SOURCES retarget.cpp bvh_clip.cpp)
 set(MOTION_ALIGN_SOURCES free_space_map.cpp receptacle_footprint.cpp alignment.cpp)
 mogras_module(mogras_motion

@@ -100,7 +100,7 @@ double path_length_xy(const std::vector<Vec3d>& p) {
 
 }  // namespace
 
-TEST(Gait, PlantedSolesDoNotSlideAndTouchTheFloor) {
+static void check_PlantedSolesDoNotSlideAndTouchTheFloor() {
   for (double turn : {0.0, 0.5}) {
     GaitOptions o;
     o.speed = 1.3;
@@ -128,7 +128,7 @@ TEST(Gait, PlantedSolesDoNotSlideAndTouchTheFloor) {
   }
 }
 
-TEST(Gait, PlantedAnklesAreAtTheirFootprintsInTheForwardModel) {
+static void check_PlantedAnklesAreAtTheirFootprintsInTheForwardModel() {
   GaitOptions o;
   o.turn_rate = -0.4;
   o.phase = 0.3;
@@ -171,7 +171,7 @@ TEST(Gait, PlantedAnklesAreAtTheirFootprintsInTheForwardModel) {
   EXPECT_LT(max_knee, 0.9);
 }
 
-TEST(Gait, PelvisSpeedAndStepLengthMatchTheOptions) {
+static void check_PelvisSpeedAndStepLengthMatchTheOptions() {
   for (double speed : {0.8, 1.2, 1.6}) {
     GaitOptions o;
     o.speed = speed;
@@ -203,7 +203,7 @@ TEST(Gait, PelvisSpeedAndStepLengthMatchTheOptions) {
   EXPECT_NEAR(info.step_length, 60.0 * 1.1 / 110, 1e-12);
 }
 
-TEST(Gait, PathTurnsAtTheRequestedRate) {
+static void check_PathTurnsAtTheRequestedRate() {
   for (double rate : {-0.6, 0.0, 0.3, 0.8}) {
     GaitOptions o;
     o.turn_rate = rate;
@@ -231,7 +231,7 @@ TEST(Gait, PathTurnsAtTheRequestedRate) {
   }
 }
 
-TEST(Gait, ArmsSwingOppositeToTheLegs) {
+static void check_ArmsSwingOppositeToTheLegs() {
   GaitOptions o;
   o.duration = 3.0;
   const Clip clip = make_walk(fixture().model, o);
@@ -249,7 +249,7 @@ TEST(Gait, ArmsSwingOppositeToTheLegs) {
   EXPECT_GT(corr_opposite, 0);
 }
 
-TEST(Gait, PelvisBobsTwicePerStride) {
+static void check_PelvisBobsTwicePerStride() {
   GaitOptions o;
   o.duration = 4.0;
   GaitInfo info;
@@ -276,7 +276,7 @@ TEST(Gait, PelvisBobsTwicePerStride) {
   for (const Vec3d& x : q) EXPECT_NEAR(x.z(), q[0].z(), 1e-12);
 }
 
-TEST(Gait, DeterministicAndShapeAware) {
+static void check_DeterministicAndShapeAware() {
   GaitOptions o;
   o.turn_rate = 0.2;
   const Clip a = make_walk(fixture().model, o), b = make_walk(fixture().model, o);
@@ -300,7 +300,7 @@ TEST(Gait, DeterministicAndShapeAware) {
   EXPECT_GT(pelvis_path(tall)[0].z(), pelvis_path(a)[0].z() + 0.05);
 }
 
-TEST(Gait, BadOptionsAreRefused) {
+static void check_BadOptionsAreRefused() {
   const auto& m = fixture().model;
   auto expect_config_error = [&](GaitOptions o, const std::string& fragment) {
     try {
@@ -331,4 +331,19 @@ TEST(Gait, BadOptionsAreRefused) {
   o = {};
   o.turn_rate = std::nan("");
   expect_config_error(o, "turn_rate");
+}
+
+// Grouped so the built-in body is built once per process (ctest runs each test alone).
+TEST(Gait, FeetAndLegs) {
+  check_PlantedSolesDoNotSlideAndTouchTheFloor();
+  check_PlantedAnklesAreAtTheirFootprintsInTheForwardModel();
+  check_DeterministicAndShapeAware();
+}
+
+TEST(Gait, PathPelvisAndArms) {
+  check_PelvisSpeedAndStepLengthMatchTheOptions();
+  check_PathTurnsAtTheRequestedRate();
+  check_PelvisBobsTwicePerStride();
+  check_ArmsSwingOppositeToTheLegs();
+  check_BadOptionsAreRefused();
 }
