@@ -352,6 +352,7 @@ void check_options_override_detection(const std::filesystem::path& path) {
   o.preset = "cmu";
   o.joint_map = {{"Neck1", "none"}, {"Neck", "neck"}};
   o.target_fps = 60;
+  o.floor = false;  // (faster; no floor work)
   RetargetReport r;
   const Clip clip = load_bvh_clip(path.string(), fixture().model, fixture().groups, o, &r);
   EXPECT_DOUBLE_EQ(r.unit_scale, 0.05);
@@ -365,6 +366,8 @@ void check_options_override_detection(const std::filesystem::path& path) {
     if (m == "neck") neck = b == "Neck";
   }
   EXPECT_TRUE(neck);
+  EXPECT_EQ(r.floor_shift, 0.0);
+  EXPECT_EQ(r.planted_frames, 0);
 }
 
 }  // namespace
