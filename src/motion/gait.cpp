@@ -226,6 +226,10 @@ void validate(const GaitOptions& o) {
 
 Clip make_walk(const body::BodyModel& model, const GaitOptions& o, GaitInfo* info) {
   validate(o);
+  if (static_cast<int>(o.betas.size()) > model.num_betas())
+    throw ConfigError(std::string("gait option betas: ") + std::to_string(o.betas.size()) +
+                      " given, the body model " + model.source + " has " +
+                      std::to_string(model.num_betas()));
   const body::ShapedBody shaped = body::shape_body(model, o.betas);
   const std::vector<Vec3d>& J = shaped.joints;
   const double floor_y = shaped.vertices.col(1).minCoeff();

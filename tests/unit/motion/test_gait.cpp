@@ -331,6 +331,9 @@ static void check_BadOptionsAreRefused() {
   o = {};
   o.turn_rate = std::nan("");
   expect_config_error(o, "turn_rate");
+  o = {};
+  o.betas.assign(5, 0.1);  // the built-in body has 4
+  expect_config_error(o, "betas");
 }
 
 // Grouped so the built-in body is built once per process (ctest runs each test alone).
