@@ -28,7 +28,8 @@
 // - Staged rejection, cheapest first: reach/facing, path, floor, collision subset, all
 //   vertices. The subset stage only rejects what it proves (a subset vertex deeper than the
 //   limit, or at least ceil(max_inside_fraction V) inside subset vertices in a frame), so
-//   staging never changes which candidates are accepted.
+//   staging never changes which candidates are accepted. Part culling (part_culling) skips a
+//   body part in a frame when the SDF proves it far from every occupied voxel (exact too).
 // Search (per receptacle and clip):
 // - Coarse candidates: end positions on the world grid (grid_spacing m, aligned to the
 //   origin) with min_reach <= d <= max_reach, times heading offsets k heading_step within
