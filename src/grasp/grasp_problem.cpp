@@ -244,6 +244,8 @@ void GraspProblem::set_weights(const GraspWeights& w) {
       wj = w.prior_global;
     else if (j == kRightCollar || j == kRightShoulder || j == kRightElbow || j == kRightWrist)
       wj = w.prior_reach_arm;
+    else if (j == kLeftCollar || j == kLeftShoulder || j == kLeftElbow || j == kLeftWrist)
+      wj = w.prior_other_arm;
     else if (kRightHandJoints.contains(j))
       wj = w.prior_hand;
     prior_weights_[k] = wj;

@@ -19,7 +19,7 @@
 //  kFloorContact     per sole sample (standing only): w v_z
 //  kFloorPenetration per collision vertex:            w h(-v_z)
 //  kPrior            per free rotation component:     w_j (theta - theta_prior), w_j by joint
-//                    class (global orientation, reaching arm, other body joints, hand)
+//                    class (global orientation, reaching arm, other arm, other body joints, hand)
 //  kGaze             3 rows: w (d_head - u), d_head = the head joint's rotation applied to its
 //                    rest +Z, u = unit vector from the posed gaze origin to the object centre
 //  kWrist            3 rows: w (n_palm - a), n_palm = the right wrist's rotation applied to the
@@ -77,6 +77,7 @@ struct GraspWeights {
   double prior_global = 0.3;         ///< per rad, global orientation
   double prior_reach_arm = 0.2;      ///< per rad, right collar, shoulder, elbow, wrist
   double prior_body = 1.0;           ///< per rad, other body joints
+  double prior_other_arm = 1.0;      ///< per rad, left collar, shoulder, elbow, wrist
   double prior_hand = 0.2;           ///< per rad, right-hand joints
   double gaze = 0.5;                 ///< per unit of direction difference
   double wrist = 8.0;                ///< per unit of normal difference
