@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <set>
 #include <string>
@@ -165,6 +166,23 @@ void AlignmentStats::add(const AlignmentStats& o) {
   kept += o.kept;
   for (int k = 0; k < kNumRejections; ++k) rejected[k] += o.rejected[k];
   seconds += o.seconds;
+}
+
+std::string describe(const AlignmentStats& st) {
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%.1f", 100.0 * st.acceptance_rate());
+  std::string out = std::string("evaluated ") + std::to_string(st.evaluated) + ", accepted " +
+                    std::to_string(st.accepted) + " (" + rate + " %), kept " +
+                    std::to_string(st.kept) + "; rejected:";
+  bool any = false;
+  for (int k = 0; k < kNumRejections; ++k) {
+    if (st.rejected[std::size_t(k)] == 0) continue;
+    out += std::string(any ? ", " : " ") + std::string(rejection_name(Rejection(k))) + " " +
+           std::to_string(st.rejected[std::size_t(k)]);
+    any = true;
+  }
+  if (!any) out += " none";
+  return out;
 }
 
 void validate(const AlignmentOptions& o) {

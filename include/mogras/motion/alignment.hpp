@@ -126,6 +126,10 @@ struct AlignmentStats {
   void add(const AlignmentStats& o);
 };
 
+/// One line for logs: "evaluated 120, accepted 12 (10.0 %), kept 3; rejected: path 80,
+/// subset_depth 28" (only the non-zero reasons, in stage order).
+std::string describe(const AlignmentStats& stats);
+
 /// A clip posed once in its own frame (the part of the work that does not depend on the
 /// candidate). Points are stored frame-major, structure of arrays, float.
 struct PreparedClip {

@@ -589,6 +589,23 @@ static void same_result_at_one_and_two_threads_and_deterministic() {
   EXPECT_TRUE(differ);
 }
 
+TEST(Alignment, StatsDescription) {
+  AlignmentStats st;
+  st.evaluated = 120;
+  st.accepted = 12;
+  st.kept = 3;
+  st.rejected[int(Rejection::path)] = 80;
+  st.rejected[int(Rejection::subset_depth)] = 28;
+  EXPECT_EQ(describe(st),
+            "evaluated 120, accepted 12 (10.0 %), kept 3; rejected: path 80, subset_depth 28");
+  EXPECT_EQ(describe(AlignmentStats{}), "evaluated 0, accepted 0 (0.0 %), kept 0; rejected: none");
+  AlignmentStats sum = st;
+  sum.add(st);
+  EXPECT_EQ(sum.rejected[int(Rejection::path)], 160);
+  EXPECT_DOUBLE_EQ(sum.acceptance_rate(), 0.1);
+  for (int k = 0; k < kNumRejections; ++k) EXPECT_NE(rejection_name(Rejection(k)), "unknown");
+}
+
 TEST(Alignment, OptionsAreValidated) {
   AlignmentOptions o;
   EXPECT_NO_THROW(validate(o));
