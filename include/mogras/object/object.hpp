@@ -14,20 +14,27 @@
 //
 // SDF (signed_distance_field): values at voxel centres (geometry::DistanceField convention:
 // trilinear, gradient of the interpolant, negative inside), grid = the mesh bounds grown by
-// `sdf_padding` on every side, voxel size `sdf_voxel_size`. Every voxel value is the exact
-// distance from the voxel centre to the mesh (closest point on the triangles, CGAL AABB tree,
-// double precision), rounded to float. Its sign:
-// - closed manifold meshes: the angle-weighted pseudonormal of the closest feature (face, edge
-//   or vertex) at the closest point (Baerentzen & Aanaes 2005): exact for any point.
-// - other meshes: ray parity through Embree, majority over `sign_rays` fixed directions
-//   (an odd count; robust to small holes: most rays leave through closed parts).
-// Error of the interpolated field against the exact signed distance: 0 at voxel centres
-// (float rounding, < 1e-7 m); between centres it is the trilinear interpolation error of a
-// distance function: at most h^2 * sqrt(3) / (4 * R) (h the voxel size, R the smaller of the
-// local radius of curvature of the surface and the distance to the medial axis) where the
-// distance is smooth, and up to about h * sqrt(3) / 2 at sharp creases and on the medial
-// axis. Measured (tests/unit/object/test_object.cpp): below 0.1 mm for points within 5 mm of
-// smooth surfaces at h = 2 mm; see docs/objects.md.
+// `sdf_padding` on every side (centred), voxel size `sdf_voxel_size`.
+// - Watertight meshes (closed, manifold, oriented): every face is scattered over the voxel
+//   centres within `exact_band` (at least 2 voxels) of its bounding box, each centre keeping
+//   its exact closest face (point-triangle distance in double; ties to the lower face index),
+//   so every centre within the band of the surface holds its exact distance. Centres beyond
+//   the band take the closest of their axis neighbours' faces and the exact distance to it
+//   (forward and backward passes along x, y, z, twice): distances to real faces, never below
+//   the true distance, measured within 2.5 % of it. Sign: the angle-weighted pseudonormal of
+//   the closest feature (face, edge or vertex) in the band (Baerentzen & Aanaes 2005; exact for
+//   closed manifold meshes), flood fill from the band beyond it (neighbouring centres both
+//   farther than h / 2 from the surface lie on the same side). OpenMP; the result does not
+//   depend on the thread count.
+// - Other meshes: exact unsigned distance at every centre (CGAL AABB tree), sign by ray parity
+//   through Embree, majority over `sign_rays` fixed spread directions (odd; robust to small
+//   holes: most rays leave through closed parts). Much slower.
+// Error of the interpolated field against the exact signed distance: a 1-Lipschitz function
+// interpolated trilinearly from exact centre values errs by at most h * sqrt(3) / 2 (tested);
+// near smooth surfaces it is the curvature term, about h^2 / (8 R) per axis; it is largest on
+// the medial axis (inside thin walls, at concave creases). Measured at h = 2 mm
+// (tests/unit/object/test_object.cpp, docs/objects.md): 0.15 mm within 5 mm of a 3.5 cm
+// sphere; for a mug with a 5 mm wall 0.5 mm outside and 1 mm inside the wall.
 #include <cstddef>
 #include <string>
 
