@@ -31,7 +31,7 @@ testing::SolverScenarios& scenarios() {
 void report(benchmark::State& state, const std::vector<LmResult>& results) {
   auto& s = scenarios();
   double cost = 0, initial = 0, iterations = 0, evaluations = 0, violation = 0, contact = 0,
-         hand = 0, sole = 0, floor = 0, table = 0, outside_limits = 0;
+         hand = 0, sole = 0, floor = 0, table = 0, outside_limits = 0, good = 0;
   for (int i = 0; i < kProblems; ++i) {
     const LmResult& r = results[i];
     cost += r.cost / kProblems;
@@ -46,7 +46,12 @@ void report(benchmark::State& state, const std::vector<LmResult>& results) {
     floor = std::max(floor, c.floor_depth);
     table = std::max(table, c.scene_depth);
     outside_limits += c.within_joint_limits ? 0 : 1;
+    // The test_grasp_problem acceptance: contacts within 4 mm, hand at most 2 mm deep, soles
+    // within 5 mm of the floor, at most 3 mm below it and 1 cm into the table.
+    good += c.contact_distance < 0.004 && c.hand_depth < 0.002 && c.sole_height < 0.005 &&
+            c.floor_depth < 0.003 && c.scene_depth < 0.01 && c.within_joint_limits;
   }
+  state.counters["good"] = good;
   state.counters["cost"] = cost;
   state.counters["cost0"] = initial;
   state.counters["iters"] = iterations;
@@ -68,6 +73,26 @@ void BM_LmBatch(benchmark::State& state) {
   report(state, results);
 }
 BENCHMARK(BM_LmBatch)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The grasp module's production path for reference: solve_grasp's two LM stages (pre-grasp
+// stage, then the full weights), one thread. Iterations and evaluations: both stages.
+void BM_LmTwoStage(benchmark::State& state) {
+  auto& s = scenarios();
+  std::vector<LmResult> results(kProblems);
+  LmWorkspace ws;
+  for (auto _ : state) {
+    for (int i = 0; i < kProblems; ++i) {
+      const GraspSolution g = solve_grasp(s.problems()[i], GraspSolveOptions{}, ws);
+      results[i] = g.solve;
+      results[i].initial_cost =
+          g.pregrasp.iterations ? g.pregrasp.initial_cost : g.solve.initial_cost;
+      results[i].iterations += g.pregrasp.iterations;
+      results[i].evaluations += g.pregrasp.evaluations;
+    }
+  }
+  report(state, results);
+}
+BENCHMARK(BM_LmTwoStage)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Regularisation 0: l2prox (PETSc's default type and weight 1e-4); 1: lm through the PETSc
 // options (TaoOptions rejects kLm for bounded problems; the result is projected into the
