@@ -5,8 +5,10 @@
 
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
+#include "mogras/geometry/ray_caster.hpp"
 #include "mogras/object/placement.hpp"
 #include "mogras/object/procedural_objects.hpp"
+#include "mogras/scene/procedural.hpp"
 
 namespace mogras::object {
 namespace {
@@ -258,6 +260,69 @@ TEST(Placement, OutOfReachOrTooSmallFails) {
   EXPECT_EQ(r2.rejected.off_surface, 30);
   po.reach_radius = -1;
   EXPECT_THROW(place_object(*narrow.ps, narrow.rec, box, Vec2d(0, 0), rng2, po), ConfigError);
+}
+
+TEST(Placement, ProceduralRoomsEveryPlacementRestsOnItsReceptacle) {
+  // Furnished procedural rooms (warped floors, shelves, clutter): reach centre 0.5 m in front
+  // of each receptacle's centroid. Checked independently of the placement's own rays (exact
+  // closest points on the scene mesh, scene vertices in the object SDF), see below.
+  scene::ProceduralOptions popt;
+  int placed = 0, receptacles = 0;
+  for (int index = 0; index < 2; ++index) {
+    const scene::Scene s = scene::build_scene(scene::make_room_spec(popt, 17, index));
+    const auto fields = scene::build_collision_fields(s);
+    const auto recs = scene::extract_receptacles(s, {});
+    const PlacementScene ps(s, &fields);
+    geometry::MeshPredicates pred(s.mesh);
+    geometry::RayCaster rays(s.mesh);
+    for (std::size_t k = 0; k < recs.size(); ++k) {
+      ++receptacles;
+      Rng rng({17, std::uint64_t(index), k});
+      const Vec2d centre = recs[k].centroid.head<2>() + Vec2d(0.5, 0);
+      const auto r = place_object(ps, recs[k], can(), centre, rng);
+      if (!r.placed) continue;
+      ++placed;
+      EXPECT_LT(r.gap, 1e-3);
+      EXPECT_LT(r.penetration, 1e-3);
+      const auto pm = placed_mesh(can(), r.pose);
+      // Scanned-like surfaces carry 3-5 mm of noise: the base touches at the highest point
+      // under it and floats over the dips. So: some base vertex touches (exact distance
+      // < 1 mm) and none is more than 1 mm below the surface (side of the closest face).
+      double zmin = 1e9;
+      for (const auto& v : pm.vertices) zmin = std::min(zmin, double(v.z()));
+      double touch = 1e9;
+      for (const auto& v : pm.vertices) {
+        if (v.z() > zmin + 0.01) continue;
+        const Vec3d p = v.cast<double>();
+        const auto c = pred.closest_point(p);
+        touch = std::min(touch, c.distance);
+        const Vec3d n = geometry::face_normal_scaled(s.mesh, c.face).normalized();
+        if ((p - c.point).dot(n) < 0) {
+          EXPECT_LT(c.distance, 1e-3) << "base vertex below the surface";
+        }
+      }
+      EXPECT_LT(touch, 1e-3);
+      const Mat3d R = r.pose.topLeftCorner<3, 3>();
+      for (const auto& v : s.mesh.vertices) {
+        const Vec3d q = R.transpose() * (v.cast<double>() - r.translation);
+        if ((q.array() < can().bounds.lo.array()).any() ||
+            (q.array() > can().bounds.hi.array()).any())
+          continue;
+        EXPECT_GT(can().sdf.value(q), -1e-3) << "scene vertex inside the object";
+      }
+      geometry::Ray down;
+      down.origin = r.translation + Vec3d(0, 0, 0.01);
+      down.direction = -Vec3d::UnitZ();
+      const auto h = rays.intersect(down);
+      ASSERT_TRUE(h.hit);
+      EXPECT_TRUE(std::binary_search(recs[k].faces.begin(), recs[k].faces.end(), h.face));
+      EXPECT_GT(h.t, 0.01 - 1e-3);  // not below the surface
+      EXPECT_LT(h.t, 0.02);         // over it by at most the roughness
+    }
+  }
+  EXPECT_GT(receptacles, 2);
+  EXPECT_GT(placed, receptacles / 2);
+  std::printf("placed on %d of %d receptacles\n", placed, receptacles);
 }
 
 }  // namespace
