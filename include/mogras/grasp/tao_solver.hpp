@@ -42,7 +42,10 @@
 //   If someone else initialised PETSc, they own finalisation. PETSc's signal handlers are off.
 // - Threads: Debian's PETSc 3.18 is not thread-safe. Every TAO solve takes one process-wide
 //   mutex (PETSc calls and the problem's evaluate() run under it), so solve_tao may be called
-//   from several threads but solves run one at a time; solve_tao_batch runs serially.
+//   from several threads but solves run one at a time; solve_tao_batch runs serially on the
+//   calling thread. PETSc makes MPI calls (communicator attributes of PETSC_COMM_SELF) inside a
+//   solve: with MPI initialised as MPI_THREAD_FUNNELED (parallel::Environment) call TAO from
+//   the main thread only (solve_tao_batch), or initialise MPI with MPI_THREAD_SERIALIZED.
 #include <Eigen/Core>
 #include <span>
 #include <string>

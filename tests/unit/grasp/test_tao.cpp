@@ -367,6 +367,24 @@ TEST(TaoSolver, BatchEqualsSingleSolves) {
   }
 }
 
+// solve_tao from several OpenMP threads: serialised by the backend's mutex, same results (the
+// MPI thread level aside: PETSc started MPI here; see tao_solver.hpp for FUNNELED programs).
+TEST(TaoSolver, CallsFromThreadsAreSerialisedAndIdentical) {
+  std::vector<Rosenbrock> serial_p, threaded_p;
+  for (int i = 0; i < 6; ++i) {
+    serial_p.emplace_back(i + 1, i % 2 ? 0.5 : kInf);
+    threaded_p.emplace_back(i + 1, i % 2 ? 0.5 : kInf);
+  }
+  std::vector<LmResult> serial(6), threaded(6);
+  for (int i = 0; i < 6; ++i) serial[i] = solve_tao(serial_p[i], serial_p[i].initial_point());
+#pragma omp parallel for num_threads(2) schedule(dynamic, 1)
+  for (int i = 0; i < 6; ++i) threaded[i] = solve_tao(threaded_p[i], threaded_p[i].initial_point());
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_TRUE(serial[i].x == threaded[i].x) << i;
+    EXPECT_EQ(serial[i].iterations, threaded[i].iterations);
+  }
+}
+
 TEST(SolverBackend, DispatchAndCommonOptions) {
   EXPECT_EQ(solver_backend_from_string("tao"), SolverBackend::kTao);
   EXPECT_EQ(solver_backend_from_string("lm"), SolverBackend::kLm);
