@@ -17,9 +17,11 @@
 #include <exception>
 #include <limits>
 #include <mutex>
+#include <set>
 #include <string>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/log.hpp"
 #include "mogras/core/timer.hpp"
 
 namespace mogras::grasp {
@@ -393,6 +395,22 @@ double finite_or(double v, double replacement) {
   return std::isfinite(v) ? v : replacement;
 }
 
+// Options with the solver's prefix that no PETSc object read (a misspelt key): one warning per
+// option name and process.
+void warn_unused_options(PetscOptions db, const std::string& prefix) {
+  static std::set<std::string> warned;
+  PetscInt count = 0;
+  char **names = nullptr, **values = nullptr;
+  MOGRAS_PETSC_CALL(PetscOptionsLeftGet(db, &count, &names, &values));
+  for (PetscInt i = 0; i < count; ++i) {
+    const std::string name = names[i] ? names[i] : "";
+    if (name.rfind(prefix, 0) != 0 || !warned.insert(name).second) continue;
+    log::warn("PETSc option -", name, " (TAO solver, prefix ", prefix,
+              ") was not used by any PETSc object");
+  }
+  MOGRAS_PETSC_CALL(PetscOptionsLeftRestore(db, &count, &names, &values));
+}
+
 LmResult solve_tao_locked(LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
                           const TaoOptions& options, TaoReport* report) {
   Stopwatch clock;
@@ -501,6 +519,8 @@ LmResult solve_tao_locked(LeastSquaresProblem& problem, const Eigen::VectorXd& x
   const PetscErrorCode rc = TaoSolve(tao.t);
   if (ctx.error) std::rethrow_exception(ctx.error);
   if (rc != 0) throw_petsc_error(rc, "TaoSolve");
+
+  warn_unused_options(db.db, options.options_prefix);
 
   TaoConvergedReason reason = TAO_CONTINUE_ITERATING;
   PetscInt its = 0, ksp_its = 0;

@@ -29,7 +29,8 @@
 //   -mogras_tao_brgn_regularization_type lm, -mogras_tao_brgn_subsolver_tao_monitor ...).
 //   Each solve reads a private options database holding TaoOptions::petsc_options followed by
 //   the PETSC_OPTIONS environment variable (later entries win), so a solve never changes the
-//   options of another and the environment can override the configuration.
+//   options of another and the environment can override the configuration. An option with
+//   the prefix that no PETSc object read (a misspelt key) gives one log warning per name.
 // - Errors: every PETSc call is checked; a failing call throws mogras::Error with PETSc's
 //   message and the failing function ("PETSc error 62 in TaoSetFromOptions: ..."). An
 //   exception thrown by problem.evaluate() inside TAO is caught at the C boundary and

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/log.hpp"
 #include "mogras/grasp/levenberg_marquardt.hpp"
 #include "mogras/grasp/solver_backend.hpp"
 #include "mogras/grasp/tao_solver.hpp"
@@ -279,6 +280,14 @@ TEST(TaoSolver, OptionsPrefixReachesTao) {
   // The option lives in this solve's database only.
   const LmResult again = solve_tao(p, p.initial_point(), strict());
   EXPECT_GT(again.iterations, 2);
+  // A misspelt option: one warning, once.
+  const long warnings = log::warning_count();
+  o.petsc_options = "-mogras_tao_max_itt 2";
+  EXPECT_GT(solve_tao(p, p.initial_point(), o).iterations, 2);
+  EXPECT_EQ(log::warning_count(), warnings + 1);
+  solve_tao(p, p.initial_point(), o);
+  EXPECT_EQ(log::warning_count(), warnings + 1);
+  o.petsc_options = "-mogras_tao_max_it 2";
   // Another prefix: the option no longer applies.
   o.options_prefix = "other_";
   EXPECT_GT(solve_tao(p, p.initial_point(), o).iterations, 2);
