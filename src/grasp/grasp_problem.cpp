@@ -229,7 +229,7 @@ GraspProblem::GraspProblem(const GraspBody& body, const GraspInputs& inputs,
   mark_.assign(n, 0);
   touched_.reserve(n);
   active_of_u_.assign(union_.size(), -1);
-  active_.reserve(union_.size());
+  active_.reserve(union_.size() + 64);
   vrows_.reserve(num_rows_);
   pair_state_.resize(body.capsule_pairs.size());
 }
@@ -472,7 +472,13 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
       active_of_u_[u] = int(active_.size());
       active_.push_back(union_[u]);
     }
+  // Padded (with the first used vertex) to a non-decreasing multiple of 64 so that the
+  // Jacobian's storage keeps its size from one evaluation to the next (no reallocation).
+  const std::size_t used = active_.size();
+  active_capacity_ = std::max(active_capacity_, (used + 63) / 64 * 64);
+  active_.resize(active_capacity_, union_.empty() ? 0u : union_[0]);
   vertex_jacobian(model, gb.shaped, kin_, active_, vjac_);
+  active_.resize(used);
 
   jacobian->begin(n);
   std::size_t vi = 0;

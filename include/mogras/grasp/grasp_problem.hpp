@@ -196,6 +196,7 @@ class GraspProblem : public LeastSquaresProblem {
   std::vector<VertexRow> vrows_;
   std::vector<int> active_of_u_;
   std::vector<std::uint32_t> active_;
+  std::size_t active_capacity_ = 0;
   Eigen::Matrix<double, Eigen::Dynamic, 3> rowbuf_;  // n x up to 3 rows being assembled
   std::vector<int> touched_;
   std::vector<char> mark_;

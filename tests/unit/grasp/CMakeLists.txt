@@ -1,6 +1,7 @@
 mogras_unit_test(test_grasp_lm SOURCES test_levenberg_marquardt.cpp LIBS mogras_grasp)
 mogras_unit_test(test_grasp_problem SOURCES test_grasp_problem.cpp LIBS mogras_grasp)
 mogras_unit_test(test_grasp_parts SOURCES test_grasp_parts.cpp LIBS mogras_grasp)
+mogras_unit_test(test_grasp_allocation SOURCES test_grasp_allocation.cpp LIBS mogras_grasp)
 mogras_unit_test(test_tao SOURCES test_tao.cpp LIBS mogras_grasp OpenMP::OpenMP_CXX)
 mogras_mpi_test(test_tao_mpi SOURCES test_tao_mpi.cpp LIBS mogras_grasp mogras_parallel RANKS 1 2)
 mogras_unit_test(test_grasp_synthesis SOURCES test_grasp_synthesis.cpp LIBS mogras_grasp)
