@@ -142,6 +142,8 @@ void check_options(const PlacementOptions& o) {
   if (!(o.clutter_sample_spacing > 0))
     bad("clutter_sample_spacing", o.clutter_sample_spacing, "> 0");
   if (!(o.occupancy_ignore >= 0)) bad("occupancy_ignore", o.occupancy_ignore, ">= 0");
+  if (!(o.support_band >= 0)) bad("support_band", o.support_band, ">= 0");
+  if (!(o.enclosure_check >= 0)) bad("enclosure_check", o.enclosure_check, ">= 0");
 }
 
 Mat3d rot_z(double yaw) {
@@ -231,11 +233,28 @@ PlacementResult place_object(const PlacementScene& ps, const scene::Receptacle& 
   double r_obj = 0;
   for (const auto& v : obj.mesh.vertices) r_obj = std::max(r_obj, double(v.head<2>().norm()));
   const double height = obj.bounds.hi.z();
-  const double z_start = rec.bounds.hi.z() + opt.ray_start_above;
+  // Rays start above the object's top when resting on the receptacle's highest point, so any
+  // surface in the footprint's columns up to there is hit before the support.
+  const double z_start = rec.bounds.hi.z() + height + opt.ray_start_above;
   const double z_floor = rec.bounds.lo.z() - opt.support_tolerance;
   auto is_rec = [&](std::uint32_t f) {
     return std::binary_search(rec.faces.begin(), rec.faces.end(), f);
   };
+  // Support faces: the receptacle's, or faces of the same object (all three vertices with its
+  // label, and its instance when it has one) within support_band of its height range (noisy
+  // scans leave tilted faces out of the receptacle patch).
+  const auto& labels = S.scene->labels;
+  const auto& inst = S.scene->instance;
+  auto same_object = [&](std::uint32_t f, double z) {
+    if (z < rec.bounds.lo.z() - opt.support_band || z > rec.bounds.hi.z() + opt.support_band)
+      return false;
+    for (const auto v : mesh.faces[f]) {
+      if (v >= labels.size() || labels[v] != rec.label) return false;
+      if (rec.instance >= 0 && (v >= inst.size() || inst[v] != rec.instance)) return false;
+    }
+    return true;
+  };
+  auto is_support = [&](std::uint32_t f, double z) { return is_rec(f) || same_object(f, z); };
   std::vector<std::uint32_t> stamp(mesh.faces.size(), 0);
   std::uint32_t cur = 0;
   std::vector<geometry::Ray> rays(fp.samples.size());
@@ -263,7 +282,7 @@ PlacementResult place_object(const PlacementScene& ps, const scene::Receptacle& 
       if (!hit[s].hit) {
         ++res.rejected.off_surface;
         ok = false;
-      } else if (!is_rec(hit[s].face)) {
+      } else if (!is_support(hit[s].face, z_start - hit[s].t)) {
         ++res.rejected.on_clutter;
         ok = false;
       } else if (!std::isnan(fp.samples[s].bottom)) {
@@ -271,6 +290,22 @@ PlacementResult place_object(const PlacementScene& ps, const scene::Receptacle& 
       }
     }
     if (!ok) continue;
+    // Inside a closed clutter object taller than this one: looking up from the support, the
+    // first other surface is seen from inside (its outward normal points up).
+    for (std::size_t s = 0; s < hit.size(); ++s) {
+      rays[s].origin = Vec3d(rays[s].origin.x(), rays[s].origin.y(), z_start - hit[s].t + 1e-3);
+      rays[s].direction = Vec3d::UnitZ();
+      rays[s].tnear = 0;
+      rays[s].tfar = opt.enclosure_check;
+    }
+    const auto up = S.rays.intersect(std::span<const geometry::Ray>(rays));
+    for (std::size_t s = 0; s < up.size() && ok; ++s)
+      if (up[s].hit && up[s].normal.z() > 0 && !is_support(up[s].face, z_start - hit[s].t))
+        ok = false;
+    if (!ok) {
+      ++res.rejected.inside_clutter;
+      continue;
+    }
     if (!std::isfinite(support)) support = p.z();
     const Vec3d t(p.x(), p.y(), support);
     // 5. Clutter.

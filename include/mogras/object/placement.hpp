@@ -15,20 +15,32 @@
 //    (from the hull centroid), and at every base vertex. Each sample inside the hull carries
 //    the object's bottom height there (an upward ray against the object mesh; a base vertex:
 //    its own z).
-// 4. Support: a ray straight down from `ray_start_above` above the receptacle's highest vertex
-//    (Embree, against the whole scene mesh) at every footprint sample. Every ray must first
-//    hit a face of this receptacle (else the candidate is rejected: "off_surface" when the hit
-//    is missing or lower than the receptacle's lowest vertex minus `support_tolerance`,
-//    "on_clutter" when it is another face). The object's base is set at the highest support:
+// 4. Support: a ray straight down from `ray_start_above` above the object's top when resting
+//    on the receptacle's highest vertex (Embree, against the whole scene mesh) at every
+//    footprint sample, so anything in the footprint's columns up to the object's height is hit
+//    first. Every ray must first
+//    hit a support face: a face of this receptacle, or a face of the same object (its three
+//    vertices carry the receptacle's label, and its instance when it has one) whose hit lies
+//    within `support_band` of the receptacle's height range (noisy scans leave tilted faces
+//    out of the patch). Else the candidate is rejected: "off_surface" when the hit is missing
+//    or lower than the receptacle's lowest vertex minus `support_tolerance`, "on_clutter" when
+//    it is another face. The object's base is set at the highest support:
 //    z = max over samples of (hit z - the object's bottom height there), so no sample sinks and
-//    the highest one touches.
+//    the highest one touches. Enclosure: from each support point a ray goes up for
+//    `enclosure_check`; if the first other surface it meets faces up (outward normal z > 0: a
+//    clutter top seen from inside a closed object taller than this one) the candidate is
+//    rejected ("inside_clutter"). Single-surface scanned boards facing up within that range
+//    above the footprint are rejected too (conservative).
 // 5. Clutter (avoid_clutter): rejected ("collision") if any sample of the scene's other faces
 //    near the object (vertices and a barycentric grid of spacing `clutter_sample_spacing`)
 //    lies inside the object grown by `clutter_clearance` (object SDF < clearance), ignoring
 //    samples within `support_tolerance` above the base plane (the supporting surface), or, with
 //    use_occupancy, if an interior sample of the object (the SDF grid's inside centres, every
 //    4th per axis, and its vertices) more than `occupancy_ignore` above the base plane falls in
-//    an occupied voxel of the collision occupancy.
+//    an occupied voxel of the collision occupancy. (Off by default: the collision fields'
+//    column fill marks everything under a shelf board or table top as occupied, so objects on
+//    lower shelves would always collide; the surface samples alone find every overlap with a
+//    surface sampled finely enough.)
 // 6. The first candidate passing 3-5 is the placement. Its gap and penetration are measured at
 //    the object's base vertices by downward rays: gap = the smallest vertical clearance between
 //    a base vertex and the surface below it (>= 0), penetration = the largest depth of a base
@@ -56,21 +68,24 @@ struct PlacementOptions {
   double base_height = 0.005;        ///< m: object vertices this close to z = 0 form the base
   double footprint_spacing = 0.01;   ///< m: support rays inside the footprint
   double edge_margin = 0.01;         ///< m: footprint kept this far inside the receptacle
-  double ray_start_above = 0.05;     ///< m above the receptacle's highest vertex
+  double ray_start_above = 0.01;     ///< m above the object's top (rule 4)
   double support_tolerance = 0.003;  ///< m: see rules 4 and 5
+  double support_band = 0.02;        ///< m: same-object support faces, rule 4
+  double enclosure_check = 0.5;      ///< m: upward rays, rule 4
   bool avoid_clutter = true;
   double clutter_clearance = 0.0;         ///< m: minimum distance from other scene surfaces
   double clutter_sample_spacing = 0.005;  ///< m
-  bool use_occupancy = true;
+  bool use_occupancy = false;      ///< off by default: column fill occupies the space under shelves
   double occupancy_ignore = 0.05;  ///< m above the base plane (voxels of the support)
 };
 
 /// Why candidates were rejected (counts).
 struct PlacementRejections {
-  int off_surface = 0;  ///< a footprint ray missed the receptacle (edge, hole, margin)
-  int on_clutter = 0;   ///< a footprint ray hit another face first (clutter on the surface)
-  int collision = 0;    ///< scene surface samples inside the object
-  int occupancy = 0;    ///< object samples in occupied voxels
+  int off_surface = 0;     ///< a footprint ray missed the receptacle (edge, hole, margin)
+  int on_clutter = 0;      ///< a footprint ray hit another face first (clutter on the surface)
+  int inside_clutter = 0;  ///< a surface above the footprint seen from inside (rule 4)
+  int collision = 0;       ///< scene surface samples inside the object
+  int occupancy = 0;       ///< object samples in occupied voxels
 };
 
 struct PlacementResult {

@@ -165,11 +165,33 @@ TEST(Placement, ClutteredTableAvoidsClutter) {
     check_placement(st, o, r, centre, 0.8, true);
     EXPECT_NEAR(r.support_height, 0.75, 1e-4);  // on the table, never on a box top
     total.on_clutter += r.rejected.on_clutter;
-    total.collision += r.rejected.collision + r.rejected.occupancy;
+    total.collision += r.rejected.collision;
+    EXPECT_EQ(r.rejected.occupancy, 0);  // off by default
     total.off_surface += r.rejected.off_surface;
   }
   EXPECT_GT(total.on_clutter, 0);  // the boxes cover ~12 % of the table
-  EXPECT_GT(total.collision, 0);   // and candidates beside them collide
+}
+
+TEST(Placement, OverhangOutsideTheFootprintIsCaughtBySurfaceSamples) {
+  // A wall of clutter across the table at x in [0.05, 0.3]; the mug's handle points to +x
+  // (yaw 0) and sticks out 4 cm beyond its base, beyond the footprint's support rays.
+  scene::Scene s = table_scene(false);
+  const Vec3d wlo(0.05, -0.4, 0.75), whi(0.3, 0.4, 0.9);
+  add_box(s, wlo, whi, scene::nyu40::otherprop);
+  TableSetup st(std::move(s));
+  PlacementOptions po;
+  po.random_yaw = false;
+  po.reach_radius = 0.15;
+  int collisions = 0;
+  for (std::uint64_t seed = 0; seed < 6; ++seed) {
+    Rng rng({seed, 5});
+    const auto r = place_object(*st.ps, st.rec, mug(), Vec2d(0.0, 0.0), rng, po);
+    ASSERT_TRUE(r.placed);
+    collisions += r.rejected.collision;
+    for (const auto& v : placed_mesh(mug(), r.pose).vertices)
+      EXPECT_LT(v.x(), wlo.x() + 1e-3);  // nothing inside the wall
+  }
+  EXPECT_GT(collisions, 0);
 }
 
 TEST(Placement, WithoutClutterAvoidanceObjectsOverlapClutter) {
@@ -280,6 +302,12 @@ TEST(Placement, ProceduralRoomsEveryPlacementRestsOnItsReceptacle) {
       Rng rng({17, std::uint64_t(index), k});
       const Vec2d centre = recs[k].centroid.head<2>() + Vec2d(0.5, 0);
       const auto r = place_object(ps, recs[k], can(), centre, rng);
+      std::printf(
+          "%s label %d area %.2f height %.2f: placed %d, in reach %zu, tried %d, off %d, "
+          "on clutter %d, collision %d, occupancy %d\n",
+          s.id.c_str(), int(recs[k].label), recs[k].area, recs[k].height, int(r.placed), r.in_reach,
+          r.tried, r.rejected.off_surface, r.rejected.on_clutter, r.rejected.collision,
+          r.rejected.occupancy);
       if (!r.placed) continue;
       ++placed;
       EXPECT_LT(r.gap, 1e-3);
