@@ -23,3 +23,6 @@ target_link_libraries(bench_bvh PRIVATE mogras_motion benchmark::benchmark mogra
 add_executable(bench_object bench_object.cpp)
 target_link_libraries(bench_object PRIVATE mogras_object benchmark::benchmark mogras_options
                       mogras_test_support)
+add_executable(grasp_acceptance grasp_acceptance.cpp)
+target_link_libraries(grasp_acceptance PRIVATE mogras_grasp mogras_object mogras_scene mogras_io
+                      OpenMP::OpenMP_CXX mogras_options)

@@ -23,7 +23,7 @@
 // whose collision list also holds hand_scene_samples right-hand vertices (with_hand_samples:
 // farthest-point sampling over the rest hand, starting from its lowest-index vertex).
 // Floor snap: after each solve, the body is lifted (transl.z) so that its lowest foot vertex
-// (feet_lower_legs) is at z = 0 when it lies below by at most floor_snap_max (the sole rows
+// (feet_lower_legs) is at z = 0 when it lies below by at most floor_snap_max (1 cm; the sole rows
 // settle a hinge width below the floor); the hand re-solve then closes any contact gap.
 // Solve: every start as a GraspProblem (grasp_problem.hpp), one batch: solve_grasps (two LM
 // stages: pre-grasp, then the full weights) with backend lm, or solve_batch (one stage) with
@@ -84,11 +84,25 @@ struct HardLimits {
   double max_hand_depth = 0.002;  ///< m, deepest hand vertex
 };
 
+/// The grasp options synthesize_grasp uses by default (see SynthesisOptions::grasp).
+inline GraspOptions synthesis_grasp_options() {
+  GraspOptions o;
+  o.hand_margin = 0.0015;
+  o.scene_margin = 0.005;
+  o.weights.contact = 200.0;
+  return o;
+}
+
 struct SynthesisOptions {
-  GraspOptions grasp;            ///< weights and margins of every problem
-  GraspSolveOptions solve;       ///< LM stages (backend lm)
-  SolverOptions solver;          ///< backend switch; tao settings (backend tao)
-  TemplateChoiceOptions choice;  ///< grasp template by object width
+  /// Weights and margins of every problem: GraspOptions' defaults except hand_margin 1.5 mm,
+  /// scene_margin 5 mm and contact weight 200 (tuned on tests/bench/grasp_acceptance.cpp).
+  GraspOptions grasp = synthesis_grasp_options();
+  GraspSolveOptions solve;  ///< LM stages (backend lm)
+  SolverOptions solver;     ///< backend switch; tao settings (backend tao)
+  /// Grasp template by object width. Default: power grasps for every object (widths 0), since
+  /// the hard limits require the palm in contact; TemplateChoiceOptions{} restores the
+  /// pinch / tripod choice.
+  TemplateChoiceOptions choice{0.0, 0.0};
   // Starts.
   std::vector<double> approach_offsets = {0.0, -0.5235987755982988, 0.5235987755982988};
   bool top_down = true;
@@ -99,8 +113,8 @@ struct SynthesisOptions {
   double crouch_max_height = 0.75;                                  ///< m, object centre
   double lean_spine = 0.45, lean_pelvis = 0.2;                      ///< rad
   double crouch_hip = 1.0, crouch_knee = 1.35, crouch_spine = 0.3;  ///< rad
-  int hand_scene_samples = 200;   ///< right-hand vertices added to the scene rows (0: none)
-  double floor_snap_max = 0.005;  ///< m
+  int hand_scene_samples = 200;  ///< right-hand vertices added to the scene rows (0: none)
+  double floor_snap_max = 0.01;  ///< m
   // Selection and contact check.
   HardLimits limits;
   bool contact_check = true;
