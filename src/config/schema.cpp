@@ -191,9 +191,9 @@ std::vector<KeySpec> make_schema() {
       key_spec("clips.bvh", &C::clips, &C::Clips::bvh,
                "BVH files of any skeleton, retargeted onto the body model frame by frame."),
       key_spec("clips.bvh_preset", &C::clips, &C::Clips::bvh_preset,
-               "Joint-name map of the BVH skeleton: `cmu`, `static_root` (a static root above "
-               "the hips) or `auto` (chosen from the joint names).",
-               "", {}, {"auto", "cmu", "static_root"}),
+               "Joint-name map of the BVH skeleton: `cmu`, `static_root` (a static root above the "
+               "hips), `smplx` (SMPL-X joint names) or `auto` (chosen from the joint names).",
+               "", {}, {"auto", "cmu", "static_root", "smplx"}),
       key_spec("clips.bvh_up_axis", &C::clips, &C::Clips::bvh_up_axis,
                "Up axis of the BVH files; `auto` detects it from the rest pose (with a warning).",
                "", {}, {"auto", "y", "z"}),
@@ -212,6 +212,9 @@ std::vector<KeySpec> make_schema() {
                "stream keyed by (seed, scene id, receptacle).",
                "", {1.0, 1.0e4}),
       // [alignment]
+      key_spec("alignment.enabled", &C::alignment, &C::Alignment::enabled,
+               "Align walking clips to every scene and place objects (the approach stage; needs "
+               "collision.signed_distance). Off: scenes stop after the receptacles."),
       key_spec("alignment.min_reach", &C::alignment, &C::Alignment::min_reach,
                "Smallest distance in the plane from the receptacle's surface edge to the last "
                "frame's pelvis.",
@@ -260,7 +263,7 @@ std::vector<KeySpec> make_schema() {
       key_spec("objects.files", &C::objects, &C::Objects::files,
                "Object meshes (PLY or OBJ, metres, +Z up) added to the library."),
       key_spec("objects.max_size", &C::objects, &C::Objects::max_size,
-               "Largest bounding-box extent of an object; larger meshes follow objects.oversize.",
+               "Largest bounding-box diagonal of an object; larger meshes follow objects.oversize.",
                "m", {0.01, 2.0}),
       key_spec("objects.oversize", &C::objects, &C::Objects::oversize,
                "Meshes larger than objects.max_size: `reject` (an error naming the file and the "

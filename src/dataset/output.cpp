@@ -432,6 +432,17 @@ void write_libraries(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
     t.column<std::int64_t>("frames", h5::one_dim, "", "number of frames",
                            [](const R& r, auto& v) { v.push_back(r.frames); });
   }
+  {
+    std::vector<const LibraryFailure*> failures;
+    if (comm.is_root())
+      for (const auto& f : info.library_failures) failures.push_back(&f);
+    TableWriter<LibraryFailure> t(comm, root.create_group("library_failures"), failures, o, rep);
+    using R = LibraryFailure;
+    t.strings("kind", "clip or object", [](const R& r) { return r.kind; });
+    t.strings("file", "the source (file, or builtin:<name>)", [](const R& r) { return r.file; });
+    t.strings("reason", "why it was not used: file, place and what was expected",
+              [](const R& r) { return r.reason; });
+  }
   TableWriter<ObjectInfo> t(comm, root.create_group("objects"), objects, o, rep);
   using R = ObjectInfo;
   t.strings("id", "object id", [](const R& r) { return r.id; });

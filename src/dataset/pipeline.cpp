@@ -12,6 +12,7 @@
 #include "mogras/dataset/body_stage.hpp"
 #include "mogras/dataset/output.hpp"
 #include "mogras/dataset/redistribute.hpp"
+#include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/dataset/scene_stage.hpp"
 #include "mogras/parallel/partition.hpp"
@@ -51,6 +52,25 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   info.body_vertices = body.num_vertices();
   info.body_joints = body.num_joints();
   info.body_betas = body.num_betas();
+  const RunResources resources = build_run_resources(cfg, body, comm);
+  for (std::size_t i = 0; i < resources.clips.clips.size(); ++i) {
+    const auto& c = resources.clips.clips[i];
+    info.clips.push_back({c.id, c.source, c.file, c.fps, c.duration(), c.num_frames()});
+  }
+  for (const auto& o : resources.objects) {
+    ObjectInfo oi;
+    oi.id = o.id;
+    oi.source = o.source;
+    oi.category = o.category;
+    const Vec3d e = o.bounds.size();
+    oi.extent = {e.x(), e.y(), e.z()};
+    oi.volume = o.volume;
+    oi.vertices = static_cast<std::int64_t>(o.mesh.num_vertices());
+    oi.faces = static_cast<std::int64_t>(o.mesh.num_faces());
+    oi.watertight = o.check.watertight ? 1 : 0;
+    info.objects.push_back(oi);
+  }
+  info.library_failures = resources.failures;
   info.catalogue_size = static_cast<std::int64_t>(cat.scenes.size());
   info.scene_source = cat.source;
   log::info("run: ", comm.size(), " ranks x ", info.threads, " threads; ", cat.scenes.size(), " ",
@@ -69,7 +89,7 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   std::vector<SceneResult> computed;
   double busy = 0;
   for (std::size_t i : mine) {
-    computed.push_back(process_scene(cat.scenes[i], cfg, comm.rank()));
+    computed.push_back(process_scene(cat.scenes[i], cfg, comm.rank(), &resources));
     busy += computed.back().times.total;
     progress.completed();
   }

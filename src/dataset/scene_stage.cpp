@@ -7,6 +7,7 @@
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
 #include "mogras/core/timer.hpp"
+#include "mogras/dataset/approach_stage.hpp"
 #include "mogras/dataset/stage_options.hpp"
 #include "mogras/scene/collision.hpp"
 #include "mogras/scene/floor_refine.hpp"
@@ -76,7 +77,8 @@ void record_floor(const scene::FloorRefineResult& fr, SceneResult& r) {
 
 }  // namespace
 
-SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int rank) {
+SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int rank,
+                          const RunResources* resources) {
   log::SceneScope scope(ref.id);
   SceneResult r;
   r.index = static_cast<std::int64_t>(ref.index);
@@ -123,7 +125,8 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
 
     stage = "receptacles";
     t.reset();
-    for (const auto& rc : scene::extract_receptacles(s, receptacle_options(cfg))) {
+    const auto receptacles = scene::extract_receptacles(s, receptacle_options(cfg));
+    for (const auto& rc : receptacles) {
       ReceptacleRow row;
       row.instance = rc.instance;
       row.label = rc.label;
@@ -138,6 +141,11 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
     }
     r.times.receptacles = t.seconds();
 
+    if (resources != nullptr && approaches_enabled(cfg)) {
+      stage = "approaches";
+      run_approach_stage(s, fields, receptacles, *resources, cfg, r);
+    }
+
     if (!cfg.scenes.export_dir.empty()) {
       stage = "export";
       scene::write_scannet_scene(s, cfg.scenes.export_dir);
@@ -151,6 +159,9 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
     r.skip_reason = e.what();
     r.receptacles.clear();
     r.floor_windows.clear();
+    r.approaches.clear();
+    r.approach_frames.clear();
+    r.alignment = {};
   }
   r.times.total = total.seconds();
   return r;

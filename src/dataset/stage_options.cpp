@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "mogras/object/procedural_objects.hpp"
+
 namespace mogras::dataset {
 
 scene::ProceduralOptions procedural_options(const config::RunConfig& cfg) {
@@ -59,6 +61,74 @@ scene::ReceptacleOptions receptacle_options(const config::RunConfig& cfg) {
   o.min_area = r.min_area;
   o.min_height = r.min_height;
   o.max_height = r.max_height;
+  return o;
+}
+
+motion::ClipLibraryOptions clip_library_options(const config::RunConfig& cfg) {
+  const auto& c = cfg.clips;
+  motion::ClipLibraryOptions o;
+  o.seed = static_cast<std::uint64_t>(cfg.run.seed);
+  o.procedural_count = static_cast<int>(c.procedural);
+  o.amass_files = c.amass;
+  o.babel_files = c.babel;
+  o.amass_root = c.amass_root;
+  o.bvh_files = c.bvh;
+  o.bvh.preset = c.bvh_preset;
+  o.bvh.up_axis = c.bvh_up_axis;
+  o.bvh.unit_scale = c.bvh_unit_scale;
+  o.min_duration = c.min_duration;
+  o.max_duration = c.max_duration;
+  return o;
+}
+
+motion::AlignmentOptions alignment_options(const config::RunConfig& cfg) {
+  const auto& a = cfg.alignment;
+  motion::AlignmentOptions o;
+  o.min_reach = a.min_reach;
+  o.max_reach = a.max_reach;
+  o.max_facing_error = a.max_facing_error;
+  o.max_penetration = a.max_penetration;
+  o.max_inside_fraction = a.max_inside_fraction;
+  o.max_sole_deviation = a.max_sole_deviation;
+  o.path_clearance = a.path_clearance;
+  o.grid_spacing = a.grid_spacing;
+  o.heading_step = a.heading_step;
+  o.max_alignments = static_cast<int>(a.max_alignments);
+  o.max_per_receptacle = static_cast<int>(a.max_per_receptacle);
+  o.min_separation = a.min_separation;
+  o.seed = static_cast<std::uint64_t>(cfg.run.seed);
+  return o;
+}
+
+object::LibraryOptions object_library_options(const config::RunConfig& cfg) {
+  const auto& b = cfg.objects;
+  object::LibraryOptions o;
+  o.max_size = b.max_size;
+  o.size_policy =
+      b.oversize == "rescale" ? object::SizePolicy::rescale : object::SizePolicy::reject;
+  o.object.sdf_voxel_size = b.sdf_voxel_size;
+  return o;
+}
+
+std::vector<std::string> object_entries(const config::RunConfig& cfg) {
+  std::vector<std::string> out;
+  for (const auto& name : cfg.objects.builtin) {
+    if (name == "all") {
+      for (const auto& n : object::builtin_object_names()) out.push_back("builtin:" + n);
+    } else {
+      out.push_back("builtin:" + name);
+    }
+  }
+  out.insert(out.end(), cfg.objects.files.begin(), cfg.objects.files.end());
+  return out;
+}
+
+object::PlacementOptions placement_options(const config::RunConfig& cfg) {
+  const auto& p = cfg.placement;
+  object::PlacementOptions o;
+  o.reach_radius = p.reach_radius;
+  o.edge_margin = p.edge_margin;
+  o.max_candidates = static_cast<int>(p.attempts);
   return o;
 }
 

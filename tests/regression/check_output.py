@@ -2,6 +2,7 @@
 """Checks a mogras run file (h5py) and, given two files, that their datasets are identical.
 
 usage: check_output.py FILE [OTHER_FILE] [--expect-scenes N] [--expect-skipped N]
+                       [--expect-approaches]
 Exit status 0 when every check passes; each failure is printed.
 """
 import sys
@@ -70,6 +71,40 @@ def check_approaches(f, s, n):
     check(np.all(ap["facing_error"][:] >= 0), "negative facing error")
     per_scene = np.bincount(rows, minlength=n)
     check(np.array_equal(per_scene, s["align_accepted"][:]), "align_accepted != approaches per scene")
+
+
+def check_approach_limits(f):
+    """Approaches exist and meet the configured alignment limits; placed objects sit on
+    their support within 1 mm."""
+    import tomllib
+    cfg = tomllib.loads(text(f.attrs["config"]))["alignment"]
+    ap = f["approaches"]
+    na = ap["scene_row"].shape[0]
+    check(na > 0, "no approaches")
+    if na == 0:
+        return
+    eps = 1e-9
+    check(np.all(ap["facing_error"][:] <= cfg["max_facing_error"] + eps), "facing error above limit")
+    e = ap["edge_distance"][:]
+    check(np.all((e >= cfg["min_reach"] - eps) & (e <= cfg["max_reach"] + eps)),
+          "end pelvis outside the reach band")
+    check(np.all(ap["max_penetration"][:] <= cfg["max_penetration"] + 1e-6), "penetration above limit")
+    check(np.all(ap["inside_fraction"][:] < cfg["max_inside_fraction"]), "inside fraction above limit")
+    check(np.all(ap["max_sole_deviation"][:] <= cfg["max_sole_deviation"] + 1e-6),
+          "soles off the floor")
+    obj = ap["object"][:]
+    placed = obj >= 0
+    check(placed.sum() > 0, "no object placed")
+    check(np.all(ap["object_gap"][:][placed] < 1e-3), "object floats more than 1 mm")
+    check(np.all(ap["object_penetration"][:][placed] < 1e-3), "object sinks more than 1 mm")
+    # The pelvis of the last frame is the end_pelvis column's x-y (transl is the pelvis
+    # joint minus its rest offset, so only the horizontal distance travelled can be compared).
+    first, cnt = ap["first_frame"][:], ap["num_frames"][:]
+    fr = f["approach_frames"]["transl"][:]
+    last = fr[first + cnt - 1]
+    start = fr[first]
+    check(np.all(np.linalg.norm(last[:, :2] - start[:, :2], axis=1) > 0.2),
+          "an approach that does not walk")
 
 
 def check_file(path, expect_scenes=None, expect_skipped=None):
@@ -206,7 +241,12 @@ def main():
             i = args.index(flag)
             opts[flag] = int(args[i + 1])
             del args[i:i + 2]
+    expect_approaches = "--expect-approaches" in args
+    if expect_approaches:
+        args.remove("--expect-approaches")
     fa = check_file(args[0], opts.get("--expect-scenes"), opts.get("--expect-skipped"))
+    if expect_approaches:
+        check_approach_limits(fa)
     if len(args) > 1:
         fb = check_file(args[1], opts.get("--expect-scenes"), opts.get("--expect-skipped"))
         compare(fa, fb)

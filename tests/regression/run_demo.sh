@@ -8,13 +8,16 @@ mogras=$1 mpiexec=$2 preflags=$3 src=$4 work=$5
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 py=/usr/bin/python3
 
+# A smaller library than the demo's (the object SDFs dominate start-up), same stages.
+small=(--set 'objects.builtin=["can", "apple", "box"]' --set clips.procedural=6
+       --set scenes.count=6 --set run.progress_interval=0)
 # shellcheck disable=SC2086
-OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" run "$src/input/demo.toml" \
-  --set run.output="$work/np1.h5" --set run.progress_interval=0
+OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" run "$src/input/demo.toml" "${small[@]}" \
+  --set run.output="$work/np1.h5"
 # shellcheck disable=SC2086
-OMP_NUM_THREADS=1 $mpiexec -n 2 $preflags "$mogras" run "$src/input/demo.toml" \
-  --set run.output="$work/np2.h5" --set run.progress_interval=0
-$py "$src/tests/regression/check_output.py" np1.h5 np2.h5 --expect-skipped 0
+OMP_NUM_THREADS=1 $mpiexec -n 2 $preflags "$mogras" run "$src/input/demo.toml" "${small[@]}" \
+  --set run.output="$work/np2.h5"
+$py "$src/tests/regression/check_output.py" np1.h5 np2.h5 --expect-skipped 0 --expect-approaches
 
 # The CLI answers --version and --help.
 "$mogras" --version | grep -q "mogras [0-9]"
@@ -31,7 +34,7 @@ grep -q "did you mean 'collision.voxel_size'" err.txt || { echo "FAIL: no sugges
 [ "$(md5sum keep.h5 | cut -d' ' -f1)" = "$sum_before" ] || { echo "FAIL: output modified"; exit 1; }
 # A body model that cannot be loaded stops the run before any scene work, naming the file.
 set +e
-"$mogras" run "$src/input/demo.toml" --set run.output="$work/keep.h5" \
+"$mogras" run "$src/input/demo.toml" "${small[@]}" --set run.output="$work/keep.h5" \
   --set body.model="$work/no_such_model.npz" 2> body.err
 rc=$?
 set -e

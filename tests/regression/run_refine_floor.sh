@@ -22,7 +22,8 @@ grep -q "Average Mean (of |z|)" table.txt && grep -q "Global Standard Deviation"
 # The refined scans, read back without refinement and without re-centring, have the floor
 # statistics the reports state, and every scene's floor improved.
 "$mogras" -q run "$src/input/scannet.toml" --set scenes.root="$work/refined" \
-  --set floor.enabled=false --set scenes.center_on_floor=false --set run.output="$work/refined.h5"
+  --set floor.enabled=false --set scenes.center_on_floor=false --set alignment.enabled=false \
+  --set run.output="$work/refined.h5"
 $py - <<'PY'
 import h5py, json, sys
 f = h5py.File("refined.h5")

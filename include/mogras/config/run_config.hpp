@@ -86,6 +86,7 @@ struct RunConfig {
   } clips;
 
   struct Alignment {
+    bool enabled = true;                           ///< align walking clips and place objects
     double min_reach = 0.1;                        ///< m, receptacle edge to the end pelvis
     double max_reach = 0.6;                        ///< m
     double max_facing_error = 0.5235987755982988;  ///< rad (30 degrees)
@@ -104,15 +105,15 @@ struct RunConfig {
   struct Objects {
     std::vector<std::string> builtin = {"all"};  ///< built-in object names, or "all"
     std::vector<std::string> files;              ///< PLY / OBJ meshes in metres
-    double max_size = 0.3;                       ///< m, largest bounding-box extent
+    double max_size = 0.3;                       ///< m, bounding-box diagonal
     std::string oversize = "reject";             ///< "reject" or "rescale"
     double sdf_voxel_size = 0.002;               ///< m
   } objects;
 
   struct Placement {
-    double reach_radius = 0.8;   ///< m, from the end pelvis in the plane
-    double edge_margin = 0.02;   ///< m, footprint to the surface edge
-    std::int64_t attempts = 64;  ///< candidate points tried
+    double reach_radius = 0.8;    ///< m, from the end pelvis in the plane
+    double edge_margin = 0.01;    ///< m, footprint to the surface edge
+    std::int64_t attempts = 200;  ///< candidate points tried
   } placement;
 
   struct Output {

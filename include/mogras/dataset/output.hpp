@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_record.hpp"
 #include "mogras/parallel/comm.hpp"
 
@@ -41,8 +42,9 @@ struct RunInfo {
   std::string scene_source;
   std::string body_source;  ///< body.model, or "built-in"
   std::int64_t body_vertices = 0, body_joints = 0, body_betas = 0;
-  std::vector<ClipInfo> clips;      ///< identical on every rank; rank 0 writes them
-  std::vector<ObjectInfo> objects;  ///< identical on every rank; rank 0 writes them
+  std::vector<ClipInfo> clips;                   ///< identical on every rank; rank 0 writes them
+  std::vector<ObjectInfo> objects;               ///< identical on every rank; rank 0 writes them
+  std::vector<LibraryFailure> library_failures;  ///< clip / object sources not used
 };
 
 struct OutputOptions {

@@ -4,6 +4,7 @@
 
 #include "mogras/config/load.hpp"
 #include "mogras/dataset/stage_options.hpp"
+#include "mogras/object/procedural_objects.hpp"
 
 using namespace mogras;
 
@@ -55,4 +56,56 @@ TEST(StageOptions, OverridesReachTheStage) {
   const auto f = dataset::floor_options(c);
   EXPECT_DOUBLE_EQ(f.window_size, 3.0);
   EXPECT_EQ(f.robust_loss, "huber");
+}
+
+TEST(StageOptions, AlignmentConstraintDefaultsAgree) {
+  // Constraints agree with the stage's defaults; the counts (max_alignments,
+  // max_per_receptacle) are the pipeline's own choice (docs/configuration.md).
+  const config::RunConfig cfg;
+  const auto a = dataset::alignment_options(cfg);
+  const motion::AlignmentOptions d;
+  EXPECT_DOUBLE_EQ(a.min_reach, d.min_reach);
+  EXPECT_DOUBLE_EQ(a.max_reach, d.max_reach);
+  EXPECT_NEAR(a.max_facing_error, d.max_facing_error, 1e-15);
+  EXPECT_DOUBLE_EQ(a.max_penetration, d.max_penetration);
+  EXPECT_DOUBLE_EQ(a.max_inside_fraction, d.max_inside_fraction);
+  EXPECT_DOUBLE_EQ(a.max_sole_deviation, d.max_sole_deviation);
+  EXPECT_DOUBLE_EQ(a.path_clearance, d.path_clearance);
+  EXPECT_DOUBLE_EQ(a.grid_spacing, d.grid_spacing);
+  EXPECT_NEAR(a.heading_step, d.heading_step, 1e-15);
+  EXPECT_DOUBLE_EQ(a.min_separation, d.min_separation);
+  EXPECT_EQ(a.seed, static_cast<std::uint64_t>(cfg.run.seed));
+}
+
+TEST(StageOptions, ClipObjectPlacementDefaultsAgree) {
+  const config::RunConfig cfg;
+  const auto c = dataset::clip_library_options(cfg);
+  const motion::ClipLibraryOptions cd;
+  EXPECT_EQ(c.procedural_count, cd.procedural_count);
+  EXPECT_DOUBLE_EQ(c.min_duration, cd.min_duration);
+  EXPECT_DOUBLE_EQ(c.max_duration, cd.max_duration);
+  EXPECT_EQ(c.bvh.preset, cd.bvh.preset);
+  EXPECT_EQ(c.bvh.up_axis, cd.bvh.up_axis);
+  EXPECT_DOUBLE_EQ(c.bvh.unit_scale, cd.bvh.unit_scale);
+  const auto o = dataset::object_library_options(cfg);
+  const object::LibraryOptions od;
+  EXPECT_DOUBLE_EQ(o.max_size, od.max_size);
+  EXPECT_EQ(o.size_policy, od.size_policy);
+  EXPECT_DOUBLE_EQ(o.object.sdf_voxel_size, od.object.sdf_voxel_size);
+  const auto p = dataset::placement_options(cfg);
+  const object::PlacementOptions pd;
+  EXPECT_DOUBLE_EQ(p.reach_radius, pd.reach_radius);
+  EXPECT_DOUBLE_EQ(p.edge_margin, pd.edge_margin);
+  EXPECT_EQ(p.max_candidates, pd.max_candidates);
+}
+
+TEST(StageOptions, ObjectEntriesExpandAll) {
+  auto cfg = config::parse_config("[objects]\nbuiltin = [\"mug\"]\nfiles = [\"a.ply\"]\n", "t");
+  EXPECT_EQ(dataset::object_entries(cfg), (std::vector<std::string>{"builtin:mug", "a.ply"}));
+  cfg = config::parse_config("", "t");
+  const auto all = dataset::object_entries(cfg);
+  EXPECT_EQ(all.size(), object::builtin_object_names().size());
+  EXPECT_EQ(all.front(), "builtin:" + object::builtin_object_names().front());
+  cfg = config::parse_config("[objects]\noversize = \"rescale\"\n", "t");
+  EXPECT_EQ(dataset::object_library_options(cfg).size_policy, object::SizePolicy::rescale);
 }
