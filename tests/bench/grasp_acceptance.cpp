@@ -1,23 +1,27 @@
 // Issue 6 acceptance harness (not a ctest): grasp synthesis on the built-in procedural rooms
 // with the built-in objects and the real object meshes, reporting the acceptance table.
 //
-//   grasp_acceptance [--grasps N] [--threads T] [--seed S] [--objects DIR] [--verbose]
+//   grasp_acceptance [--grasps N] [--threads T] [--seed S] [--objects DIR] [--edge-placement]
+//                    [--verbose] [--set key=value ...]
 //
 // Scenes: procedural rooms (scene/procedural.hpp) with the floor warp switched off (flat
 // floor at z = 0, as after the pipeline's floor refinement), collision fields on a 2 cm grid
 // (scene::build_collision_fields) and receptacles (scene::extract_receptacles, heights
-// 0.35 - 1.3 m). Placements: on each receptacle's four bounding-box edges, spots at 1/4, 1/2
-// and 3/4 of the edge, the object moved inward by its half width + 6 cm; kept when the
-// occupancy has a surface under the object's base and no occupied voxel in its box (clutter)
-// and when a standing body facing the object (root 30 cm outside the edge, 18 cm to the
-// object's left so the object is in front of the right hand) has under 0.5 % of its vertices
-// in occupied voxels and nothing under its feet. Objects: the built-in shapes
-// (object/procedural_objects.hpp) and the meshes in DIR (default
-// /work/shared/data/real/objects/; the bunny is Y-up, the mustard bottle Z-up), cycled over
-// the placements. Start pose: the rest pose rotated to Z-up (Rx(+90 deg)) with the yaw
-// facing the object, arms lowered 1.2 rad, soles on the floor.
-// Grasps run in parallel over OpenMP (synthesize_grasp with one thread each); the time per
-// grasp per core is the mean single-thread wall time of synthesize_grasp.
+// 0.35 - 1.3 m). Body spots: on each receptacle's four bounding-box edges at 1/4, 1/2 and 3/4
+// of the edge, the root 30 cm outside the edge; kept when a standing body there has under
+// 0.5 % of its vertices in occupied voxels and nothing under its feet. Objects (cycled over
+// the spots): the built-in shapes (object/procedural_objects.hpp) and the meshes in DIR
+// (default /work/shared/data/real/objects/, object::load_object; the bunny is Y-up, the
+// mustard bottle Z-up). Placement: object::place_object within 55 cm of the root (random yaw,
+// clutter and occupancy checks on; Rng keyed by seed, room, receptacle, edge, spot), the body
+// then turned to face the object with it 18 cm to the right (in front of the right hand).
+// --edge-placement: the harness's own rule instead (object on the edge point moved inward by
+// its half width + 6 cm, yaw 0, clutter checked in the occupancy grid; body 18 cm to the
+// object's left, facing the receptacle).
+// Start pose: the rest pose rotated to Z-up (Rx(+90 deg)) with the yaw, arms lowered 1.2 rad,
+// soles on the floor. Grasps run in parallel over OpenMP (synthesize_grasp with one thread
+// each); the time per grasp per core is the thread CPU time of synthesize_grasp (the wall time
+// per thread is printed too). --set overrides SynthesisOptions fields for tuning (keys below).
 #include <omp.h>
 
 #include <algorithm>
@@ -34,12 +38,15 @@
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/body/rotation.hpp"
 #include "mogras/body/skin.hpp"
+#include "mogras/core/rng.hpp"
 #include "mogras/core/timer.hpp"
 #include "mogras/eval/grasp_metrics.hpp"
 #include "mogras/grasp/grasp_body.hpp"
 #include "mogras/grasp/grasp_synthesis.hpp"
 #include "mogras/io/mesh_io.hpp"
 #include "mogras/object/object.hpp"
+#include "mogras/object/object_library.hpp"
+#include "mogras/object/placement.hpp"
 #include "mogras/object/procedural_objects.hpp"
 #include "mogras/scene/collision.hpp"
 #include "mogras/scene/procedural.hpp"
@@ -58,6 +65,7 @@ struct Placement {
   int room = 0;
   int object = 0;
   Vec3d position = Vec3d::Zero();  // object frame origin (base centre) in the world
+  Mat3d rotation = Mat3d::Identity();
   body::FullPose start;
   double receptacle_height = 0.0;
 };
@@ -136,6 +144,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 6;
   bool verbose = false;
   std::vector<std::string> sets;
+  bool library_placement = true;
   std::filesystem::path object_dir = "/work/shared/data/real/objects";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -156,6 +165,8 @@ int main(int argc, char** argv) {
       object_dir = next();
     else if (a == "--verbose")
       verbose = true;
+    else if (a == "--edge-placement")
+      library_placement = false;
     else if (a == "--set")
       sets.push_back(next());
     else {
@@ -178,11 +189,9 @@ int main(int argc, char** argv) {
   for (const auto& [file, y_up] : real) {
     const auto path = object_dir / file;
     if (!std::filesystem::exists(path)) continue;
-    Mat4d pre = Mat4d::Identity();
-    if (y_up)
-      pre.block<3, 3>(0, 0) = Eigen::AngleAxisd(M_PI / 2, Vec3d::UnitX()).toRotationMatrix();
-    objects.push_back(object::make_object(io::read_mesh(path), path.stem().string(), path.string(),
-                                          path.stem().string(), {}, pre));
+    object::LibraryOptions lo;
+    lo.up_axis = y_up ? "+y" : "+z";
+    objects.push_back(object::load_object(path, lo));
     ++real_objects;
   }
 
@@ -196,14 +205,20 @@ int main(int argc, char** argv) {
   scene::ReceptacleOptions ro;
   ro.min_height = 0.35;
   ro.max_height = 1.3;
+  object::PlacementOptions placement_options;
+  placement_options.reach_radius = 0.55;
+  // Objects under a shelf board lie in column-filled (occupied) space: unreachable.
+  placement_options.use_occupancy = true;
   std::vector<Room> rooms;
   std::vector<Placement> placements;
   for (int r = 0; int(placements.size()) < target && r < 200; ++r) {
-    Room room;
+    rooms.emplace_back();
+    Room& room = rooms.back();
     room.scene = scene::build_scene(scene::make_room_spec(po, seed, r));
     room.fields = scene::build_collision_fields(room.scene);
     const auto recs = scene::extract_receptacles(room.scene, ro);
     const geometry::VoxelGrid& grid = room.fields.occupancy;
+    const object::PlacementScene pscene(room.scene, &room.fields);
     int per_room = 0;
     for (const scene::Receptacle& rec : recs) {
       for (int edge = 0; edge < 4 && per_room < 30; ++edge) {
@@ -211,7 +226,7 @@ int main(int argc, char** argv) {
           if (int(placements.size()) >= target || per_room >= 30) break;
           const object::Object& obj = objects[placements.size() % objects.size()];
           const Vec3d lo = rec.bounds.lo, hi = rec.bounds.hi;
-          // Inward direction f and the edge point.
+          // Inward direction f and the edge point e.
           Vec3d f, e;
           if (edge == 0)
             f = Vec3d(0, 1, 0), e = Vec3d(lo.x() + frac * (hi.x() - lo.x()), lo.y(), 0);
@@ -221,24 +236,44 @@ int main(int argc, char** argv) {
             f = Vec3d(0, -1, 0), e = Vec3d(lo.x() + frac * (hi.x() - lo.x()), hi.y(), 0);
           if (edge == 3)
             f = Vec3d(1, 0, 0), e = Vec3d(lo.x(), lo.y() + frac * (hi.y() - lo.y()), 0);
-          const Vec3d size = obj.bounds.size();
-          const double inset = 0.5 * std::max(size.x(), size.y()) + 0.06;
-          const Vec3d pos = e + inset * f + Vec3d(0, 0, rec.height + 0.001);
-          // Surface under the base, nothing in the object's box.
-          if (!grid.occupied(Vec3f(pos.cast<float>() - Vec3f(0, 0, 0.01f)))) continue;
-          const Vec3d half(0.5 * size.x(), 0.5 * size.y(), 0.0);
-          if (!box_free(grid, pos - half + Vec3d(0, 0, 0.025), pos + half + Vec3d(0, 0, size.z())))
-            continue;
-          // Standing body facing the object.
+          // Standing body facing the receptacle, 30 cm outside the edge.
           const Vec3d left = Vec3d::UnitZ().cross(f);
-          const Vec3d root = e - 0.30 * f + 0.18 * left;
-          const double yaw = std::atan2(f.y(), f.x()) - std::atan2(-1.0, 0.0);
+          Vec3d root = e - 0.30 * f + 0.18 * left;
+          Vec3d facing = f;
           Placement p;
-          p.room = int(rooms.size());
+          p.room = int(rooms.size()) - 1;
           p.object = int(placements.size() % objects.size());
-          p.position = pos;
-          p.start = standing_start(gb, root, yaw);
           p.receptacle_height = rec.height;
+          if (library_placement) {
+            // object::place_object within reach of the root; the body then faces the object
+            // turned so that it lies in front of the right hand (18 cm to the right).
+            root = e - 0.30 * f;
+            Rng rng({seed, std::uint64_t(r), std::uint64_t(&rec - recs.data()), std::uint64_t(edge),
+                     std::uint64_t(frac * 4)});
+            const object::PlacementResult pr =
+                object::place_object(pscene, rec, obj, root.head<2>(), rng, placement_options);
+            if (!pr.placed) continue;
+            p.position = pr.translation;
+            p.rotation = pr.pose.block<3, 3>(0, 0);
+            Vec3d d = pr.translation - root;
+            d.z() = 0;
+            if (d.norm() < 0.25) continue;
+            const double theta = std::asin(std::min(0.9, 0.18 / d.norm()));
+            facing = Eigen::AngleAxisd(theta, Vec3d::UnitZ()) * d.normalized();
+          } else {
+            const Vec3d size = obj.bounds.size();
+            const double inset = 0.5 * std::max(size.x(), size.y()) + 0.06;
+            const Vec3d pos = e + inset * f + Vec3d(0, 0, rec.height + 0.001);
+            // Surface under the base, nothing in the object's box.
+            if (!grid.occupied(Vec3f(pos.cast<float>() - Vec3f(0, 0, 0.01f)))) continue;
+            const Vec3d half(0.5 * size.x(), 0.5 * size.y(), 0.0);
+            if (!box_free(grid, pos - half + Vec3d(0, 0, 0.025),
+                          pos + half + Vec3d(0, 0, size.z())))
+              continue;
+            p.position = pos;
+          }
+          const double yaw = std::atan2(facing.y(), facing.x()) - std::atan2(-1.0, 0.0);
+          p.start = standing_start(gb, root, yaw);
           if (occupied_fraction(gb, p.start, grid) > 0.005) continue;
           if (!box_free(grid, root - Vec3d(0.25, 0.25, 0) + Vec3d(0, 0, 0.03),
                         root + Vec3d(0.25, 0.25, 0.1)))
@@ -248,7 +283,6 @@ int main(int argc, char** argv) {
         }
       }
     }
-    rooms.push_back(std::move(room));
   }
   const double setup_seconds = setup.seconds();
   std::printf("setup: %zu rooms, %zu objects (%zu real), %zu placements, %.1f s\n", rooms.size(),
@@ -305,7 +339,7 @@ int main(int argc, char** argv) {
     const Placement& p = placements[i];
     const object::Object& obj = objects[p.object];
     const grasp::GraspObject go =
-        grasp::make_grasp_object(obj.mesh, obj.sdf, Mat3d::Identity(), p.position);
+        grasp::make_grasp_object(obj.mesh, obj.sdf, p.rotation, p.position);
     const Room& room = rooms[p.room];
     const double c0 = thread_cpu_seconds();
     results[i] =
