@@ -406,6 +406,18 @@ int main(int argc, char** argv) {
       "| time per grasp per core (s) | CPU mean %.2f, max %.2f; wall per thread mean "
       "%.2f (%.1f s on %d threads) | ~1 s |\n",
       cpu_seconds.mean(), cpu_seconds.max, seconds.mean(), wall_seconds, threads);
+  std::size_t candidates = 0, accepted = 0, resolved = 0, adopted = 0, chosen_resolved = 0;
+  for (const grasp::GraspResult& r : results) {
+    for (const grasp::CandidateDiagnostics& c : r.candidates) {
+      ++candidates;
+      accepted += c.accepted;
+      resolved += c.contact_resolved;
+      adopted += c.contact_adopted;
+    }
+    chosen_resolved += r.candidates[r.chosen].contact_adopted;
+  }
+  std::printf("\ncandidates %zu, accepted %zu, hand re-solves %zu (kept %zu; %zu of the chosen)",
+              candidates, accepted, resolved, adopted, chosen_resolved);
   std::printf("\nchosen starts:");
   for (const auto& [k, c] : chosen_kind) std::printf(" %s=%d", k.c_str(), c);
   std::printf("\nfailures:");
