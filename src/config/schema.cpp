@@ -280,6 +280,40 @@ std::vector<KeySpec> make_schema() {
                "m", {0.0, 0.5}),
       key_spec("placement.attempts", &C::placement, &C::Placement::attempts,
                "Candidate surface points tried per placement.", "", {1.0, 1.0e5}),
+      // [grasp]
+      key_spec("grasp.enabled", &C::grasp, &C::Grasp::enabled,
+               "Synthesise a full-body grasp of the placed object at the end of every approach "
+               "(docs/grasp-synthesis.md)."),
+      key_spec("grasp.solver", &C::grasp, &C::Grasp::solver,
+               "Least-squares backend: `lm` (Eigen Levenberg-Marquardt, OpenMP over the starts) "
+               "or `tao` (PETSc TAOBRGN, one problem at a time; docs/grasp.md).",
+               "", {}, {"lm", "tao"}),
+      key_spec("grasp.max_iterations", &C::grasp, &C::Grasp::max_iterations,
+               "Iterations of the final solver stage per start.", "", {1.0, 10000.0}),
+      key_spec("grasp.lean", &C::grasp, &C::Grasp::lean,
+               "Add leaning starts (spine flexed) for objects below 1.2 m."),
+      key_spec("grasp.crouch", &C::grasp, &C::Grasp::crouch,
+               "Add crouching starts (hips and knees flexed) for objects below 0.75 m."),
+      key_spec("grasp.top_down", &C::grasp, &C::Grasp::top_down,
+               "Add a top-down approach for low or flat objects."),
+      key_spec("grasp.approach_spread", &C::grasp, &C::Grasp::approach_spread,
+               "Side approaches at plus and minus this angle from the direct one (0: direct "
+               "only).",
+               "rad", {0.0, 1.5}),
+      key_spec("grasp.contact_check", &C::grasp, &C::Grasp::contact_check,
+               "Re-solve the hand alone (body fixed) when a template fingertip ends farther than "
+               "5 mm from the surface (FLEX's contact consistency check)."),
+      key_spec("grasp.max_scene_penetration", &C::grasp, &C::Grasp::max_scene_penetration,
+               "Hard limit: fraction of body vertices in occupied scene voxels.", "1", {0.0, 1.0}),
+      key_spec("grasp.max_floor_penetration", &C::grasp, &C::Grasp::max_floor_penetration,
+               "Hard limit: fraction of foot vertices below the floor.", "1", {0.0, 1.0}),
+      key_spec("grasp.max_feet_height", &C::grasp, &C::Grasp::max_feet_height,
+               "Hard limit: height of the lower foot above the floor.", "m", {0.0, 1.0}),
+      key_spec("grasp.min_fingertips", &C::grasp, &C::Grasp::min_fingertips,
+               "Hard limit: fingertips within 5 mm of the object (the palm must touch too).", "",
+               {0.0, 5.0}),
+      key_spec("grasp.max_hand_depth", &C::grasp, &C::Grasp::max_hand_depth,
+               "Hard limit: deepest hand vertex inside the object.", "m", {0.0, 0.1}),
       // [output]
       key_spec(
           "output.compression", &C::output, &C::Output::compression,

@@ -177,6 +177,9 @@ void write_scenes(OutputReport& rep, const parallel::Comm& comm, const h5::Group
     t.column<I>(name, h5::one_dim, "", doc,
                 [m](const R& r, auto& v) { v.push_back(r.alignment.*m); });
   };
+  count("covered_receptacles",
+        "receptacles not used: occupied space 10 cm above their centroid (e.g. lower shelves)",
+        &AlignmentCounts::covered_receptacles);
   count("align_pairs", "(receptacle, clip) pairs tried by the alignment", &AlignmentCounts::pairs);
   count("align_candidates", "rigid motions evaluated by the alignment",
         &AlignmentCounts::candidates);
@@ -196,6 +199,8 @@ void write_scenes(OutputReport& rep, const parallel::Comm& comm, const h5::Group
   count("objects_placed", "approaches with an object placed", &AlignmentCounts::objects_placed);
   count("placement_failures", "approaches where no placement was found",
         &AlignmentCounts::placement_failures);
+  count("grasps", "grasps synthesised (approaches with an object)", &AlignmentCounts::grasps);
+  count("grasp_successes", "grasps meeting every hard limit", &AlignmentCounts::grasp_successes);
   t.column<I>("receptacle_count", h5::one_dim, "", "receptacle surface patches",
               [](const R& r, auto& v) { v.push_back(static_cast<I>(r.receptacles.size())); });
   t.column<double>("receptacle_area", h5::one_dim, "m^2", "total area of the receptacle patches",
@@ -409,6 +414,109 @@ void write_approaches(OutputReport& rep, const parallel::Comm& comm, const h5::G
                    [](const F& f, auto& v) { append(v, f.body_pose); });
 }
 
+struct GraspRef {
+  const SceneResult* scene;
+  std::int64_t scene_row, approach_row, contact_row;
+  const GraspRow* row;
+};
+
+void write_grasps(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
+                  const std::vector<const SceneResult*>& scenes, const OutputOptions& o) {
+  std::int64_t n_app = 0, n_contacts = 0;
+  for (const auto* sc : scenes) {
+    n_app += static_cast<std::int64_t>(sc->approaches.size());
+    n_contacts += static_cast<std::int64_t>(sc->grasp_contacts.size());
+  }
+  const std::int64_t first_scene = comm.exscan(static_cast<std::int64_t>(scenes.size()));
+  std::int64_t app_row = comm.exscan(n_app);
+  std::int64_t contact_row = comm.exscan(n_contacts);
+  std::vector<GraspRef> refs;
+  std::vector<const std::uint32_t*> contacts;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const SceneResult& sc = *scenes[i];
+    for (const auto& g : sc.grasps)
+      refs.push_back({&sc, first_scene + static_cast<std::int64_t>(i), app_row + g.approach,
+                      contact_row + g.first_contact, &g});
+    for (const auto& c : sc.grasp_contacts) contacts.push_back(&c);
+    app_row += static_cast<std::int64_t>(sc.approaches.size());
+    contact_row += static_cast<std::int64_t>(sc.grasp_contacts.size());
+  }
+  std::vector<const GraspRef*> rows;
+  for (const auto& r : refs) rows.push_back(&r);
+  {
+    TableWriter<GraspRef> t(comm, root.create_group("grasps"), rows, o, rep);
+    using R = GraspRef;
+    using I = std::int64_t;
+    h5::write_attribute(t.group(), "description",
+                        "full-body grasps of the placed object at the end of each approach "
+                        "(scene-aware multi-start least squares); the body's contact vertices "
+                        "are rows first_contact .. first_contact + num_contacts - 1 of "
+                        "/grasp_contacts");
+    t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
+                [](const R& r, auto& v) { v.push_back(r.scene_row); });
+    t.column<I>("approach_row", h5::one_dim, "", "row of the approach in /approaches",
+                [](const R& r, auto& v) { v.push_back(r.approach_row); });
+    t.column<std::int8_t>("success", h5::one_dim, "",
+                          "1 if the chosen grasp meets every hard limit (grasp.max_*)",
+                          [](const R& r, auto& v) { v.push_back(r.row->success); });
+    t.column<std::int8_t>("template", h5::one_dim, "", "grasp template: 0 power, 1 tripod, 2 pinch",
+                          [](const R& r, auto& v) { v.push_back(r.row->kind); });
+    t.strings("start", "start the chosen grasp was solved from (posture/approach)",
+              [](const R& r) { return std::string(r.row->start.data()); });
+    t.column<double>("transl", 3, "m", "SMPL-X transl",
+                     [](const R& r, auto& v) { append(v, r.row->transl); });
+    t.column<double>("global_orient", 3, "rad", "SMPL-X global_orient (axis-angle)",
+                     [](const R& r, auto& v) { append(v, r.row->global_orient); });
+    t.column<double>("body_pose", 63, "rad", "SMPL-X body_pose, 21 joints x axis-angle",
+                     [](const R& r, auto& v) { append(v, r.row->body_pose); });
+    t.column<double>("left_hand_pose", 45, "rad", "SMPL-X left_hand_pose (full axis-angle)",
+                     [](const R& r, auto& v) { append(v, r.row->left_hand_pose); });
+    t.column<double>("right_hand_pose", 45, "rad", "SMPL-X right_hand_pose (full axis-angle)",
+                     [](const R& r, auto& v) { append(v, r.row->right_hand_pose); });
+    t.column<double>("scene_penetration", h5::one_dim, "1",
+                     "fraction of body vertices in occupied scene voxels (column-filled)",
+                     [](const R& r, auto& v) { v.push_back(r.row->scene_penetration); });
+    t.column<double>("floor_penetration", h5::one_dim, "1",
+                     "fraction of foot vertices below the floor",
+                     [](const R& r, auto& v) { v.push_back(r.row->floor_penetration); });
+    t.column<double>("hand_mean_depth", h5::one_dim, "m",
+                     "mean depth of the hand vertices inside the object",
+                     [](const R& r, auto& v) { v.push_back(r.row->hand_mean_depth); });
+    t.column<double>("hand_max_depth", h5::one_dim, "m", "deepest hand vertex inside the object",
+                     [](const R& r, auto& v) { v.push_back(r.row->hand_max_depth); });
+    t.column<double>("fingertip_distance", 5, "m",
+                     "distance of each fingertip to the object (index, middle, pinky, ring, "
+                     "thumb)",
+                     [](const R& r, auto& v) { append(v, r.row->fingertip_distance); });
+    t.column<double>("palm_distance", h5::one_dim, "m", "palm centre to the object surface",
+                     [](const R& r, auto& v) { v.push_back(r.row->palm_distance); });
+    t.column<double>("feet_height", h5::one_dim, "m", "height of the lower foot above the floor",
+                     [](const R& r, auto& v) { v.push_back(r.row->feet_height); });
+    t.column<std::int32_t>("fingertips_in_contact", h5::one_dim, "",
+                           "fingertips within 5 mm of the object",
+                           [](const R& r, auto& v) { v.push_back(r.row->fingertips_in_contact); });
+    t.column<std::int8_t>("palm_contact", h5::one_dim, "", "1 if the palm is within 5 mm",
+                          [](const R& r, auto& v) { v.push_back(r.row->palm_contact); });
+    t.column<std::int32_t>("candidates", h5::one_dim, "", "starts solved",
+                           [](const R& r, auto& v) { v.push_back(r.row->candidates); });
+    t.column<std::int32_t>("accepted_candidates", h5::one_dim, "",
+                           "starts whose solution met every hard limit",
+                           [](const R& r, auto& v) { v.push_back(r.row->accepted_candidates); });
+    t.column<std::int32_t>("iterations", h5::one_dim, "", "solver iterations over all starts",
+                           [](const R& r, auto& v) { v.push_back(r.row->iterations); });
+    t.column<double>("cost", h5::one_dim, "", "final least-squares cost of the chosen start",
+                     [](const R& r, auto& v) { v.push_back(r.row->cost); });
+    t.column<I>("first_contact", h5::one_dim, "", "first row in /grasp_contacts",
+                [](const R& r, auto& v) { v.push_back(r.contact_row); });
+    t.column<I>("num_contacts", h5::one_dim, "", "body vertices within 2 cm of the object",
+                [](const R& r, auto& v) { v.push_back(r.row->num_contacts); });
+  }
+  TableWriter<std::uint32_t> t(comm, root.create_group("grasp_contacts"), contacts, o, rep);
+  t.column<std::int32_t>(
+      "vertex", h5::one_dim, "", "body-model vertex within 2 cm of the object surface",
+      [](const std::uint32_t& c, auto& v) { v.push_back(static_cast<std::int32_t>(c)); });
+}
+
 /// Library tables: identical on every rank, written by rank 0 alone (other ranks add 0 rows).
 void write_libraries(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                      const RunInfo& info, const OutputOptions& o) {
@@ -501,6 +609,8 @@ void write_timing(OutputReport& rep, const parallel::Comm& comm, const h5::Group
                    [](const R& r, auto& v) { v.push_back(r.times.alignment); });
   t.column<double>("placement", h5::one_dim, "s", "object placement",
                    [](const R& r, auto& v) { v.push_back(r.times.placement); });
+  t.column<double>("grasp", h5::one_dim, "s", "grasp synthesis",
+                   [](const R& r, auto& v) { v.push_back(r.times.grasp); });
   t.column<double>("total", h5::one_dim, "s", "whole scene",
                    [](const R& r, auto& v) { v.push_back(r.times.total); });
 }
@@ -575,6 +685,7 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
       write_receptacles(report, comm, root, done, options);
       write_floor_windows(report, comm, root, done, options);
       write_approaches(report, comm, root, done, options);
+      write_grasps(report, comm, root, done, options);
       write_libraries(report, comm, root, info, options);
       write_skipped(report, comm, root, skipped, options);
       write_timing(report, comm, root, all, options);

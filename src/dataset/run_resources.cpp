@@ -161,6 +161,7 @@ RunResources build_run_resources(const config::RunConfig& cfg, const body::BodyM
     throw ConfigError(
         "no object could be loaded (objects.builtin and objects.files give none that loads; see "
         "the warnings above)");
+  if (cfg.grasp.enabled) res.grasp_body = grasp::make_grasp_body(body);
   log::info("libraries: ", res.clips.clips.size(), " clips (", res.clip_seconds, " s), ",
             res.objects.size(), " objects (", res.object_seconds, " s)");
   return res;

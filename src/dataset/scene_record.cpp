@@ -66,6 +66,8 @@ void serialize(const SceneResult& r, std::vector<std::uint8_t>& out) {
   w.put(r.alignment);
   w.put(r.approaches);
   w.put(r.approach_frames);
+  w.put(r.grasps);
+  w.put(r.grasp_contacts);
   w.put(r.times);
   out.insert(out.end(), w.bytes().begin(), w.bytes().end());
 }
@@ -89,6 +91,8 @@ std::vector<SceneResult> deserialize_results(std::span<const std::uint8_t> bytes
     r.alignment = rd.get<AlignmentCounts>();
     rd.get(r.approaches);
     rd.get(r.approach_frames);
+    rd.get(r.grasps);
+    rd.get(r.grasp_contacts);
     r.times = rd.get<StageTimes>();
     out.push_back(std::move(r));
   }

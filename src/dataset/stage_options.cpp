@@ -132,4 +132,27 @@ object::PlacementOptions placement_options(const config::RunConfig& cfg) {
   return o;
 }
 
+grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg) {
+  const auto& g = cfg.grasp;
+  grasp::SynthesisOptions o;
+  o.solver.backend = grasp::solver_backend_from_string(g.solver);
+  o.solve.lm.max_iterations = static_cast<int>(g.max_iterations);
+  o.solver.max_iterations = static_cast<int>(g.max_iterations);
+  o.lean = g.lean;
+  o.crouch = g.crouch;
+  o.top_down = g.top_down;
+  o.approach_offsets = {0.0};
+  if (g.approach_spread > 0) {
+    o.approach_offsets.push_back(-g.approach_spread);
+    o.approach_offsets.push_back(g.approach_spread);
+  }
+  o.contact_check = g.contact_check;
+  o.limits.max_scene_penetration = g.max_scene_penetration;
+  o.limits.max_floor_penetration = g.max_floor_penetration;
+  o.limits.max_feet_height = g.max_feet_height;
+  o.limits.min_fingertips = static_cast<int>(g.min_fingertips);
+  o.limits.max_hand_depth = g.max_hand_depth;
+  return o;
+}
+
 }  // namespace mogras::dataset

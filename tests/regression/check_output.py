@@ -71,6 +71,52 @@ def check_approaches(f, s, n):
     check(np.all(ap["facing_error"][:] >= 0), "negative facing error")
     per_scene = np.bincount(rows, minlength=n)
     check(np.array_equal(per_scene, s["align_accepted"][:]), "align_accepted != approaches per scene")
+    check_grasps(f, s, n, ap)
+
+
+def check_grasps(f, s, n, ap):
+    """/grasps: one row per approach with an object (when grasp.enabled), limits of successes."""
+    check("grasps" in f and "grasp_contacts" in f, "/grasps or /grasp_contacts missing")
+    if "grasps" not in f:
+        return
+    g = f["grasps"]
+    ng = g["success"].shape[0]
+    for name, ds in g.items():
+        check(ds.shape[0] == ng, f"/grasps/{name} has {ds.shape[0]} rows, expected {ng}")
+        check("description" in ds.attrs, f"/grasps/{name} lacks a description attribute")
+    check(int(s["grasps"][:].sum()) == ng, "/scenes/grasps does not add up to /grasps rows")
+    check(int(s["grasp_successes"][:].sum()) == int(g["success"][:].sum()),
+          "/scenes/grasp_successes != successful grasps")
+    if ng == 0:
+        return
+    arow = g["approach_row"][:]
+    check(np.all(np.diff(arow) > 0), "grasp approach_row not strictly increasing")
+    check(np.all(ap["object"][:][arow] >= 0), "a grasp of an approach without an object")
+    check(np.array_equal(g["scene_row"][:], ap["scene_row"][:][arow]), "grasp scene_row mismatch")
+    import tomllib
+    cfg = tomllib.loads(text(f.attrs["config"]))["grasp"]
+    if cfg["enabled"]:
+        check(ng == int((ap["object"][:] >= 0).sum()), "an approach with an object lacks a grasp")
+    ok = g["success"][:] == 1
+    check(np.all(g["scene_penetration"][:][ok] <= cfg["max_scene_penetration"] + 1e-12),
+          "successful grasp above the scene penetration limit")
+    check(np.all(g["floor_penetration"][:][ok] <= cfg["max_floor_penetration"] + 1e-12),
+          "successful grasp above the floor penetration limit")
+    check(np.all(g["feet_height"][:][ok] <= cfg["max_feet_height"] + 1e-12),
+          "successful grasp with a floating foot")
+    check(np.all(g["hand_max_depth"][:][ok] <= cfg["max_hand_depth"] + 1e-12),
+          "successful grasp with the hand too deep in the object")
+    check(np.all(g["fingertips_in_contact"][:][ok] >= cfg["min_fingertips"]),
+          "successful grasp with too few fingertips in contact")
+    check(np.all(g["palm_contact"][:][ok] == 1), "successful grasp without palm contact")
+    cnt, first = g["num_contacts"][:], g["first_contact"][:]
+    check(np.array_equal(first, np.concatenate([[0], np.cumsum(cnt)[:-1]])),
+          "first_contact is not the exclusive prefix sum of num_contacts")
+    verts = f["grasp_contacts"]["vertex"][:]
+    check(verts.shape[0] == int(cnt.sum()), "grasp_contacts rows != sum of num_contacts")
+    nv = int(f.attrs["body_vertices"])
+    check(np.all((verts >= 0) & (verts < nv)), "contact vertex outside the body model")
+    check(np.all(np.isfinite(g["right_hand_pose"][:])), "non-finite grasp pose")
 
 
 def check_approach_limits(f):

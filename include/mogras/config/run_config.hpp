@@ -116,6 +116,21 @@ struct RunConfig {
     std::int64_t attempts = 200;  ///< candidate points tried
   } placement;
 
+  struct Grasp {
+    bool enabled = true;               ///< synthesise a grasp at the end of each approach
+    std::string solver = "lm";         ///< "lm" (Eigen Levenberg-Marquardt) or "tao"
+    std::int64_t max_iterations = 60;  ///< final LM stage
+    bool lean = true, crouch = true;   ///< lean / crouch starts besides standing
+    bool top_down = true;              ///< a top-down start for low or flat objects
+    double approach_spread = 0.5235987755982988;  ///< rad, side approaches at +- this
+    bool contact_check = true;            ///< hand re-solve when a fingertip is off the surface
+    double max_scene_penetration = 0.01;  ///< fraction of body vertices
+    double max_floor_penetration = 1e-4;  ///< fraction of foot vertices
+    double max_feet_height = 0.02;        ///< m
+    std::int64_t min_fingertips = 3;      ///< within 5 mm of the surface
+    double max_hand_depth = 0.002;        ///< m
+  } grasp;
+
   struct Output {
     std::int64_t compression = 4;    ///< deflate level 0-9 (0 = none)
     std::int64_t chunk_rows = 1024;  ///< rows per chunk of per-scene tables

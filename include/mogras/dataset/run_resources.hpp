@@ -10,6 +10,7 @@
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/vertex_groups.hpp"
 #include "mogras/config/run_config.hpp"
+#include "mogras/grasp/grasp_body.hpp"
 #include "mogras/motion/alignment.hpp"
 #include "mogras/motion/clip_library.hpp"
 #include "mogras/object/object.hpp"
@@ -30,6 +31,7 @@ struct RunResources {
   motion::ClipLibrary clips;
   std::vector<motion::PreparedClip> prepared;  ///< clips.clips posed once, same order
   std::vector<object::Object> objects;         ///< in configuration order
+  grasp::GraspBody grasp_body;                 ///< mean shape; when grasp.enabled
   std::vector<LibraryFailure> failures;
   double clip_seconds = 0, object_seconds = 0;
 };

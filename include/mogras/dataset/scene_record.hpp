@@ -88,19 +88,42 @@ struct ApproachFrame {
   std::array<double, 3> transl{}, global_orient{};
   std::array<double, 63> body_pose{};
 };
+/// The grasp synthesised at the end of an approach (grasp/grasp_synthesis.hpp): the full
+/// SMPL-X pose, its metrics and the solver's account.
+struct GraspRow {
+  std::int32_t approach = 0;     ///< index into this scene's approaches
+  std::int8_t success = 0;       ///< every hard limit holds
+  std::int8_t kind = 0;          ///< grasp::GraspKind: 0 power, 1 tripod, 2 pinch
+  std::array<char, 24> start{};  ///< chosen start, e.g. "stand/+30" (NUL-padded)
+  std::array<double, 3> transl{}, global_orient{};
+  std::array<double, 63> body_pose{};
+  std::array<double, 45> left_hand_pose{}, right_hand_pose{};
+  double scene_penetration = 0, floor_penetration = 0;  ///< fractions
+  double hand_mean_depth = 0, hand_max_depth = 0;       ///< m
+  std::array<double, 5> fingertip_distance{};           ///< m
+  double palm_distance = 0, feet_height = 0;            ///< m
+  std::int32_t fingertips_in_contact = 0;
+  std::int8_t palm_contact = 0;
+  std::int32_t candidates = 0, accepted_candidates = 0, iterations = 0;
+  double cost = 0;
+  std::int32_t first_contact = 0, num_contacts = 0;  ///< rows in the scene's grasp_contacts
+};
+
 /// Alignment attempts of a scene, by outcome (counts summed over receptacles and clips).
 struct AlignmentCounts {
-  std::int64_t pairs = 0;       ///< (receptacle, clip) pairs tried
-  std::int64_t candidates = 0;  ///< rigid motions evaluated
+  std::int64_t covered_receptacles = 0;  ///< skipped: occupied space 10 cm above the centroid
+  std::int64_t pairs = 0;                ///< (receptacle, clip) pairs tried
+  std::int64_t candidates = 0;           ///< rigid motions evaluated
   std::int64_t accepted = 0;
   std::int64_t rejected_reach = 0, rejected_facing = 0, rejected_free_space = 0,
                rejected_subsample = 0, rejected_full = 0, rejected_feet = 0;
   std::int64_t objects_placed = 0, placement_failures = 0;
+  std::int64_t grasps = 0, grasp_successes = 0;
 };
 
 struct StageTimes {
   double load = 0, floor = 0, collision = 0, receptacles = 0, total = 0;  ///< seconds
-  double alignment = 0, placement = 0;                                    ///< seconds
+  double alignment = 0, placement = 0, grasp = 0;                         ///< seconds
   std::int32_t rank = 0, threads = 1;
 };
 
@@ -118,6 +141,8 @@ struct SceneResult {
   AlignmentCounts alignment;
   std::vector<ApproachRow> approaches;
   std::vector<ApproachFrame> approach_frames;  ///< every approach's frames, in approach order
+  std::vector<GraspRow> grasps;                ///< one per approach with a placed object
+  std::vector<std::uint32_t> grasp_contacts;   ///< body vertices touching the object, per grasp
   StageTimes times;
 };
 

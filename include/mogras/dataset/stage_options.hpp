@@ -2,6 +2,7 @@
 // Translation of the run configuration into the options structs of the stages. Stages never
 // see RunConfig: they take their own options, so they are usable (and tested) on their own.
 #include "mogras/config/run_config.hpp"
+#include "mogras/grasp/grasp_synthesis.hpp"
 #include "mogras/motion/alignment.hpp"
 #include "mogras/motion/clip_library.hpp"
 #include "mogras/object/object_library.hpp"
@@ -30,5 +31,7 @@ object::LibraryOptions object_library_options(const config::RunConfig& cfg);
 std::vector<std::string> object_entries(const config::RunConfig& cfg);
 /// [placement]
 object::PlacementOptions placement_options(const config::RunConfig& cfg);
+/// [grasp]
+grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg);
 
 }  // namespace mogras::dataset

@@ -109,3 +109,26 @@ TEST(StageOptions, ObjectEntriesExpandAll) {
   cfg = config::parse_config("[objects]\noversize = \"rescale\"\n", "t");
   EXPECT_EQ(dataset::object_library_options(cfg).size_policy, object::SizePolicy::rescale);
 }
+
+TEST(StageOptions, GraspLimitsAndStarts) {
+  const config::RunConfig cfg;
+  const auto g = dataset::synthesis_options(cfg);
+  const grasp::SynthesisOptions d;
+  EXPECT_DOUBLE_EQ(g.limits.max_scene_penetration, d.limits.max_scene_penetration);
+  EXPECT_DOUBLE_EQ(g.limits.max_floor_penetration, d.limits.max_floor_penetration);
+  EXPECT_DOUBLE_EQ(g.limits.max_feet_height, d.limits.max_feet_height);
+  EXPECT_EQ(g.limits.min_fingertips, d.limits.min_fingertips);
+  EXPECT_DOUBLE_EQ(g.limits.max_hand_depth, d.limits.max_hand_depth);
+  EXPECT_EQ(g.solve.lm.max_iterations, d.solve.lm.max_iterations);
+  EXPECT_EQ(g.lean, d.lean);
+  EXPECT_EQ(g.crouch, d.crouch);
+  EXPECT_EQ(g.top_down, d.top_down);
+  ASSERT_EQ(g.approach_offsets.size(), d.approach_offsets.size());
+  for (std::size_t i = 0; i < g.approach_offsets.size(); ++i)
+    EXPECT_NEAR(g.approach_offsets[i], d.approach_offsets[i], 1e-15);
+  EXPECT_EQ(g.solver.backend, grasp::SolverBackend::kLm);
+  const auto c = config::parse_config("[grasp]\nsolver = \"tao\"\napproach_spread = 0.0\n", "t");
+  const auto t = dataset::synthesis_options(c);
+  EXPECT_EQ(t.solver.backend, grasp::SolverBackend::kTao);
+  EXPECT_EQ(t.approach_offsets, (std::vector<double>{0.0}));
+}
