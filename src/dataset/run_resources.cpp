@@ -97,7 +97,10 @@ RunResources build_run_resources(const config::RunConfig& cfg, const body::BodyM
   Stopwatch t;
   res.clips = motion::build_clip_library(body, clip_library_options(cfg));
   for (const auto& f : res.clips.failures) {
-    log::warn("clip source skipped: ", f.file, ": ", f.reason);
+    // The reason names the file (InputError); otherwise prefix it.
+    if (comm.is_root())
+      log::warn("clip source skipped: ",
+                f.reason.find(f.file) == std::string::npos ? f.file + ": " + f.reason : f.reason);
     res.failures.push_back({"clip", f.file, f.reason});
   }
   const auto aopt = alignment_options(cfg);
@@ -141,7 +144,7 @@ RunResources build_run_resources(const config::RunConfig& cfg, const body::BodyM
       std::string reason;
       rd.get(reason);
       if (status == 2) throw ConfigError(reason);
-      log::warn("object skipped: ", reason);
+      if (comm.is_root()) log::warn("object skipped: ", reason);
       res.failures.push_back({"object", entries[i], reason});
       continue;
     }
@@ -162,8 +165,9 @@ RunResources build_run_resources(const config::RunConfig& cfg, const body::BodyM
         "no object could be loaded (objects.builtin and objects.files give none that loads; see "
         "the warnings above)");
   if (cfg.grasp.enabled) res.grasp_body = grasp::make_grasp_body(body);
-  log::info("libraries: ", res.clips.clips.size(), " clips (", res.clip_seconds, " s), ",
-            res.objects.size(), " objects (", res.object_seconds, " s)");
+  if (comm.is_root())
+    log::info("libraries: ", res.clips.clips.size(), " clips (", res.clip_seconds, " s), ",
+              res.objects.size(), " objects (", res.object_seconds, " s)");
   return res;
 }
 

@@ -9,8 +9,12 @@ rm -rf "$work" && mkdir -p "$work" && cd "$work"
 py=/usr/bin/python3
 
 # A smaller library than the demo's (the object SDFs dominate start-up), same stages.
+# Broken clip and object sources are recorded in /library_failures and the run goes on.
+amass="$src/tests/data/amass"
 small=(--set 'objects.builtin=["can", "apple", "box"]' --set clips.procedural=6
-       --set scenes.count=6 --set run.progress_interval=0)
+       --set scenes.count=6 --set run.progress_interval=0
+       --set "clips.amass=[\"$amass/babel_long_poses.npz\", \"$amass/broken_missing_trans_poses.npz\"]"
+       --set "clips.bvh=[\"$work/missing.bvh\"]" --set "objects.files=[\"$work/missing.ply\"]")
 # shellcheck disable=SC2086
 OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" run "$src/input/demo.toml" "${small[@]}" \
   --set run.output="$work/np1.h5"
@@ -18,6 +22,22 @@ OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" run "$src/input/demo.toml" "
 OMP_NUM_THREADS=1 $mpiexec -n 2 $preflags "$mogras" run "$src/input/demo.toml" "${small[@]}" \
   --set run.output="$work/np2.h5"
 $py "$src/tests/regression/check_output.py" np1.h5 np2.h5 --expect-skipped 0 --expect-approaches
+$py - <<'PY'
+import h5py, sys
+f = h5py.File("np1.h5")
+fails = [x.decode() for x in f["library_failures/file"][:]]
+kinds = [x.decode() for x in f["library_failures/kind"][:]]
+reasons = [x.decode() for x in f["library_failures/reason"][:]]
+clips = [x.decode() for x in f["clips/id"][:]]
+ok = (any(p.endswith("broken_missing_trans_poses.npz") for p in fails)
+      and any(p.endswith("missing.bvh") for p in fails)
+      and any(p.endswith("missing.ply") and k == "object" for p, k in zip(fails, kinds))
+      and any("trans" in r for r in reasons)
+      and "amass/babel_long_poses" in clips and len(clips) == 7)
+if not ok:
+    print("FAIL: library failures / clips:", list(zip(kinds, fails, reasons)), clips)
+    sys.exit(1)
+PY
 
 # The CLI answers --version and --help.
 "$mogras" --version | grep -q "mogras [0-9]"
