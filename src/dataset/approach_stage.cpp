@@ -116,6 +116,10 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
         used.size() >= static_cast<std::size_t>(cfg.alignment.max_receptacles))
       break;
     const auto& rc = receptacles[i];
+    if (rc.height > cfg.alignment.max_receptacle_height) {
+      ++r.alignment.high_receptacles;
+      continue;
+    }
     const Vec3f probe(static_cast<float>(rc.centroid.x()), static_cast<float>(rc.centroid.y()),
                       static_cast<float>(rc.height + kCoverProbe));
     if (fields.occupancy.occupied(probe)) {

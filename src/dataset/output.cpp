@@ -177,6 +177,8 @@ void write_scenes(OutputReport& rep, const parallel::Comm& comm, const h5::Group
     t.column<I>(name, h5::one_dim, "", doc,
                 [m](const R& r, auto& v) { v.push_back(r.alignment.*m); });
   };
+  count("high_receptacles", "receptacles not used: above alignment.max_receptacle_height",
+        &AlignmentCounts::high_receptacles);
   count("covered_receptacles",
         "receptacles not used: occupied space 10 cm above their centroid (e.g. lower shelves)",
         &AlignmentCounts::covered_receptacles);

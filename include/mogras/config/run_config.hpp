@@ -99,6 +99,7 @@ struct RunConfig {
     std::int64_t max_alignments = 1;               ///< kept per (receptacle, clip)
     std::int64_t max_per_receptacle = 2;           ///< kept per receptacle (0 = no limit)
     double min_separation = 0.3;                   ///< m
+    double max_receptacle_height = 1.5;            ///< m, receptacles above are not used
     std::int64_t max_receptacles = 4;              ///< receptacles used per scene (0 = all)
   } alignment;
 

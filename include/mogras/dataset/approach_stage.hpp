@@ -4,10 +4,11 @@
 //
 // Rules:
 // - Receptacles: the first alignment.max_receptacles (all when 0) of the scene's receptacles
-//   in output order that are not covered: a receptacle is covered when the occupancy voxel
-//   10 cm above its centroid (at its height) is occupied - with the column fill, a lower shelf
-//   board lies inside occupied space, so no grasp there could be free of scene penetration.
-//   Streams and rows use the receptacle's index in the scene.
+//   in output order that are at most alignment.max_receptacle_height high and not covered: a
+//   receptacle is covered when the occupancy voxel 10 cm above its centroid (at its height) is
+//   occupied - with the column fill, a lower shelf board lies inside occupied space, so no grasp
+//   there could be free of scene penetration. Streams and rows use the receptacle's index in the
+//   scene.
 // - Clips per receptacle r: clips.per_receptacle distinct library clips (all when the library
 //   is smaller), drawn by a partial Fisher-Yates shuffle from Rng({seed, hash(scene id),
 //   hash("clips"), r}); each (r, clip) pair is aligned by motion::align_clip.

@@ -111,6 +111,7 @@ struct GraspRow {
 
 /// Alignment attempts of a scene, by outcome (counts summed over receptacles and clips).
 struct AlignmentCounts {
+  std::int64_t high_receptacles = 0;     ///< skipped: above alignment.max_receptacle_height
   std::int64_t covered_receptacles = 0;  ///< skipped: occupied space 10 cm above the centroid
   std::int64_t pairs = 0;                ///< (receptacle, clip) pairs tried
   std::int64_t candidates = 0;           ///< rigid motions evaluated
