@@ -4,6 +4,7 @@
 # bad configuration fails cleanly without touching an existing output file.
 # usage: run_demo.sh MOGRAS MPIEXEC "PREFLAGS" SOURCE_DIR WORK_DIR
 set -euo pipefail
+trap 'echo "$(basename "$0"): failed at line $LINENO: $BASH_COMMAND" >&2' ERR
 mogras=$1 mpiexec=$2 preflags=$3 src=$4 work=$5
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 py=/usr/bin/python3
@@ -53,11 +54,9 @@ fi
 grep -q "did you mean 'collision.voxel_size'" err.txt || { echo "FAIL: no suggestion"; cat err.txt; exit 1; }
 [ "$(md5sum keep.h5 | cut -d' ' -f1)" = "$sum_before" ] || { echo "FAIL: output modified"; exit 1; }
 # A body model that cannot be loaded stops the run before any scene work, naming the file.
-set +e
+rc=0
 "$mogras" run "$src/input/demo.toml" "${small[@]}" --set run.output="$work/keep.h5" \
-  --set body.model="$work/no_such_model.npz" 2> body.err
-rc=$?
-set -e
+  --set body.model="$work/no_such_model.npz" 2> body.err || rc=$?
 [ "$rc" -eq 2 ] || { echo "FAIL: bad body model exit status $rc"; exit 1; }
 grep -q "no_such_model.npz" body.err || { echo "FAIL: body error does not name the file"; exit 1; }
 [ "$(md5sum keep.h5 | cut -d' ' -f1)" = "$sum_before" ] || { echo "FAIL: output modified"; exit 1; }

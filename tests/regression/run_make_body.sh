@@ -3,6 +3,7 @@
 # byte, readable by numpy with SMPL-X's keys and shapes, plus its rest mesh.
 # usage: run_make_body.sh MOGRAS WORK_DIR
 set -euo pipefail
+trap 'echo "$(basename "$0"): failed at line $LINENO: $BASH_COMMAND" >&2' ERR
 mogras=$1 work=$2
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 "$mogras" -q make-body a.npz --mesh rest.ply

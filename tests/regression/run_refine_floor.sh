@@ -4,6 +4,7 @@
 # reported floor statistics, and reports a bad input without stopping the others.
 # usage: run_refine_floor.sh MOGRAS MPIEXEC "PREFLAGS" SOURCE_DIR WORK_DIR
 set -euo pipefail
+trap 'echo "$(basename "$0"): failed at line $LINENO: $BASH_COMMAND" >&2' ERR
 mogras=$1 mpiexec=$2 preflags=$3 src=$4 work=$5
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 py=/usr/bin/python3
@@ -43,10 +44,8 @@ sys.exit(1 if bad else 0)
 PY
 
 # A missing input is reported, the others are still refined, the exit status is 1.
-set +e
-"$mogras" refine-floor rooms/proc0000_00 rooms/nonexistent > bad.txt 2> bad.err
-rc=$?
-set -e
+rc=0
+"$mogras" refine-floor rooms/proc0000_00 rooms/nonexistent > bad.txt 2> bad.err || rc=$?
 [ "$rc" -eq 1 ] || { echo "FAIL: exit status $rc"; exit 1; }
 grep -q "nonexistent.*not refined" bad.txt || { echo "FAIL: missing input not reported"; cat bad.txt; exit 1; }
 grep -q "^proc0000_00 " bad.txt || { echo "FAIL: good input not refined"; cat bad.txt; exit 1; }

@@ -5,6 +5,7 @@
 # run stops with a non-zero status and leaves an existing output untouched (on_error=stop).
 # usage: run_scannet.sh MOGRAS MPIEXEC "PREFLAGS" SOURCE_DIR WORK_DIR
 set -euo pipefail
+trap 'echo "$(basename "$0"): failed at line $LINENO: $BASH_COMMAND" >&2' ERR
 mogras=$1 mpiexec=$2 preflags=$3 src=$4 work=$5
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 py=/usr/bin/python3
@@ -64,12 +65,10 @@ grep -qE "proc000[12]_00" stop.err || { echo "FAIL: error does not name the scen
 ls keep.h5.tmp-* 2>/dev/null && { echo "FAIL: temporary file left"; exit 1; }
 
 # A missing root is a clear error, reported once, exit status 2 on every rank (no abort).
-set +e
+rc=0
 # shellcheck disable=SC2086
 $mpiexec -n 2 $preflags "$mogras" run "$src/input/scannet.toml" -q \
-  --set scenes.root="$work/nonexistent" --set run.output="$work/x.h5" 2> missing.err
-rc=$?
-set -e
+  --set scenes.root="$work/nonexistent" --set run.output="$work/x.h5" 2> missing.err || rc=$?
 [ "$rc" -ne 0 ] || { echo "FAIL: missing root accepted"; exit 1; }
 grep -q "nonexistent" missing.err || { echo "FAIL: error does not name the folder"; cat missing.err; exit 1; }
 [ "$(grep -c "error:" missing.err)" -eq 1 ] || { echo "FAIL: error not reported exactly once"; cat missing.err; exit 1; }
