@@ -514,8 +514,16 @@ RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<cons
     if (options.contact_weight > 0) {
       const auto targets = moved_targets(shift);
       double its = 0;
+      bool walks = false;  // any planted foot: the clip stands or walks on the floor
+      for (const auto& pf : res.planted) walks = walks || pf[0] || pf[1];
       for (std::size_t f = 0; f < nf; ++f) {
-        fitter.set_contacts(&soles, res.planted[f]);
+        // A walk always touches the ground: a frame with no planted foot whose lower foot is
+        // near the floor (a retargeting artefact around heel strike) holds that foot on it.
+        std::array<bool, 2> on = res.planted[f];
+        const std::size_t low = lowest[f][0].z() <= lowest[f][1].z() ? 0 : 1;
+        if (walks && !on[0] && !on[1] && lowest[f][low].z() + shift < options.ground_max_height)
+          on[low] = true;
+        fitter.set_contacts(&soles, on);
         its += fitter.solve(xs[f], targets[f], s);
       }
       fitter.set_contacts(nullptr, {false, false});

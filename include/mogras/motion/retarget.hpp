@@ -74,11 +74,16 @@ struct RetargetOptions {
   double root_weight = 1.0;
   double body_scale = 0.0;  ///< s above; 0 = measured from the legs
   bool joint_limits = true;
-  bool floor = true;              ///< shift to the floor (needs sole vertices)
-  double planted_speed = 0.3;     ///< m/s
-  bool level_floor = true;        ///< remove a tilt of the capture floor (see above)
-  double contact_weight = 3.0;    ///< second pass: planted soles held on z = 0; 0 = no second pass
-  double level_min_extent = 1.0;  ///< m, planted soles spread needed to level
+  bool floor = true;            ///< shift to the floor (needs sole vertices)
+  double planted_speed = 0.3;   ///< m/s
+  bool level_floor = true;      ///< remove a tilt of the capture floor (see above)
+  double contact_weight = 3.0;  ///< second pass: planted soles held on z = 0; 0 = no second pass
+  /// Second pass, clips with planted feet: a frame with no planted foot whose lower foot's
+  /// lowest sole vertex is below this height (after the floor shift) holds that foot on the
+  /// floor too (walks always touch the ground; the gap is a fitting artefact near heel
+  /// strike). 0 = off.
+  double ground_max_height = 0.06;          ///< m
+  double level_min_extent = 1.0;            ///< m, planted soles spread needed to level
   double level_max_tilt = 5.0 * 0.0174533;  ///< rad; larger tilts are left alone (warning)
   double step_tolerance = 1e-7;
 };

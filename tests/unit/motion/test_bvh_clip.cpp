@@ -316,7 +316,9 @@ void check_cmu_fit() {
             << " planted foot-frames\n";
   EXPECT_GT(planted, 200);
   EXPECT_LT(worst_planted, 0.02);
-  EXPECT_LT(worst_frame, 0.07);
+  // Every frame touches the floor (alignment.max_sole_deviation is 2 cm): frames with no
+  // planted foot hold their lower foot there (RetargetOptions::ground_max_height).
+  EXPECT_LT(worst_frame, 0.01);
 }
 
 void check_static_root_skeleton_with_namespaced_names(const std::filesystem::path& path) {
