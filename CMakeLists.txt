@@ -13,6 +13,8 @@ option(MOGRAS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(MOGRAS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MOGRAS_BUILD_BENCH "Build the Google Benchmark targets (not part of ctest)" ON)
 option(MOGRAS_NATIVE "Optimise for the build machine (-march=native)" OFF)
+option(MOGRAS_POISON "Make reads of uninitialised memory visible: Eigen matrices start as NaN \
+and every heap allocation in the test binaries starts filled with 0xFF bytes" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(MograsDependencies)

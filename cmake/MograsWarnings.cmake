@@ -14,3 +14,7 @@ if(MOGRAS_SANITIZE)
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(mogras_options INTERFACE -fsanitize=address,undefined)
 endif()
+if(MOGRAS_POISON)
+  # Default-constructed Eigen matrices hold NaN (tests link tests/support/junk_heap.cpp).
+  target_compile_definitions(mogras_options INTERFACE EIGEN_INITIALIZE_MATRICES_BY_NAN)
+endif()

@@ -17,10 +17,22 @@ target_compile_definitions(mogras_test_support INTERFACE
   MOGRAS_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_include_directories(mogras_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
-# mogras_unit_test(NAME SOURCES ... LIBS ...): one GoogleTest executable, one rank.
+# Junk heap (support/junk_heap.cpp): every allocation starts filled with 0xFF bytes. Test
+# binaries get it with JUNK_HEAP, or all of them with MOGRAS_POISON.
+set(MOGRAS_JUNK_HEAP ${CMAKE_CURRENT_SOURCE_DIR}/support/junk_heap.cpp)
+set(MOGRAS_TEST_POISON_SOURCES "")
+if(MOGRAS_POISON)
+  set(MOGRAS_TEST_POISON_SOURCES ${MOGRAS_JUNK_HEAP})
+endif()
+
+# mogras_unit_test(NAME [JUNK_HEAP] SOURCES ... LIBS ...): one GoogleTest executable, one rank.
 function(mogras_unit_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
-  add_executable(${name} ${T_SOURCES})
+  cmake_parse_arguments(T "JUNK_HEAP" "" "SOURCES;LIBS" ${ARGN})
+  set(junk ${MOGRAS_TEST_POISON_SOURCES})
+  if(T_JUNK_HEAP)
+    set(junk ${MOGRAS_JUNK_HEAP})
+  endif()
+  add_executable(${name} ${T_SOURCES} ${junk})
   target_link_libraries(${name} PRIVATE ${T_LIBS} mogras_test_support mogras_options
                         GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
@@ -32,7 +44,8 @@ endfunction()
 # rank count, with a main that initialises MPI (support/mpi_main.cpp).
 function(mogras_mpi_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;RANKS" ${ARGN})
-  add_executable(${name} ${T_SOURCES} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/support/mpi_main.cpp)
+  add_executable(${name} ${T_SOURCES} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/support/mpi_main.cpp
+                 ${MOGRAS_TEST_POISON_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} mogras_test_support mogras_options
                         GTest::gtest)
   foreach(n IN LISTS T_RANKS)

@@ -52,7 +52,9 @@ struct PseudoNormals {
         const Vec3d e2 = (p[(k + 2) % 3] - p[k]).normalized();
         const double angle = std::acos(std::clamp(e1.dot(e2), -1.0, 1.0));
         vertex[F[k]] += angle * u;
-        edge[edge_key(F[k], F[(k + 1) % 3])] += u;
+        // try_emplace with an explicit zero: operator[] would value-initialise the Eigen
+        // vector, which leaves it uninitialised (heap garbage in the edge normals).
+        edge.try_emplace(edge_key(F[k], F[(k + 1) % 3]), Vec3d::Zero()).first->second += u;
       }
     }
   }
