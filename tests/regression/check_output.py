@@ -18,11 +18,6 @@ def check(cond, msg):
         failures.append(msg)
 
 
-# Groups left out of the two-file comparison (--grasps-may-differ): KNOWN BUG, see the issue
-# notes - about one grasp in 40 differs between a 1 x 2 and a 2 x 1 run (a tiny upstream
-# difference sends one local solve to another optimum); both files are still checked.
-SKIP_COMPARE = set()
-
 # Attributes that legitimately differ between runs of the same configuration.
 RUN_DEPENDENT_ATTRS = {"start_time", "end_time", "wall_seconds", "ranks", "threads"}
 
@@ -262,7 +257,7 @@ def compare(fa, fb):
         check(sorted(g1.keys()) == sorted(g2.keys()), f"{path}: members differ")
         for key in g1.keys():
             p = f"{path}/{key}"
-            if p == "/timing" or key not in g2 or p in SKIP_COMPARE:
+            if p == "/timing" or key not in g2:
                 continue
             x, y = g1[key], g2[key]
             if isinstance(x, h5py.Group):
@@ -292,9 +287,6 @@ def main():
             i = args.index(flag)
             opts[flag] = int(args[i + 1])
             del args[i:i + 2]
-    if "--grasps-may-differ" in args:
-        args.remove("--grasps-may-differ")
-        SKIP_COMPARE.update({"/grasps", "/grasp_contacts"})
     expect_approaches = "--expect-approaches" in args
     if expect_approaches:
         args.remove("--expect-approaches")

@@ -22,10 +22,7 @@ OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" run "$src/input/demo.toml" "
 # shellcheck disable=SC2086
 OMP_NUM_THREADS=1 $mpiexec -n 2 $preflags "$mogras" run "$src/input/demo.toml" "${small[@]}" \
   --set run.output="$work/np2.h5"
-# KNOWN BUG (issue notes): /grasps can differ in one grasp between the two layouts; they are
-# checked in each file but left out of the comparison until the cause is found.
-$py "$src/tests/regression/check_output.py" np1.h5 np2.h5 --expect-skipped 0 --expect-approaches \
-  --grasps-may-differ
+$py "$src/tests/regression/check_output.py" np1.h5 np2.h5 --expect-skipped 0 --expect-approaches
 $py - <<'PY'
 import h5py, sys
 f = h5py.File("np1.h5")
