@@ -1,7 +1,5 @@
 #include "mogras/grasp/grasp_problem.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -9,6 +7,7 @@
 
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/parallel_for.hpp"
 #include "mogras/core/timer.hpp"
 
 namespace mogras::grasp {
@@ -579,23 +578,9 @@ GraspSolution solve_grasp(GraspProblem& problem, const GraspSolveOptions& option
 std::vector<GraspSolution> solve_grasps(std::span<GraspProblem> problems,
                                         const GraspSolveOptions& options, int threads) {
   std::vector<GraspSolution> out(problems.size());
-  std::vector<std::exception_ptr> errors(problems.size());
-  const int count = static_cast<int>(problems.size());
-  const int nthreads = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel num_threads(nthreads)
-  {
-    LmWorkspace ws;
-#pragma omp for schedule(dynamic, 1)
-    for (int i = 0; i < count; ++i) {
-      try {
-        out[i] = solve_grasp(problems[i], options, ws);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  }
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+  parallel_for_with<LmWorkspace>(
+      static_cast<int>(problems.size()), threads,
+      [&](int i, LmWorkspace& ws) { out[i] = solve_grasp(problems[i], options, ws); });
   return out;
 }
 

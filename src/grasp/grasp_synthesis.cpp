@@ -1,7 +1,5 @@
 #include "mogras/grasp/grasp_synthesis.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +9,7 @@
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/parallel_for.hpp"
 #include "mogras/core/timer.hpp"
 
 namespace mogras::grasp {
@@ -266,22 +265,6 @@ void floor_snap(const GraspBody& gb, FullPose& pose, double max_lift) {
 bool body_limits_hold(const LimitCheck& c, const HardLimits& l) {
   return c.scene_penetration <= l.max_scene_penetration &&
          c.floor_penetration <= l.max_floor_penetration && c.feet_height <= l.max_feet_height;
-}
-
-template <typename F>
-void parallel_for(int count, int threads, F&& f) {
-  std::vector<std::exception_ptr> errors(count);
-  const int n = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(n)
-  for (int i = 0; i < count; ++i) {
-    try {
-      f(i);
-    } catch (...) {
-      errors[i] = std::current_exception();
-    }
-  }
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
 }
 
 }  // namespace

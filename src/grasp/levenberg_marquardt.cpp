@@ -1,13 +1,12 @@
 #include "mogras/grasp/levenberg_marquardt.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <exception>
 #include <utility>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/parallel_for.hpp"
 #include "mogras/core/timer.hpp"
 
 namespace mogras::grasp {
@@ -175,24 +174,11 @@ LmResult solve_lm(LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const
 std::vector<LmResult> solve_lm_batch(std::span<LeastSquaresProblem* const> problems,
                                      const LmOptions& options, int threads) {
   std::vector<LmResult> results(problems.size());
-  std::vector<std::exception_ptr> errors(problems.size());
-  const int count = static_cast<int>(problems.size());
-  const int nthreads = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel num_threads(nthreads)
-  {
-    LmWorkspace ws;
-#pragma omp for schedule(dynamic, 1)
-    for (int i = 0; i < count; ++i) {
-      try {
+  // Errors: the first failing problem in index order (independent of the thread count).
+  parallel_for_with<LmWorkspace>(
+      static_cast<int>(problems.size()), threads, [&](int i, LmWorkspace& ws) {
         results[i] = solve_lm(*problems[i], problems[i]->initial_point(), options, ws);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  }
-  // The first failing problem in index order (independent of the thread count).
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+      });
   return results;
 }
 

@@ -1,1 +1,2 @@
-mogras_unit_test(test_core SOURCES test_rng.cpp test_error.cpp LIBS mogras_base)
+mogras_unit_test(test_core SOURCES test_rng.cpp test_error.cpp test_parallel_for.cpp
+                 LIBS mogras_base OpenMP::OpenMP_CXX)
