@@ -8,14 +8,18 @@ target_link_libraries(bench_floor PRIVATE mogras_scene benchmark::benchmark mogr
 add_executable(bench_body bench_body.cpp)
 target_link_libraries(bench_body PRIVATE mogras_body benchmark::benchmark mogras_options)
 add_executable(bench_align bench_align.cpp)
-target_link_libraries(bench_align PRIVATE mogras_motion benchmark::benchmark mogras_options)
+target_link_libraries(bench_align PRIVATE mogras_motion benchmark::benchmark mogras_options
+                      mogras_test_support)
 add_executable(bench_solvers bench_solvers.cpp)
-target_link_libraries(bench_solvers PRIVATE mogras_grasp benchmark::benchmark mogras_options)
+target_link_libraries(bench_solvers PRIVATE mogras_grasp benchmark::benchmark mogras_options
+                      mogras_test_support)
 target_include_directories(bench_solvers PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/grasp)
 add_executable(bench_motion bench_motion.cpp)
-target_link_libraries(bench_motion PRIVATE mogras_motion benchmark::benchmark mogras_options)
+target_link_libraries(bench_motion PRIVATE mogras_motion benchmark::benchmark mogras_options
+                      mogras_test_support)
 add_executable(bench_grasp bench_grasp.cpp)
-target_link_libraries(bench_grasp PRIVATE mogras_grasp benchmark::benchmark mogras_options)
+target_link_libraries(bench_grasp PRIVATE mogras_grasp benchmark::benchmark mogras_options
+                      mogras_test_support)
 target_include_directories(bench_grasp PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/grasp)
 add_executable(bench_bvh bench_bvh.cpp)
 target_link_libraries(bench_bvh PRIVATE mogras_motion benchmark::benchmark mogras_options

@@ -25,6 +25,8 @@
 #include "mogras/scene/procedural.hpp"
 #include "mogras/scene/receptacles.hpp"
 
+#include "builtin_body.hpp"
+
 using namespace mogras;
 using namespace mogras::motion;
 
@@ -39,18 +41,8 @@ double cpu_seconds() {
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
-struct Body {
-  body::BodyModel model;
-  body::VertexGroups groups;
-};
-const Body& the_body() {
-  static const Body b = [] {
-    Body x;
-    x.model = body::make_builtin_body();
-    x.groups = body::make_vertex_groups(x.model);
-    return x;
-  }();
-  return b;
+const test_support::BuiltinBody& the_body() {
+  return test_support::builtin_body();
 }
 
 // 120 frames (3.97 s at 30 fps) of the procedural gait at 0.7 m/s (a 2.8 m walk).

@@ -13,6 +13,8 @@
 #include "mogras/io/bvh.hpp"
 #include "mogras/motion/bvh_clip.hpp"
 
+#include "builtin_body.hpp"
+
 using namespace mogras;
 
 namespace {
@@ -29,18 +31,8 @@ const std::string& cmu_text() {
   return text;
 }
 
-struct Body {
-  body::BodyModel model;
-  body::VertexGroups groups;
-};
-const Body& builtin() {
-  static const Body b = [] {
-    Body x;
-    x.model = body::make_builtin_body();
-    x.groups = body::make_vertex_groups(x.model);
-    return x;
-  }();
-  return b;
+const test_support::BuiltinBody& builtin() {
+  return test_support::builtin_body();
 }
 
 bool have_file(benchmark::State& state) {
@@ -81,7 +73,7 @@ BENCHMARK(BM_ForwardKinematicsCmu)->Unit(benchmark::kMicrosecond);
 // is not exposed by BvhClipOptions: floor off instead, which skips the floor work too).
 void BM_RetargetCmu(benchmark::State& state) {
   if (!have_file(state)) return;
-  const Body& body = builtin();
+  const auto& body = builtin();
   const io::Bvh b = io::parse_bvh(cmu_text(), "cmu.bvh");
   motion::BvhClipOptions o;
   o.floor = state.range(0) != 0;

@@ -6,13 +6,14 @@
 #include "mogras/body/skin.hpp"
 #include "mogras/motion/gait.hpp"
 
+#include "builtin_body.hpp"
+
 using namespace mogras;
 
 namespace {
 
 const body::BodyModel& model() {
-  static const body::BodyModel m = body::make_builtin_body();
-  return m;
+  return test_support::builtin_body().model;
 }
 
 void BM_make_walk(benchmark::State& state) {

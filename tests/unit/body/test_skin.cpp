@@ -14,6 +14,8 @@
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 
+#include "builtin_body.hpp"
+
 namespace mogras::body {
 namespace {
 
@@ -201,8 +203,7 @@ void mesh_MirrorSymmetric() {
 }
 
 const BodyModel& model() {
-  static const BodyModel m = make_builtin_body();
-  return m;
+  return test_support::builtin_body().model;
 }
 
 void model_Skin_Deterministic() {

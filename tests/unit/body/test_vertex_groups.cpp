@@ -7,25 +7,22 @@
 #include "mogras/body/skin.hpp"
 #include "mogras/body/vertex_groups.hpp"
 
+#include "builtin_body.hpp"
+
 using namespace mogras;
 using namespace mogras::body;
 
 namespace {
 
 struct Fixture {
-  BodyModel model;
+  const BodyModel& model;  // test_support::builtin_body()
   RestPose rest;
-  VertexGroups groups;
+  const VertexGroups& groups;
 };
 
 const Fixture& fixture() {
-  static const Fixture f = [] {
-    Fixture x;
-    x.model = make_builtin_body();
-    x.rest = rest_pose(RestShape{});
-    x.groups = make_vertex_groups(x.model);
-    return x;
-  }();
+  static const Fixture f{test_support::builtin_body().model, rest_pose(RestShape{}),
+                         test_support::builtin_body().groups};
   return f;
 }
 

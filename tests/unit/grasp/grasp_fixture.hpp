@@ -14,19 +14,19 @@
 #include "mogras/geometry/mesh.hpp"
 #include "mogras/grasp/grasp_body.hpp"
 
+#include "builtin_body.hpp"
+
 namespace mogras::grasp::testing {
 
 struct BodyFixture {
-  body::BodyModel model;
+  const body::BodyModel& model;  // test_support::builtin_body()
   GraspBody grasp_body;
 };
 
 inline const BodyFixture& body_fixture() {
   static const BodyFixture* f = [] {
-    auto* x = new BodyFixture;
-    x->model = body::make_builtin_body();
-    x->grasp_body = make_grasp_body(x->model);
-    return x;
+    const body::BodyModel& m = test_support::builtin_body().model;
+    return new BodyFixture{m, make_grasp_body(m)};
   }();
   return *f;
 }

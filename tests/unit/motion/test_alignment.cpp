@@ -20,6 +20,8 @@
 #include "mogras/scene/procedural.hpp"
 #include "mogras/scene/receptacles.hpp"
 
+#include "builtin_body.hpp"
+
 using namespace mogras;
 using namespace mogras::motion;
 using scene::Scene;
@@ -29,18 +31,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Body {
-  body::BodyModel model;
-  body::VertexGroups groups;
-};
-const Body& the_body() {
-  static const Body b = [] {
-    Body x;
-    x.model = body::make_builtin_body();
-    x.groups = body::make_vertex_groups(x.model);
-    return x;
-  }();
-  return b;
+const test_support::BuiltinBody& the_body() {
+  return test_support::builtin_body();
 }
 
 // ---- scenes -------------------------------------------------------------------------------

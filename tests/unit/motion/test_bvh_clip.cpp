@@ -19,6 +19,8 @@
 #include "mogras/core/rng.hpp"
 #include "mogras/io/bvh.hpp"
 #include "mogras/motion/bvh_clip.hpp"
+
+#include "builtin_body.hpp"
 #include "test_paths.hpp"
 
 using namespace mogras;
@@ -26,19 +28,8 @@ using namespace mogras::motion;
 
 namespace {
 
-struct Fixture {
-  body::BodyModel model;
-  body::VertexGroups groups;
-};
-
-const Fixture& fixture() {
-  static const Fixture f = [] {
-    Fixture x;
-    x.model = body::make_builtin_body();
-    x.groups = body::make_vertex_groups(x.model);
-    return x;
-  }();
-  return f;
+const test_support::BuiltinBody& fixture() {
+  return test_support::builtin_body();
 }
 
 // Z-up world from the model's canonical Y-up frame: (x, y, z) -> (x, -z, y).

@@ -9,6 +9,8 @@
 #include "mogras/body/skin.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/motion/clip_library.hpp"
+
+#include "builtin_body.hpp"
 #include "test_paths.hpp"
 
 using namespace mogras;
@@ -17,8 +19,7 @@ using namespace mogras::motion;
 namespace {
 
 const body::BodyModel& model() {
-  static const body::BodyModel m = body::make_builtin_body();
-  return m;
+  return test_support::builtin_body().model;
 }
 std::string amass(const std::string& name) {
   return (test::source_dir() / "tests" / "data" / "amass" / name).string();

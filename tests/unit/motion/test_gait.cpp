@@ -13,6 +13,8 @@
 #include "mogras/core/error.hpp"
 #include "mogras/motion/gait.hpp"
 
+#include "builtin_body.hpp"
+
 using namespace mogras;
 using namespace mogras::motion;
 
@@ -20,19 +22,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Fixture {
-  body::BodyModel model;
-  body::VertexGroups groups;
-};
-
-const Fixture& fixture() {
-  static const Fixture f = [] {
-    Fixture x;
-    x.model = body::make_builtin_body();
-    x.groups = body::make_vertex_groups(x.model);
-    return x;
-  }();
-  return f;
+const test_support::BuiltinBody& fixture() {
+  return test_support::builtin_body();
 }
 
 /// Sole vertices per frame and side.
@@ -40,7 +31,7 @@ struct Soles {
   std::vector<std::array<body::RowMatX3d, 2>> v;
 };
 Soles soles(const Clip& clip) {
-  const Fixture& fx = fixture();
+  const auto& fx = fixture();
   Soles s;
   for (int f = 0; f < clip.num_frames(); ++f) {
     const body::BodyPose pose = frame_pose(clip, f);
