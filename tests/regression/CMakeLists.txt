@@ -21,3 +21,9 @@ add_test(NAME e2e.make_body
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_make_body.sh $<TARGET_FILE:mogras>
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_make_body)
 set_tests_properties(e2e.make_body PROPERTIES LABELS e2e TIMEOUT 600)
+add_test(NAME e2e.bvh_clip_tao
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_clips.sh $<TARGET_FILE:mogras>
+                 ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_clips ${MOGRAS_SHARED_DIR})
+set_tests_properties(e2e.bvh_clip_tao PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2
+                     SKIP_RETURN_CODE 77)
