@@ -62,7 +62,8 @@ std::vector<KeySpec> make_schema() {
                "Replace an existing output file when the run succeeds; if false, an existing file "
                "is an error before any work starts."),
       key_spec("run.progress_interval", &C::run, &C::Run::progress_interval,
-               "Seconds between progress lines (scenes done / total, rate, ETA) printed by rank 0.",
+               "Seconds between progress lines (scenes done / total, rate, ETA) printed by rank 0; "
+               "0: a line whenever the count changes.",
                "s", {0.0, 86400.0}),
       // [scenes]
       key_spec("scenes.source", &C::scenes, &C::Scenes::source,

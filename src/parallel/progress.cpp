@@ -27,6 +27,7 @@ struct ProgressReporter::Impl {
   double interval;
   Stopwatch clock;
   double last_print = 0.0;
+  std::int64_t printed_done = -1;  // global_done at the last line printed
   std::int64_t local_done = 0;
   std::int64_t global_done = 0;          // rank 0 only
   std::deque<std::int64_t> send_values;  // stable addresses for pending Isends
@@ -44,6 +45,14 @@ struct ProgressReporter::Impl {
         rate, what.c_str(), t, eta);
     log::info(buf);
     last_print = t;
+    printed_done = global_done;
+  }
+
+  /// A line is due every `interval` seconds (a heartbeat even without news); with interval 0,
+  /// at every change of the count.
+  bool due() const {
+    return clock.seconds() - last_print >= interval &&
+           (interval > 0 || global_done != printed_done);
   }
 
   /// Receives every pending report; returns true if any arrived.
@@ -66,7 +75,7 @@ struct ProgressReporter::Impl {
 ProgressReporter::ProgressReporter(const Comm& comm, std::int64_t total, std::string what,
                                    double interval_s)
     : impl_(std::make_unique<Impl>(
-          Impl{comm, total, std::move(what), interval_s, {}, 0.0, 0, 0, {}, {}})) {}
+          Impl{comm, total, std::move(what), interval_s, {}, 0.0, -1, 0, 0, {}, {}})) {}
 
 ProgressReporter::~ProgressReporter() {
   // finish() normally completed every request; on an exception path, free what is pending so
@@ -93,7 +102,7 @@ void ProgressReporter::poll() {
   auto& s = *impl_;
   if (!s.comm.is_root()) return;
   s.drain();
-  if (s.clock.seconds() - s.last_print >= s.interval) s.print();
+  if (s.due()) s.print();
 }
 
 std::int64_t ProgressReporter::finish() {
@@ -102,9 +111,9 @@ std::int64_t ProgressReporter::finish() {
   if (s.comm.is_root()) {
     while (s.global_done < s.total) {
       if (!s.drain()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      if (s.clock.seconds() - s.last_print >= s.interval) s.print();
+      if (s.due()) s.print();
     }
-    s.print();
+    if (s.printed_done != s.global_done) s.print();  // the final count, once
   } else if (!s.requests.empty()) {
     MPI_Waitall(static_cast<int>(s.requests.size()), s.requests.data(), MPI_STATUSES_IGNORE);
   }

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <numeric>
+#include <string>
 
 #include "mogras/core/bytes.hpp"
+#include "mogras/core/log.hpp"
 #include "mogras/parallel/comm.hpp"
 #include "mogras/parallel/progress.hpp"
 
@@ -91,4 +93,25 @@ TEST(Progress, CountsEveryUnitOnce) {
     rep.poll();
   }
   EXPECT_EQ(rep.finish(), total);
+}
+
+TEST(Progress, FinalCountPrintedOnceWithAZeroInterval) {
+  auto c = Comm::world();
+  const std::int64_t total = c.allreduce(std::int64_t{2}, Op::sum);
+  mogras::log::init(c.rank(), c.size(), mogras::log::Level::normal);
+  ::testing::internal::CaptureStdout();
+  {
+    mogras::parallel::ProgressReporter rep(c, total, "units", 0.0);
+    for (int i = 0; i < 2; ++i) {
+      rep.completed();
+      rep.poll();
+    }
+    EXPECT_EQ(rep.finish(), total);
+  }
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  mogras::log::init(c.rank(), c.size(), mogras::log::Level::quiet);
+  const std::string last = "progress: " + std::to_string(total) + " / " + std::to_string(total);
+  std::size_t count = 0;
+  for (std::size_t p = out.find(last); p != std::string::npos; p = out.find(last, p + 1)) ++count;
+  EXPECT_EQ(count, c.is_root() ? 1u : 0u) << out;
 }
