@@ -149,14 +149,7 @@ RunResources build_run_resources(const config::RunConfig& cfg, const body::BodyM
       continue;
     }
     object::Object o = get_object(rd);
-    // Ids stay unique as load_objects would make them: "_2", "_3", ... in entry order.
-    const std::string base = o.id;
-    for (int k = 2;; ++k) {
-      bool taken = false;
-      for (const auto& other : res.objects) taken = taken || other.id == o.id;
-      if (!taken) break;
-      o.id = base + "_" + std::to_string(k);
-    }
+    o.id = object::unique_object_id(res.objects, o.id);  // as load_objects, in entry order
     res.objects.push_back(std::move(o));
   }
   res.object_seconds = t.seconds();

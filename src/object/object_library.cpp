@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <sstream>
 
 #include "hull2d.hpp"
@@ -187,18 +186,29 @@ Object load_object(const std::filesystem::path& path, const LibraryOptions& opt)
 std::vector<Object> load_objects(const std::vector<std::string>& entries,
                                  const LibraryOptions& opt) {
   std::vector<Object> out;
-  std::map<std::string, int> count;
   for (const auto& e : entries) {
     Object o;
     if (e.rfind("builtin:", 0) == 0)
       o = make_builtin_object(e.substr(8), {}, opt.object);
     else
       o = load_object(e, opt);
-    const int n = ++count[o.id];
-    if (n > 1) o.id += std::string("_") + std::to_string(n);
+    o.id = unique_object_id(out, o.id);
     out.push_back(std::move(o));
   }
   return out;
+}
+
+std::string unique_object_id(const std::vector<Object>& taken, const std::string& id) {
+  const auto used = [&](const std::string& s) {
+    for (const auto& o : taken)
+      if (o.id == s) return true;
+    return false;
+  };
+  if (!used(id)) return id;
+  for (int k = 2;; ++k) {
+    std::string s = id + "_" + std::to_string(k);
+    if (!used(s)) return s;
+  }
 }
 
 }  // namespace mogras::object

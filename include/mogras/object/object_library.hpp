@@ -55,8 +55,11 @@ Mat3d stable_rest_rotation(const geometry::TriMesh& mesh, double* stability = nu
 Object load_object(const std::filesystem::path& path, const LibraryOptions& options = {});
 
 /// Loads every entry in order: "builtin:<name>" or a mesh path. Ids are the built-in name or
-/// the file stem; a repeated id gets the suffix "_2", "_3", ... in entry order.
+/// the file stem, made unique by unique_object_id in entry order.
 std::vector<Object> load_objects(const std::vector<std::string>& entries,
                                  const LibraryOptions& options = {});
+
+/// `id` if no object in `taken` has it, else the first free of id_2, id_3, ...
+std::string unique_object_id(const std::vector<Object>& taken, const std::string& id);
 
 }  // namespace mogras::object

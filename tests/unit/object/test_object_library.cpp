@@ -156,6 +156,20 @@ TEST(ObjectLibrary, LoadObjectsMixesBuiltinsAndFilesWithUniqueIds) {
   EXPECT_EQ(objs[0].source, "builtin");
   EXPECT_EQ(objs[1].id, "ycb_mustard_bottle");
   EXPECT_EQ(objs[2].id, "ycb_mustard_bottle_2");
+  // A file whose stem is a suffixed id does not collide: the next free suffix is taken.
+  const auto ids = [](const std::vector<std::string>& names) {
+    std::vector<Object> taken;
+    for (const auto& n : names) {
+      Object o;
+      o.id = unique_object_id(taken, n);
+      taken.push_back(o);
+    }
+    std::vector<std::string> out;
+    for (const auto& o : taken) out.push_back(o.id);
+    return out;
+  };
+  EXPECT_EQ(ids({"mug", "mug", "mug_2", "mug", "cup"}),
+            (std::vector<std::string>{"mug", "mug_2", "mug_2_2", "mug_3", "cup"}));
   EXPECT_THROW(load_objects({"builtin:teapot"}, opt), ConfigError);
   test::expect_input_error([&] { load_objects({"/nonexistent/x.ply"}, opt); }, {"x.ply"});
 }
