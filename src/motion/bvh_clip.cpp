@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -20,8 +21,9 @@ namespace {
 
 using Preset = std::vector<std::pair<std::string_view, std::string_view>>;
 
-const Preset& cmu_preset() {
-  static const Preset p = {
+// Joint names both presets share: hips, legs, arms, head (the spine and neck differ).
+Preset with_limbs(std::initializer_list<std::pair<std::string_view, std::string_view>> extra) {
+  Preset p = {
       {"Hips", "pelvis"},
       {"LeftUpLeg", "left_hip"},
       {"RightUpLeg", "right_hip"},
@@ -31,9 +33,6 @@ const Preset& cmu_preset() {
       {"RightFoot", "right_ankle"},
       {"LeftToeBase", "left_foot"},
       {"RightToeBase", "right_foot"},
-      {"Spine", "spine1"},
-      {"Spine1", "spine3"},
-      {"Neck1", "neck"},
       {"Head", "head"},
       {"LeftArm", "left_shoulder"},
       {"RightArm", "right_shoulder"},
@@ -42,36 +41,27 @@ const Preset& cmu_preset() {
       {"LeftHand", "left_wrist"},
       {"RightHand", "right_wrist"},
   };
+  p.insert(p.end(), extra.begin(), extra.end());
   return p;
 }
 
+// CMU (cmu-mocap BVH conversions): two spine joints and Neck1 above a short Neck.
+const Preset& cmu_preset() {
+  static const Preset p =
+      with_limbs({{"Spine", "spine1"}, {"Spine1", "spine3"}, {"Neck1", "neck"}});
+  return p;
+}
+
+// Static-root rigs (Mixamo-like names): three spine joints, collars, optional toe ends.
 const Preset& static_root_preset() {
-  static const Preset p = {
-      {"Hips", "pelvis"},
-      {"LeftUpLeg", "left_hip"},
-      {"RightUpLeg", "right_hip"},
-      {"LeftLeg", "left_knee"},
-      {"RightLeg", "right_knee"},
-      {"LeftFoot", "left_ankle"},
-      {"RightFoot", "right_ankle"},
-      {"LeftToeBase", "left_foot"},
-      {"RightToeBase", "right_foot"},
-      {"LeftToe", "left_foot"},
-      {"RightToe", "right_foot"},
-      {"Spine", "spine1"},
-      {"Spine1", "spine2"},
-      {"Spine2", "spine3"},
-      {"Neck", "neck"},
-      {"Head", "head"},
-      {"LeftShoulder", "left_collar"},
-      {"RightShoulder", "right_collar"},
-      {"LeftArm", "left_shoulder"},
-      {"RightArm", "right_shoulder"},
-      {"LeftForeArm", "left_elbow"},
-      {"RightForeArm", "right_elbow"},
-      {"LeftHand", "left_wrist"},
-      {"RightHand", "right_wrist"},
-  };
+  static const Preset p = with_limbs({{"LeftToe", "left_foot"},
+                                      {"RightToe", "right_foot"},
+                                      {"Spine", "spine1"},
+                                      {"Spine1", "spine2"},
+                                      {"Spine2", "spine3"},
+                                      {"Neck", "neck"},
+                                      {"LeftShoulder", "left_collar"},
+                                      {"RightShoulder", "right_collar"}});
   return p;
 }
 
