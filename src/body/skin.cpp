@@ -753,6 +753,8 @@ RowMatXd skinning_weights(const geometry::TriMesh& mesh, const RestPose& rest,
                           const SkinWeightOptions& o) {
   MOGRAS_CHECK(o.falloff > 0 && o.max_influences >= 1 && o.smoothing_iterations >= 0,
                "skin weights: falloff must be positive, max_influences at least 1");
+  MOGRAS_CHECK(0 <= o.sole_rigid_low && o.sole_rigid_low < o.sole_rigid_high,
+               "skin weights: need 0 <= sole_rigid_low < sole_rigid_high");
   const auto bones = rest_bones(rest);
   const int V = int(mesh.num_vertices());
   RowMatXd w = RowMatXd::Zero(V, kNumJoints);
@@ -792,6 +794,21 @@ RowMatXd skinning_weights(const geometry::TriMesh& mesh, const RestPose& rest,
   }
 #pragma omp parallel for schedule(static)
   for (int v = 0; v < V; ++v) keep_top(w.row(v), o.max_influences);
+  // Rigid soles: move the knee weight of low foot vertices to the foot's own joints.
+  for (int s = 0; s < 2; ++s) {
+    const int knee = s == 0 ? kLeftKnee : kRightKnee, ankle = s == 0 ? kLeftAnkle : kRightAnkle,
+              foot = s == 0 ? kLeftFoot : kRightFoot;
+    const double ankle_h = rest.joints[std::size_t(ankle)].y() - rest.floor_y;
+    for (int v = 0; v < V; ++v) {
+      if (w(v, knee) <= 0 || w(v, ankle) + w(v, foot) <= 0) continue;
+      const double h = (double(mesh.vertices[std::size_t(v)].y()) - rest.floor_y) / ankle_h;
+      const double keep =
+          std::clamp((h - o.sole_rigid_low) / (o.sole_rigid_high - o.sole_rigid_low), 0.0, 1.0);
+      const double moved = (1.0 - keep) * w(v, knee);
+      w(v, knee) -= moved;
+      w(v, w(v, ankle) > 0 ? ankle : foot) += moved;
+    }
+  }
   return w;
 }
 

@@ -64,6 +64,10 @@ struct SkinWeightOptions {
   /// Rounds of averaging each vertex's weights with its mesh neighbours' (the mesh keeps
   /// fingers apart, so this does not leak across a gap).
   int smoothing_iterations = 4;
+  /// Rigid soles: below sole_rigid_low x (ankle height above the soles) a foot vertex has no
+  /// knee weight (it goes to the ankle/foot, so a planted sole stays put while the shin turns
+  /// over it); the knee weight ramps back linearly up to sole_rigid_high x ankle height.
+  double sole_rigid_low = 0.35, sole_rigid_high = 0.9;
 };
 
 /// (V x 55) skinning weights: non-negative, rows summing to one, at most max_influences

@@ -272,6 +272,32 @@ void model_SkinWeights_MainJointIsNearAndAnatomical() {
   }
 }
 
+void model_SkinWeights_RigidSoles() {
+  // Low foot vertices carry no knee weight (planted soles do not follow the shin), and the
+  // knee weight returns gradually above them.
+  const auto& f = fixture();
+  const BodyModel& m = model();
+  const SkinWeightOptions o;
+  int low = 0, ramp = 0;
+  for (int s = 0; s < 2; ++s) {
+    const int knee = s == 0 ? kLeftKnee : kRightKnee, ankle = s == 0 ? kLeftAnkle : kRightAnkle,
+              foot = s == 0 ? kLeftFoot : kRightFoot;
+    const double ankle_h = f.rest.joints[std::size_t(ankle)].y() - f.rest.floor_y;
+    for (Eigen::Index v = 0; v < m.num_vertices(); ++v) {
+      if (m.weights(v, ankle) + m.weights(v, foot) <= 0) continue;
+      const double h = (m.v_template(v, 1) - f.rest.floor_y) / ankle_h;
+      if (h < o.sole_rigid_low) {
+        ++low;
+        EXPECT_EQ(m.weights(v, knee), 0.0) << v;
+      } else if (h < o.sole_rigid_high && m.weights(v, knee) > 0) {
+        ++ramp;
+      }
+    }
+  }
+  EXPECT_GT(low, 200);  // the soles and the lower foot of both sides
+  EXPECT_GT(ramp, 10);  // the knee weight returns by the ankle
+}
+
 void model_SkinWeights_MirrorSymmetric() {
   const BodyModel& m = model();
   std::map<std::array<double, 3>, Eigen::Index> index;
@@ -398,6 +424,10 @@ TEST(Skin, BuiltinBodyModel) {
   {
     SCOPED_TRACE("SkinWeights.MainJointIsNearAndAnatomical");
     model_SkinWeights_MainJointIsNearAndAnatomical();
+  }
+  {
+    SCOPED_TRACE("SkinWeights.RigidSoles");
+    model_SkinWeights_RigidSoles();
   }
   {
     SCOPED_TRACE("SkinWeights.MirrorSymmetric");

@@ -108,11 +108,11 @@ static void check_PlantedSolesDoNotSlideAndTouchTheFloor() {
         "sole %.4f .. %.4f m\n",
         turn, st.max_speed, st.max_speed_foot, st.contact_pairs, st.min_lowest, st.max_lowest);
     EXPECT_GT(st.contact_pairs, 10000);
-    // The foot itself is fixed (below); vertices skinned partly to the shin follow its
-    // rotation over the planted foot (the built-in body weights some sole vertices up to
-    // ~0.3 to the knee joint), which bounds what a flat-foot gait can reach.
+    // The foot itself is fixed (below), and the built-in body's soles carry no knee weight
+    // (SkinWeightOptions::sole_rigid_low): no sole vertex follows the shin as it turns over
+    // the planted foot (before the rigid soles: up to 8.6 cm/s).
     EXPECT_LT(st.max_speed_foot, 0.025);
-    EXPECT_LT(st.max_speed, 0.12);
+    EXPECT_LT(st.max_speed, 0.025);
     EXPECT_GT(st.min_lowest, -0.003);  // never below -1 cm; in fact within a few mm
     EXPECT_LT(st.max_lowest, 0.003);
     EXPECT_LT(info.max_planted_ik_error, 1e-9);
