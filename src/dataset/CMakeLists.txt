@@ -2,4 +2,4 @@ mogras_module(mogras_dataset
   SOURCES scene_catalog.cpp scene_record.cpp scene_stage.cpp stage_options.cpp redistribute.cpp
           output.cpp pipeline.cpp body_stage.cpp run_resources.cpp approach_stage.cpp
   DEPS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5 mogras_scene mogras_body
-       mogras_motion mogras_object mogras_grasp mogras_eval)
+       mogras_motion mogras_object mogras_grasp mogras_eval OpenMP::OpenMP_CXX)

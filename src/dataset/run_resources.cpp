@@ -3,6 +3,7 @@
 #include "mogras/core/bytes.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
+#include "mogras/core/parallel_for.hpp"
 #include "mogras/core/timer.hpp"
 #include "mogras/dataset/stage_options.hpp"
 #include "mogras/object/object_library.hpp"
@@ -115,28 +116,36 @@ RunResources build_run_resources(const config::RunConfig& cfg, const body::BodyM
         "see the warnings above)");
 
   t.reset();
-  // Objects are built round-robin over the ranks (object i on rank i % size; the SDF build
-  // dominates) and broadcast from their builder, so every rank holds the same library.
+  // Objects are built round-robin over the ranks (object i on rank i % size), a rank's share
+  // in parallel over its threads (mesh generation, simplification and the SDF; each object's
+  // build is deterministic and thread-count independent), then broadcast from their builder,
+  // so every rank holds the same library.
   const auto lopt = object_library_options(cfg);
   const auto entries = object_entries(cfg);
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    const int builder = static_cast<int>(i % static_cast<std::size_t>(comm.size()));
-    std::vector<std::uint8_t> bytes;
-    if (comm.rank() == builder) {
-      ByteWriter w;
-      try {
-        const object::Object o = object::load_objects({entries[i]}, lopt).front();
-        w.put<std::uint8_t>(1);
-        put_object(w, o);
-      } catch (const ConfigError& e) {
-        w.put<std::uint8_t>(2);  // a configuration mistake (unknown built-in): stops the run
-        w.put(std::string(e.what()));
-      } catch (const std::exception& e) {
-        w.put<std::uint8_t>(0);
-        w.put(std::string(e.what()));
-      }
-      bytes = std::move(w.bytes());
+  const auto ranks = static_cast<std::size_t>(comm.size());
+  std::vector<std::size_t> mine;
+  for (std::size_t i = static_cast<std::size_t>(comm.rank()); i < entries.size(); i += ranks)
+    mine.push_back(i);
+  std::vector<std::vector<std::uint8_t>> built(entries.size());
+  parallel_for(static_cast<int>(mine.size()), 0, [&](int k) {
+    const std::size_t i = mine[static_cast<std::size_t>(k)];
+    ByteWriter w;
+    try {
+      const object::Object o = object::load_objects({entries[i]}, lopt).front();
+      w.put<std::uint8_t>(1);
+      put_object(w, o);
+    } catch (const ConfigError& e) {
+      w.put<std::uint8_t>(2);  // a configuration mistake (unknown built-in): stops the run
+      w.put(std::string(e.what()));
+    } catch (const std::exception& e) {
+      w.put<std::uint8_t>(0);
+      w.put(std::string(e.what()));
     }
+    built[i] = std::move(w.bytes());
+  });
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const int builder = static_cast<int>(i % ranks);
+    std::vector<std::uint8_t> bytes = std::move(built[i]);
     comm.broadcast_bytes(bytes, builder);
     ByteReader rd(bytes);
     const auto status = rd.get<std::uint8_t>();
