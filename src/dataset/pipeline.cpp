@@ -97,9 +97,17 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
 
   RunSummary sum;
   sum.scenes = static_cast<std::int64_t>(cat.scenes.size());
-  std::int64_t local_skipped = 0;
-  for (const auto& r : computed) local_skipped += r.skipped ? 1 : 0;
+  std::int64_t local_skipped = 0, local_approaches = 0, local_grasps = 0, local_successes = 0;
+  for (const auto& r : computed) {
+    local_skipped += r.skipped ? 1 : 0;
+    local_approaches += static_cast<std::int64_t>(r.approaches.size());
+    local_grasps += static_cast<std::int64_t>(r.grasps.size());
+    for (const auto& g : r.grasps) local_successes += g.success ? 1 : 0;
+  }
   sum.skipped = comm.allreduce(local_skipped, parallel::Op::sum);
+  sum.approaches = comm.allreduce(local_approaches, parallel::Op::sum);
+  sum.grasps = comm.allreduce(local_grasps, parallel::Op::sum);
+  sum.grasp_successes = comm.allreduce(local_successes, parallel::Op::sum);
   sum.processed = sum.scenes - sum.skipped;
   sum.scene_seconds = comm.allreduce(busy, parallel::Op::sum);
   sum.max_rank_seconds = comm.allreduce(busy, parallel::Op::max);

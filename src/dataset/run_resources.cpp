@@ -1,5 +1,7 @@
 #include "mogras/dataset/run_resources.hpp"
 
+#include <cstdio>
+
 #include "mogras/core/bytes.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
@@ -167,9 +169,12 @@ RunResources build_run_resources(const config::RunConfig& cfg, const body::BodyM
         "no object could be loaded (objects.builtin and objects.files give none that loads; see "
         "the warnings above)");
   if (cfg.grasp.enabled) res.grasp_body = grasp::make_grasp_body(body);
-  if (comm.is_root())
-    log::info("libraries: ", res.clips.clips.size(), " clips (", res.clip_seconds, " s), ",
-              res.objects.size(), " objects (", res.object_seconds, " s)");
+  if (comm.is_root()) {
+    char line[160];
+    std::snprintf(line, sizeof line, "libraries: %zu clips (%.2f s), %zu objects (%.2f s)",
+                  res.clips.clips.size(), res.clip_seconds, res.objects.size(), res.object_seconds);
+    log::info(line);
+  }
   return res;
 }
 

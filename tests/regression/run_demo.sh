@@ -21,8 +21,18 @@ OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" run "$src/input/demo.toml" "
   --set run.output="$work/np1.h5"
 # shellcheck disable=SC2086
 OMP_NUM_THREADS=1 $mpiexec -n 2 $preflags "$mogras" run "$src/input/demo.toml" "${small[@]}" \
-  --set run.output="$work/np2.h5"
+  --set run.output="$work/np2.h5" | tee np2.log
 $py "$src/tests/regression/check_output.py" np1.h5 np2.h5 --expect-skipped 0 --expect-approaches
+# The run summary counts what the file holds.
+$py - <<'PY'
+import h5py, re, sys
+f = h5py.File("np2.h5")
+line = [l for l in open("np2.log") if "done:" in l][-1]
+m = re.search(r"(\d+) approaches, (\d+) grasps \((\d+) meet every hard limit\)", line)
+want = (len(f["approaches/clip"]), len(f["grasps/success"]), int(f["grasps/success"][:].sum()))
+print("run summary:", line.strip())
+sys.exit(0 if m and tuple(map(int, m.groups())) == want and want[1] > 0 else 1)
+PY
 $py - <<'PY'
 import h5py, sys
 f = h5py.File("np1.h5")

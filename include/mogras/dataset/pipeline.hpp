@@ -12,6 +12,8 @@ namespace mogras::dataset {
 
 struct RunSummary {
   std::int64_t scenes = 0, processed = 0, skipped = 0;
+  /// Rows written: aligned approaches, grasps, and grasps meeting every hard limit.
+  std::int64_t approaches = 0, grasps = 0, grasp_successes = 0;
   double wall_seconds = 0;
   /// Sum over scenes of the per-scene time; and the busiest / least busy rank's share.
   double scene_seconds = 0, max_rank_seconds = 0, min_rank_seconds = 0;

@@ -25,13 +25,17 @@ void add_run_command(CLI::App& app, Context& ctx) {
     ctx.action = [&ctx, o] {
       const auto cfg = config::load_config_collective(ctx.comm, o->file, o->overrides);
       const auto s = dataset::run_pipeline(cfg, ctx.comm);
-      char line[256];
-      std::snprintf(line, sizeof line,
-                    "done: %lld scenes (%lld processed, %lld skipped) in %.2f s wall; scene work "
-                    "%.2f s, per rank %.2f-%.2f s; output %s",
-                    static_cast<long long>(s.scenes), static_cast<long long>(s.processed),
-                    static_cast<long long>(s.skipped), s.wall_seconds, s.scene_seconds,
-                    s.min_rank_seconds, s.max_rank_seconds, s.output.c_str());
+      char line[512];
+      std::snprintf(
+          line, sizeof line,
+          "done: %lld scenes (%lld processed, %lld skipped), %lld approaches, %lld grasps "
+          "(%lld meet every hard limit) in %.2f s wall; scene work %.2f s, per rank "
+          "%.2f-%.2f s; output %s",
+          static_cast<long long>(s.scenes), static_cast<long long>(s.processed),
+          static_cast<long long>(s.skipped), static_cast<long long>(s.approaches),
+          static_cast<long long>(s.grasps), static_cast<long long>(s.grasp_successes),
+          s.wall_seconds, s.scene_seconds, s.min_rank_seconds, s.max_rank_seconds,
+          s.output.c_str());
       log::info(line);
       return 0;
     };
