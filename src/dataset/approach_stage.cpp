@@ -89,7 +89,15 @@ void grasp_approach(const motion::Alignment& a, const object::Object& obj, const
     gr.accepted_candidates += c.accepted ? 1 : 0;
     gr.iterations += c.iterations;
   }
-  if (g.chosen >= 0) gr.cost = g.candidates[static_cast<std::size_t>(g.chosen)].cost;
+  static_assert(kGraspBlocks == grasp::kNumBlocks);
+  if (g.chosen >= 0) {
+    const auto& c = g.candidates[static_cast<std::size_t>(g.chosen)];
+    gr.initial_cost = c.initial_cost;
+    gr.cost = c.cost;
+    gr.block_costs = c.block_costs;
+    gr.failed_limits = static_cast<std::int32_t>(c.limits.failed);
+    gr.hand_resolve = c.contact_adopted ? 2 : c.contact_resolved ? 1 : 0;
+  }
   gr.first_contact = static_cast<std::int32_t>(r.grasp_contacts.size());
   gr.num_contacts = static_cast<std::int32_t>(g.contact_vertices.size());
   r.grasp_contacts.insert(r.grasp_contacts.end(), g.contact_vertices.begin(),

@@ -8,6 +8,7 @@
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
 #include "mogras/core/version.hpp"
+#include "mogras/grasp/grasp_problem.hpp"
 #include "mogras/io/h5/attribute.hpp"
 #include "mogras/io/h5/file.hpp"
 #include "mogras/io/h5/group.hpp"
@@ -454,6 +455,10 @@ void write_grasps(OutputReport& rep, const parallel::Comm& comm, const h5::Group
                         "(scene-aware multi-start least squares); the body's contact vertices "
                         "are rows first_contact .. first_contact + num_contacts - 1 of "
                         "/grasp_contacts");
+    std::string blocks;
+    for (int b = 0; b < kGraspBlocks; ++b)
+      blocks += (b ? "," : "") + std::string(grasp::block_name(static_cast<grasp::Block>(b)));
+    h5::write_attribute(t.group(), "block_names", blocks);
     t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
                 [](const R& r, auto& v) { v.push_back(r.scene_row); });
     t.column<I>("approach_row", h5::one_dim, "", "row of the approach in /approaches",
@@ -506,8 +511,24 @@ void write_grasps(OutputReport& rep, const parallel::Comm& comm, const h5::Group
                            [](const R& r, auto& v) { v.push_back(r.row->accepted_candidates); });
     t.column<std::int32_t>("iterations", h5::one_dim, "", "solver iterations over all starts",
                            [](const R& r, auto& v) { v.push_back(r.row->iterations); });
+    t.column<std::int32_t>("failed_limits", h5::one_dim, "",
+                           "hard limits the chosen grasp violates, bit flags: 1 scene "
+                           "penetration, 2 floor penetration, 4 feet height, 8 hand contact "
+                           "(fingertips or palm), 16 hand depth; 0 = success",
+                           [](const R& r, auto& v) { v.push_back(r.row->failed_limits); });
+    t.column<std::int8_t>("hand_resolve", h5::one_dim, "",
+                          "hand-only contact re-solve of the chosen start: 0 not run, 1 run and "
+                          "not kept, 2 run and kept",
+                          [](const R& r, auto& v) { v.push_back(r.row->hand_resolve); });
+    t.column<double>("initial_cost", h5::one_dim, "",
+                     "least-squares cost of the chosen start before solving",
+                     [](const R& r, auto& v) { v.push_back(r.row->initial_cost); });
     t.column<double>("cost", h5::one_dim, "", "final least-squares cost of the chosen start",
                      [](const R& r, auto& v) { v.push_back(r.row->cost); });
+    t.column<double>("block_costs", kGraspBlocks, "",
+                     "final cost per residual block of the chosen start (names, in order, in "
+                     "the /grasps attribute block_names; they sum to cost)",
+                     [](const R& r, auto& v) { append(v, r.row->block_costs); });
     t.column<I>("first_contact", h5::one_dim, "", "first row in /grasp_contacts",
                 [](const R& r, auto& v) { v.push_back(r.contact_row); });
     t.column<I>("num_contacts", h5::one_dim, "", "body vertices within 2 cm of the object",

@@ -105,35 +105,36 @@ LimitCheck check_hard_limits(const eval::GraspMetrics& m, const HardLimits& l) {
   c.fingertips = m.fingertips_in_contact;
   c.palm = m.palm_contact;
   char buf[96];
-  auto fail = [&](const char* text) {
+  auto fail = [&](const char* text, LimitBit bit) {
     if (!c.reason.empty()) c.reason += "; ";
     c.reason += text;
     ++c.violations;
+    c.failed |= bit;
   };
   if (c.scene_penetration > l.max_scene_penetration) {
     std::snprintf(buf, sizeof buf, "scene penetration %.2f%% > %.2f%%", 100 * c.scene_penetration,
                   100 * l.max_scene_penetration);
-    fail(buf);
+    fail(buf, kLimitScenePenetration);
   }
   if (c.floor_penetration > l.max_floor_penetration) {
     std::snprintf(buf, sizeof buf, "floor penetration %.3f%% > %.3f%%", 100 * c.floor_penetration,
                   100 * l.max_floor_penetration);
-    fail(buf);
+    fail(buf, kLimitFloorPenetration);
   }
   if (c.feet_height > l.max_feet_height) {
     std::snprintf(buf, sizeof buf, "feet %.1f mm from the floor > %.1f mm", 1e3 * c.feet_height,
                   1e3 * l.max_feet_height);
-    fail(buf);
+    fail(buf, kLimitFeetHeight);
   }
   if (c.fingertips < l.min_fingertips || (l.require_palm && !c.palm)) {
     std::snprintf(buf, sizeof buf, "hand not in contact (%d fingertips%s)", c.fingertips,
                   c.palm ? " + palm" : ", no palm");
-    fail(buf);
+    fail(buf, kLimitHandContact);
   }
   if (c.hand_depth > l.max_hand_depth) {
     std::snprintf(buf, sizeof buf, "hand %.2f mm inside the object > %.2f mm", 1e3 * c.hand_depth,
                   1e3 * l.max_hand_depth);
-    fail(buf);
+    fail(buf, kLimitHandDepth);
   }
   return c;
 }

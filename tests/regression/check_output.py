@@ -117,6 +117,21 @@ def check_grasps(f, s, n, ap):
     nv = int(f.attrs["body_vertices"])
     check(np.all((verts >= 0) & (verts < nv)), "contact vertex outside the body model")
     check(np.all(np.isfinite(g["right_hand_pose"][:])), "non-finite grasp pose")
+    # Diagnostics: the failed-limit flags say exactly when a grasp fails; each flag matches
+    # its metric; the block costs are non-negative and sum to the cost.
+    failed = g["failed_limits"][:]
+    check(np.array_equal(failed == 0, ok), "failed_limits == 0 is not the same as success")
+    scene_bad = g["scene_penetration"][:] > cfg["max_scene_penetration"]
+    check(np.array_equal((failed & 1) != 0, scene_bad), "failed_limits bit 1 (scene) mismatch")
+    depth_bad = g["hand_max_depth"][:] > cfg["max_hand_depth"]
+    check(np.array_equal((failed & 16) != 0, depth_bad), "failed_limits bit 16 (hand depth) mismatch")
+    check(np.all(np.isin(g["hand_resolve"][:], [0, 1, 2])), "hand_resolve outside 0, 1, 2")
+    bc, cost = g["block_costs"][:], g["cost"][:]
+    names = text(g.attrs["block_names"]).split(",")
+    check(bc.shape == (ng, len(names)), "block_costs columns != block_names")
+    check(np.all(bc >= 0), "negative block cost")
+    check(np.allclose(bc.sum(axis=1), cost, rtol=1e-9, atol=1e-12), "block costs do not sum to cost")
+    check(np.all(g["initial_cost"][:] >= 0), "negative initial cost")
 
 
 def check_approach_limits(f):

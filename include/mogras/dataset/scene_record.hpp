@@ -90,6 +90,9 @@ struct ApproachFrame {
 };
 /// The grasp synthesised at the end of an approach (grasp/grasp_synthesis.hpp): the full
 /// SMPL-X pose, its metrics and the solver's account.
+/// Residual blocks of the grasp problem (grasp::kNumBlocks; checked where rows are filled).
+inline constexpr int kGraspBlocks = 13;
+
 struct GraspRow {
   std::int32_t approach = 0;     ///< index into this scene's approaches
   std::int8_t success = 0;       ///< every hard limit holds
@@ -105,7 +108,11 @@ struct GraspRow {
   std::int32_t fingertips_in_contact = 0;
   std::int8_t palm_contact = 0;
   std::int32_t candidates = 0, accepted_candidates = 0, iterations = 0;
-  double cost = 0;
+  std::int32_t failed_limits = 0;  ///< grasp::LimitBit flags of the chosen grasp (0 = success)
+  std::int8_t hand_resolve =
+      0;  ///< contact re-solve of the chosen start: 0 none, 1 kept, 2 adopted
+  double initial_cost = 0, cost = 0;                 ///< chosen start: before and after solving
+  std::array<double, kGraspBlocks> block_costs{};    ///< cost per residual block, chosen start
   std::int32_t first_contact = 0, num_contacts = 0;  ///< rows in the scene's grasp_contacts
 };
 

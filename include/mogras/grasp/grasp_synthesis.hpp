@@ -125,13 +125,23 @@ struct SynthesisOptions {
 };
 
 /// Hard-limit values of a candidate and the violations.
+/// Hard limits as bit flags (LimitCheck::failed; the /grasps failed_limits column).
+enum LimitBit : std::uint32_t {
+  kLimitScenePenetration = 1,
+  kLimitFloorPenetration = 2,
+  kLimitFeetHeight = 4,
+  kLimitHandContact = 8,  ///< too few fingertips, or no palm when it is required
+  kLimitHandDepth = 16,
+};
+
 struct LimitCheck {
   double scene_penetration = 0.0, floor_penetration = 0.0, feet_height = 0.0;
   double hand_depth = 0.0;
   int fingertips = 0;
   bool palm = false;
   int violations = 0;
-  std::string reason;  ///< "" when every limit holds; else the violations joined by "; "
+  std::uint32_t failed = 0;  ///< LimitBit flags of the violated limits
+  std::string reason;        ///< "" when every limit holds; else the violations joined by "; "
 };
 LimitCheck check_hard_limits(const eval::GraspMetrics& metrics, const HardLimits& limits);
 
