@@ -52,6 +52,12 @@ def main(path):
                 o = obj[placed[arow[i]]]
                 fails[o] = fails.get(o, 0) + 1
             rows.append(("failures by object", ", ".join(f"{k} {v}" for k, v in sorted(fails.items())) or "none"))
+        if "failed_limits" in g:
+            bits = {1: "scene penetration", 2: "floor penetration", 4: "feet height",
+                    8: "hand contact", 16: "hand depth"}
+            fl = g["failed_limits"][:]
+            by = [f"{name} {int(((fl & b) != 0).sum())}" for b, name in bits.items() if ((fl & b) != 0).any()]
+            rows.append(("failures by limit", ", ".join(by) or "none"))
     w = max(len(r[0]) for r in rows)
     for k, v in rows:
         print(f"{k:<{w}}  {v}")

@@ -112,6 +112,7 @@ TEST(GraspSynthesis, HardLimits) {
   HardLimits l;
   EXPECT_EQ(check_hard_limits(m, l).violations, 0);
   EXPECT_EQ(check_hard_limits(m, l).reason, "");
+  EXPECT_EQ(check_hard_limits(m, l).failed, 0u);
   m.scene_penetration = 0.02;
   m.feet_height = 0.03;
   m.palm_contact = false;
@@ -122,11 +123,14 @@ TEST(GraspSynthesis, HardLimits) {
   EXPECT_NE(c.reason.find("feet 30.0 mm"), std::string::npos);
   EXPECT_NE(c.reason.find("no palm"), std::string::npos);
   EXPECT_NE(c.reason.find("2.50 mm inside"), std::string::npos);
+  EXPECT_EQ(c.failed,
+            kLimitScenePenetration | kLimitFeetHeight | kLimitHandContact | kLimitHandDepth);
   m = {};
   m.fingertips_in_contact = 2;
   m.palm_contact = true;
   m.floor_penetration = 2e-4;
   EXPECT_EQ(check_hard_limits(m, l).violations, 2);
+  EXPECT_EQ(check_hard_limits(m, l).failed, kLimitFloorPenetration | kLimitHandContact);
 }
 
 void expect_same(const GraspResult& a, const GraspResult& b) {
