@@ -50,8 +50,9 @@ void grasp_approach(const motion::Alignment& a, const object::Object& obj, const
   const grasp::GraspResult g =
       a.moved.betas.empty()
           ? grasp::synthesize_grasp(res.grasp_body, start, go, view, opt)
-          : grasp::synthesize_grasp(grasp::make_grasp_body(*res.body, a.moved.betas), start, go,
-                                    view, opt);
+          : grasp::synthesize_grasp(
+                grasp::make_grasp_body(*res.body, res.grasp_body.groups, a.moved.betas), start, go,
+                view, opt);
   GraspRow gr;
   gr.approach = approach;
   gr.success = g.success ? 1 : 0;

@@ -82,10 +82,17 @@ GraspBody make_grasp_body(const BodyModel& model, std::span<const double> betas,
                           const GraspBodyOptions& options) {
   MOGRAS_CHECK(model.num_joints() == kNumJoints,
                "make_grasp_body: the body model must have SMPL-X's 55 joints");
+  return make_grasp_body(model, make_vertex_groups(model, options.groups), betas, options);
+}
+
+GraspBody make_grasp_body(const BodyModel& model, const VertexGroups& groups,
+                          std::span<const double> betas, const GraspBodyOptions& options) {
+  MOGRAS_CHECK(model.num_joints() == kNumJoints,
+               "make_grasp_body: the body model must have SMPL-X's 55 joints");
   GraspBody gb;
   gb.model = &model;
   gb.shaped = shape_body(model, betas);
-  gb.groups = make_vertex_groups(model, options.groups);
+  gb.groups = groups;
   const int right = static_cast<int>(Side::kRight);
   gb.fingertip_contact = gb.groups.fingertip_contact[right];
 

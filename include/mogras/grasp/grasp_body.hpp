@@ -54,6 +54,11 @@ struct GraspBody {
 GraspBody make_grasp_body(const body::BodyModel& model, std::span<const double> betas = {},
                           const GraspBodyOptions& options = {});
 
+/// The same with the vertex groups already made (make_vertex_groups(model, options.groups),
+/// e.g. another GraspBody's of this model): a body per clip shape without remaking them.
+GraspBody make_grasp_body(const body::BodyModel& model, const body::VertexGroups& groups,
+                          std::span<const double> betas, const GraspBodyOptions& options = {});
+
 /// Closest points of segments [p0, p1] and [q0, q1]: parameters s, t in [0, 1]; returns the
 /// distance. Degenerate segments are handled.
 double segment_distance(const Vec3d& p0, const Vec3d& p1, const Vec3d& q0, const Vec3d& q1,

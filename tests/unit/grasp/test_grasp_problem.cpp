@@ -265,3 +265,26 @@ TEST(GraspProblem, GraspsOfAnalyticObjectsNextToAFloorAndATable) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(GraspBodyShape, PrecomputedGroupsGiveTheSameBody) {
+  // A clip's own betas: the body made with the run's vertex groups equals the one made from
+  // scratch, and differs from the default shape's.
+  const BodyFixture& f = body_fixture();
+  const std::vector<double> betas = {0.8, -0.5};
+  const GraspBody a = make_grasp_body(f.model, betas);
+  const GraspBody b = make_grasp_body(f.model, f.grasp_body.groups, betas);
+  EXPECT_TRUE(a.shaped.vertices == b.shaped.vertices);
+  EXPECT_EQ(a.sole_vertices, b.sole_vertices);
+  EXPECT_EQ(a.body_vertices, b.body_vertices);
+  EXPECT_EQ(a.palm_centre, b.palm_centre);
+  ASSERT_EQ(a.capsules.size(), b.capsules.size());
+  for (std::size_t i = 0; i < a.capsules.size(); ++i)
+    EXPECT_EQ(a.capsules[i].radius, b.capsules[i].radius);
+  EXPECT_EQ(a.joint_mass, b.joint_mass);
+  EXPECT_FALSE(a.shaped.vertices == f.grasp_body.shaped.vertices);
+  EXPECT_NE(a.capsules[0].radius, f.grasp_body.capsules[0].radius);
+}
+
+}  // namespace
