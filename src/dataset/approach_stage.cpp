@@ -42,7 +42,8 @@ void grasp_approach(const motion::Alignment& a, const object::Object& obj, const
   const body::FullPose start = motion::frame_full_pose(a.moved.frames.back());
   const Mat3d R = Eigen::AngleAxisd(row.object_yaw, Vec3d::UnitZ()).toRotationMatrix();
   const Vec3d t(row.object_position[0], row.object_position[1], row.object_position[2]);
-  const grasp::GraspObject go = grasp::make_grasp_object(obj.mesh, obj.sdf, R, t);
+  grasp::GraspObject go = grasp::make_grasp_object(obj.mesh, obj.sdf, R, t);
+  go.exact = res.exact[static_cast<std::size_t>(row.object)].get();
   grasp::SceneFieldsView view;
   view.sdf = &fields.sdf;
   view.occupancy = &fields.occupancy;

@@ -168,7 +168,16 @@ RunResources build_run_resources(const config::RunConfig& cfg, const body::BodyM
     throw ConfigError(
         "no object could be loaded (objects.builtin and objects.files give none that loads; see "
         "the warnings above)");
-  if (cfg.grasp.enabled) res.grasp_body = grasp::make_grasp_body(body);
+  if (cfg.grasp.enabled) {
+    res.grasp_body = grasp::make_grasp_body(body);
+    res.exact.resize(res.objects.size());
+    parallel_for(static_cast<int>(res.objects.size()), 0, [&](int i) {
+      const object::Object& o = res.objects[static_cast<std::size_t>(i)];
+      if (o.check.watertight)
+        res.exact[static_cast<std::size_t>(i)] =
+            std::make_unique<const geometry::MeshPredicates>(o.mesh, o.source);
+    });
+  }
   if (comm.is_root()) {
     char line[160];
     std::snprintf(line, sizeof line, "libraries: %zu clips (%.2f s), %zu objects (%.2f s)",

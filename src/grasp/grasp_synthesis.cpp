@@ -338,6 +338,7 @@ GraspResult synthesize_grasp(const GraspBody& body_in, const FullPose& start,
 
   eval::PlacedObject placed;
   placed.sdf = object.sdf;
+  placed.exact = object.exact;
   placed.rotation = object.rotation;
   placed.translation = object.translation;
 

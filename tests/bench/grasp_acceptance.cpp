@@ -32,6 +32,7 @@
 #include <ctime>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -331,6 +332,12 @@ int main(int argc, char** argv) {
     }
   }
   const int n = int(placements.size());
+  // Exact mesh distances for the metrics and hard limits, as in the pipeline.
+  std::vector<std::unique_ptr<const geometry::MeshPredicates>> exact(objects.size());
+  for (std::size_t i = 0; i < objects.size(); ++i)
+    if (objects[i].check.watertight)
+      exact[i] =
+          std::make_unique<const geometry::MeshPredicates>(objects[i].mesh, objects[i].source);
   std::vector<grasp::GraspResult> results(n);
   std::vector<double> cpu(n);
   Stopwatch wall;
@@ -338,8 +345,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < n; ++i) {
     const Placement& p = placements[i];
     const object::Object& obj = objects[p.object];
-    const grasp::GraspObject go =
-        grasp::make_grasp_object(obj.mesh, obj.sdf, p.rotation, p.position);
+    grasp::GraspObject go = grasp::make_grasp_object(obj.mesh, obj.sdf, p.rotation, p.position);
+    go.exact = exact[p.object].get();
     const Room& room = rooms[p.room];
     const double c0 = thread_cpu_seconds();
     results[i] =

@@ -4,12 +4,14 @@
 // object library (each object with its signed distance grid). Every rank ends with the same
 // resources (deterministic builds; objects are built by one rank each and broadcast).
 // Sources that cannot be read are recorded as failures and the run goes on without them.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/vertex_groups.hpp"
 #include "mogras/config/run_config.hpp"
+#include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/grasp/grasp_body.hpp"
 #include "mogras/motion/alignment.hpp"
 #include "mogras/motion/clip_library.hpp"
@@ -31,7 +33,9 @@ struct RunResources {
   motion::ClipLibrary clips;
   std::vector<motion::PreparedClip> prepared;  ///< clips.clips posed once, same order
   std::vector<object::Object> objects;         ///< in configuration order
-  grasp::GraspBody grasp_body;                 ///< mean shape; when grasp.enabled
+  /// Per object, exact mesh distances for the grasp metrics (null for an open mesh).
+  std::vector<std::unique_ptr<const geometry::MeshPredicates>> exact;
+  grasp::GraspBody grasp_body;  ///< mean shape; when grasp.enabled
   std::vector<LibraryFailure> failures;
   double clip_seconds = 0, object_seconds = 0;
 };

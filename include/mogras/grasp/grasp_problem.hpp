@@ -40,6 +40,7 @@
 #include "mogras/body/jacobian.hpp"
 #include "mogras/geometry/distance_field.hpp"
 #include "mogras/geometry/mesh.hpp"
+#include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/grasp/grasp_body.hpp"
 #include "mogras/grasp/grasp_template.hpp"
 #include "mogras/grasp/least_squares.hpp"
@@ -105,6 +106,9 @@ struct GraspOptions {
 /// translation. `centre` (world) is the gaze target. The field must outlive the problem.
 struct GraspObject {
   const geometry::DistanceField* sdf = nullptr;
+  /// Optional, object frame: exact distances near the surface for the metrics and hard limits
+  /// of synthesize_grasp (eval::PlacedObject::exact); the solver always uses the grid.
+  const geometry::MeshPredicates* exact = nullptr;
   Mat3d rotation = Mat3d::Identity();
   Vec3d translation = Vec3d::Zero();
   Vec3d centre = Vec3d::Zero();

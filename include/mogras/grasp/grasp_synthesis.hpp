@@ -87,14 +87,14 @@ struct HardLimits {
 /// The grasp options synthesize_grasp uses by default (see SynthesisOptions::grasp).
 inline GraspOptions synthesis_grasp_options() {
   GraspOptions o;
-  o.hand_margin = 0.0015;
+  o.hand_margin = 0.003;
   o.scene_margin = 0.005;
   o.weights.contact = 200.0;
   return o;
 }
 
 struct SynthesisOptions {
-  /// Weights and margins of every problem: GraspOptions' defaults except hand_margin 1.5 mm,
+  /// Weights and margins of every problem: GraspOptions' defaults except hand_margin 3 mm,
   /// scene_margin 5 mm and contact weight 200 (tuned on tests/bench/grasp_acceptance.cpp).
   GraspOptions grasp = synthesis_grasp_options();
   GraspSolveOptions solve;  ///< LM stages (backend lm)
