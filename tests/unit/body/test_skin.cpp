@@ -57,11 +57,11 @@ void mesh_ClosedManifoldWithoutSelfIntersections() {
   EXPECT_EQ(long(f.mesh.num_vertices()) - long(s.edges) + long(f.mesh.num_faces()), 2);
 }
 
-void mesh_VertexCountAndTime() {
+void mesh_VertexCount() {
+  // (Build time is measured by bench_body / docs/performance.md, not asserted here.)
   const auto& f = fixture();
   EXPECT_GE(f.mesh.num_vertices(), 8000u);
   EXPECT_LE(f.mesh.num_vertices(), 12000u);
-  EXPECT_LT(f.stats.seconds, 10.0);  // ~1.5 s on two cores; slack for a loaded machine
   EXPECT_EQ(f.stats.retries, 0);
 }
 
@@ -387,8 +387,8 @@ TEST(Skin, RestMesh) {
     mesh_ClosedManifoldWithoutSelfIntersections();
   }
   {
-    SCOPED_TRACE("VertexCountAndTime");
-    mesh_VertexCountAndTime();
+    SCOPED_TRACE("VertexCount");
+    mesh_VertexCount();
   }
   {
     SCOPED_TRACE("VolumeOfAnAdult");
