@@ -37,7 +37,7 @@ void LmWorkspace::resize(int n, int m) {
   if (jtj.rows() != n) jtj.resize(n, n);
   if (system.rows() != n) system.resize(n, n);
   fixed.resize(n);
-  if (llt.matrixLLT().rows() != n) llt = Eigen::LLT<Eigen::MatrixXd, Eigen::Upper>(n);
+  if (!llt || llt->rows() != n) llt.emplace(n);
 }
 
 namespace {
@@ -114,8 +114,8 @@ LmResult solve_lm(LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const
       }
     }
     ++result.iterations;
-    ws.llt.compute(ws.system);
-    if (ws.llt.info() != Eigen::Success) {
+    ws.llt->compute(ws.system);
+    if (ws.llt->info() != Eigen::Success) {
       lambda *= nu;
       nu *= 2;
       if (lambda > options.max_lambda) {
@@ -125,7 +125,7 @@ LmResult solve_lm(LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const
       if (options.record_history) result.cost_history.push_back(cost);
       continue;
     }
-    ws.llt.solveInPlace(ws.step);
+    ws.llt->solveInPlace(ws.step);
     ws.trial = (ws.x + ws.step).cwiseMax(ws.lower).cwiseMin(ws.upper);
     ws.step = ws.trial - ws.x;  // the projected step
     if (ws.step.norm() <= options.step_tolerance * (ws.x.norm() + options.step_tolerance)) {

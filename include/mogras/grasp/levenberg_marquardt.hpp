@@ -21,6 +21,7 @@
 // does not allocate (the problem's evaluate() is responsible for its own storage).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -68,7 +69,9 @@ struct LmWorkspace {
   Eigen::VectorXd x, trial, step, r, trial_r, g, lower, upper, tmp;
   Eigen::MatrixXd jtj, system, dense_j;
   std::vector<char> fixed;
-  Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt;
+  /// Sized by resize() in place (emplace): Eigen's LLT(n) leaves its status field unset, so
+  /// assigning a fresh one would read an uninitialised enum (UBSan).
+  std::optional<Eigen::LLT<Eigen::MatrixXd, Eigen::Upper>> llt;
   JacobianRows jacobian, trial_jacobian;
   void resize(int n, int m);
 };
