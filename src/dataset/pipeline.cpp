@@ -101,8 +101,8 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   for (const auto& r : computed) {
     local_skipped += r.skipped ? 1 : 0;
     local_approaches += static_cast<std::int64_t>(r.approaches.size());
-    local_grasps += static_cast<std::int64_t>(r.grasps.size());
-    for (const auto& g : r.grasps) local_successes += g.success ? 1 : 0;
+    local_grasps += r.alignment.grasps;  // the scene's own counts (also in /scenes)
+    local_successes += r.alignment.grasp_successes;
   }
   sum.skipped = comm.allreduce(local_skipped, parallel::Op::sum);
   sum.approaches = comm.allreduce(local_approaches, parallel::Op::sum);
