@@ -12,6 +12,9 @@ namespace mogras {
 /// 64-bit hash of a string (FNV-1a), for keying streams by names such as scene ids.
 std::uint64_t hash_string(std::string_view s);
 
+/// One step of splitmix64: advances `state` and returns the next mixed 64-bit value.
+std::uint64_t splitmix64(std::uint64_t& state);
+
 /// xoshiro256** generator seeded through splitmix64 from a list of keys.
 class Rng {
  public:
