@@ -11,11 +11,11 @@ inline constexpr double kPi = std::numbers::pi;
 
 /// Degrees to radians.
 constexpr double radians(double deg) {
-  return deg * (kPi / 180.0);
+  return deg * kPi / 180.0;
 }
 /// Radians to degrees.
 constexpr double degrees(double rad) {
-  return rad * (180.0 / kPi);
+  return rad * 180.0 / kPi;
 }
 
 /// The angle a wrapped into (-pi, pi].
