@@ -15,6 +15,9 @@ option(MOGRAS_BUILD_BENCH "Build the Google Benchmark targets (not part of ctest
 option(MOGRAS_NATIVE "Optimise for the build machine (-march=native)" OFF)
 option(MOGRAS_POISON "Make reads of uninitialised memory visible: Eigen matrices start as NaN \
 and every heap allocation in the test binaries starts filled with 0xFF bytes" OFF)
+option(MOGRAS_WERROR "Treat compiler warnings as errors in every mogras target (-Werror)" OFF)
+option(MOGRAS_GLIBCXX_ASSERTIONS "Bounds and precondition checks in the C++ standard library \
+(-D_GLIBCXX_ASSERTIONS) in every mogras target and test" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(MograsDependencies)

@@ -3,6 +3,9 @@ add_library(mogras_warnings INTERFACE)
 target_compile_options(mogras_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
   -Wcast-align -Woverloaded-virtual -Wnull-dereference>)
+if(MOGRAS_WERROR)
+  target_compile_options(mogras_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
+endif()
 
 add_library(mogras_options INTERFACE)
 target_link_libraries(mogras_options INTERFACE mogras_warnings)
@@ -13,6 +16,10 @@ if(MOGRAS_SANITIZE)
   target_compile_options(mogras_options INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(mogras_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(MOGRAS_GLIBCXX_ASSERTIONS)
+  # libstdc++ checks operator[] bounds, front()/back() on empty containers, etc. (cheap).
+  target_compile_definitions(mogras_options INTERFACE _GLIBCXX_ASSERTIONS)
 endif()
 if(MOGRAS_POISON)
   # Default-constructed Eigen matrices hold NaN (tests link tests/support/junk_heap.cpp).
