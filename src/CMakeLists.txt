@@ -7,7 +7,9 @@ function(mogras_module name)
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/include
                                             ${PROJECT_BINARY_DIR}/generated)
   target_link_libraries(${name} PUBLIC ${M_DEPS} PRIVATE mogras_options)
-  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON
+                                           MOGRAS_MODULE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+  set_property(GLOBAL APPEND PROPERTY MOGRAS_MODULES ${name})
 endfunction()
 
 add_subdirectory(core)
@@ -34,3 +36,24 @@ foreach(m IN ITEMS mogras_base mogras_parallel mogras_config mogras_geometry mog
 endforeach()
 
 add_subdirectory(app)
+set_target_properties(mogras PROPERTIES MOGRAS_MODULE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/app)
+set_property(GLOBAL APPEND PROPERTY MOGRAS_MODULES mogras mogras_core)
+
+# The declared module graph, for tests/checks/check_layering.py: one line per target,
+# "name<TAB>source dir (relative, empty for mogras_core)<TAB>linked items (;-separated)".
+# Written here, after every module's target_link_libraries lines.
+get_property(_modules GLOBAL PROPERTY MOGRAS_MODULES)
+set(_graph "")
+foreach(m IN LISTS _modules)
+  get_target_property(_type ${m} TYPE)
+  if(_type STREQUAL "INTERFACE_LIBRARY")
+    get_target_property(_links ${m} INTERFACE_LINK_LIBRARIES)
+    set(_rel "")
+  else()
+    get_target_property(_links ${m} LINK_LIBRARIES)
+    get_target_property(_dir ${m} MOGRAS_MODULE_DIR)
+    file(RELATIVE_PATH _rel ${PROJECT_SOURCE_DIR} ${_dir})
+  endif()
+  string(APPEND _graph "${m}\t${_rel}\t${_links}\n")
+endforeach()
+file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/mogras_layering.txt CONTENT "${_graph}")

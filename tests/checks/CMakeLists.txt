@@ -1,0 +1,9 @@
+# Checks of the source tree itself (no compiled code), run with Debian's /usr/bin/python3.
+set(_py /usr/bin/python3)
+set(_graph ${PROJECT_BINARY_DIR}/mogras_layering.txt)  # written by src/CMakeLists.txt
+add_test(NAME checks.layering
+         COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py ${_graph} ${PROJECT_SOURCE_DIR})
+add_test(NAME checks.layering_selftest
+         COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/test_check_layering.py ${_graph}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(checks.layering checks.layering_selftest PROPERTIES LABELS unit TIMEOUT 120)
