@@ -1,6 +1,11 @@
 # One static library per module; mogras_core is the umbrella that tests and the app link.
-# Module dependencies point one way: core <- parallel <- config; core <- geometry <- io <-
-# scene <- motion/object <- grasp <- dataset; body sits beside scene; h5 beside io.
+# Modules form layers and link only lower ones (docs/architecture.md); "a -> b": a links b;
+# every module links core. 0 core; 1 parallel, geometry; 2 config -> parallel, h5 -> parallel,
+# io -> geometry; 3 body, scene -> geometry, io; 4 motion -> body, scene, io, geometry;
+# object -> scene, io, geometry; eval -> body, geometry; 5 grasp -> body, eval, geometry (and
+# PETSc + MPI::MPI_C: the TAO backend); 6 dataset -> all; 7 app (src/app) -> mogras_core.
+# A module includes only what it links itself (PUBLIC or PRIVATE); mogras_module records the
+# graph in build/mogras_layering.txt (end of this file) and checks.layering enforces it.
 function(mogras_module name)
   cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${name} STATIC ${M_SOURCES})
