@@ -1,5 +1,6 @@
 #pragma once
 // Reading, overriding, validating and distributing the run configuration.
+// Keys and their ranges: docs/configuration.md; the sequence in a run: docs/architecture.md.
 #include <filesystem>
 #include <string>
 #include <vector>

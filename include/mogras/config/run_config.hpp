@@ -1,6 +1,7 @@
 #pragma once
 // The typed run configuration. Defaults live in the member initialisers below; the schema
 // (config/schema.hpp) documents, ranges and binds every key to one of these members.
+// Every key: docs/configuration.md; adding one: docs/development.md ("Adding things").
 #include <cstdint>
 #include <string>
 #include <vector>

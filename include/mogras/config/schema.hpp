@@ -2,6 +2,7 @@
 // The configuration schema: every key, its type, documentation, allowed range and where it
 // lives in RunConfig. One table drives validation, the canonical TOML text, the key
 // suggestions for typos and docs/configuration.md.
+// Adding a key: docs/development.md ("Adding things").
 #include <functional>
 #include <optional>
 #include <string>

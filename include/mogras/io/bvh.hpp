@@ -1,35 +1,11 @@
 #pragma once
-// Biovision BVH motion files: reader, writer and forward kinematics.
-//
-// Grammar (keywords and channel names case-insensitive, tokens separated by any blanks - spaces,
-// tabs, CR, LF; blank lines anywhere; CRLF line endings):
-//   HIERARCHY
-//   ROOT <name> { OFFSET x y z  CHANNELS n c_1 .. c_n  <children> }
-//   children: JOINT <name> { ... same as ROOT ... }  |  End Site { OFFSET x y z }
-//   MOTION
-//   Frames: N          ("Frames:" and N may also be written "Frames:N")
-//   Frame Time: dt     (seconds per frame, > 0)
-//   N lines of numbers, one line per frame (blank lines are skipped), each with exactly the
-//   total channel count of values, in hierarchy order (depth first, as the joints appear).
-// Several ROOTs are accepted (each a separate tree). A joint's CHANNELS line is required (n
-// may be 0, at most 64) and must come right after its OFFSET; names are Xposition Yposition
-// Zposition Xrotation Yrotation Zrotation in any order; a position channel may appear at most once
-// per joint, rotation channels may repeat (e.g. a Z X Z Euler sequence). Joint names may contain
-// spaces in some exporters: the name is the rest of the ROOT/JOINT line. End Sites keep their
-// offset and have no channels. Values must be finite numbers.
-//
-// Forward kinematics (angles are degrees, in the file and in every function here):
-//   local rotation   R_k = R_{c1}(a_1) R_{c2}(a_2) ... over the joint's rotation channels in
-//                    the order listed (column vectors; equivalently intrinsic rotations about
-//                    the moving axes in the listed order, or extrinsic in the reverse order);
-//                    R_X(a) is the right-handed rotation by a degrees about +X, etc.
-//   local translation t_k = OFFSET_k + (Xposition, Yposition, Zposition)  (missing ones 0)
-//   world             W_k = W_parent R_k,   p_k = p_parent + W_parent t_k
-//                    (for a root: W_parent = I, p_parent = 0).
-//   End Site e of joint k: p_e = p_k + W_k OFFSET_e.
-// So a joint's position is fixed by its parents' rotations; its own rotation moves its
-// children. The rest pose is every channel at 0 (positions = summed offsets).
-//
+// Biovision BVH motion files: reader (any channel layout), writer and forward kinematics.
+// Grammar, accepted spellings, error messages and the conventions in full: docs/motion-bvh.md
+// ("Parser"). In short: angles are degrees, in the file and in every function here; a joint's
+// local rotation is the product of its rotation channels in the listed order (column vectors:
+// intrinsic about the moving axes), its local translation OFFSET + its position channels;
+// W_k = W_parent R_k, p_k = p_parent + W_parent t_k (roots: W_parent = I, p_parent = 0), and an
+// End Site e of joint k is at p_k + W_k OFFSET_e. The rest pose is every channel at 0.
 // Errors are mogras::InputError(file, "line L" or "frame F (line L)", what was expected).
 #include <array>
 #include <cstdint>

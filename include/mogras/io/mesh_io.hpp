@@ -1,6 +1,7 @@
 #pragma once
 // Mesh loading by file extension (.ply via read_ply_mesh, .obj; case-insensitive), and the
 // whole-file helpers the readers and writers share.
+// Mesh files of objects: docs/objects.md; of scenes: docs/scenes.md.
 #include <cstddef>
 #include <filesystem>
 #include <memory>

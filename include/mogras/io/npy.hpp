@@ -7,6 +7,7 @@
 // ('<', '>', '|', '='). C and Fortran order; Fortran arrays are converted to row-major on
 // read. Object arrays ('O') and pickled data are refused and never unpickled; structured,
 // complex, half, datetime and void dtypes are refused too.
+// Users: SMPL-X body models (docs/body.md) and AMASS clips (docs/motion.md), through npz.hpp.
 #include <cstdint>
 #include <filesystem>
 #include <initializer_list>

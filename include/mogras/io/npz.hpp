@@ -7,6 +7,7 @@
 // Real SMPL-X files may contain pickled object arrays next to the numeric ones: open them
 // with NpzReader and get() only the keys you need; get() refuses pickled members with
 // "unsupported array encoding (object/pickled array): <key>" and never unpickles.
+// Key layouts read from them: docs/body.md (SMPL-X models), docs/motion.md (AMASS clips).
 #include <cstdint>
 #include <filesystem>
 #include <map>

@@ -6,6 +6,7 @@
 // validated (and face references to them checked) but not stored: TriMesh has no per-corner
 // attributes. Vertex colours are kept when every vertex has them (values <= 1 are read as
 // 0..1, otherwise as 0..255). Errors name the file and the line.
+// Object meshes (the main OBJ user): docs/objects.md.
 #include <filesystem>
 
 #include "mogras/geometry/mesh.hpp"

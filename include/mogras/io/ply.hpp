@@ -6,6 +6,7 @@
 // read and kept (unknown ones too). ASCII data must hold one element row per line (blank
 // lines are skipped); bytes after the last element of a binary file are ignored.
 // Writes binary little-endian.
+// ScanNet meshes: docs/scenes.md; object meshes: docs/objects.md.
 #include <cstdint>
 #include <filesystem>
 #include <span>

@@ -1,6 +1,7 @@
 #pragma once
 // The one wrapper around an MPI communicator. Nothing outside parallel/ and io/h5 includes
-// mpi.h; kernels receive a Comm (or nothing) instead of using MPI_COMM_WORLD.
+// mpi.h except grasp's PETSc backend (docs/architecture.md); kernels receive a Comm (or
+// nothing) instead of using MPI_COMM_WORLD.
 #include <cstdint>
 #include <cstring>
 #include <span>

@@ -1,5 +1,6 @@
 #pragma once
 // Static work partitioning across ranks.
+// Its use in a run (longest first by estimated cost): docs/architecture.md, step 3.
 #include <cstdint>
 #include <vector>
 

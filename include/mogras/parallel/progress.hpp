@@ -3,6 +3,7 @@
 // unit of work; other ranks post a small non-blocking message to rank 0, which drains them
 // whenever it calls `poll()` (between its own units, and while waiting at the end) and prints
 // "done / total, rate, ETA" at most once per interval. `finish()` is collective.
+// The interval is run.progress_interval (docs/configuration.md).
 #include <cstdint>
 #include <memory>
 #include <string>

@@ -2,6 +2,7 @@
 // Attributes on files (their root group), groups and datasets: fixed-length UTF-8 strings
 // (shown plainly by h5dump), numeric scalars and 1-D numeric arrays. Writing an existing
 // attribute replaces it. In a parallel file every rank writes the same value.
+// The HDF5 layer: docs/architecture.md (io/h5); the file mogras writes: docs/output-format.md.
 #include <cstddef>
 #include <span>
 #include <string>

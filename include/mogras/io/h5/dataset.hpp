@@ -4,6 +4,7 @@
 // that empty datasets and chunks larger than the data are allowed. In a parallel file the
 // creation is collective: every rank passes the same arguments. Writes: write.hpp; reads:
 // read.hpp.
+// The HDF5 layer: docs/architecture.md (io/h5); the file mogras writes: docs/output-format.md.
 #include <cstddef>
 #include <cstdint>
 #include <optional>

@@ -2,6 +2,7 @@
 // The one exception type of the HDF5 layer. Every negative HDF5 return becomes an h5::Error
 // carrying what was being done, the object path and file name, and the HDF5 error stack
 // text (HDF5's own automatic error printing is switched off).
+// The HDF5 layer: docs/architecture.md (io/h5); the file mogras writes: docs/output-format.md.
 #include <string>
 
 #include "mogras/core/error.hpp"

@@ -6,6 +6,7 @@
 // Parallel files: every rank of the communicator must make every call (open, create group or
 // dataset, write attribute, write, close) in the same order with the same arguments, and all
 // datasets/groups opened from the file must be closed (destroyed) before close().
+// The HDF5 layer: docs/architecture.md (io/h5); the file mogras writes: docs/output-format.md.
 #include <filesystem>
 #include <string>
 

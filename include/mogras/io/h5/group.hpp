@@ -2,6 +2,7 @@
 // Groups: create or open nested paths ("/scenes/stats"), test existence, list children.
 // In a parallel file every rank must make the same calls in the same order (metadata
 // operations are collective).
+// The HDF5 layer: docs/architecture.md (io/h5); the file mogras writes: docs/output-format.md.
 #include <string>
 #include <vector>
 

@@ -1,5 +1,6 @@
 #pragma once
 // Move-only owner of one HDF5 identifier, closed with the matching H5?close call.
+// The HDF5 layer: docs/architecture.md (io/h5); the file mogras writes: docs/output-format.md.
 #include <cstdint>
 
 namespace mogras::io::h5 {

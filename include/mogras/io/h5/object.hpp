@@ -1,6 +1,7 @@
 #pragma once
 // Common part of files' groups and datasets: the open handle, the object's path inside the
 // file and the facts about the file that error messages and parallel writes need.
+// The HDF5 layer: docs/architecture.md (io/h5); the file mogras writes: docs/output-format.md.
 #include <string>
 
 #include "mogras/io/h5/handle.hpp"

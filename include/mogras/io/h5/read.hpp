@@ -3,6 +3,7 @@
 // a parallel file every rank still makes the same calls because metadata reads are collective.
 // The stored type must convert losslessly to the requested T (int16 -> int64, float -> double,
 // ...), otherwise h5::Error names both types.
+// The HDF5 layer: docs/architecture.md (io/h5); the file mogras writes: docs/output-format.md.
 #include <cstddef>
 #include <cstdint>
 #include <string>

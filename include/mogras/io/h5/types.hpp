@@ -1,6 +1,7 @@
 #pragma once
 // Element types the HDF5 layer reads and writes. Files store little-endian standard types
 // (H5T_STD_I32LE, H5T_IEEE_F64LE, ...) and fixed-length UTF-8 strings.
+// The HDF5 layer: docs/architecture.md (io/h5); the file mogras writes: docs/output-format.md.
 #include <concepts>
 #include <cstddef>
 #include <cstdint>

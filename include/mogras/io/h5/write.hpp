@@ -3,6 +3,7 @@
 // each rank passes its own contiguous block of rows (possibly none) and all ranks must call.
 // Argument checks are agreed on by all ranks first, so a bad call throws everywhere instead of
 // hanging. The returned report says which I/O HDF5 really did (H5Pget_mpio_actual_io_mode).
+// The HDF5 layer: docs/architecture.md (io/h5); the file mogras writes: docs/output-format.md.
 #include <cstdint>
 #include <ranges>
 #include <span>
