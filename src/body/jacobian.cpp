@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <bit>
 
-#include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/geometry/rotation.hpp"
 
 namespace mogras::body {
 
@@ -69,7 +69,7 @@ void vertex_jacobian_reference(const BodyModel& model, const ShapedBody& shaped,
     for (std::size_t m = 1; m < J; ++m) {
       const Mat3d Jl = kin.world[std::size_t(model.parents[m])].transpose() * kin.angular[m];
       for (int a = 0; a < 3; ++a) {
-        const Mat3d dR = skew(Jl.col(a)) * kin.local[m];
+        const Mat3d dR = geometry::skew(Jl.col(a)) * kin.local[m];
         for (int r = 0; r < 3; ++r)
           for (int c = 0; c < 3; ++c) dfeature[m](3 * r + c, a) = dR(r, c);
       }
@@ -153,7 +153,7 @@ std::vector<Eigen::Matrix<double, 9, 3>> feature_derivatives(const BodyModel& mo
   for (std::size_t m = 1; m < J; ++m) {
     const Mat3d Jl = kin.world[std::size_t(model.parents[m])].transpose() * kin.angular[m];
     for (int a = 0; a < 3; ++a) {
-      const Mat3d dR = skew(Jl.col(a)) * kin.local[m];
+      const Mat3d dR = geometry::skew(Jl.col(a)) * kin.local[m];
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) d[m](3 * r + c, a) = dR(r, c);
     }

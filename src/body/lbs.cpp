@@ -7,8 +7,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/geometry/rotation.hpp"
 
 namespace mogras::body {
 
@@ -280,8 +280,8 @@ void forward_kinematics(const BodyModel& m, const ShapedBody& shaped, const Full
   k.transl = pose.transl;
   for (std::size_t j = 0; j < J; ++j) {
     const Vec3d& theta = pose.rotations[j];
-    const Mat3d R = rodrigues(theta);
-    const Mat3d Jl = left_jacobian(theta);
+    const Mat3d R = geometry::rodrigues(theta);
+    const Mat3d Jl = geometry::left_jacobian(theta);
     k.local[j] = R;
     const int p = m.parents[j];
     if (p < 0) {

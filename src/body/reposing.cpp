@@ -1,7 +1,7 @@
 #include "mogras/body/reposing.hpp"
 
-#include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/geometry/rotation.hpp"
 
 namespace mogras::body {
 
@@ -30,7 +30,7 @@ Vec3d rest_pelvis(const BodyModel& model, std::span<const double> betas,
 void move_rigidly(const Vec3d& j0, const Mat3d& R, const Vec3d& t, Vec3d& transl,
                   Vec3d& global_orient) {
   transl = R * (transl + j0) - j0 + t;
-  global_orient = axis_angle(R * rodrigues(global_orient));
+  global_orient = geometry::axis_angle(R * geometry::rodrigues(global_orient));
 }
 
 BodyPose moved_rigidly(const BodyModel& model, const BodyPose& pose, const Mat3d& R,

@@ -7,10 +7,10 @@
 #include <limits>
 
 #include "mogras/body/joint_limits.hpp"
-#include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/parallel_for.hpp"
 #include "mogras/core/timer.hpp"
+#include "mogras/geometry/rotation.hpp"
 
 namespace mogras::grasp {
 
@@ -57,7 +57,7 @@ namespace {
 // theta_j <- theta_j composed with a rotation about the joint's local X (the body's left
 // axis in the canonical frame: positive rotates +Y toward +Z, i.e. flexes the trunk forward).
 void add_pitch(FullPose& p, int joint, double angle) {
-  p.rotations[joint] = body::compose(p.rotations[joint], Vec3d(angle, 0, 0));
+  p.rotations[joint] = geometry::compose(p.rotations[joint], Vec3d(angle, 0, 0));
 }
 
 void reground(const GraspBody& gb, FullPose& p) {

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "mogras/body/reposing.hpp"
-#include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/geometry/rotation.hpp"
 
 namespace mogras::motion {
 
@@ -35,7 +35,7 @@ body::BodyPose frame_pose(const Clip& clip, int f) {
 }
 
 Vec2d forward_direction(const ClipFrame& frame) {
-  const Vec3d fwd = body::rodrigues(frame.global_orient) * Vec3d::UnitZ();
+  const Vec3d fwd = geometry::rodrigues(frame.global_orient) * Vec3d::UnitZ();
   const Vec2d d(fwd.x(), fwd.y());
   const double n = d.norm();
   if (n < 1e-9) return Vec2d::UnitX();

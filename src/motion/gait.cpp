@@ -5,8 +5,8 @@
 #include <sstream>
 #include <string>
 
-#include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/geometry/rotation.hpp"
 
 namespace mogras::motion {
 
@@ -324,7 +324,7 @@ Clip make_walk(const body::BodyModel& model, const GaitOptions& o, GaitInfo* inf
     info->floor_offset = floor_y;
   }
   auto set = [](ClipFrame& fr, int joint, const Mat3d& R) {
-    fr.body[static_cast<std::size_t>(joint - 1)] = body::axis_angle(R);
+    fr.body[static_cast<std::size_t>(joint - 1)] = geometry::axis_angle(R);
   };
   for (int f = 0; f < n; ++f) {
     const double t = times[static_cast<std::size_t>(f)];
@@ -332,8 +332,8 @@ Clip make_walk(const body::BodyModel& model, const GaitOptions& o, GaitInfo* inf
     const Vec3d pelvis = plan.pelvis(t, heights[static_cast<std::size_t>(f)]);
     const Mat3d W0 = plan.pelvis_rotation(t);
     fr.transl = pelvis - j0;
-    fr.global_orient = body::axis_angle(W0);
-    const Mat3d W0r = body::rodrigues(fr.global_orient);
+    fr.global_orient = geometry::axis_angle(W0);
+    const Mat3d W0r = geometry::rodrigues(fr.global_orient);
 
     // Trunk: thorax against the pelvis, head on the heading.
     const double yaw = plan.pelvis_yaw(t);
@@ -363,10 +363,10 @@ Clip make_walk(const body::BodyModel& model, const GaitOptions& o, GaitInfo* inf
       const LegPose lp = solve_leg(g, hip, ft.ankle, forward);
       const Mat3d foot_world = rot_z(ft.yaw) * C;
       set(fr, g.hip, W0r.transpose() * lp.hip_world);
-      const Mat3d Rh = body::rodrigues(fr.body[static_cast<std::size_t>(g.hip - 1)]);
+      const Mat3d Rh = geometry::rodrigues(fr.body[static_cast<std::size_t>(g.hip - 1)]);
       const Mat3d Wh = W0r * Rh;
       set(fr, g.knee, Wh.transpose() * lp.knee_world);
-      const Mat3d Wk = Wh * body::rodrigues(fr.body[static_cast<std::size_t>(g.knee - 1)]);
+      const Mat3d Wk = Wh * geometry::rodrigues(fr.body[static_cast<std::size_t>(g.knee - 1)]);
       set(fr, g.ankle, Wk.transpose() * foot_world);
       if (info) {
         const Vec3d knee = hip + Wh * (J[g.knee] - J[g.hip]);

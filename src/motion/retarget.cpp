@@ -15,9 +15,9 @@
 #include "mogras/body/jacobian.hpp"
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/body/reposing.hpp"
-#include "mogras/body/rotation.hpp"
 #include "mogras/body/skeleton.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/geometry/rotation.hpp"
 
 namespace mogras::motion {
 
@@ -377,7 +377,7 @@ RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<cons
     }
     const Mat3d R =
         at.size() >= 3 ? kabsch(at, bt) : (a.size() >= 2 ? kabsch(a, b) : Mat3d::Identity());
-    x.segment<3>(3) = body::axis_angle(R);
+    x.segment<3>(3) = geometry::axis_angle(R);
     x.segment<3>(0) = s * q0[i0] - J[0];
   }
   double iterations = 0;

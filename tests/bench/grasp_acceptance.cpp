@@ -37,11 +37,11 @@
 #include <vector>
 
 #include "mogras/body/joint_limits.hpp"
-#include "mogras/body/rotation.hpp"
 #include "mogras/body/skin.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/core/timer.hpp"
 #include "mogras/eval/grasp_metrics.hpp"
+#include "mogras/geometry/rotation.hpp"
 #include "mogras/grasp/grasp_body.hpp"
 #include "mogras/grasp/grasp_synthesis.hpp"
 #include "mogras/io/mesh_io.hpp"
@@ -77,7 +77,7 @@ body::FullPose standing_start(const grasp::GraspBody& gb, const Vec3d& root_xy, 
   // Facing -Y at yaw 0 (Rx(+90 deg) maps the canonical facing +Z to -Y).
   const Mat3d R = Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix() *
                   Eigen::AngleAxisd(M_PI / 2, Vec3d::UnitX()).toRotationMatrix();
-  p.rotations[body::kPelvis] = body::axis_angle(R);
+  p.rotations[body::kPelvis] = geometry::axis_angle(R);
   p.rotations[body::kLeftShoulder] = Vec3d(0, 0, -1.2);
   p.rotations[body::kRightShoulder] = Vec3d(0, 0, 1.2);
   p = body::clamp_to_limits(p);

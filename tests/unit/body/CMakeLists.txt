@@ -1,4 +1,4 @@
-mogras_unit_test(test_body SOURCES test_skeleton.cpp test_rotation.cpp test_rest_pose.cpp
+mogras_unit_test(test_body SOURCES test_skeleton.cpp test_rest_pose.cpp
                  LIBS mogras_body)
 mogras_unit_test(test_lbs SOURCES test_lbs.cpp LIBS mogras_body)
 mogras_unit_test(test_body_jacobian SOURCES test_jacobian.cpp LIBS mogras_body)

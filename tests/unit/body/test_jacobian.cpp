@@ -6,8 +6,8 @@
 #include "mogras/body/jacobian.hpp"
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/body/reposing.hpp"
-#include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/geometry/rotation.hpp"
 #include "synthetic_body.hpp"
 
 using namespace mogras;
@@ -190,8 +190,8 @@ TEST(Reposing, RigidMoveAboutThePelvisMovesEveryVertexRigidly) {
   for (int trial = 0; trial < 5; ++trial) {
     BodyPose pose = body_pose(random_pose(rng, kNumJoints, 0.5));
     pose.betas = {rng.normal(), rng.normal(), rng.normal()};
-    const Mat3d R =
-        rodrigues(Vec3d(rng.normal(), rng.normal(), rng.normal()) * (trial == 4 ? 3.0 : 1.0));
+    const Mat3d R = geometry::rodrigues(Vec3d(rng.normal(), rng.normal(), rng.normal()) *
+                                        (trial == 4 ? 3.0 : 1.0));
     const Vec3d t(rng.normal(), rng.normal(), rng.normal());
     const BodyPose moved = moved_rigidly(m, pose, R, t);
     const RowMatX3d v0 = pose_vertices(m, pose);
@@ -223,7 +223,7 @@ TEST(Reposing, ModelWithoutShapeBlendShapes) {
   BodyPose pose;
   pose.global_orient = Vec3d(0.1, 2.0, -0.3);
   pose.transl = Vec3d(0.5, 0.0, 1.0);
-  const Mat3d R = rodrigues(Vec3d(0, M_PI / 2, 0));
+  const Mat3d R = geometry::rodrigues(Vec3d(0, M_PI / 2, 0));
   const Vec3d t(0, 0, 2);
   const RowMatX3d want = (pose_vertices(m, pose) * R.transpose()).rowwise() + t.transpose();
   EXPECT_LT((pose_vertices(m, moved_rigidly(m, pose, R, t)) - want).cwiseAbs().maxCoeff(), 1e-12);

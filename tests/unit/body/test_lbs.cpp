@@ -8,8 +8,8 @@
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/posed_mesh.hpp"
 #include "mogras/body/rest_pose.hpp"
-#include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/geometry/rotation.hpp"
 #include "synthetic_body.hpp"
 
 using namespace mogras;

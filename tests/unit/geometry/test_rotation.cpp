@@ -2,12 +2,12 @@
 
 #include <cmath>
 
-#include "mogras/body/rotation.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
+#include "mogras/geometry/rotation.hpp"
 
 using namespace mogras;
-using namespace mogras::body;
+using namespace mogras::geometry;
 
 namespace {
 Vec3d random_unit(Rng& rng) {

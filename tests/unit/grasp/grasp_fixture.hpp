@@ -8,10 +8,10 @@
 
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/body/lbs.hpp"
-#include "mogras/body/rotation.hpp"
 #include "mogras/body/skin.hpp"
 #include "mogras/geometry/distance_field.hpp"
 #include "mogras/geometry/mesh.hpp"
+#include "mogras/geometry/rotation.hpp"
 #include "mogras/grasp/grasp_body.hpp"
 
 #include "builtin_body.hpp"

@@ -11,12 +11,12 @@
 
 #include "expect_error.hpp"
 #include "mogras/body/joint_limits.hpp"
-#include "mogras/body/rotation.hpp"
 #include "mogras/body/skeleton.hpp"
 #include "mogras/body/skin.hpp"
 #include "mogras/body/vertex_groups.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
+#include "mogras/geometry/rotation.hpp"
 #include "mogras/io/bvh.hpp"
 #include "mogras/motion/bvh_clip.hpp"
 
@@ -48,7 +48,7 @@ std::vector<body::FullPose> synthetic_poses(int frames, double fps) {
     body::FullPose p;
     p.rotations.assign(body::kNumJoints, Vec3d::Zero());
     const Mat3d G = Eigen::AngleAxisd(0.3 + 0.2 * t, Vec3d::UnitZ()).toRotationMatrix() * y_to_z();
-    p.rotations[0] = body::axis_angle(G);
+    p.rotations[0] = geometry::axis_angle(G);
     p.transl = Vec3d(1.1 * t, 0.2 * t, 0.9 + 0.02 * std::sin(2 * w));
     p.rotations[body::kLeftHip] = Vec3d(-0.5 * std::sin(w), 0.05, 0.08);
     p.rotations[body::kRightHip] = Vec3d(0.5 * std::sin(w), -0.05, -0.08);
@@ -109,7 +109,7 @@ io::Bvh bvh_from_poses(const body::BodyModel& model, const std::vector<body::Ful
   for (const auto& p : poses) {
     for (int k = 0; k <= body::kNumBodyJoints; ++k) {
       const auto& ch = b.joints[static_cast<std::size_t>(k)].channels;
-      const Mat3d R = body::rodrigues(p.rotations[static_cast<std::size_t>(k)]);
+      const Mat3d R = geometry::rodrigues(p.rotations[static_cast<std::size_t>(k)]);
       Mat3d local;
       if (k == 0) {
         // Root: position of the pelvis, rotation from the rest frame to the BVH world.
