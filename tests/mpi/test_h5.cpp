@@ -19,20 +19,17 @@
 #include "mogras/io/h5/read.hpp"
 #include "mogras/io/h5/write.hpp"
 #include "mogras/parallel/comm.hpp"
-#include "test_paths.hpp"
+#include "mpi_test.hpp"
 
 namespace h5 = mogras::io::h5;
 using mogras::parallel::Comm;
 
 namespace {
 
-/// A scratch file path every rank agrees on (rank 0 makes the folder and broadcasts it).
+/// A scratch file path every rank agrees on, in a folder of the running test at this rank
+/// count (the 1-, 2- and 3-rank runs of a test may run at the same time).
 std::string scratch_file(const Comm& comm, const std::string& name) {
-  std::string dir;
-  if (comm.is_root()) dir = mogras::test::scratch_dir().string();
-  comm.broadcast(dir);
-  comm.barrier();
-  return dir + "/" + name;
+  return (mogras::test::mpi_scratch_dir(comm) / name).string();
 }
 
 /// Rows held by rank r: rank 1 holds none, the others different counts.
@@ -124,6 +121,35 @@ void check_dataset(const h5::Group& root, const Variant& v, int nranks) {
   EXPECT_EQ(h5::read_string_attribute(ds, "description"), "test values of " + name);
 }
 
+/// Rank 0's serial read of EveryTypeRoundTripsFromUnevenRanks's file (a function of its own:
+/// a failed ASSERT returns from here, not from the test, whose other ranks go on to a
+/// collective open).
+void check_types_file(const std::string& path, int nranks) {
+  auto file = h5::File::open_read(path);
+  EXPECT_FALSE(file.parallel());
+  for_each_type([&](auto tag) {
+    for (const auto& v : kVariants) check_dataset<decltype(tag)>(file.root(), v, nranks);
+  });
+  // Lossless widening on read works; narrowing or float->int is refused with both types named.
+  const auto d16 = file.root().open_dataset(dataset_name(h5::DType::i16, kVariants[0]));
+  const auto wide = h5::read_all<std::int64_t>(d16);
+  ASSERT_FALSE(wide.values.empty());
+  EXPECT_EQ(wide.values[5], value<std::int16_t>(5, 0));
+  try {
+    (void)h5::read_all<std::int8_t>(d16);
+    ADD_FAILURE() << "narrowing read accepted";
+  } catch (const h5::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("int16"), std::string::npos) << e.what();
+  }
+  const auto df = file.root().open_dataset(dataset_name(h5::DType::f64, kVariants[2]));
+  EXPECT_THROW((void)h5::read_all<std::int64_t>(df), h5::Error);
+  // Partial reads.
+  const auto part = h5::read_rows<double>(df, 3, 2);
+  ASSERT_EQ(part.size(), 6u);
+  EXPECT_EQ(part[4], value<double>(4, 1));
+  EXPECT_THROW((void)h5::read_rows<double>(df, total_rows(nranks) - 1, 2), h5::Error);
+}
+
 }  // namespace
 
 TEST(H5Parallel, EveryTypeRoundTripsFromUnevenRanks) {
@@ -154,31 +180,7 @@ TEST(H5Parallel, EveryTypeRoundTripsFromUnevenRanks) {
     EXPECT_FALSE(file.is_open());
   }
   comm.barrier();
-  if (comm.is_root()) {
-    auto file = h5::File::open_read(path);
-    EXPECT_FALSE(file.parallel());
-    for_each_type([&](auto tag) {
-      for (const auto& v : kVariants) check_dataset<decltype(tag)>(file.root(), v, comm.size());
-    });
-    // Lossless widening on read works; narrowing or float->int is refused with both types named.
-    const auto d16 = file.root().open_dataset(dataset_name(h5::DType::i16, kVariants[0]));
-    const auto wide = h5::read_all<std::int64_t>(d16);
-    ASSERT_FALSE(wide.values.empty());
-    EXPECT_EQ(wide.values[5], value<std::int16_t>(5, 0));
-    try {
-      (void)h5::read_all<std::int8_t>(d16);
-      ADD_FAILURE() << "narrowing read accepted";
-    } catch (const h5::Error& e) {
-      EXPECT_NE(std::string(e.what()).find("int16"), std::string::npos) << e.what();
-    }
-    const auto df = file.root().open_dataset(dataset_name(h5::DType::f64, kVariants[2]));
-    EXPECT_THROW((void)h5::read_all<std::int64_t>(df), h5::Error);
-    // Partial reads.
-    const auto part = h5::read_rows<double>(df, 3, 2);
-    ASSERT_EQ(part.size(), 6u);
-    EXPECT_EQ(part[4], value<double>(4, 1));
-    EXPECT_THROW((void)h5::read_rows<double>(df, total_rows(comm.size()) - 1, 2), h5::Error);
-  }
+  if (comm.is_root()) check_types_file(path, comm.size());
   // Every rank reads its own rows from a file opened in parallel.
   {
     auto file = h5::File::open_read_parallel(path, comm);
@@ -212,17 +214,19 @@ TEST(H5Parallel, WriteRowsWithGapsKeepsFillValue) {
       file.close();
     }
     comm.barrier();
-    if (comm.is_root()) {
-      auto file = h5::File::open_read(path);
-      const auto a = h5::read_all<std::int32_t>(file.root().open_dataset(name));
-      ASSERT_EQ(a.rows(), total);
-      std::vector<std::int32_t> expect(static_cast<std::size_t>(total * 2), -7);
-      for (int r = 0; r < comm.size(); ++r)
-        for (std::int64_t i = offset_of(r); i < offset_of(r) + rows_on(r); ++i)
-          for (std::int64_t c = 0; c < 2; ++c)
-            expect[static_cast<std::size_t>((i + gap * r) * 2 + c)] = value<std::int32_t>(i, c);
-      EXPECT_EQ(a.values, expect) << name;
-    }
+    // On rank 0 only, in a lambda: a failed ASSERT leaves the lambda, not the loop's barrier.
+    if (comm.is_root())
+      [&] {
+        auto file = h5::File::open_read(path);
+        const auto a = h5::read_all<std::int32_t>(file.root().open_dataset(name));
+        ASSERT_EQ(a.rows(), total);
+        std::vector<std::int32_t> expect(static_cast<std::size_t>(total * 2), -7);
+        for (int r = 0; r < comm.size(); ++r)
+          for (std::int64_t i = offset_of(r); i < offset_of(r) + rows_on(r); ++i)
+            for (std::int64_t c = 0; c < 2; ++c)
+              expect[static_cast<std::size_t>((i + gap * r) * 2 + c)] = value<std::int32_t>(i, c);
+        EXPECT_EQ(a.values, expect) << name;
+      }();
     comm.barrier();
   }
 }
@@ -488,45 +492,50 @@ TEST(H5Parallel, SerialFilePerRank) {
 
 // Files written by other tools (h5py writes variable-length strings and scalar datasets by
 // default): build one with the C API and read it through the layer.
+namespace {
+void write_foreign_file(const std::string& path) {
+  const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t vstr = H5Tcopy(H5T_C_S1);
+  H5Tset_size(vstr, H5T_VARIABLE);
+  H5Tset_cset(vstr, H5T_CSET_UTF8);
+  const hid_t scalar = H5Screate(H5S_SCALAR);
+  const hid_t a = H5Acreate2(f, "title", vstr, scalar, H5P_DEFAULT, H5P_DEFAULT);
+  const char* title = "a variable-length title";
+  H5Awrite(a, vstr, &title);
+  H5Aclose(a);
+  const hsize_t n = 3;
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t d = H5Dcreate2(f, "names", vstr, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const char* names[3] = {"chair", "", "table lamp"};
+  H5Dwrite(d, vstr, H5S_ALL, H5S_ALL, H5P_DEFAULT, names);
+  H5Dclose(d);
+  const hid_t s =
+      H5Dcreate2(f, "count", H5T_STD_I32LE, scalar, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const std::int32_t count = 12345;
+  H5Dwrite(s, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, &count);
+  H5Dclose(s);
+  const hsize_t cube[3] = {2, 2, 2};
+  const hid_t cspace = H5Screate_simple(3, cube, nullptr);
+  const hid_t c =
+      H5Dcreate2(f, "cube", H5T_STD_U8LE, cspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const std::uint8_t cells[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  H5Dwrite(c, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, cells);
+  H5Dclose(c);
+  H5Sclose(cspace);
+  H5Sclose(space);
+  H5Sclose(scalar);
+  H5Tclose(vstr);
+  ASSERT_GE(H5Fclose(f), 0);
+}
+}  // namespace
+
 TEST(H5Parallel, ReadsVariableLengthStringsAndScalars) {
   const auto comm = Comm::world();
   const auto path = scratch_file(comm, "foreign.h5");
-  if (comm.is_root()) {
-    const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    ASSERT_GE(f, 0);
-    const hid_t vstr = H5Tcopy(H5T_C_S1);
-    H5Tset_size(vstr, H5T_VARIABLE);
-    H5Tset_cset(vstr, H5T_CSET_UTF8);
-    const hid_t scalar = H5Screate(H5S_SCALAR);
-    const hid_t a = H5Acreate2(f, "title", vstr, scalar, H5P_DEFAULT, H5P_DEFAULT);
-    const char* title = "a variable-length title";
-    H5Awrite(a, vstr, &title);
-    H5Aclose(a);
-    const hsize_t n = 3;
-    const hid_t space = H5Screate_simple(1, &n, nullptr);
-    const hid_t d = H5Dcreate2(f, "names", vstr, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    const char* names[3] = {"chair", "", "table lamp"};
-    H5Dwrite(d, vstr, H5S_ALL, H5S_ALL, H5P_DEFAULT, names);
-    H5Dclose(d);
-    const hid_t s =
-        H5Dcreate2(f, "count", H5T_STD_I32LE, scalar, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    const std::int32_t count = 12345;
-    H5Dwrite(s, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, &count);
-    H5Dclose(s);
-    const hsize_t cube[3] = {2, 2, 2};
-    const hid_t cspace = H5Screate_simple(3, cube, nullptr);
-    const hid_t c =
-        H5Dcreate2(f, "cube", H5T_STD_U8LE, cspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    const std::uint8_t cells[8] = {0, 1, 2, 3, 4, 5, 6, 7};
-    H5Dwrite(c, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, cells);
-    H5Dclose(c);
-    H5Sclose(cspace);
-    H5Sclose(space);
-    H5Sclose(scalar);
-    H5Tclose(vstr);
-    ASSERT_GE(H5Fclose(f), 0);
-  }
-  comm.barrier();
+  if (comm.is_root()) write_foreign_file(path);
+  // Every rank opens the file next (collective): all stop if rank 0 could not write it.
+  ASSERT_ALL_RANKS(comm, !::testing::Test::HasFatalFailure());
   auto file = h5::File::open_read_parallel(path, comm);
   const auto& root = file.root();
   EXPECT_EQ(h5::read_string_attribute(root, "title"), "a variable-length title");
