@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "mogras/core/error.hpp"
 #include "mogras/object/procedural_objects.hpp"
 
 namespace mogras::dataset {
@@ -36,11 +37,19 @@ scene::FloorRefineOptions floor_options(const config::RunConfig& cfg) {
   o.min_floor_vertices = static_cast<std::size_t>(f.min_floor_vertices);
   o.max_iterations = static_cast<int>(f.max_iterations);
   o.tolerance = f.tolerance;
-  o.robust_loss = f.robust_loss;
+  const auto loss = scene::robust_loss_from_string(f.robust_loss);
+  if (!loss)
+    throw ConfigError("[floor] floor refinement option robust_loss = \"" + f.robust_loss +
+                      "\": expected \"tukey\" or \"huber\"");
+  o.robust_loss = *loss;
   o.robust_scale = f.robust_scale;
   o.max_tilt = f.max_tilt;
   o.coarse_alignment = f.coarse_alignment;
-  o.blend = f.blend;
+  const auto blend = scene::floor_blend_from_string(f.blend);
+  if (!blend)
+    throw ConfigError("[floor] floor refinement option blend = \"" + f.blend +
+                      "\": expected \"vertical\" or \"rigid\"");
+  o.blend = *blend;
   return o;
 }
 

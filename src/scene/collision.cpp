@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/core/timer.hpp"
 #include "mogras/geometry/rasterize.hpp"
 
@@ -27,13 +28,8 @@ std::string scene_name(const Scene& s) {
   return s.id.empty() ? std::string("scene") : s.id;
 }
 
-void validate(const Scene& scene, const CollisionOptions& o) {
-  if (!(std::isfinite(o.voxel_size) && o.voxel_size > 0))
-    throw ConfigError("collision voxel_size = " + std::to_string(o.voxel_size) +
-                      ": must be a positive number of metres");
-  if (!(std::isfinite(o.padding) && o.padding >= 0))
-    throw ConfigError("collision padding = " + std::to_string(o.padding) +
-                      ": must be a non-negative number of metres");
+/// The scene-dependent checks (the options are checked by validate(CollisionOptions)).
+void check_scene(const Scene& scene) {
   const std::string name = scene_name(scene);
   if (scene.mesh.faces.empty()) throw InputError(name, "mesh", "no faces to voxelise");
   scene.mesh.validate(name);
@@ -45,9 +41,16 @@ void validate(const Scene& scene, const CollisionOptions& o) {
 
 }  // namespace
 
+void validate(const CollisionOptions& o) {
+  const OptionCheck check("collision fields");
+  check.positive("voxel_size", o.voxel_size, "m");
+  check.non_negative("padding", o.padding, "m");
+}
+
 CollisionFields build_collision_fields(const Scene& scene, const CollisionOptions& options) {
   const Stopwatch total;
-  validate(scene, options);
+  validate(options);
+  check_scene(scene);
   CollisionFields out;
 
   // Grid extent.

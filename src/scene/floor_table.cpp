@@ -77,11 +77,11 @@ std::string floor_report_json(const std::string& scene_id, const FloorRefineOpti
                   {"min_floor_vertices", o.min_floor_vertices},
                   {"max_iterations", o.max_iterations},
                   {"tolerance", o.tolerance},
-                  {"robust_loss", o.robust_loss},
+                  {"robust_loss", to_string(o.robust_loss)},
                   {"robust_scale", o.robust_scale},
                   {"max_tilt", o.max_tilt},
                   {"coarse_alignment", o.coarse_alignment},
-                  {"blend", o.blend}};
+                  {"blend", to_string(o.blend)}};
   j["applied"] = r.applied;
   if (!r.applied) j["skip_reason"] = r.skip_reason;
   j["before"] = stats_json(r.before);

@@ -4,17 +4,18 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <optional>
+#include <sstream>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/core/rng.hpp"
 
 namespace mogras::scene {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 // Stream tags: layout, warp and noise are drawn from independent streams so that changing
 // one (e.g. the furniture rules) leaves the others unchanged.
 constexpr std::uint64_t kLayoutStream = 0x6c61796f7574ULL, kWarpStream = 0x77617270ULL,
@@ -388,46 +389,11 @@ void add_clutter(Rng& rng, Piece& g, const Surface& s, double probability) {
   }
 }
 
-void check_range(const char* name, Range r, double min_lo) {
-  if (!(r.lo >= min_lo && r.hi >= r.lo && std::isfinite(r.hi)))
-    throw ConfigError(std::string("procedural.") + name + " = [" + std::to_string(r.lo) + ", " +
-                      std::to_string(r.hi) + "]: expected " + std::to_string(min_lo) +
-                      " <= lo <= hi");
-}
-
-void validate(const ProceduralOptions& o) {
-  check_range("room_x", o.room_x, 2.5);
-  check_range("room_y", o.room_y, 2.5);
-  check_range("room_height", o.room_height, 2.2);
-  for (auto [name, v] : {std::pair{"floor_spacing", o.floor_spacing},
-                         {"wall_spacing", o.wall_spacing},
-                         {"furniture_spacing", o.furniture_spacing}})
-    if (!(v >= 0.005 && v <= 1.0))
-      throw ConfigError(std::string("procedural.") + name + " = " + std::to_string(v) +
-                        ": expected a spacing in [0.005, 1] m");
-  if (o.min_furniture < 0 || o.max_furniture < o.min_furniture)
-    throw ConfigError("procedural.min_furniture/max_furniture: expected 0 <= min <= max");
-  if (o.min_waves < 0 || o.max_waves < o.min_waves)
-    throw ConfigError("procedural.min_waves/max_waves: expected 0 <= min <= max");
-  if (o.max_windows < 0) throw ConfigError("procedural.max_windows: expected >= 0");
-  check_range("wave_amplitude", o.wave_amplitude, 0.0);
-  check_range("wave_length", o.wave_length, 0.1);
-  check_range("step_height", o.step_height, 0.0);
-  check_range("ramp_width", o.ramp_width, 0.0);
-  check_range("noise_sigma", o.noise_sigma, 0.0);
-  check_range("offset", o.offset, -1e3);
-  if (!(o.max_tilt_deg >= 0 && o.max_tilt_deg < 45))
-    throw ConfigError("procedural.max_tilt_deg: expected [0, 45)");
-  if (!(o.max_coverage > 0 && o.max_coverage <= 1))
-    throw ConfigError("procedural.max_coverage: expected (0, 1]");
-  if (!(o.clearance >= 0)) throw ConfigError("procedural.clearance: expected >= 0");
-}
-
 FloorWarp make_warp(const ProceduralOptions& o, const Vec3d& size, std::uint64_t seed, int index) {
   Rng rng({seed, static_cast<std::uint64_t>(index), kWarpStream});
   FloorWarp w;
   w.offset = U(rng, o.offset);
-  const double slope = std::tan(rng.uniform(0.0, o.max_tilt_deg * kPi / 180.0));
+  const double slope = std::tan(rng.uniform(0.0, radians(o.max_tilt_deg)));
   const double dir = rng.uniform(0.0, 2 * kPi);
   w.slope_x = slope * std::cos(dir);
   w.slope_y = slope * std::sin(dir);
@@ -543,6 +509,45 @@ std::array<std::uint8_t, 3> palette(Label l) {
 }
 
 }  // namespace
+
+void validate(const ProceduralOptions& o) {
+  const OptionCheck check("procedural scenes");
+  const auto range = [&](const char* key, Range r, double min_lo) {
+    if (!(r.lo >= min_lo && r.hi >= r.lo && std::isfinite(r.hi))) {
+      std::ostringstream shown, expected;
+      shown.precision(17);
+      shown << "[" << r.lo << ", " << r.hi << "]";
+      expected << min_lo << " <= lo <= hi (finite)";
+      check.fail(key, shown.str(), expected.str());
+    }
+  };
+  range("room_x", o.room_x, 2.5);
+  range("room_y", o.room_y, 2.5);
+  range("room_height", o.room_height, 2.2);
+  check.in_closed("floor_spacing", o.floor_spacing, 0.005, 1.0, "m");
+  check.in_closed("wall_spacing", o.wall_spacing, 0.005, 1.0, "m");
+  check.in_closed("furniture_spacing", o.furniture_spacing, 0.005, 1.0, "m");
+  check.at_least("min_furniture", o.min_furniture, 0);
+  check.at_least("max_furniture", o.max_furniture, o.min_furniture);
+  check.at_least("min_waves", o.min_waves, 0);
+  check.at_least("max_waves", o.max_waves, o.min_waves);
+  check.at_least("max_windows", o.max_windows, 0);
+  range("wave_amplitude", o.wave_amplitude, 0.0);
+  range("wave_length", o.wave_length, 0.1);
+  range("step_height", o.step_height, 0.0);
+  range("ramp_width", o.ramp_width, 0.0);
+  range("noise_sigma", o.noise_sigma, 0.0);
+  range("offset", o.offset, -1e3);
+  check.in_right_open("max_tilt_deg", o.max_tilt_deg, 0.0, 45.0, "degrees");
+  check.in_left_open("max_coverage", o.max_coverage, 0.0, 1.0);
+  check.non_negative("clearance", o.clearance, "m");
+  check.in_closed("ceiling_probability", o.ceiling_probability, 0.0, 1.0);
+  check.in_closed("door_probability", o.door_probability, 0.0, 1.0);
+  check.in_closed("floor_mat_probability", o.floor_mat_probability, 0.0, 1.0);
+  check.in_closed("clutter_probability", o.clutter_probability, 0.0, 1.0);
+  check.in_closed("step_probability", o.step_probability, 0.0, 1.0);
+  check.in_closed("ramp_probability", o.ramp_probability, 0.0, 1.0);
+}
 
 RoomSpec make_room_spec(const ProceduralOptions& opt, std::uint64_t seed, int index) {
   validate(opt);

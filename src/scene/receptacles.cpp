@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <numbers>
 #include <numeric>
 #include <string>
 #include <tuple>
 #include <unordered_map>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 
 namespace mogras::scene {
 
@@ -20,19 +21,8 @@ std::string scene_name(const Scene& s) {
   return s.id.empty() ? std::string("scene") : s.id;
 }
 
-void validate(const Scene& s, const ReceptacleOptions& o) {
-  if (!(o.max_tilt >= 0 && o.max_tilt < std::numbers::pi / 2))
-    throw ConfigError("receptacles.max_tilt must be in [0, pi/2) rad, got " +
-                      std::to_string(o.max_tilt));
-  if (!(o.min_area >= 0))
-    throw ConfigError("receptacles.min_area must be >= 0 m^2, got " + std::to_string(o.min_area));
-  if (!(o.height_tolerance >= 0))
-    throw ConfigError("receptacles.height_tolerance must be >= 0 m, got " +
-                      std::to_string(o.height_tolerance));
-  if (!(o.min_height <= o.max_height))
-    throw ConfigError("receptacles.min_height (" + std::to_string(o.min_height) +
-                      ") must not exceed receptacles.max_height (" + std::to_string(o.max_height) +
-                      ")");
+/// The scene-dependent checks (the options are checked by validate(ReceptacleOptions)).
+void check_scene(const Scene& s) {
   const std::string name = scene_name(s);
   s.mesh.validate(name);
   const std::size_t nv = s.mesh.num_vertices();
@@ -123,8 +113,18 @@ constexpr std::int64_t kNoObject = -1;
 
 }  // namespace
 
+void validate(const ReceptacleOptions& o) {
+  const OptionCheck check("receptacles");
+  check.require(o.max_tilt >= 0 && o.max_tilt < kPi / 2, "max_tilt", o.max_tilt, "[0, pi/2) rad");
+  check.require(o.min_area >= 0, "min_area", o.min_area, ">= 0 m^2");
+  check.require(o.height_tolerance >= 0, "height_tolerance", o.height_tolerance, ">= 0 m");
+  check.require(o.min_height <= o.max_height, "min_height", o.min_height,
+                "<= max_height = " + std::to_string(o.max_height));
+}
+
 std::vector<Receptacle> extract_receptacles(const Scene& s, const ReceptacleOptions& o) {
-  validate(s, o);
+  validate(o);
+  check_scene(s);
   const auto& m = s.mesh;
   const std::size_t nf = m.num_faces();
   auto wanted = [&](Label l) {

@@ -11,6 +11,7 @@
 #include <unordered_set>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/io/ply.hpp"
 #include "mogras/scene/centering.hpp"
 
@@ -399,17 +400,17 @@ std::size_t scannet_vertex_count(const fs::path& scene_dir) {
   return v->count;
 }
 
+void validate(const ScanNetOptions& opt) {
+  const OptionCheck check("ScanNet scenes");
+  const std::string& c = opt.label_convention;
+  check.require(c == "nyu40" || (c.rfind("tsv:", 0) == 0 && c.size() > 4), "label_convention", c,
+                "\"nyu40\" or \"tsv:<path to scannetv2-labels.combined.tsv>\"");
+}
+
 Scene read_scannet_scene(const fs::path& dir, const ScanNetOptions& opt) {
+  validate(opt);
   std::optional<ScanNetLabelMap> map;
-  if (opt.label_convention.rfind("tsv:", 0) == 0) {
-    const std::string path = opt.label_convention.substr(4);
-    if (path.empty())
-      throw ConfigError("scene.label_convention = 'tsv:': expected 'tsv:<path to the .tsv>'");
-    map = read_scannet_label_map(path);
-  } else if (opt.label_convention != "nyu40") {
-    throw ConfigError("scene.label_convention = '" + opt.label_convention +
-                      "': expected 'nyu40' or 'tsv:<path>'");
-  }
+  if (opt.label_convention != "nyu40") map = read_scannet_label_map(opt.label_convention.substr(4));
   if (!fs::is_directory(dir)) throw InputError(dir.string(), "", "not a scene directory");
   Scene s;
   s.id = scene_id_of(dir);

@@ -44,6 +44,11 @@ struct CollisionFields {
   double build_seconds = 0.0;  ///< total wall time
 };
 
+/// Throws ConfigError "collision fields option <key> = <value>: expected <what>" unless
+/// voxel_size > 0 and padding >= 0 (both finite). The grid-size guard (max_voxels) depends on
+/// the scene and is checked by build_collision_fields.
+void validate(const CollisionOptions& options);
+
 /// The face rule above. `scene.labels` must have one label per vertex.
 bool is_collision_face(const Scene& scene, std::size_t face);
 

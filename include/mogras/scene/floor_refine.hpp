@@ -1,23 +1,18 @@
 #pragma once
 // Floor refinement (paper section 3.2): windowed piecewise-rigid ICP of the floor-labelled
 // vertices (labels 2, 20) against the plane z = 0, blended smoothly over the whole scene.
-//
-// 1. Coarse alignment (optional): one robust plane fit of the floor; when its tilt exceeds
-//    coarse_min_tilt it is removed from every vertex by an exact rigid motion (scans without
-//    axis alignment).
-// 2. Windows: square windows of side `window_size` centred on a regular grid over the floor's
-//    x-y extent (spacing <= `window_stride`). In each window with enough floor vertices, ICP
-//    against z = 0 with 3 degrees of freedom: p' = R(rx, ry) (p - c) + c + tz e_z, c the window
-//    centre on z = 0, R = exp([rx, ry, 0]x). Each iteration is a 3x3 weighted least-squares
-//    solve with Tukey or Huber weights, scale robust_scale * max(1.4826 MAD, min_sigma).
-// 3. Windows without enough floor (or degenerate or too tilted) get their transform by
-//    harmonic interpolation of their neighbours' over the window grid.
-// 4. Every vertex is moved by the bilinear partition-of-unity blend of the window transforms:
-//    blend = "vertical" (default) subtracts the blended window floor planes from z;
-//    blend = "rigid" applies the exponential of the blended twists (Lie algebra).
+// Phases: 1. optional coarse alignment (one robust plane fit of the whole floor, removed by an
+// exact rigid motion when tilted); 2. one 3-DOF robust ICP per window of a regular grid
+// (Tukey or Huber weights); 3. harmonic interpolation of the windows that cannot be fitted;
+// 4. every vertex moved by the bilinear blend of the window transforms (floor heights, or the
+// twists in the Lie algebra).
+// refine_floor is the optimised implementation (src/scene/floor_refine.cpp), refine_floor_ref
+// the reference (floor_refine_ref.cpp); both share floor_refine_shared.cpp.
 // See docs/scenes.md, "Floor refinement".
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mogras/core/types.hpp"
@@ -25,16 +20,29 @@
 
 namespace mogras::scene {
 
+/// Robust weights of the ICP residuals.
+enum class RobustLoss { tukey, huber };
+/// How the window transforms are applied between window centres: `vertical` subtracts the
+/// blended window floor planes from z; `rigid` applies the exponential of the blended twists.
+enum class FloorBlend { vertical, rigid };
+
+/// "tukey" / "huber", "vertical" / "rigid" (the configuration's spelling).
+const char* to_string(RobustLoss loss);
+const char* to_string(FloorBlend blend);
+/// The inverse of to_string; nullopt for any other string.
+std::optional<RobustLoss> robust_loss_from_string(std::string_view s);
+std::optional<FloorBlend> floor_blend_from_string(std::string_view s);
+
 struct FloorRefineOptions {
   double window_size = 0.5;             ///< side of a square window, m (>= window_stride)
   double window_stride = 0.35;          ///< maximal spacing of window centres, m
   std::size_t min_floor_vertices = 50;  ///< per window, else the window is interpolated
   int max_iterations = 20;              ///< ICP iterations per window
   double tolerance = 1e-6;              ///< converged when every parameter change is below (m, rad)
-  std::string robust_loss = "tukey";    ///< "tukey" or "huber"
-  double robust_scale = 4.685;          ///< loss constant, multiple of sigma (Huber: 1.345)
-  double min_sigma = 1e-4;              ///< lower bound of the robust sigma, m (noiseless floors)
-  std::size_t scale_samples = 128;      ///< residuals sampled per window for the MAD
+  RobustLoss robust_loss = RobustLoss::tukey;
+  double robust_scale = 4.685;      ///< loss constant, multiple of sigma (Huber: 1.345)
+  double min_sigma = 1e-4;          ///< lower bound of the robust sigma, m (noiseless floors)
+  std::size_t scale_samples = 128;  ///< residuals sampled per window for the MAD
   int scale_iterations = 2;  ///< the scale is re-estimated in the first iterations, then fixed
   double max_tilt = 0.15;    ///< rad; a window fitted more tilted than this is interpolated
   double min_spread = 0.15;  ///< min std of its floor points along any horizontal direction, as
@@ -44,8 +52,8 @@ struct FloorRefineOptions {
   bool coarse_alignment = true;        ///< global robust plane fit first (1 m off, 10 deg tilt)
   double coarse_min_tilt = 0.035;      ///< rad; the coarse rotation is applied only when the
                                        ///< global floor tilt exceeds this (a rigid misalignment)
-  std::string blend = "vertical";      ///< "vertical" (floor-height field) or "rigid" (twist blend)
-  int threads = 0;                     ///< OpenMP threads, 0 = the OpenMP default
+  FloorBlend blend = FloorBlend::vertical;  ///< floor-height field or twist blend
+  int threads = 0;                          ///< OpenMP threads, 0 = the OpenMP default
 };
 
 /// One window: its fitted (or interpolated) transform about its centre (cx, cy, 0):
@@ -87,6 +95,13 @@ struct FloorRefineResult {
   double seconds = 0;                  ///< the whole refinement
   double seconds_windows = 0;          ///< the window fits (gather + ICP) only
 };
+
+/// Throws ConfigError "floor refinement option <key> = <value>: expected <what>" unless every
+/// option is within its bounds: window_stride > 0, window_size >= window_stride,
+/// max_iterations >= 1, tolerance > 0, robust_scale > 0, min_sigma > 0, scale_iterations >= 1,
+/// coarse_samples >= 16, scale_samples >= 16, min_floor_vertices >= 3, max_tilt in (0, 1.5),
+/// min_spread in [0, 0.5), coarse_min_tilt in [0, 1.5), threads >= 0.
+void validate(const FloorRefineOptions& opt);
 
 /// Optimised: bucketed windows, OpenMP over windows and vertices. Moves every vertex of
 /// scene.mesh when applied. Results do not depend on the number of threads.

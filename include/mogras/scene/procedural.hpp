@@ -94,7 +94,15 @@ struct RoomSpec {
   FloorWarp warp;                   ///< applied to every vertex; noise_sigma on every z
 };
 
-/// Draws the room layout (no geometry). Throws ConfigError on inconsistent options.
+/// Throws ConfigError "procedural scenes option <key> = <value>: expected <what>" unless:
+/// room_x, room_y lo >= 2.5 m, room_height lo >= 2.2 m (every Range: lo <= hi, hi finite);
+/// floor/wall/furniture_spacing in [0.005, 1] m; 0 <= min_furniture <= max_furniture;
+/// 0 <= min_waves <= max_waves; max_windows >= 0; wave_amplitude, step_height, ramp_width,
+/// noise_sigma lo >= 0; wave_length lo >= 0.1 m; offset lo >= -1000 m; max_tilt_deg in
+/// [0, 45); max_coverage in (0, 1]; clearance >= 0 (finite); every probability in [0, 1].
+void validate(const ProceduralOptions& opt);
+
+/// Draws the room layout (no geometry). Throws ConfigError on invalid options (validate).
 RoomSpec make_room_spec(const ProceduralOptions& opt, std::uint64_t seed, int index);
 /// The number of vertices `build_scene(spec)` produces (exact), without building it.
 std::size_t estimated_vertex_count(const RoomSpec& spec);

@@ -54,9 +54,12 @@ struct Receptacle {
   std::vector<std::uint32_t> faces;  ///< indices into Scene::mesh.faces, ascending
 };
 
-/// Applies the rules above. Throws ConfigError for invalid options (negative sizes,
-/// max_tilt outside [0, pi/2), min_height > max_height) and InputError (naming the scene)
-/// when the label or instance arrays do not match the mesh.
+/// Throws ConfigError "receptacles option <key> = <value>: expected <what>" unless
+/// max_tilt in [0, pi/2) rad, min_area >= 0, height_tolerance >= 0, min_height <= max_height.
+void validate(const ReceptacleOptions& opt);
+
+/// Applies the rules above. Throws ConfigError for invalid options (validate) and InputError
+/// (naming the scene) when the label or instance arrays do not match the mesh.
 std::vector<Receptacle> extract_receptacles(const Scene& scene, const ReceptacleOptions& opt);
 
 /// The receptacle's faces as a standalone mesh (only the vertices they use), e.g. for

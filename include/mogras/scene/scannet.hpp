@@ -25,6 +25,10 @@ struct ScanNetOptions {
   bool load_instances = true;
 };
 
+/// Throws ConfigError "ScanNet scenes option label_convention = ...: expected ..." unless it
+/// is "nyu40" or "tsv:" followed by a path (the file itself is read by read_scannet_scene).
+void validate(const ScanNetOptions& opt);
+
 /// The columns of scannetv2-labels.combined.tsv that the reader uses.
 struct ScanNetLabelMap {
   std::unordered_map<int, Label> id_to_nyu40;           ///< `id` -> `nyu40id`

@@ -11,6 +11,8 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "mogras/core/error.hpp"
@@ -145,12 +147,71 @@ TEST(FloorRefine, InvalidOptionsAreConfigErrors) {
   };
   expect_bad([](FloorRefineOptions& o) { o.window_stride = 0; });
   expect_bad([](FloorRefineOptions& o) { o.window_size = 0.1; });  // < stride
-  expect_bad([](FloorRefineOptions& o) { o.robust_loss = "cauchy"; });
-  expect_bad([](FloorRefineOptions& o) { o.blend = "spline"; });
+  expect_bad([](FloorRefineOptions& o) { o.robust_loss = static_cast<RobustLoss>(7); });
+  expect_bad([](FloorRefineOptions& o) { o.blend = static_cast<FloorBlend>(7); });
   expect_bad([](FloorRefineOptions& o) { o.max_iterations = 0; });
   expect_bad([](FloorRefineOptions& o) { o.robust_scale = -1; });
   expect_bad([](FloorRefineOptions& o) { o.max_tilt = 2.0; });
   expect_bad([](FloorRefineOptions& o) { o.min_floor_vertices = 2; });
+}
+
+// The public validator is the stage's one source of truth: each bound is accepted on its
+// inside and rejected just outside, with a message naming the option.
+TEST(FloorRefine, ValidatorBoundsAreExact) {
+  const auto accepts = [](auto edit) {
+    FloorRefineOptions o;
+    edit(o);
+    validate(o);
+  };
+  const auto rejects = [](auto edit, const std::string& key) {
+    FloorRefineOptions o;
+    edit(o);
+    try {
+      validate(o);
+      ADD_FAILURE() << key << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("floor refinement option " + key + " = "),
+                std::string::npos)
+          << e.what();
+    }
+  };
+  EXPECT_NO_THROW(accepts([](FloorRefineOptions&) {}));
+  EXPECT_NO_THROW(accepts([](FloorRefineOptions& o) { o.max_tilt = std::nextafter(1.5, 0.0); }));
+  rejects([](FloorRefineOptions& o) { o.max_tilt = 1.5; }, "max_tilt");
+  rejects([](FloorRefineOptions& o) { o.max_tilt = 0.0; }, "max_tilt");
+  EXPECT_NO_THROW(accepts([](FloorRefineOptions& o) { o.min_floor_vertices = 3; }));
+  rejects([](FloorRefineOptions& o) { o.min_floor_vertices = 2; }, "min_floor_vertices");
+  EXPECT_NO_THROW(accepts([](FloorRefineOptions& o) { o.window_size = o.window_stride; }));
+  rejects([](FloorRefineOptions& o) { o.window_size = std::nextafter(o.window_stride, 0.0); },
+          "window_size");
+  rejects([](FloorRefineOptions& o) { o.tolerance = 0; }, "tolerance");
+  EXPECT_NO_THROW(accepts([](FloorRefineOptions& o) { o.min_spread = 0; }));
+  rejects([](FloorRefineOptions& o) { o.min_spread = 0.5; }, "min_spread");
+  EXPECT_NO_THROW(accepts([](FloorRefineOptions& o) { o.coarse_min_tilt = 0; }));
+  rejects([](FloorRefineOptions& o) { o.coarse_min_tilt = 1.5; }, "coarse_min_tilt");
+  rejects([](FloorRefineOptions& o) { o.coarse_samples = 15; }, "coarse_samples");
+  rejects([](FloorRefineOptions& o) { o.scale_samples = 15; }, "scale_samples");
+  rejects([](FloorRefineOptions& o) { o.scale_iterations = 0; }, "scale_iterations");
+  rejects([](FloorRefineOptions& o) { o.min_sigma = 0; }, "min_sigma");
+  rejects([](FloorRefineOptions& o) { o.threads = -1; }, "threads");
+  rejects([](FloorRefineOptions& o) { o.robust_scale = std::nan(""); }, "robust_scale");
+  rejects([](FloorRefineOptions& o) { o.robust_loss = static_cast<RobustLoss>(7); }, "robust_loss");
+  rejects([](FloorRefineOptions& o) { o.blend = static_cast<FloorBlend>(7); }, "blend");
+}
+
+TEST(FloorRefine, ChoicesRoundTripThroughTheirConfigurationSpelling) {
+  for (const RobustLoss l : {RobustLoss::tukey, RobustLoss::huber})
+    EXPECT_EQ(robust_loss_from_string(to_string(l)), l);
+  for (const FloorBlend b : {FloorBlend::vertical, FloorBlend::rigid})
+    EXPECT_EQ(floor_blend_from_string(to_string(b)), b);
+  EXPECT_STREQ(to_string(RobustLoss::tukey), "tukey");
+  EXPECT_STREQ(to_string(RobustLoss::huber), "huber");
+  EXPECT_STREQ(to_string(FloorBlend::vertical), "vertical");
+  EXPECT_STREQ(to_string(FloorBlend::rigid), "rigid");
+  EXPECT_EQ(robust_loss_from_string("cauchy"), std::nullopt);
+  EXPECT_EQ(robust_loss_from_string("Tukey"), std::nullopt);
+  EXPECT_EQ(floor_blend_from_string("spline"), std::nullopt);
+  EXPECT_EQ(floor_blend_from_string(""), std::nullopt);
 }
 
 TEST(FloorRefine, NoFloorFewFloorOrDegenerateFloorIsSkippedWithAReason) {
@@ -192,7 +253,7 @@ TEST(FloorRefine, NoFloorFewFloorOrDegenerateFloorIsSkippedWithAReason) {
 TEST(FloorRefine, RigidlyTiltedFloorIsRecoveredExactlyBySingleWindow) {
   const HeightFn plane = [](double x, double y) { return x / 64 + y / 128 + 0.125; };
   const Vec3d n = Vec3d(-1.0 / 64, -1.0 / 128, 1.0).normalized();
-  for (const std::string blend : {"vertical", "rigid"}) {
+  for (const FloorBlend blend : {FloorBlend::vertical, FloorBlend::rigid}) {
     for (auto* fn : {&refine_floor, &refine_floor_ref}) {
       Scene s = synthetic(4, 3, 1.0 / 16, plane, false);
       FloorRefineOptions o = single_window(false);
@@ -212,7 +273,7 @@ TEST(FloorRefine, RigidlyTiltedFloorIsRecoveredExactlyBySingleWindow) {
       EXPECT_NEAR(w.ry, -angle * n.x() / s_xy, 1e-12);
       EXPECT_NEAR(w.tz, -n.z() * plane(2.0, 1.5), 1e-12);
       EXPECT_LT(w.rms_after, 1e-12);
-      EXPECT_LE(max_abs_floor_z(s), 1e-9) << blend;
+      EXPECT_LE(max_abs_floor_z(s), 1e-9) << to_string(blend);
       EXPECT_NEAR(r.after.std_z, 0.0, 1e-9);
     }
   }
@@ -220,7 +281,7 @@ TEST(FloorRefine, RigidlyTiltedFloorIsRecoveredExactlyBySingleWindow) {
   Scene s = synthetic(4, 3, 1.0 / 16, plane, true);
   const std::vector<Vec3d> before = positions(s);
   FloorRefineOptions o = single_window(false);
-  o.blend = "rigid";
+  o.blend = FloorBlend::rigid;
   ASSERT_TRUE(refine_floor(s, o).applied);
   EXPECT_LT(distortion(s, before), 2e-6);
   // The coarse alignment alone (forced below its tilt threshold) does the same.
@@ -314,7 +375,7 @@ TEST(FloorRefine, HuberLossAlsoFlattensTheFloor) {
   Scene s = build_scene(make_room_spec(ProceduralOptions{}, 11, 1));
   const double sigma = s.floor_truth->noise_sigma;
   FloorRefineOptions o;
-  o.robust_loss = "huber";
+  o.robust_loss = RobustLoss::huber;
   o.robust_scale = 1.345;
   const FloorRefineResult r = refine_floor(s, o);
   ASSERT_TRUE(r.applied);
@@ -418,7 +479,7 @@ TEST(FloorRefine, OutliersLabelledFloorDoNotTiltTheirWindows) {
   // Plain least squares (a huge loss constant) is pulled up by them: the test can fail.
   Scene t = make();
   FloorRefineOptions ls;
-  ls.robust_loss = "huber";
+  ls.robust_loss = RobustLoss::huber;
   ls.robust_scale = 1e6;
   ASSERT_TRUE(refine_floor(t, ls).applied);
   double worst_ls = 0;
@@ -466,11 +527,14 @@ TEST(FloorRefine, FloorWithAHoleIsInterpolated) {
 TEST(FloorRefine, ReferenceAndOptimisedAgree) {
   ProceduralOptions po;
   struct Case {
-    std::string blend, loss;
+    FloorBlend blend;
+    RobustLoss loss;
     bool tilt;
   };
-  for (const Case& c : {Case{"vertical", "tukey", false}, Case{"rigid", "tukey", false},
-                        Case{"vertical", "huber", true}, Case{"rigid", "tukey", true}}) {
+  for (const Case& c : {Case{FloorBlend::vertical, RobustLoss::tukey, false},
+                        Case{FloorBlend::rigid, RobustLoss::tukey, false},
+                        Case{FloorBlend::vertical, RobustLoss::huber, true},
+                        Case{FloorBlend::rigid, RobustLoss::tukey, true}}) {
     Scene a = build_scene(make_room_spec(po, 9, 3));
     if (c.tilt) move_rigidly(a, 0.17, Vec3d(1, 0, 0), Vec3d(0, 0, 0.5));
     // A hole, so that interpolated windows are compared too.
@@ -481,7 +545,7 @@ TEST(FloorRefine, ReferenceAndOptimisedAgree) {
     FloorRefineOptions o;
     o.blend = c.blend;
     o.robust_loss = c.loss;
-    if (c.loss == "huber") o.robust_scale = 1.345;
+    if (c.loss == RobustLoss::huber) o.robust_scale = 1.345;
     const FloorRefineResult ra = refine_floor(a, o);
     const FloorRefineResult rb = refine_floor_ref(b, o);
     ASSERT_TRUE(ra.applied && rb.applied);
@@ -509,14 +573,14 @@ TEST(FloorRefine, ReferenceAndOptimisedAgree) {
     for (std::size_t v = 0; v < a.num_vertices(); ++v)
       worst =
           std::max(worst, double((a.mesh.vertices[v] - b.mesh.vertices[v]).cwiseAbs().maxCoeff()));
-    EXPECT_LT(worst, 2e-6) << c.blend;  // one float ulp at 10 m
+    EXPECT_LT(worst, 2e-6) << to_string(c.blend);  // one float ulp at 10 m
     EXPECT_NEAR(ra.after.std_z, rb.after.std_z, 1e-9);
   }
 }
 
 TEST(FloorRefine, ResultsDoNotDependOnTheThreadCount) {
   Scene a = build_scene(make_room_spec(ProceduralOptions{}, 9, 4));
-  for (const std::string blend : {"vertical", "rigid"}) {
+  for (const FloorBlend blend : {FloorBlend::vertical, FloorBlend::rigid}) {
     Scene s1 = a, s2 = a;
     FloorRefineOptions o;
     o.blend = blend;

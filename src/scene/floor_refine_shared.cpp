@@ -1,0 +1,470 @@
+// Floor refinement: validation, the scaffolding shared by the optimised and the reference
+// implementation, and the driver that runs phases 1-4 (floor_refine_shared.hpp).
+#include "floor_refine_shared.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/LU>
+
+#include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
+#include "mogras/core/timer.hpp"
+
+namespace mogras::scene {
+
+const char* to_string(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::tukey:
+      return "tukey";
+    case RobustLoss::huber:
+      return "huber";
+  }
+  return "unknown";
+}
+
+const char* to_string(FloorBlend blend) {
+  switch (blend) {
+    case FloorBlend::vertical:
+      return "vertical";
+    case FloorBlend::rigid:
+      return "rigid";
+  }
+  return "unknown";
+}
+
+std::optional<RobustLoss> robust_loss_from_string(std::string_view s) {
+  for (const RobustLoss l : {RobustLoss::tukey, RobustLoss::huber})
+    if (s == to_string(l)) return l;
+  return std::nullopt;
+}
+
+std::optional<FloorBlend> floor_blend_from_string(std::string_view s) {
+  for (const FloorBlend b : {FloorBlend::vertical, FloorBlend::rigid})
+    if (s == to_string(b)) return b;
+  return std::nullopt;
+}
+
+void validate(const FloorRefineOptions& o) {
+  const OptionCheck check("floor refinement");
+  check.positive("window_stride", o.window_stride, "m");
+  check.require(std::isfinite(o.window_size) && o.window_size >= o.window_stride, "window_size",
+                o.window_size, "a number of metres >= window_stride");
+  check.at_least("max_iterations", o.max_iterations, 1);
+  check.positive("tolerance", o.tolerance);
+  check.require(o.robust_loss == RobustLoss::tukey || o.robust_loss == RobustLoss::huber,
+                "robust_loss", to_string(o.robust_loss), "\"tukey\" or \"huber\"");
+  check.positive("robust_scale", o.robust_scale, "(multiple of the robust sigma)");
+  check.positive("min_sigma", o.min_sigma, "m");
+  check.at_least("scale_iterations", o.scale_iterations, 1);
+  check.at_least("coarse_samples", static_cast<double>(o.coarse_samples), 16);
+  check.at_least("scale_samples", static_cast<double>(o.scale_samples), 16);
+  check.at_least("min_floor_vertices", static_cast<double>(o.min_floor_vertices), 3);
+  check.require(std::isfinite(o.max_tilt) && o.max_tilt > 0 && o.max_tilt < 1.5, "max_tilt",
+                o.max_tilt, "(0, 1.5) rad");
+  check.in_right_open("min_spread", o.min_spread, 0.0, 0.5);
+  check.in_right_open("coarse_min_tilt", o.coarse_min_tilt, 0.0, 1.5, "rad");
+  check.require(o.blend == FloorBlend::vertical || o.blend == FloorBlend::rigid, "blend",
+                to_string(o.blend), "\"vertical\" or \"rigid\"");
+  check.at_least("threads", o.threads, 0);
+}
+
+FloorStats floor_stats(const Scene& scene) {
+  FloorStats s;
+  const std::size_t n = std::min(scene.labels.size(), scene.mesh.num_vertices());
+  double sum = 0, sabs = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (is_floor(scene.labels[i])) {
+      const double z = scene.mesh.vertices[i].z();
+      sum += z;
+      sabs += std::abs(z);
+      ++s.n;
+    }
+  if (s.n == 0) return s;
+  s.mean_z = sum / static_cast<double>(s.n);
+  s.mean_abs_z = sabs / static_cast<double>(s.n);
+  double ss = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (is_floor(scene.labels[i])) {
+      const double d = scene.mesh.vertices[i].z() - s.mean_z;
+      ss += d * d;
+    }
+  s.std_z = std::sqrt(ss / static_cast<double>(s.n));
+  return s;
+}
+
+namespace floor_detail {
+
+using geometry::rotation_to_z;
+using geometry::rotvec_to_z;
+using geometry::se3_apply;
+using geometry::se3_coefficients;
+using geometry::se3_log;
+
+std::uint64_t sample_threshold(std::size_t n, std::size_t samples) {
+  if (n <= samples) return std::numeric_limits<std::uint64_t>::max();
+  const double p = static_cast<double>(samples) / static_cast<double>(n);
+  return static_cast<std::uint64_t>(p * 18446744073709551616.0);
+}
+
+double median_of(std::vector<double>& r) {
+  if (r.empty()) return 0.0;
+  const std::size_t k = r.size() / 2;
+  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(k), r.end());
+  return r[k];
+}
+
+double robust_sigma(std::vector<double>& r, double min_sigma) {
+  if (r.empty()) return min_sigma;
+  const std::size_t k = r.size() / 2;
+  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(k), r.end());
+  const double med = r[k];
+  for (double& x : r) x = std::abs(x - med);
+  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(k), r.end());
+  return std::max(1.4826 * r[k], min_sigma);
+}
+
+Plane update_plane(const Plane& p, const Mat3d& R, const Vec3d& delta) {
+  const double a = delta(1), b = delta(2), th = std::hypot(a, b);
+  const double A = se3_coefficients(th).a;
+  const Vec3d m(-b * A, a * A, std::cos(th));  // R_delta^T e_z
+  Plane q;
+  q.n = (R.transpose() * m).normalized();
+  q.dc = -delta(0) + p.dc * m.z();  // -dtz - tz m_z with tz = -dc
+  return q;
+}
+
+FitParams fit_params(const FloorRefineOptions& o, bool window, double extent) {
+  FitParams p;
+  p.tukey = o.robust_loss == RobustLoss::tukey;
+  p.scale = o.robust_scale;
+  p.min_sigma = o.min_sigma;
+  p.tolerance = o.tolerance;
+  p.max_iterations = o.max_iterations;
+  p.scale_iterations = o.scale_iterations;
+  p.max_tilt = window ? o.max_tilt : 0.0;
+  p.min_spread = window ? o.min_spread * std::min(o.window_size, extent) : 0.0;
+  return p;
+}
+
+bool solve3(const Mat3d& A, const Vec3d& b, Vec3d& delta) {
+  if (!(A(0, 0) > 0.0 && A(1, 1) > 0.0 && A(2, 2) > 0.0) || !A.allFinite() || !b.allFinite())
+    return false;
+  // Rank check invariant to the units of the parameters: for a symmetric positive
+  // semi-definite matrix 0 <= det(A) / (A00 A11 A22) <= 1 (Hadamard), 0 when degenerate.
+  const double det = A.determinant();
+  if (!(det > 1e-10 * A(0, 0) * A(1, 1) * A(2, 2))) return false;
+  delta = -(A.inverse() * b);
+  return delta.allFinite();
+}
+
+bool spread_ok(double s1, double sx, double sy, double sxx, double sxy, double syy,
+               double min_spread) {
+  if (min_spread <= 0) return true;
+  const double mx = sx / s1, my = sy / s1;
+  const double cxx = sxx / s1 - mx * mx, cyy = syy / s1 - my * my, cxy = sxy / s1 - mx * my;
+  const double tr = 0.5 * (cxx + cyy), det = cxx * cyy - cxy * cxy;
+  const double lmin = tr - std::sqrt(std::max(0.0, tr * tr - det));
+  return lmin >= min_spread * min_spread;
+}
+
+bool tilt_ok(const Plane& p, double max_tilt) {
+  return max_tilt <= 0 || std::atan2(std::hypot(p.n.x(), p.n.y()), p.n.z()) <= max_tilt;
+}
+
+namespace {
+
+/// The floor vertices in index order: counts per fixed chunk, prefix sums, parallel copy.
+/// Throws InputError for a vertex with a non-finite coordinate.
+FloorPoints gather_floor(const Scene& scene, int threads) {
+  FloorPoints fp;
+  const std::size_t nv = scene.mesh.num_vertices();
+  constexpr std::size_t kChunks = 64;
+  const std::size_t chunk = (nv + kChunks - 1) / kChunks;
+  std::vector<std::size_t> offset(kChunks + 1, 0);
+  std::size_t bad = nv;  // the first vertex with a non-finite coordinate
+#pragma omp parallel for schedule(static) reduction(min : bad) num_threads(threads)
+  for (std::size_t c = 0; c < kChunks; ++c) {
+    std::size_t n = 0;
+    for (std::size_t i = c * chunk; i < std::min(nv, (c + 1) * chunk); ++i) {
+      n += is_floor(scene.labels[i]) ? 1u : 0u;
+      if (!scene.mesh.vertices[i].allFinite()) bad = std::min(bad, i);
+    }
+    offset[c + 1] = n;
+  }
+  if (bad < nv)
+    throw InputError(scene.source.empty() ? scene.id : scene.source,
+                     "vertex " + std::to_string(bad), "finite coordinates");
+  for (std::size_t c = 0; c < kChunks; ++c) offset[c + 1] += offset[c];
+  const std::size_t count = offset[kChunks];
+  fp.id.resize(count);
+  fp.x.resize(count);
+  fp.y.resize(count);
+  fp.z.resize(count);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::size_t c = 0; c < kChunks; ++c) {
+    std::size_t k = offset[c];
+    for (std::size_t i = c * chunk; i < std::min(nv, (c + 1) * chunk); ++i)
+      if (is_floor(scene.labels[i])) {
+        const Vec3f& p = scene.mesh.vertices[i];
+        fp.id[k] = static_cast<std::uint32_t>(i);
+        fp.x[k] = p.x();
+        fp.y[k] = p.y();
+        fp.z[k] = p.z();
+        ++k;
+      }
+  }
+  return fp;
+}
+
+Grid make_grid(const FloorPoints& fp, const FloorRefineOptions& o) {
+  double xmin = fp.x[0], xmax = fp.x[0], ymin = fp.y[0], ymax = fp.y[0];
+  for (std::size_t i = 1; i < fp.x.size(); ++i) {
+    xmin = std::min(xmin, fp.x[i]);
+    xmax = std::max(xmax, fp.x[i]);
+    ymin = std::min(ymin, fp.y[i]);
+    ymax = std::max(ymax, fp.y[i]);
+  }
+  Grid g;
+  const double ex = std::max(xmax - xmin, 1e-9), ey = std::max(ymax - ymin, 1e-9);
+  g.nx = std::max(1, static_cast<int>(std::ceil(ex / o.window_stride - 1e-9)));
+  g.ny = std::max(1, static_cast<int>(std::ceil(ey / o.window_stride - 1e-9)));
+  MOGRAS_CHECK(g.size() <= 4000000, "floor refinement: " << g.nx << " x " << g.ny
+                                                         << " windows, window_stride too small");
+  g.x0 = xmin;
+  g.y0 = ymin;
+  g.dx = ex / g.nx;
+  g.dy = ey / g.ny;
+  g.half = 0.5 * o.window_size;
+  g.anchor = {0.5 * (xmin + xmax), 0.5 * (ymin + ymax)};
+  g.extent = std::min(ex, ey);
+  return g;
+}
+
+/// The window transform of a fitted plane (relative to centre c) anchored at the grid anchor:
+/// rotation about the plane's point above the anchor, which then goes to z = 0. Every window
+/// of one plane gets the same transform, so blending a planar floor is exact.
+Twist window_twist(const Plane& pl, const Vec2d& c, const Vec2d& anchor) {
+  const Vec3d& n = pl.n;
+  const double d = pl.dc + n.x() * c.x() + n.y() * c.y();  // world plane n . p = d
+  const Vec3d q(anchor.x(), anchor.y(), (d - n.x() * anchor.x() - n.y() * anchor.y()) / n.z());
+  const Mat3d R = rotation_to_z(n);
+  return se3_log(rotvec_to_z(n), Vec3d(anchor.x(), anchor.y(), 0.0) - R * q);
+}
+
+/// Harmonic fill of the twists of invalid windows (Gauss-Seidel, fixed order, started from
+/// the mean of the valid windows). Returns the number of filled windows.
+std::size_t fill_invalid(const Grid& g, const std::vector<char>& valid, std::vector<Twist>& tw) {
+  const std::size_t nw = g.size();
+  Twist mean;
+  std::size_t nv = 0;
+  for (std::size_t k = 0; k < nw; ++k)
+    if (valid[k]) {
+      mean.w += tw[k].w;
+      mean.v += tw[k].v;
+      ++nv;
+    }
+  if (nv == nw) return 0;
+  mean.w /= static_cast<double>(nv);
+  mean.v /= static_cast<double>(nv);
+  for (std::size_t k = 0; k < nw; ++k)
+    if (!valid[k]) tw[k] = mean;
+  for (int sweep = 0; sweep < 100000; ++sweep) {
+    double change = 0;
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
+        if (valid[k]) continue;
+        Twist s;
+        int cnt = 0;
+        const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
+        for (int e = 0; e < 4; ++e) {
+          const int a = i + di[e], b = j + dj[e];
+          if (a < 0 || b < 0 || a >= g.nx || b >= g.ny) continue;
+          const std::size_t kk = static_cast<std::size_t>(b) * g.nx + a;
+          s.w += tw[kk].w;
+          s.v += tw[kk].v;
+          ++cnt;
+        }
+        s.w /= static_cast<double>(cnt);
+        s.v /= static_cast<double>(cnt);
+        change = std::max(change, (s.w - tw[k].w).cwiseAbs().maxCoeff());
+        change = std::max(change, (s.v - tw[k].v).cwiseAbs().maxCoeff());
+        tw[k] = s;
+      }
+    if (change < 1e-14) break;
+  }
+  return nw - nv;
+}
+
+FloorStats stats_of(const std::vector<double>& z) {
+  FloorStats s;
+  s.n = z.size();
+  if (s.n == 0) return s;
+  double sum = 0, sabs = 0;
+  for (double v : z) {
+    sum += v;
+    sabs += std::abs(v);
+  }
+  s.mean_z = sum / static_cast<double>(s.n);
+  s.mean_abs_z = sabs / static_cast<double>(s.n);
+  double ss = 0;
+  for (double v : z) ss += (v - s.mean_z) * (v - s.mean_z);
+  s.std_z = std::sqrt(ss / static_cast<double>(s.n));
+  return s;
+}
+
+}  // namespace
+
+FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, const Phases& phases) {
+  validate(opt);
+  Stopwatch clock;
+  FloorRefineResult res;
+  const std::size_t nv = scene.mesh.num_vertices();
+  MOGRAS_CHECK(scene.labels.size() == nv, "scene " << scene.id << ": " << scene.labels.size()
+                                                   << " labels for " << nv << " vertices");
+  MOGRAS_CHECK(nv < std::numeric_limits<std::uint32_t>::max(), "scene too large");
+  const int threads = phases.threads;
+  FloorPoints fp = gather_floor(scene, threads);
+  const std::size_t nf = fp.id.size();
+  res.before = stats_of(fp.z);
+  res.after = res.before;
+  auto skip = [&](std::string why) {
+    res.applied = false;
+    res.skip_reason = std::move(why);
+    res.seconds = clock.seconds();
+    return res;
+  };
+  if (nf == 0) return skip("no floor vertices (labels 2, 20)");
+  if (nf < opt.min_floor_vertices)
+    return skip("only " + std::to_string(nf) + " floor vertices, fewer than min_floor_vertices = " +
+                std::to_string(opt.min_floor_vertices));
+
+  // 1. Coarse alignment: one robust plane fit of all floor vertices about their centroid.
+  Mat3d Rc = Mat3d::Identity();
+  Vec3d tc = Vec3d::Zero();
+  FitResult coarse_fit;
+  Vec3d c0 = Vec3d::Zero();  // floor centroid on z = 0
+  if (opt.coarse_alignment) {
+    double mx = 0, my = 0;
+    for (std::size_t k = 0; k < nf; ++k) {
+      mx += fp.x[k];
+      my += fp.y[k];
+    }
+    c0 = Vec3d(mx / static_cast<double>(nf), my / static_cast<double>(nf), 0.0);
+    const FitParams cp = fit_params(opt, false, 0.0);
+    // The global plane from a deterministic subset of the floor (order independent).
+    const std::uint64_t sub = sample_threshold(nf, opt.coarse_samples);
+    std::vector<std::size_t> subset;
+    for (std::size_t k = 0; k < nf; ++k)
+      if (sampled(fp.id[k] ^ kCoarseSalt, sub)) subset.push_back(k);
+    const std::uint64_t thr = sample_threshold(subset.size(), opt.scale_samples);
+    coarse_fit = phases.coarse_fit(fp, subset, c0, thr, cp);
+    const FitResult& fr = coarse_fit;
+    res.coarse_iterations = fr.iterations;
+    if (!fr.ok)
+      return skip("degenerate floor: the global robust plane fit of " + std::to_string(nf) +
+                  " floor vertices failed (collinear or coincident points)");
+    res.coarse_tilt = std::atan2(std::hypot(fr.plane.n.x(), fr.plane.n.y()), fr.plane.n.z());
+    res.coarse_offset = fr.plane.dc / fr.plane.n.z();
+  }
+  if (opt.coarse_alignment && res.coarse_tilt > opt.coarse_min_tilt) {
+    const FitResult& fr = coarse_fit;
+    // p' = R (p - c) + c + tz e_z.
+    Rc = rotation_to_z(fr.plane.n);
+    tc = c0 - Rc * c0 + Vec3d(0, 0, -fr.plane.dc);
+    res.coarse_applied = true;
+    for (std::size_t k = 0; k < nf; ++k) {
+      const Vec3d q = Rc * Vec3d(fp.x[k], fp.y[k], fp.z[k]) + tc;
+      fp.x[k] = q.x();
+      fp.y[k] = q.y();
+      fp.z[k] = q.z();
+    }
+  }
+  res.coarse_rotation = Rc;
+  res.coarse_translation = tc;
+
+  // 2. Windows.
+  const Grid g = make_grid(fp, opt);
+  res.grid_nx = g.nx;
+  res.grid_ny = g.ny;
+  const std::size_t nw = g.size();
+  res.windows.resize(nw);
+  std::vector<FitResult> fits(nw);
+  const FitParams wp = fit_params(opt, true, g.extent);
+  Stopwatch window_clock;
+  phases.fit_windows(fp, g, opt, wp, threads, res.windows, fits);
+  res.seconds_windows = window_clock.seconds();
+
+  // 3. Window transforms as world twists; interpolation of the invalid windows.
+  std::vector<Twist> tw(nw);
+  std::vector<char> valid(nw, 0);
+  std::size_t nvalid = 0;
+  for (std::size_t k = 0; k < nw; ++k) {
+    const int i = static_cast<int>(k % g.nx), j = static_cast<int>(k / g.nx);
+    FloorWindow& w = res.windows[k];
+    const FitResult& f = fits[k];
+    w.center = g.center(i, j);
+    w.half_size = g.half;
+    w.iterations = f.iterations;
+    w.converged = f.converged;
+    w.rms_before = f.rms_before;
+    w.rms_after = f.rms_after;
+    w.inlier_fraction = f.inlier_fraction;
+    res.point_iterations += f.point_iterations;
+    if (f.ok) {
+      valid[k] = 1;
+      ++nvalid;
+      tw[k] = window_twist(f.plane, w.center, g.anchor);
+    }
+  }
+  if (nvalid == 0)
+    return skip("no usable window: none of the " + std::to_string(nw) + " windows has " +
+                std::to_string(opt.min_floor_vertices) +
+                " floor vertices spread over it with a tilt below max_tilt");
+  res.interpolated_windows = fill_invalid(g, valid, tw);
+  for (std::size_t k = 0; k < nw; ++k) {
+    FloorWindow& w = res.windows[k];
+    w.interpolated = !valid[k];
+    w.rx = tw[k].w.x();
+    w.ry = tw[k].w.y();
+    // Vertical motion of the window centre on z = 0 (= -dc for fitted windows).
+    w.tz = se3_apply(tw[k], Vec3d(w.center.x(), w.center.y(), 0.0)).z();
+  }
+
+  // Vertical mode: the floor plane of each window (z = a x + b y + e, preimage of z = 0).
+  std::vector<Vec3d> planes(nw);
+  for (std::size_t k = 0; k < nw; ++k) {
+    const Vec3d o = se3_apply(tw[k], Vec3d::Zero());
+    const Vec3d ex = se3_apply(tw[k], Vec3d::UnitX()) - o;
+    const Vec3d ey = se3_apply(tw[k], Vec3d::UnitY()) - o;
+    const Vec3d ez = se3_apply(tw[k], Vec3d::UnitZ()) - o;
+    // n = R^T e_z = third row of R; n . p + t_z = 0.
+    const Vec3d n(ex.z(), ey.z(), ez.z());
+    planes[k] = Vec3d(-n.x() / n.z(), -n.y() / n.z(), -o.z() / n.z());
+  }
+
+  // 4. Apply to every vertex.
+  Blend blend;
+  blend.grid = g;
+  blend.twists = std::move(tw);
+  blend.planes = std::move(planes);
+  blend.coarse_rotation = Rc;
+  blend.coarse_translation = tc;
+  blend.coarse_applied = res.coarse_applied;
+  blend.rigid = opt.blend == FloorBlend::rigid;
+  phases.apply(scene.mesh.vertices, blend, threads);
+  res.applied = true;
+  res.after = floor_stats(scene);
+  res.seconds = clock.seconds();
+  return res;
+}
+
+}  // namespace floor_detail
+
+}  // namespace mogras::scene
