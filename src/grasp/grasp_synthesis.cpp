@@ -5,9 +5,12 @@
 #include <cstdio>
 #include <exception>
 #include <limits>
+#include <utility>
 
 #include "mogras/body/joint_limits.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/core/parallel_for.hpp"
 #include "mogras/core/timer.hpp"
 #include "mogras/geometry/rotation.hpp"
@@ -32,8 +35,73 @@ std::string StartKind::name() const {
   std::string s(to_string(posture));
   if (top_down) return s + "/top";
   char buf[32];
-  std::snprintf(buf, sizeof buf, "/%+.0f", yaw_offset * 180.0 / M_PI);
+  std::snprintf(buf, sizeof buf, "/%+.0f", degrees(yaw_offset));
   return s + buf;
+}
+
+void validate(const SynthesisOptions& o) {
+  const OptionCheck check("grasp");
+  // Problem weights and margins.
+  const GraspWeights& w = o.grasp.weights;
+  for (const auto& [key, value] : {std::pair<const char*, double>{"contact", w.contact},
+                                   {"palm_target", w.palm_target},
+                                   {"hand_object", w.hand_object},
+                                   {"body_object", w.body_object},
+                                   {"body_scene", w.body_scene},
+                                   {"floor_contact", w.floor_contact},
+                                   {"floor_penetration", w.floor_penetration},
+                                   {"prior_global", w.prior_global},
+                                   {"prior_reach_arm", w.prior_reach_arm},
+                                   {"prior_body", w.prior_body},
+                                   {"prior_other_arm", w.prior_other_arm},
+                                   {"prior_hand", w.prior_hand},
+                                   {"gaze", w.gaze},
+                                   {"wrist", w.wrist},
+                                   {"balance", w.balance},
+                                   {"continuity", w.continuity},
+                                   {"self_penetration", w.self_penetration}})
+    check.non_negative(std::string("grasp.weights.") + key, value);
+  check.positive("grasp.hinge_width", o.grasp.hinge_width, "m");
+  check.finite("grasp.hand_margin", o.grasp.hand_margin);
+  check.finite("grasp.body_margin", o.grasp.body_margin);
+  check.finite("grasp.scene_margin", o.grasp.scene_margin);
+  check.non_negative("grasp.support_radius", o.grasp.support_radius, "m");
+  for (double offset : o.grasp.pregrasp_offset) check.finite("grasp.pregrasp_offset", offset);
+  // Solver stages.
+  check.at_least("solve.lm.max_iterations", o.solve.lm.max_iterations, 1);
+  check.at_least("solve.pregrasp_lm.max_iterations", o.solve.pregrasp_lm.max_iterations, 0);
+  check.non_negative("solve.pregrasp_contact_scale", o.solve.pregrasp_contact_scale);
+  check.non_negative("solve.pregrasp_palm_target", o.solve.pregrasp_palm_target);
+  check.at_least("solver.max_iterations", o.solver.max_iterations, 1);
+  check.non_negative("choice.pinch_max_width", o.choice.pinch_max_width, "m");
+  check.non_negative("choice.tripod_max_width", o.choice.tripod_max_width, "m");
+  // Starts.
+  for (double offset : o.approach_offsets)
+    check.in_closed("approach_offsets", offset, -kPi, kPi, "rad");
+  check.finite("top_down_max_top", o.top_down_max_top);
+  check.non_negative("top_down_flatness", o.top_down_flatness);
+  check.finite("lean_max_height", o.lean_max_height);
+  check.finite("crouch_max_height", o.crouch_max_height);
+  check.finite("lean_spine", o.lean_spine);
+  check.finite("lean_pelvis", o.lean_pelvis);
+  check.finite("crouch_hip", o.crouch_hip);
+  check.finite("crouch_knee", o.crouch_knee);
+  check.finite("crouch_spine", o.crouch_spine);
+  check.at_least("hand_scene_samples", o.hand_scene_samples, 0);
+  check.non_negative("floor_snap_max", o.floor_snap_max, "m");
+  // Hard limits, contact check, metrics.
+  check.in_closed("limits.max_scene_penetration", o.limits.max_scene_penetration, 0.0, 1.0,
+                  "(fraction of body vertices)");
+  check.in_closed("limits.max_floor_penetration", o.limits.max_floor_penetration, 0.0, 1.0,
+                  "(fraction of foot vertices)");
+  check.non_negative("limits.max_feet_height", o.limits.max_feet_height, "m");
+  check.in_closed("limits.min_fingertips", o.limits.min_fingertips, 0, 5);
+  check.non_negative("limits.max_hand_depth", o.limits.max_hand_depth, "m");
+  check.non_negative("contact_gap", o.contact_gap, "m");
+  check.at_least("hand_iterations", o.hand_iterations, 0);
+  check.positive("metrics.contact_distance", o.metrics.contact_distance, "m");
+  check.non_negative("metrics.object_contact_band", o.metrics.object_contact_band, "m");
+  check.non_negative("metrics.floor_contact_band", o.metrics.floor_contact_band, "m");
 }
 
 std::vector<StartKind> grasp_starts(const GraspObject& object, const SynthesisOptions& options) {
@@ -274,6 +342,7 @@ GraspResult synthesize_grasp(const GraspBody& body_in, const FullPose& start,
                              const GraspObject& object, const SceneFieldsView& scene,
                              const SynthesisOptions& o) {
   Stopwatch total;
+  validate(o);
   MOGRAS_CHECK(body_in.model != nullptr, "synthesize_grasp: GraspBody without a model");
   MOGRAS_CHECK(object.sdf != nullptr && !object.sdf->empty(),
                "synthesize_grasp: the object has no distance field");

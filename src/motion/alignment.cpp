@@ -10,7 +10,9 @@
 #include <string>
 #include <tuple>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/core/timer.hpp"
 
@@ -18,19 +20,7 @@ namespace mogras::motion {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kAngleEps = 1e-9;
-
-double wrap_angle(double a) {
-  a = std::remainder(a, 2 * kPi);  // [-pi, pi]
-  return a <= -kPi ? a + 2 * kPi : a;
-}
-
-void require(bool ok, const std::string& key, double value, const std::string& allowed) {
-  if (!ok)
-    throw ConfigError(std::string("alignment.") + key + " = " + std::to_string(value) +
-                      ": expected " + allowed);
-}
 
 // Read-only view of the occupancy grid for the fused transform + lookup kernels; the same
 // float arithmetic as VoxelGrid::occupied(const Vec3f&).
@@ -186,28 +176,28 @@ std::string describe(const AlignmentStats& st) {
 }
 
 void validate(const AlignmentOptions& o) {
-  require(o.min_reach >= 0, "min_reach", o.min_reach, ">= 0");
-  require(o.max_reach >= o.min_reach, "max_reach", o.max_reach, ">= min_reach");
-  require(o.max_facing_error >= 0 && o.max_facing_error <= kPi, "max_facing_error",
-          o.max_facing_error, "in [0, pi]");
-  require(o.max_penetration >= 0, "max_penetration", o.max_penetration, ">= 0");
-  require(o.max_inside_fraction > 0 && o.max_inside_fraction <= 1, "max_inside_fraction",
-          o.max_inside_fraction, "in (0, 1]");
-  require(o.max_sole_deviation >= 0, "max_sole_deviation", o.max_sole_deviation, ">= 0");
-  require(o.path_clearance >= 0, "path_clearance", o.path_clearance, ">= 0");
-  require(o.path_step > 0, "path_step", o.path_step, "> 0");
-  require(o.grid_spacing > 0, "grid_spacing", o.grid_spacing, "> 0");
-  require(o.heading_step > 0, "heading_step", o.heading_step, "> 0");
-  require(o.refine_seeds >= 0, "refine_seeds", o.refine_seeds, ">= 0");
-  require(o.max_candidates >= 0, "max_candidates", o.max_candidates, ">= 0");
-  require(o.pool_size >= 1, "pool_size", o.pool_size, ">= 1");
-  require(o.max_alignments >= 1 && o.max_alignments <= o.pool_size, "max_alignments",
-          o.max_alignments, "in [1, pool_size]");
-  require(o.max_per_receptacle >= 0, "max_per_receptacle", o.max_per_receptacle, ">= 0");
-  require(o.min_separation >= 0, "min_separation", o.min_separation, ">= 0");
-  require(o.heading_scale >= 0, "heading_scale", o.heading_scale, ">= 0");
-  require(o.chunk_size >= 0, "chunk_size", o.chunk_size, ">= 0");
-  require(o.threads >= 0, "threads", o.threads, ">= 0");
+  const OptionCheck check("alignment");
+  check.non_negative("min_reach", o.min_reach, "m");
+  check.require(o.max_reach >= o.min_reach, "max_reach", o.max_reach, ">= min_reach");
+  check.in_closed("max_facing_error", o.max_facing_error, 0.0, kPi, "rad");
+  check.non_negative("max_penetration", o.max_penetration, "m");
+  check.in_left_open("max_inside_fraction", o.max_inside_fraction, 0.0, 1.0);
+  check.non_negative("max_sole_deviation", o.max_sole_deviation, "m");
+  check.non_negative("path_clearance", o.path_clearance, "m");
+  check.positive("path_step", o.path_step, "m");
+  validate(o.free_space);
+  check.positive("grid_spacing", o.grid_spacing, "m");
+  check.positive("heading_step", o.heading_step, "rad");
+  check.at_least("refine_seeds", o.refine_seeds, 0);
+  check.at_least("max_candidates", o.max_candidates, 0);
+  check.at_least("pool_size", o.pool_size, 1);
+  check.require(o.max_alignments >= 1 && o.max_alignments <= o.pool_size, "max_alignments",
+                o.max_alignments, "in [1, pool_size = " + std::to_string(o.pool_size) + "]");
+  check.at_least("max_per_receptacle", o.max_per_receptacle, 0);
+  check.non_negative("min_separation", o.min_separation, "m");
+  check.non_negative("heading_scale", o.heading_scale, "m/rad");
+  check.at_least("chunk_size", o.chunk_size, 0);
+  check.at_least("threads", o.threads, 0);
 }
 
 // ---------------------------------------------------------------------------------------------

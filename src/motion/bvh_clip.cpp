@@ -14,6 +14,7 @@
 #include "mogras/body/skeleton.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
+#include "mogras/core/option_check.hpp"
 
 namespace mogras::motion {
 
@@ -108,23 +109,26 @@ struct Unit {
 
 }  // namespace
 
+void validate(const BvhClipOptions& o) {
+  const OptionCheck check("bvh");
+  check.require(
+      o.preset == "auto" || o.preset == "cmu" || o.preset == "static_root" || o.preset == "smplx",
+      "preset", o.preset, "\"cmu\", \"static_root\", \"smplx\" or \"auto\"");
+  check.non_negative("unit_scale", o.unit_scale, "m per unit (0: detect)");
+  check.require(o.up_axis == "auto" || o.up_axis == "y" || o.up_axis == "z", "up_axis", o.up_axis,
+                "\"y\", \"z\" or \"auto\"");
+  check.positive("target_fps", o.target_fps, "frames/s");
+  check.at_least("max_iterations", o.max_iterations, 1);
+  check.non_negative("pose_prior", o.pose_prior);
+  check.non_negative("body_scale", o.body_scale, "(0: measured)");
+  check.positive("planted_speed", o.planted_speed, "m/s");
+}
+
 Clip bvh_to_clip(const io::Bvh& bvh, const body::BodyModel& model, const body::VertexGroups& groups,
                  const BvhClipOptions& options, RetargetReport* report_out) {
   RetargetReport report;
   const std::string& file = bvh.source;
-  if (!(options.target_fps > 0) || !std::isfinite(options.target_fps))
-    throw ConfigError("bvh target_fps must be positive, got " + fmt(options.target_fps));
-  if (!(options.unit_scale >= 0) || !std::isfinite(options.unit_scale))
-    throw ConfigError("bvh unit_scale must be >= 0 (0 = detect), got " + fmt(options.unit_scale));
-  if (options.up_axis != "auto" && options.up_axis != "y" && options.up_axis != "z")
-    throw ConfigError("bvh up_axis must be \"y\", \"z\" or \"auto\", got \"" + options.up_axis +
-                      "\"");
-  if (options.max_iterations < 1)
-    throw ConfigError("bvh max_iterations must be >= 1, got " +
-                      std::to_string(options.max_iterations));
-  if (!(options.pose_prior >= 0)) throw ConfigError("bvh pose_prior must be >= 0");
-  if (!(options.body_scale >= 0)) throw ConfigError("bvh body_scale must be >= 0 (0 = measured)");
-  if (!(options.planted_speed > 0)) throw ConfigError("bvh planted_speed must be > 0");
+  validate(options);
   if (bvh.num_frames < 1) throw InputError(file, "MOTION", "the file has no frames");
 
   // 1. Joint map.
@@ -147,7 +151,7 @@ Clip bvh_to_clip(const io::Bvh& bvh, const body::BodyModel& model, const body::V
       const int b = find_by_base(bvh, body::joint_name(m));
       if (b >= 0) assign(b, m, "preset smplx");
     }
-  } else if (preset == "cmu" || preset == "static_root") {
+  } else {  // "cmu" or "static_root" (validate admits no other preset)
     for (const auto& [bn, sn] : preset == "cmu" ? cmu_preset() : static_root_preset()) {
       const int b = find_by_base(bvh, bn);
       if (b < 0 || model_of[static_cast<std::size_t>(b)] >= 0) continue;
@@ -155,9 +159,6 @@ Clip bvh_to_clip(const io::Bvh& bvh, const body::BodyModel& model, const body::V
       if (bvh_of[static_cast<std::size_t>(m)] >= 0) continue;  // e.g. LeftToeBase before LeftToe
       assign(b, m, "preset " + preset);
     }
-  } else {
-    throw ConfigError("bvh preset must be \"cmu\", \"static_root\", \"smplx\" or \"auto\", got \"" +
-                      options.preset + "\"");
   }
   std::vector<bool> from_map(bvh.joints.size(), false);
   for (const auto& [bn, sn] : options.joint_map) {

@@ -8,18 +8,21 @@
 #include <sstream>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 
 namespace mogras::motion {
 
 namespace {
 
-void check_range(const std::array<double, 2>& r, const char* key, double lo, double hi) {
-  if (!(std::isfinite(r[0]) && std::isfinite(r[1]) && r[0] <= r[1] && r[0] >= lo && r[1] <= hi)) {
-    std::ostringstream os;
-    os << "clip library option " << key << ": expected lo <= hi within [" << lo << ", " << hi
-       << "], got [" << r[0] << ", " << r[1] << "]";
-    throw ConfigError(os.str());
-  }
+void check_range(const OptionCheck& check, const std::array<double, 2>& r, const char* key,
+                 double lo, double hi) {
+  if (std::isfinite(r[0]) && std::isfinite(r[1]) && r[0] <= r[1] && r[0] >= lo && r[1] <= hi)
+    return;
+  std::ostringstream shown, expected;
+  shown.precision(17);
+  shown << "[" << r[0] << ", " << r[1] << "]";
+  expected << "lo <= hi within [" << lo << ", " << hi << "]";
+  check.fail(key, shown.str(), expected.str());
 }
 
 std::string stem(const std::string& path) {
@@ -29,21 +32,22 @@ std::string stem(const std::string& path) {
 }  // namespace
 
 void validate(const ClipLibraryOptions& o) {
-  if (o.procedural_count < 0 || o.procedural_count > 100000)
-    throw ConfigError("clip library option procedural_count: expected 0 .. 100000, got " +
-                      std::to_string(o.procedural_count));
-  if (!(o.target_fps > 0) || !std::isfinite(o.target_fps))
-    throw ConfigError("clip library option target_fps: expected a positive rate");
-  if (!(o.min_duration > 0) || !(o.max_duration >= o.min_duration) ||
-      !std::isfinite(o.max_duration))
-    throw ConfigError("clip library options: need 0 < min_duration <= max_duration");
-  check_range(o.speed, "speed", 0.05, 3.0);
-  check_range(o.step_length, "step_length", 0.1, 1.5);
-  check_range(o.arm_swing, "arm_swing", -1.2, 1.2);
-  check_range(o.turn_rate, "turn_rate", -2.0, 2.0);
-  check_range(o.duration, "duration", o.min_duration, o.max_duration);
-  if (!o.babel_files.empty() && o.amass_root.empty())
-    throw ConfigError("clip library: BABEL files are given but amass_root is empty");
+  const OptionCheck check("clip library");
+  check.in_closed("procedural_count", o.procedural_count, 0, 100000);
+  check.positive("target_fps", o.target_fps, "frames/s");
+  check.positive("min_duration", o.min_duration, "s");
+  check.require(std::isfinite(o.max_duration) && o.max_duration >= o.min_duration, "max_duration",
+                o.max_duration, ">= min_duration");
+  check_range(check, o.speed, "speed", 0.05, 3.0);
+  check_range(check, o.step_length, "step_length", 0.1, 1.5);
+  check_range(check, o.arm_swing, "arm_swing", -1.2, 1.2);
+  check_range(check, o.turn_rate, "turn_rate", -2.0, 2.0);
+  check_range(check, o.duration, "duration", o.min_duration, o.max_duration);
+  check.require(o.babel_files.empty() || !o.amass_root.empty(), "amass_root", o.amass_root,
+                "the folder of the AMASS files when BABEL files are given");
+  BvhClipOptions bvh = o.bvh;
+  bvh.target_fps = o.target_fps;  // replaced by the library's (build_clip_library)
+  validate(bvh);
 }
 
 int ClipLibrary::find(const std::string& id) const {

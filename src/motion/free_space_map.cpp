@@ -6,6 +6,7 @@
 #include <string>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/core/timer.hpp"
 #include "mogras/geometry/distance_transform.hpp"
 #include "mogras/scene/labels.hpp"
@@ -29,6 +30,15 @@ bool separated(const Vec2d& n, const Vec2d* tri, const Vec2d& lo, const Vec2d& h
 
 }  // namespace
 
+void validate(const FreeSpaceOptions& o) {
+  const OptionCheck check("alignment free space");
+  check.finite("min_height", o.min_height);
+  check.require(o.max_height > o.min_height, "max_height", o.max_height, "> min_height");
+  check.non_negative("floor_max_abs_z", o.floor_max_abs_z, "m");
+  check.in_closed("floor_min_normal_z", o.floor_min_normal_z, 0.0, 1.0);
+  check.non_negative("floor_close_radius", o.floor_close_radius, "m");
+}
+
 bool triangle_square_overlap_2d(const Vec2d& a, const Vec2d& b, const Vec2d& c, const Vec2d& lo,
                                 const Vec2d& hi) {
   const Vec2d tri[3] = {a, b, c};
@@ -48,14 +58,7 @@ bool triangle_square_overlap_2d(const Vec2d& a, const Vec2d& b, const Vec2d& c, 
 FreeSpaceMap build_free_space_map(const scene::Scene& scene, const scene::CollisionFields& fields,
                                   const FreeSpaceOptions& opt) {
   Stopwatch watch;
-  if (!(opt.min_height < opt.max_height))
-    throw ConfigError("alignment free space: min_height (" + std::to_string(opt.min_height) +
-                      ") must be below max_height (" + std::to_string(opt.max_height) + ")");
-  if (!(opt.floor_max_abs_z >= 0) || !(opt.floor_close_radius >= 0) ||
-      !(opt.floor_min_normal_z >= 0 && opt.floor_min_normal_z <= 1))
-    throw ConfigError(
-        "alignment free space: floor_max_abs_z and floor_close_radius must be >= 0 and "
-        "floor_min_normal_z in [0, 1]");
+  validate(opt);
   const geometry::VoxelGrid& grid = fields.occupancy;
   if (grid.empty()) throw InputError(scene.id, "collision fields", "an empty occupancy grid");
   if (scene.labels.size() != scene.mesh.num_vertices())

@@ -5,24 +5,18 @@
 #include <sstream>
 #include <string>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/geometry/rotation.hpp"
 
 namespace mogras::motion {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-Mat3d rot_x(double a) {
-  return Eigen::AngleAxisd(a, Vec3d::UnitX()).toRotationMatrix();
-}
-Mat3d rot_y(double a) {
-  return Eigen::AngleAxisd(a, Vec3d::UnitY()).toRotationMatrix();
-}
-Mat3d rot_z(double a) {
-  return Eigen::AngleAxisd(a, Vec3d::UnitZ()).toRotationMatrix();
-}
+using geometry::rot_x;
+using geometry::rot_y;
+using geometry::rot_z;
 
 /// Canonical SMPL-X frame (+Y up, facing +Z) -> world (+Z up, facing +X).
 Mat3d canonical_to_world() {
@@ -43,13 +37,6 @@ Mat3d bone_frame(const Vec3d& bone, const Vec3d& forward) {
   F.col(1) = f;
   F.col(2) = bone.cross(f);
   return F;
-}
-
-void require(bool ok, const std::string& key, const std::string& expected, double value) {
-  if (ok) return;
-  std::ostringstream os;
-  os << "gait option " << key << ": expected " << expected << ", got " << value;
-  throw ConfigError(os.str());
 }
 
 struct Foot {
@@ -180,48 +167,34 @@ LegPose solve_leg(const Leg& leg, const Vec3d& hip, const Vec3d& target, const V
 }  // namespace
 
 void validate(const GaitOptions& o) {
-  auto finite = [](double x) { return std::isfinite(x); };
-  require(finite(o.speed) && o.speed > 0.05 && o.speed <= 3.0, "speed", "0.05 .. 3 m/s", o.speed);
-  require(finite(o.step_length) && o.step_length >= 0 && o.step_length <= 1.5, "step_length",
-          "0 (use cadence) or up to 1.5 m", o.step_length);
-  require(finite(o.cadence) && o.cadence >= 0 && o.cadence <= 240, "cadence",
-          "0 (use step_length) .. 240 steps/min", o.cadence);
-  if (o.step_length > 0 && o.cadence > 0)
-    throw ConfigError("gait options: give step_length or cadence, not both (the other follows)");
-  if (o.step_length == 0 && o.cadence == 0)
-    throw ConfigError("gait options: step_length and cadence are both 0; give one of them");
+  const OptionCheck check("gait");
+  check.in_left_open("speed", o.speed, 0.05, 3.0, "m/s");
+  check.in_closed("step_length", o.step_length, 0.0, 1.5, "m (0: from cadence)");
+  check.in_closed("cadence", o.cadence, 0.0, 240.0, "steps/min (0: from step_length)");
+  check.require(!(o.step_length > 0 && o.cadence > 0), "cadence", o.cadence,
+                "0 when step_length is given (give step_length or cadence, not both; the other "
+                "follows)");
+  check.require(!(o.step_length == 0 && o.cadence == 0), "cadence", o.cadence,
+                "> 0 when step_length is 0 (step_length and cadence are both 0; give one of them)");
   const double L = o.step_length > 0 ? o.step_length : 60.0 * o.speed / o.cadence;
-  require(L >= 0.1 && L <= 1.5, "step_length (derived from cadence)", "0.1 .. 1.5 m", L);
-  require(finite(o.arm_swing) && std::abs(o.arm_swing) <= 1.2, "arm_swing", "|.| <= 1.2 rad",
-          o.arm_swing);
-  require(finite(o.turn_rate) && std::abs(o.turn_rate) <= 2.0, "turn_rate", "|.| <= 2 rad/s",
-          o.turn_rate);
-  require(finite(o.duration) && o.duration >= 0.2 && o.duration <= 10, "duration", "0.2 .. 10 s",
-          o.duration);
-  require(finite(o.fps) && o.fps >= 1 && o.fps <= 1000, "fps", "1 .. 1000", o.fps);
-  require(finite(o.heading), "heading", "a finite angle", o.heading);
-  require(finite(o.phase) && o.phase >= 0 && o.phase < 1, "phase", "[0, 1)", o.phase);
-  require(finite(o.duty_factor) && o.duty_factor >= 0.5 && o.duty_factor <= 0.8, "duty_factor",
-          "0.5 .. 0.8", o.duty_factor);
-  require(finite(o.foot_clearance) && o.foot_clearance >= 0.01 && o.foot_clearance <= 0.3,
-          "foot_clearance", "0.01 .. 0.3 m", o.foot_clearance);
-  require(finite(o.lift_fraction) && o.lift_fraction >= 0 && o.lift_fraction <= 0.3,
-          "lift_fraction", "0 .. 0.3", o.lift_fraction);
-  require(finite(o.step_width) && o.step_width >= 0 && o.step_width <= 0.6, "step_width",
-          "0 (rest) .. 0.6 m", o.step_width);
-  require(finite(o.bob_fraction) && o.bob_fraction >= 0 && o.bob_fraction <= 1, "bob_fraction",
-          "0 .. 1", o.bob_fraction);
-  require(finite(o.sway_amplitude) && o.sway_amplitude >= 0 && o.sway_amplitude <= 0.1,
-          "sway_amplitude", "0 .. 0.1 m", o.sway_amplitude);
-  require(finite(o.pelvis_yaw) && std::abs(o.pelvis_yaw) <= 0.5, "pelvis_yaw", "|.| <= 0.5 rad",
-          o.pelvis_yaw);
-  require(finite(o.arm_down) && o.arm_down >= 0 && o.arm_down <= 1.6, "arm_down", "0 .. 1.6 rad",
-          o.arm_down);
-  require(finite(o.elbow_flexion) && o.elbow_flexion >= 0 && o.elbow_flexion <= 2.0,
-          "elbow_flexion", "0 .. 2 rad", o.elbow_flexion);
-  require(finite(o.max_leg_extension) && o.max_leg_extension >= 0.8 && o.max_leg_extension <= 0.999,
-          "max_leg_extension", "0.8 .. 0.999", o.max_leg_extension);
-  for (double b : o.betas) require(finite(b), "betas", "finite values", b);
+  check.in_closed("step_length (derived from cadence)", L, 0.1, 1.5, "m");
+  check.in_closed("arm_swing", o.arm_swing, -1.2, 1.2, "rad");
+  check.in_closed("turn_rate", o.turn_rate, -2.0, 2.0, "rad/s");
+  check.in_closed("duration", o.duration, 0.2, 10.0, "s");
+  check.in_closed("fps", o.fps, 1.0, 1000.0);
+  check.finite("heading", o.heading);
+  check.in_right_open("phase", o.phase, 0.0, 1.0);
+  check.in_closed("duty_factor", o.duty_factor, 0.5, 0.8);
+  check.in_closed("foot_clearance", o.foot_clearance, 0.01, 0.3, "m");
+  check.in_closed("lift_fraction", o.lift_fraction, 0.0, 0.3);
+  check.in_closed("step_width", o.step_width, 0.0, 0.6, "m (0: the rest ankles')");
+  check.in_closed("bob_fraction", o.bob_fraction, 0.0, 1.0);
+  check.in_closed("sway_amplitude", o.sway_amplitude, 0.0, 0.1, "m");
+  check.in_closed("pelvis_yaw", o.pelvis_yaw, -0.5, 0.5, "rad");
+  check.in_closed("arm_down", o.arm_down, 0.0, 1.6, "rad");
+  check.in_closed("elbow_flexion", o.elbow_flexion, 0.0, 2.0, "rad");
+  check.in_closed("max_leg_extension", o.max_leg_extension, 0.8, 0.999);
+  for (double b : o.betas) check.finite("betas", b);
 }
 
 Clip make_walk(const body::BodyModel& model, const GaitOptions& o, GaitInfo* info) {

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
-#include <numbers>
 #include <span>
 #include <string>
 
@@ -16,6 +15,7 @@
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/body/reposing.hpp"
 #include "mogras/body/skeleton.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/rotation.hpp"
 
@@ -44,8 +44,7 @@ bool target_direction(const Segment& sg, const std::vector<Vec3d>& q, Vec3d& u) 
   if (sg.pitch != 0) {
     const double h = std::hypot(u.x(), u.y());
     if (h > 1e-6) {
-      const double e =
-          std::clamp(std::atan2(u.z(), h) + sg.pitch, -std::numbers::pi / 2, std::numbers::pi / 2);
+      const double e = std::clamp(std::atan2(u.z(), h) + sg.pitch, -kPi / 2, kPi / 2);
       u = Vec3d(std::cos(e) * u.x() / h, std::cos(e) * u.y() / h, std::sin(e));
     }
   }
@@ -318,12 +317,12 @@ RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<cons
       const double hq = std::hypot(dq.x(), dq.y()), hm = std::hypot(dm.x(), dm.z());
       if (!(hq > 1e-6) || !(hm > 1e-6)) continue;
       const double pitch = std::atan2(dm.y(), hm) - std::atan2(dq.z(), hq);  // model is Y-up
-      if (std::abs(pitch) > std::numbers::pi / 4) {
+      if (std::abs(pitch) > kPi / 4) {
         res.warnings.push_back("rest foot directions differ by more than 45 deg: not calibrated");
         continue;
       }
       sg.pitch = pitch;
-      res.foot_pitch = pitch * 180.0 / std::numbers::pi;
+      res.foot_pitch = degrees(pitch);
     }
   }
 
@@ -488,11 +487,10 @@ RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<cons
             xf.segment<3>(0) = tr;
             xf.segment<3>(3) = go;
           }
-          res.floor_tilt = tilt * 180.0 / std::numbers::pi;
+          res.floor_tilt = degrees(tilt);
           soles_of();
         } else if (std::abs(tilt) > options.level_max_tilt) {
-          res.warnings.push_back("planted soles tilted by " +
-                                 std::to_string(tilt * 180.0 / std::numbers::pi) +
+          res.warnings.push_back("planted soles tilted by " + std::to_string(degrees(tilt)) +
                                  " deg along the walk (more than level_max_tilt): not levelled");
         }
       }
@@ -574,7 +572,7 @@ RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<cons
       const Vec3d m = kin.positions[static_cast<std::size_t>(sg.b)] -
                       kin.positions[static_cast<std::size_t>(sg.a)];
       if (!target_direction(sg, q, d) || !(m.norm() > 1e-9)) continue;
-      const double ang = std::atan2(d.cross(m).norm(), d.dot(m)) * 180.0 / std::numbers::pi;
+      const double ang = degrees(std::atan2(d.cross(m).norm(), d.dot(m)));
       dir_sum += ang;
       res.max_direction_error = std::max(res.max_direction_error, ang);
       ++dir_n;

@@ -15,8 +15,10 @@
 #include <utility>
 #include <vector>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/core/timer.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/geometry/ray_caster.hpp"
@@ -85,7 +87,7 @@ struct PseudoNormals {
 /// axis-aligned).
 std::vector<Vec3d> spread_directions(int n) {
   std::vector<Vec3d> d;
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
   for (int i = 0; i < n; ++i) {
     const double z = 1.0 - (2.0 * i + 1.0) / n;
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
@@ -275,17 +277,17 @@ int fill_holes(geometry::TriMesh& mesh) {
   return static_cast<int>(loops.size());
 }
 
+void validate(const ObjectOptions& o) {
+  const OptionCheck check("objects");
+  check.positive("sdf_voxel_size", o.sdf_voxel_size, "m");
+  check.non_negative("sdf_padding", o.sdf_padding, "m");
+  check.require(o.sign_rays >= 1 && o.sign_rays % 2 == 1, "sign_rays", o.sign_rays,
+                "an odd number >= 1");
+}
+
 geometry::DistanceField signed_distance_field(const geometry::TriMesh& mesh,
                                               const ObjectOptions& opt, SdfStats* stats) {
-  if (!(opt.sdf_voxel_size > 0))
-    throw ConfigError(std::string("objects.sdf_voxel_size must be > 0, got ") +
-                      std::to_string(opt.sdf_voxel_size));
-  if (!(opt.sdf_padding >= 0))
-    throw ConfigError(std::string("objects.sdf_padding must be >= 0, got ") +
-                      std::to_string(opt.sdf_padding));
-  if (opt.sign_rays < 1 || opt.sign_rays % 2 == 0)
-    throw ConfigError(std::string("objects.sign_rays must be odd and >= 1, got ") +
-                      std::to_string(opt.sign_rays));
+  validate(opt);
   if (mesh.faces.empty()) throw Error("signed_distance_field: mesh without faces");
   Stopwatch timer;
   const double h = opt.sdf_voxel_size;

@@ -9,8 +9,10 @@
 #include <sstream>
 
 #include "hull2d.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/io/mesh_io.hpp"
 #include "mogras/object/procedural_objects.hpp"
@@ -56,9 +58,9 @@ std::string fmt(double v) {
 }  // namespace
 
 Mat3d up_axis_rotation(const std::string& up) {
-  const double c = M_PI / 2;
+  const double c = kPi / 2;
   if (up == "+z") return Mat3d::Identity();
-  if (up == "-z") return Eigen::AngleAxisd(M_PI, Vec3d::UnitX()).toRotationMatrix();
+  if (up == "-z") return Eigen::AngleAxisd(kPi, Vec3d::UnitX()).toRotationMatrix();
   if (up == "+y") return Eigen::AngleAxisd(c, Vec3d::UnitX()).toRotationMatrix();
   if (up == "-y") return Eigen::AngleAxisd(-c, Vec3d::UnitX()).toRotationMatrix();
   if (up == "+x") return Eigen::AngleAxisd(-c, Vec3d::UnitY()).toRotationMatrix();
@@ -123,12 +125,21 @@ Mat3d stable_rest_rotation(const geometry::TriMesh& mesh, double* stability) {
   return Eigen::Quaterniond::FromTwoVectors(best_n, -Vec3d::UnitZ()).toRotationMatrix();
 }
 
+void validate(const LibraryOptions& o) {
+  const OptionCheck check("objects");
+  check.positive("max_size", o.max_size, "m");
+  check.non_negative("min_size", o.min_size, "m");
+  check.require(o.min_size < o.max_size, "max_size", o.max_size,
+                "> min_size = " + fmt(o.min_size) + " m");
+  check.positive("unit_scale", o.unit_scale);
+  check.require(o.up_axis == "+z" || o.up_axis == "-z" || o.up_axis == "+y" || o.up_axis == "-y" ||
+                    o.up_axis == "+x" || o.up_axis == "-x",
+                "up_axis", o.up_axis, "one of +z, -z, +y, -y, +x, -x");
+  validate(o.object);
+}
+
 Object load_object(const std::filesystem::path& path, const LibraryOptions& opt) {
-  if (!(opt.max_size > 0) || !(opt.min_size >= 0) || opt.min_size >= opt.max_size)
-    throw ConfigError(std::string("objects: need 0 <= min_size < max_size, got min_size = ") +
-                      fmt(opt.min_size) + ", max_size = " + fmt(opt.max_size));
-  if (!(opt.unit_scale > 0))
-    throw ConfigError(std::string("objects.unit_scale must be > 0, got ") + fmt(opt.unit_scale));
+  validate(opt);
   geometry::TriMesh mesh = io::read_mesh(path);
   if (mesh.faces.empty()) throw InputError(path.string(), "faces", "an object mesh needs faces");
   const std::string file = path.string();

@@ -6,8 +6,11 @@
 #include <nanoflann.hpp>
 
 #include "hull2d.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/geometry/ray_caster.hpp"
+#include "mogras/geometry/rotation.hpp"
 
 namespace mogras::object {
 
@@ -125,32 +128,27 @@ Footprint make_footprint(const Object& o, const PlacementOptions& opt) {
   return fp;
 }
 
-void check_options(const PlacementOptions& o) {
-  auto bad = [](const char* key, double v, const char* want) {
-    throw ConfigError(std::string("placement.") + key + " must be " + want + ", got " +
-                      std::to_string(v));
-  };
-  if (!(o.reach_radius > 0)) bad("reach_radius", o.reach_radius, "> 0");
-  if (!(o.sample_spacing > 0)) bad("sample_spacing", o.sample_spacing, "> 0");
-  if (o.max_samples < 1) bad("max_samples", double(o.max_samples), ">= 1");
-  if (o.max_candidates < 1) bad("max_candidates", o.max_candidates, ">= 1");
-  if (!(o.base_height >= 0)) bad("base_height", o.base_height, ">= 0");
-  if (!(o.footprint_spacing > 0)) bad("footprint_spacing", o.footprint_spacing, "> 0");
-  if (!(o.edge_margin >= 0)) bad("edge_margin", o.edge_margin, ">= 0");
-  if (!(o.ray_start_above > 0)) bad("ray_start_above", o.ray_start_above, "> 0");
-  if (!(o.support_tolerance >= 0)) bad("support_tolerance", o.support_tolerance, ">= 0");
-  if (!(o.clutter_sample_spacing > 0))
-    bad("clutter_sample_spacing", o.clutter_sample_spacing, "> 0");
-  if (!(o.occupancy_ignore >= 0)) bad("occupancy_ignore", o.occupancy_ignore, ">= 0");
-  if (!(o.support_band >= 0)) bad("support_band", o.support_band, ">= 0");
-  if (!(o.enclosure_check >= 0)) bad("enclosure_check", o.enclosure_check, ">= 0");
-}
-
-Mat3d rot_z(double yaw) {
-  return Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix();
-}
+using geometry::rot_z;
 
 }  // namespace
+
+void validate(const PlacementOptions& o) {
+  const OptionCheck check("placement");
+  check.positive("reach_radius", o.reach_radius, "m");
+  check.positive("sample_spacing", o.sample_spacing, "m");
+  check.at_least("max_samples", double(o.max_samples), 1);
+  check.at_least("max_candidates", o.max_candidates, 1);
+  check.non_negative("base_height", o.base_height, "m");
+  check.positive("footprint_spacing", o.footprint_spacing, "m");
+  check.non_negative("edge_margin", o.edge_margin, "m");
+  check.positive("ray_start_above", o.ray_start_above, "m");
+  check.non_negative("support_tolerance", o.support_tolerance, "m");
+  check.non_negative("support_band", o.support_band, "m");
+  check.non_negative("enclosure_check", o.enclosure_check, "m");
+  check.finite("clutter_clearance", o.clutter_clearance);
+  check.positive("clutter_sample_spacing", o.clutter_sample_spacing, "m");
+  check.non_negative("occupancy_ignore", o.occupancy_ignore, "m");
+}
 
 geometry::TriMesh placed_mesh(const Object& object, const Mat4d& pose) {
   geometry::TriMesh m = object.mesh;
@@ -164,7 +162,7 @@ geometry::TriMesh placed_mesh(const Object& object, const Mat4d& pose) {
 PlacementResult place_object(const PlacementScene& ps, const scene::Receptacle& rec,
                              const Object& obj, const Vec2d& reach_centre, Rng& rng,
                              const PlacementOptions& opt) {
-  check_options(opt);
+  validate(opt);
   const auto& S = ps.impl();
   const auto& mesh = S.scene->mesh;
   MOGRAS_CHECK(!rec.faces.empty(), "place_object: receptacle without faces");
@@ -263,7 +261,7 @@ PlacementResult place_object(const PlacementScene& ps, const scene::Receptacle& 
   for (int c = 0; c < max_tries; ++c) {
     const Vec3d p(cloud.pts[order[std::size_t(c)]].x(), cloud.pts[order[std::size_t(c)]].y(),
                   sample_z[order[std::size_t(c)]]);
-    const double yaw = opt.random_yaw ? rng.uniform(0, 2 * M_PI) : 0.0;
+    const double yaw = opt.random_yaw ? rng.uniform(0, 2 * kPi) : 0.0;
     ++res.tried;
     const Mat3d R = rot_z(yaw);
     const Eigen::Matrix2d R2 = R.topLeftCorner<2, 2>();

@@ -13,6 +13,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 
@@ -140,7 +141,7 @@ Shape make_shape(std::string_view name, const ShapeParams& p) {
     const double R = 0.5 * w, rn = 0.37 * R, rr = 0.002;
     std::vector<Vec2> prof = {Vec2(0, rr), Vec2(R - rr, rr), Vec2(R - rr, 0.6 * h)};
     // Shoulder: a quarter ellipse from the body to the neck.
-    arc(prof, Vec2(rn - rr, 0.6 * h), R - rn, 0.2 * h, 0.5 * M_PI + 0.15, M_PI - 0.05, 8);
+    arc(prof, Vec2(rn - rr, 0.6 * h), R - rn, 0.2 * h, 0.5 * kPi + 0.15, kPi - 0.05, 8);
     prof.push_back(Vec2(rn - rr, h - rr));
     prof.push_back(Vec2(0, h - rr));
     Revolve body(prof, rr);
@@ -186,7 +187,7 @@ Shape make_shape(std::string_view name, const ShapeParams& p) {
   }
   if (name == "banana") {
     const double chord = pick(p.width, 0.18), r0 = 0.5 * pick(p.height, 0.036);
-    const double half_angle = M_PI / 6;  // 60 degree arc
+    const double half_angle = kPi / 6;  // 60 degree arc
     const double Ra = 0.5 * chord / std::sin(half_angle);
     auto f = [Ra, r0, half_angle](const Vec3d& q) {
       // Arc in the x-y plane through (Ra sin phi, Ra cos phi - Ra, r0), phi in [-a, a].
@@ -211,11 +212,11 @@ Shape make_shape(std::string_view name, const ShapeParams& p) {
     std::vector<Vec2> prof = {Vec2(0, rr), Vec2(Rf - rr, rr), Vec2(Rf - rr, tf - rr),
                               Vec2(rs - rr, tf + 0.01), Vec2(rs - rr, hs)};
     const double ro = Rb - rr;
-    arc(prof, Vec2(0, hs + hb), ro, hb, std::asin((rs - rr) / ro) + 0.05, 0.5 * M_PI, 12);
+    arc(prof, Vec2(0, hs + hb), ro, hb, std::asin((rs - rr) / ro) + 0.05, 0.5 * kPi, 12);
     prof.push_back(Vec2(ro, rim));
     const double ri = ro - (t - 2 * rr);
     prof.push_back(Vec2(ri, rim));
-    arc(prof, Vec2(0, hs + hb), ri, hb - t, 0.5 * M_PI, 0.0, 12);
+    arc(prof, Vec2(0, hs + hb), ri, hb - t, 0.5 * kPi, 0.0, 12);
     prof.back().x() = 0;
     Revolve body(prof, rr);
     return {body, box_of(Vec3d(-Rb, -Rb, 0), Vec3d(Rb, Rb, h))};
@@ -231,9 +232,9 @@ Shape make_shape(std::string_view name, const ShapeParams& p) {
     const double t0 = std::acos(std::clamp((zo - zf) / bo, 0.0, 1.0));
     prof.push_back(Vec2(Rf, zf));
     if (ro * std::sin(t0) < Rf + 0.002) prof.back().x() = ro * std::sin(t0);
-    arc(prof, Vec2(0, zo), ro, bo, t0, 0.5 * M_PI, 16);
+    arc(prof, Vec2(0, zo), ro, bo, t0, 0.5 * kPi, 16);
     const double ti = t - 2 * rr;
-    arc(prof, Vec2(0, zo), ro - ti, bo - std::max(ti, hf), 0.5 * M_PI, 0.0, 16);
+    arc(prof, Vec2(0, zo), ro - ti, bo - std::max(ti, hf), 0.5 * kPi, 0.0, 16);
     prof.back().x() = 0;
     Revolve body(prof, rr);
     return {body, box_of(Vec3d(-R, -R, 0), Vec3d(R, R, h))};

@@ -50,6 +50,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/eval/grasp_metrics.hpp"
 #include "mogras/geometry/distance_field.hpp"
 #include "mogras/geometry/voxel_grid.hpp"
@@ -104,7 +105,7 @@ struct SynthesisOptions {
   /// pinch / tripod choice.
   TemplateChoiceOptions choice{0.0, 0.0};
   // Starts.
-  std::vector<double> approach_offsets = {0.0, -0.5235987755982988, 0.5235987755982988};
+  std::vector<double> approach_offsets = {0.0, -radians(30.0), radians(30.0)};
   bool top_down = true;
   double top_down_max_top = 0.6;   ///< m: objects whose top is lower get a top-down start
   double top_down_flatness = 0.5;  ///< height / width below this: flat, top-down start
@@ -123,6 +124,13 @@ struct SynthesisOptions {
   eval::MetricOptions metrics;
   int threads = 0;  ///< OpenMP threads for the batch (0: OpenMP's default)
 };
+
+/// Throws ConfigError naming the first bad option (synthesize_grasp calls it): weights,
+/// support_radius, widths, floor_snap_max, contact_gap, the metrics' bands and hard limits
+/// >= 0 (the penetration limits fractions in [0, 1], min_fingertips in [0, 5]);
+/// hinge_width and metrics.contact_distance > 0; approach_offsets in [-pi, pi]; the final LM
+/// stage and solver.max_iterations >= 1; every other number finite.
+void validate(const SynthesisOptions& options);
 
 /// Hard-limit values of a candidate and the violations.
 /// Hard limits as bit flags (LimitCheck::failed; the /grasps failed_limits column).

@@ -54,6 +54,7 @@
 
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/vertex_groups.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/types.hpp"
 #include "mogras/motion/clip.hpp"
 #include "mogras/motion/free_space_map.hpp"
@@ -66,18 +67,18 @@ namespace mogras::motion {
 
 struct AlignmentOptions {
   // Constraints.
-  double min_reach = 0.1;  ///< m, footprint edge to end pelvis
-  double max_reach = 0.6;  ///< m
-  double max_facing_error = 30.0 * 3.14159265358979323846 / 180.0;  ///< rad
-  double max_penetration = 0.01;                                    ///< m, deepest vertex per frame
-  double max_inside_fraction = 0.005;                               ///< per frame, strict (<)
-  double max_sole_deviation = 0.02;                                 ///< m
-  double path_clearance = 0.05;  ///< m, free-space clearance of the pelvis
-  double path_step = 0.02;       ///< m, path samples between frames
+  double min_reach = 0.1;                   ///< m, footprint edge to end pelvis
+  double max_reach = 0.6;                   ///< m
+  double max_facing_error = radians(30.0);  ///< rad
+  double max_penetration = 0.01;            ///< m, deepest vertex per frame
+  double max_inside_fraction = 0.005;       ///< per frame, strict (<)
+  double max_sole_deviation = 0.02;         ///< m
+  double path_clearance = 0.05;             ///< m, free-space clearance of the pelvis
+  double path_step = 0.02;                  ///< m, path samples between frames
   FreeSpaceOptions free_space;
   // Search.
-  double grid_spacing = 0.1;                                  ///< m (HUMANISE: 0.1)
-  double heading_step = 10.0 * 3.14159265358979323846 / 180;  ///< rad (HUMANISE: 36 headings)
+  double grid_spacing = 0.1;            ///< m (HUMANISE: 0.1)
+  double heading_step = radians(10.0);  ///< rad (HUMANISE: 36 headings)
   bool refine = true;
   int refine_seeds = 16;
   int max_candidates = 0;  ///< coarse candidates per (receptacle, clip) after shuffling; 0 = all

@@ -67,6 +67,11 @@ struct BvhClipOptions {
   bool drop_reference_frame = true;
 };
 
+/// Throws mogras::ConfigError naming the first bad option: preset and up_axis one of their
+/// names, unit_scale >= 0, target_fps > 0, max_iterations >= 1, pose_prior >= 0,
+/// body_scale >= 0, planted_speed > 0 (joint_map entries are checked against the file).
+void validate(const BvhClipOptions& options);
+
 struct RetargetReport {
   int frames = 0;                    ///< source frames fitted
   bool dropped_first_frame = false;  ///< a leading reference pose was dropped

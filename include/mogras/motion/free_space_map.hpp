@@ -39,6 +39,10 @@ struct FreeSpaceOptions {
   double floor_close_radius = 0.1;  ///< m: floor holes closed by dilation + erosion; 0 = off
 };
 
+/// Throws ConfigError naming the first bad option: min_height finite and below max_height,
+/// floor_max_abs_z and floor_close_radius >= 0, floor_min_normal_z in [0, 1].
+void validate(const FreeSpaceOptions& options);
+
 class FreeSpaceMap {
  public:
   FreeSpaceMap() = default;

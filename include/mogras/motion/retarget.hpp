@@ -54,6 +54,7 @@
 
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/vertex_groups.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/motion/clip.hpp"
 
 namespace mogras::motion {
@@ -82,9 +83,9 @@ struct RetargetOptions {
   /// lowest sole vertex is below this height (after the floor shift) holds that foot on the
   /// floor too (walks always touch the ground; the gap is a fitting artefact near heel
   /// strike). 0 = off.
-  double ground_max_height = 0.06;          ///< m
-  double level_min_extent = 1.0;            ///< m, planted soles spread needed to level
-  double level_max_tilt = 5.0 * 0.0174533;  ///< rad; larger tilts are left alone (warning)
+  double ground_max_height = 0.06;       ///< m
+  double level_min_extent = 1.0;         ///< m, planted soles spread needed to level
+  double level_max_tilt = radians(5.0);  ///< rad; larger tilts are left alone (warning)
   double step_tolerance = 1e-7;
 };
 

@@ -53,6 +53,10 @@ struct ObjectOptions {
   std::size_t max_sdf_voxels = 64'000'000;  ///< refuse larger grids (memory guard)
 };
 
+/// Throws ConfigError naming the first bad option: sdf_voxel_size > 0, sdf_padding >= 0,
+/// sign_rays odd and >= 1.
+void validate(const ObjectOptions& options);
+
 /// Mesh diagnostics (geometry::EdgeStats and MeshPredicates of the object's final mesh).
 struct MeshCheck {
   std::size_t input_border_edges = 0;  ///< before repair

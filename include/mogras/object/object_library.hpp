@@ -43,6 +43,10 @@ struct LibraryOptions {
   ObjectOptions object;
 };
 
+/// Throws ConfigError naming the first bad option: 0 <= min_size < max_size, unit_scale > 0,
+/// up_axis one of +z, -z, +y, -y, +x, -x, and validate(object).
+void validate(const LibraryOptions& options);
+
 /// The rotation taking `up_axis` to +Z (see rule 2). Throws ConfigError for other strings.
 Mat3d up_axis_rotation(const std::string& up_axis);
 

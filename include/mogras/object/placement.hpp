@@ -79,6 +79,12 @@ struct PlacementOptions {
   double occupancy_ignore = 0.05;  ///< m above the base plane (voxels of the support)
 };
 
+/// Throws ConfigError naming the first bad option: reach_radius, sample_spacing,
+/// footprint_spacing, ray_start_above, clutter_sample_spacing > 0; base_height, edge_margin,
+/// support_tolerance, support_band, enclosure_check, occupancy_ignore >= 0; max_samples,
+/// max_candidates >= 1; clutter_clearance finite.
+void validate(const PlacementOptions& options);
+
 /// Why candidates were rejected (counts).
 struct PlacementRejections {
   int off_surface = 0;     ///< a footprint ray missed the receptacle (edge, hole, margin)

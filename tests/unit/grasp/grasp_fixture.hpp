@@ -9,6 +9,7 @@
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/skin.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/geometry/distance_field.hpp"
 #include "mogras/geometry/mesh.hpp"
 #include "mogras/geometry/rotation.hpp"
@@ -82,7 +83,7 @@ inline geometry::TriMesh box_corners(const Vec3d& half) {
 inline body::FullPose standing_pose(double arm_drop = 1.2) {
   body::FullPose p;
   p.rotations.assign(body::kNumJoints, Vec3d::Zero());
-  p.rotations[body::kPelvis] = Vec3d(M_PI / 2, 0, 0);
+  p.rotations[body::kPelvis] = Vec3d(kPi / 2, 0, 0);
   p.rotations[body::kLeftShoulder] = Vec3d(0, 0, -arm_drop);
   p.rotations[body::kRightShoulder] = Vec3d(0, 0, arm_drop);
   p = body::clamp_to_limits(p);

@@ -10,6 +10,7 @@
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/skin.hpp"
 #include "mogras/body/vertex_groups.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/motion/alignment.hpp"
 #include "mogras/motion/free_space_map.hpp"
@@ -28,8 +29,6 @@ using scene::Scene;
 namespace nyu40 = scene::nyu40;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 const test_support::BuiltinBody& the_body() {
   return test_support::builtin_body();

@@ -6,7 +6,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <numbers>
 #include <sstream>
 
 #include "expect_error.hpp"
@@ -14,6 +13,7 @@
 #include "mogras/body/skeleton.hpp"
 #include "mogras/body/skin.hpp"
 #include "mogras/body/vertex_groups.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/geometry/rotation.hpp"
@@ -44,7 +44,7 @@ std::vector<body::FullPose> synthetic_poses(int frames, double fps) {
   Rng rng({11, 3});
   std::vector<body::FullPose> poses;
   for (int f = 0; f < frames; ++f) {
-    const double t = f / fps, w = 2 * std::numbers::pi * t;
+    const double t = f / fps, w = 2 * kPi * t;
     body::FullPose p;
     p.rotations.assign(body::kNumJoints, Vec3d::Zero());
     const Mat3d G = Eigen::AngleAxisd(0.3 + 0.2 * t, Vec3d::UnitZ()).toRotationMatrix() * y_to_z();

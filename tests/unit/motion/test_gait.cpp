@@ -10,6 +10,7 @@
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/skin.hpp"
 #include "mogras/body/vertex_groups.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/motion/gait.hpp"
 
@@ -19,8 +20,6 @@ using namespace mogras;
 using namespace mogras::motion;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 const test_support::BuiltinBody& fixture() {
   return test_support::builtin_body();
@@ -158,7 +157,7 @@ static void check_PlantedAnklesAreAtTheirFootprintsInTheForwardModel() {
     prev = J;
   }
   EXPECT_GT(planted, clip.num_frames());  // double support
-  std::printf("largest knee flexion of a planted leg: %.1f deg\n", max_knee * 180 / kPi);
+  std::printf("largest knee flexion of a planted leg: %.1f deg\n", degrees(max_knee));
   EXPECT_LT(max_knee, 0.9);
 }
 

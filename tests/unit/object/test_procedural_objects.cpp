@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/object/procedural_objects.hpp"
@@ -38,7 +39,7 @@ TEST(BuiltinShapes, KnownVolumesAndSizeParameters) {
   p.width = 0.06;
   const auto s = make_builtin_mesh("sphere", p);
   geometry::MeshPredicates ps(s);
-  EXPECT_NEAR(ps.volume(), 4.0 / 3.0 * M_PI * 0.03 * 0.03 * 0.03, 0.02 * 1.13e-4);
+  EXPECT_NEAR(ps.volume(), 4.0 / 3.0 * kPi * 0.03 * 0.03 * 0.03, 0.02 * 1.13e-4);
   EXPECT_NEAR(s.bounds().size().z(), 0.06, 0.001);
   p = {};
   p.width = 0.05;
@@ -46,7 +47,7 @@ TEST(BuiltinShapes, KnownVolumesAndSizeParameters) {
   const auto c = make_builtin_mesh("can", p);
   geometry::MeshPredicates pc(c);
   // Cylinder minus the rounded edges (3 mm): within 3 %.
-  const double cyl = M_PI * 0.025 * 0.025 * 0.1;
+  const double cyl = kPi * 0.025 * 0.025 * 0.1;
   EXPECT_NEAR(pc.volume(), cyl, 0.03 * cyl);
   EXPECT_NEAR(c.bounds().size().x(), 0.05, 0.001);
   EXPECT_NEAR(c.bounds().size().z(), 0.1, 0.001);
