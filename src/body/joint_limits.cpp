@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 
 namespace mogras::body {
@@ -49,13 +50,13 @@ constexpr Row kThumb[3] = {
 };
 
 std::array<JointLimit, kNumJoints> build() {
-  constexpr double d = M_PI / 180.0;
   constexpr double inf = std::numeric_limits<double>::infinity();
   std::array<JointLimit, kNumJoints> t;
   for (auto& l : t) l = {Vec3d::Constant(std::nan("")), Vec3d::Constant(std::nan(""))};
   t[kPelvis] = {Vec3d::Constant(-inf), Vec3d::Constant(inf)};
   const auto set = [&](int j, const double* lo, const double* hi) {
-    t[std::size_t(j)] = {Vec3d(lo[0], lo[1], lo[2]) * d, Vec3d(hi[0], hi[1], hi[2]) * d};
+    t[std::size_t(j)] = {Vec3d(radians(lo[0]), radians(lo[1]), radians(lo[2])),
+                         Vec3d(radians(hi[0]), radians(hi[1]), radians(hi[2]))};
   };
   for (const Row& r : kLeftAndCentre) set(r.joint, r.lo, r.hi);
   for (int f = 0; f < 5; ++f)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 
 namespace mogras::body {
@@ -52,7 +53,7 @@ constexpr double kMcp[4][2] = {
     {kMiddleMcp - 0.020, -0.085},
 };
 constexpr double kThumbCmc[3] = {0.120, -0.030, 0.100};  // x, y, z
-constexpr double kThumbAngle = 40.0 * M_PI / 180.0;      // from the arm axis towards +z
+constexpr double kThumbAngle = radians(40.0);            // from the arm axis towards +z
 
 void check_range(double v, double lo, double hi, const char* name) {
   MOGRAS_CHECK(std::isfinite(v) && v >= lo && v <= hi,

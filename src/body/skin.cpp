@@ -11,6 +11,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 
 namespace mogras::body {
@@ -820,7 +821,7 @@ SparseRowMatd joint_regressor(const geometry::TriMesh& mesh, std::span<const Vec
     for (int b = -1; b <= 1; ++b)
       for (int c = -1; c <= 1; ++c)
         if (a || b || c) dirs.push_back(Vec3d(a, b, c).normalized());
-  const double cos_cone = std::cos(30.0 * M_PI / 180.0);
+  const double cos_cone = std::cos(radians(30.0));
   const int J = int(joints.size());
   std::vector<std::vector<Eigen::Triplet<double>>> rows(static_cast<std::size_t>(J));
   std::vector<double> residual(static_cast<std::size_t>(J), 0.0);

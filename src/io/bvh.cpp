@@ -4,10 +4,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
-#include <numbers>
 #include <string>
 #include <system_error>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/io/mesh_io.hpp"
 #include "text_scan.hpp"
@@ -335,7 +335,8 @@ void append_number(std::string& out, double x) {
 }
 
 Mat3d axis_rotation(int axis, double degrees) {
-  const double a = degrees * (std::numbers::pi / 180.0);
+  // (pi / 180) as one factor, not radians(): keeps every BVH conversion bit for bit.
+  const double a = degrees * (kPi / 180.0);
   const double c = std::cos(a), s = std::sin(a);
   Mat3d R = Mat3d::Identity();
   const int i = (axis + 1) % 3, k = (axis + 2) % 3;
@@ -481,7 +482,7 @@ std::array<double, 3> bvh_euler_degrees(const Mat3d& R, const std::array<BvhChan
   } else {  // gimbal lock: only a +- c is defined; c = 0
     a = std::atan2(s * R(k, j), R(j, j));
   }
-  const double deg = 180.0 / std::numbers::pi;
+  const double deg = 180.0 / kPi;  // one factor, as above
   return {a * deg, b * deg, c * deg};
 }
 

@@ -108,7 +108,10 @@ void add_refine_floor_command(CLI::App& app, Context& ctx) {
       const auto cfg = o->config.empty()
                            ? config::parse_config("", "refine-floor", o->overrides)
                            : config::load_config_collective(ctx.comm, o->config, o->overrides);
+      // Invalid options stop the command (ConfigError, exit status 2) before any scene is read.
       const auto fopt = dataset::floor_options(cfg);
+      scene::validate(fopt);
+      scene::validate(dataset::scannet_options(cfg));
       ByteWriter mine;
       for (std::size_t i = static_cast<std::size_t>(ctx.comm.rank()); i < o->inputs.size();
            i += static_cast<std::size_t>(ctx.comm.size())) {

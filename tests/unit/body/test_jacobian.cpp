@@ -6,6 +6,7 @@
 #include "mogras/body/jacobian.hpp"
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/body/reposing.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/rotation.hpp"
 #include "synthetic_body.hpp"
@@ -223,7 +224,7 @@ TEST(Reposing, ModelWithoutShapeBlendShapes) {
   BodyPose pose;
   pose.global_orient = Vec3d(0.1, 2.0, -0.3);
   pose.transl = Vec3d(0.5, 0.0, 1.0);
-  const Mat3d R = geometry::rodrigues(Vec3d(0, M_PI / 2, 0));
+  const Mat3d R = geometry::rodrigues(Vec3d(0, kPi / 2, 0));
   const Vec3d t(0, 0, 2);
   const RowMatX3d want = (pose_vertices(m, pose) * R.transpose()).rowwise() + t.transpose();
   EXPECT_LT((pose_vertices(m, moved_rigidly(m, pose, R, t)) - want).cwiseAbs().maxCoeff(), 1e-12);
@@ -238,13 +239,13 @@ TEST(JointLimits, TableIsConsistentAndMirrored) {
     EXPECT_TRUE((t[j].lower.array() < t[j].upper.array()).all()) << joint_name(j);
     EXPECT_TRUE((t[j].lower.array() <= 0).all() && (t[j].upper.array() >= 0).all())
         << joint_name(j) << ": the rest pose must be inside the limits";
-    EXPECT_LT(t[j].upper.maxCoeff(), M_PI) << joint_name(j);
+    EXPECT_LT(t[j].upper.maxCoeff(), kPi) << joint_name(j);
     const auto& l = t[std::size_t(mirror_joint(j))];
     EXPECT_NEAR(t[j].lower.x(), l.lower.x(), 1e-15);
     EXPECT_NEAR(t[j].lower.y(), -l.upper.y(), 1e-15);
     EXPECT_NEAR(t[j].lower.z(), -l.upper.z(), 1e-15);
   }
-  const double d = M_PI / 180;
+  const double d = kPi / 180;
   // AAOS: knee flexion 135 (+X), elbow flexion 150 (left -Y, right +Y), hip flexion 120 (-X).
   EXPECT_NEAR(t[kLeftKnee].upper.x(), 135 * d, 1e-12);
   EXPECT_NEAR(t[kRightKnee].upper.x(), 135 * d, 1e-12);

@@ -8,6 +8,7 @@
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/posed_mesh.hpp"
 #include "mogras/body/rest_pose.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/rotation.hpp"
 #include "synthetic_body.hpp"
@@ -89,12 +90,12 @@ TEST(Lbs, TwoBoneChainByHand) {
   expect_rows(pose_all(m, chain_pose({0, 0, 0}, {0, 0, 0}, {0, 0, 0})),
               {{0, .5, 0}, {0, 1.5, 0}, {1, 1, 0}, {0, 2, 0}}, 1e-15);
   // Bone +90 deg about +Z (takes +Y to -X) about J1.
-  expect_rows(pose_all(m, chain_pose({0, 0, 0}, {0, 0, M_PI / 2}, {0, 0, 0})),
+  expect_rows(pose_all(m, chain_pose({0, 0, 0}, {0, 0, kPi / 2}, {0, 0, 0})),
               {{0, .5, 0}, {-.5, 1, 0}, {.5, 1.5, 0}, {-1, 1, 0}}, 1e-15);
   // Root +90 deg about +X (takes +Y to +Z) then the bone as above, plus transl.
   const Vec3d t(1, 2, 3);
   expect_rows(
-      pose_all(m, chain_pose({M_PI / 2, 0, 0}, {0, 0, M_PI / 2}, t)),
+      pose_all(m, chain_pose({kPi / 2, 0, 0}, {0, 0, kPi / 2}, t)),
       {Vec3d(0, 0, .5) + t, Vec3d(-.5, 0, 1) + t, Vec3d(.5, 0, 1.5) + t, Vec3d(-1, 0, 1) + t},
       1e-15);
 }
@@ -102,7 +103,7 @@ TEST(Lbs, TwoBoneChainByHand) {
 TEST(Lbs, GlobalOrientRotatesAboutThePelvisNotTheOrigin) {
   const Vec3d c(0.3, -0.2, 0.1);
   const BodyModel m = chain(c);
-  const FullPose p = chain_pose({M_PI / 2, 0, 0}, {0, 0, M_PI / 2}, {1, 2, 3});
+  const FullPose p = chain_pose({kPi / 2, 0, 0}, {0, 0, kPi / 2}, {1, 2, 3});
   const RowMatX3d v = pose_all(m, p);
   // Same answer as the chain at the origin, shifted by c: the rotation is about J0 = c.
   const std::vector<Vec3d> at_origin{{0, 0, .5}, {-.5, 0, 1}, {.5, 0, 1.5}, {-1, 0, 1}};
@@ -125,7 +126,7 @@ TEST(Lbs, PoseBlendShapesAndShapeBlendShapes) {
   m.shapedirs = RowMatXd::Zero(12, 1);
   for (int v = 0; v < 4; ++v) m.shapedirs(3 * v + 1, 0) = 0.1;
   finalize(m);
-  const FullPose p = chain_pose({0, 0, 0}, {0, 0, M_PI / 2}, {0, 0, 0});
+  const FullPose p = chain_pose({0, 0, 0}, {0, 0, kPi / 2}, {0, 0, 0});
   expect_rows(pose_all(m, p), {{0, .5, 0}, {-.5, 1, 0}, {.5, 1.5, 0}, {-1, 0, 0}}, 1e-15);
   const std::vector<double> beta{2.0};
   const RowMatX3d shifted = pose_all(m, p, beta);
@@ -275,7 +276,7 @@ TEST(Lbs, CanonicalPoseDirections) {
   EXPECT_GT(at(v, kRightWrist).y(), r0(kRightWrist).y() + 0.4);
   EXPECT_NEAR(at(v, kLeftWrist).x(), -at(v, kRightWrist).x(), 1e-12);
   // Arms down to the sides: -Z (left) / +Z (right) by 90 degrees.
-  v = posed({{kLeftShoulder, {0, 0, -M_PI / 2}}});
+  v = posed({{kLeftShoulder, {0, 0, -kPi / 2}}});
   EXPECT_NEAR(at(v, kLeftWrist).x(), r0(kLeftShoulder).x(), 1e-12);
   EXPECT_LT(at(v, kLeftWrist).y(), r0(kLeftShoulder).y() - 0.4);
   // Reach forward: -Y at the left shoulder, +Y at the right, move the wrists to +Z.
@@ -309,7 +310,7 @@ TEST(Lbs, CanonicalPoseDirections) {
   // Global orientation +90 deg about +Y turns the body to face +X.
   FullPose turn;
   turn.rotations.assign(kNumJoints, Vec3d::Zero());
-  turn.rotations[0] = {0, M_PI / 2, 0};
+  turn.rotations[0] = {0, kPi / 2, 0};
   v = pose_all(m, turn);
   EXPECT_GT(at(v, kJaw).x(), 0.01);
   EXPECT_LT(at(v, kLeftHip).z(), -0.05);  // the left side now at -Z
@@ -317,7 +318,7 @@ TEST(Lbs, CanonicalPoseDirections) {
 
 TEST(Lbs, PosedMeshCarriesTheFacesAndPosedVertices) {
   const BodyModel m = chain(Vec3d::Zero());
-  const RowMatX3d v = pose_all(m, chain_pose({0, 0, 0}, {0, 0, M_PI / 2}, {1, 0, 0}));
+  const RowMatX3d v = pose_all(m, chain_pose({0, 0, 0}, {0, 0, kPi / 2}, {1, 0, 0}));
   const geometry::TriMesh mesh = posed_mesh(m, v);
   EXPECT_EQ(mesh.faces, m.faces);
   ASSERT_EQ(mesh.num_vertices(), 4u);

@@ -11,6 +11,7 @@
 
 #include "mogras/body/rest_pose.hpp"
 #include "mogras/body/skin.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 
@@ -355,7 +356,7 @@ void model_BuiltinBody_ForwardModel() {
   EXPECT_NEAR(fat.vertices.col(1).minCoeff(), f.rest.floor_y, 1e-3);
   // Bending the left elbow moves the vertices skinned to it rigidly and leaves the right arm.
   BodyPose pose;
-  pose.body[kLeftElbow - 1] = Vec3d(0, -M_PI / 2, 0);
+  pose.body[kLeftElbow - 1] = Vec3d(0, -kPi / 2, 0);
   const RowMatX3d posed = pose_vertices(m, pose);
   const std::vector<Vec3d> pj = pose_joints(m, pose);
   int rigid = 0;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/geometry/rotation.hpp"
@@ -21,14 +22,14 @@ Mat3d angle_axis(const Vec3d& t) {
 
 TEST(Rotation, RodriguesMatchesAngleAxisAtAllScales) {
   Rng rng(3);
-  for (double angle : {0.0, 1e-12, 1e-7, 1e-3, 0.0099, 0.0101, 0.5, 2.0, 3.1, M_PI}) {
+  for (double angle : {0.0, 1e-12, 1e-7, 1e-3, 0.0099, 0.0101, 0.5, 2.0, 3.1, kPi}) {
     for (int i = 0; i < 5; ++i) {
       const Vec3d t = angle * random_unit(rng);
       EXPECT_LT((rodrigues(t) - angle_axis(t)).cwiseAbs().maxCoeff(), 1e-15) << angle;
     }
   }
   // Right-hand rule: +90 degrees about +Z takes +X to +Y.
-  EXPECT_LT((rodrigues(Vec3d(0, 0, M_PI / 2)) * Vec3d(1, 0, 0) - Vec3d(0, 1, 0)).norm(), 1e-15);
+  EXPECT_LT((rodrigues(Vec3d(0, 0, kPi / 2)) * Vec3d(1, 0, 0) - Vec3d(0, 1, 0)).norm(), 1e-15);
 }
 
 TEST(Rotation, DerivativeMatchesFiniteDifferences) {
@@ -53,7 +54,7 @@ TEST(Rotation, DerivativeMatchesFiniteDifferences) {
 
 TEST(Rotation, LogarithmRoundTripIncludingNearPi) {
   Rng rng(5);
-  for (double angle : {0.0, 1e-12, 1e-6, 0.0099, 0.3, 2.0, 2.5, M_PI - 1e-3, M_PI - 1e-8}) {
+  for (double angle : {0.0, 1e-12, 1e-6, 0.0099, 0.3, 2.0, 2.5, kPi - 1e-3, kPi - 1e-8}) {
     for (int i = 0; i < 10; ++i) {
       const Vec3d t = angle * random_unit(rng);
       const Vec3d back = axis_angle(rodrigues(t));
@@ -62,9 +63,9 @@ TEST(Rotation, LogarithmRoundTripIncludingNearPi) {
     }
   }
   // Exactly pi: either sign of the axis is the same rotation.
-  const Vec3d pi_x = axis_angle(rodrigues(Vec3d(M_PI, 0, 0)));
-  EXPECT_NEAR(pi_x.norm(), M_PI, 1e-12);
-  EXPECT_NEAR(std::abs(pi_x.x()), M_PI, 1e-12);
+  const Vec3d pi_x = axis_angle(rodrigues(Vec3d(kPi, 0, 0)));
+  EXPECT_NEAR(pi_x.norm(), kPi, 1e-12);
+  EXPECT_NEAR(std::abs(pi_x.x()), kPi, 1e-12);
   EXPECT_THROW(axis_angle(2.0 * Mat3d::Identity()), Error);
   EXPECT_THROW(axis_angle(-Mat3d::Identity()), Error);
   const Vec3d a(0.3, -0.2, 0.9), b(-1.1, 0.4, 0.2);

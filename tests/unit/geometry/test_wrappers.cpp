@@ -5,10 +5,10 @@
 
 #include <cmath>
 #include <map>
-#include <numbers>
 #include <utility>
 #include <vector>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
@@ -413,7 +413,7 @@ TEST(MeshPredicates, SphereAgreesWithRayCaster) {
   ASSERT_TRUE(mp.is_manifold());
   EXPECT_FALSE(mp.has_self_intersections());
   EXPECT_NEAR(mp.volume(), reference_volume(mesh), 1e-9);
-  EXPECT_NEAR(mp.volume(), 4.0 / 3.0 * std::numbers::pi * 0.8 * 0.8 * 0.8, 0.03);
+  EXPECT_NEAR(mp.volume(), 4.0 / 3.0 * kPi * 0.8 * 0.8 * 0.8, 0.03);
   Rng rng({11, 5});
   for (int i = 0; i < 1000; ++i) {
     const Vec3d p = Vec3d(1, 2, 3) + random_unit(rng) * rng.uniform(0.0, 2.0);

@@ -4,6 +4,8 @@
 #include <omp.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "mogras/core/error.hpp"
@@ -211,4 +213,28 @@ TEST(CollisionFields, ProceduralRoomInvariantsAndThreadIndependence) {
         }
         ASSERT_EQ(one.sdf.at(i, j, k) < 0, g.occupied(i, j, k));
       }
+}
+
+TEST(CollisionFields, ValidatorChecksTheOptionsOnly) {
+  CollisionOptions o;
+  EXPECT_NO_THROW(validate(o));
+  o.padding = 0;
+  EXPECT_NO_THROW(validate(o));
+  o.max_voxels = 1;  // depends on the scene: checked by build_collision_fields, not here
+  EXPECT_NO_THROW(validate(o));
+  o = {};
+  o.voxel_size = 0;
+  EXPECT_THROW(validate(o), ConfigError);
+  o = {};
+  o.voxel_size = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(validate(o), ConfigError);
+  o = {};
+  o.padding = -1e-9;
+  try {
+    validate(o);
+    ADD_FAILURE() << "negative padding accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("collision fields option padding = "), std::string::npos)
+        << e.what();
+  }
 }

@@ -10,11 +10,11 @@
 #include <functional>
 #include <limits>
 #include <map>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/scene/floor_refine.hpp"
@@ -395,7 +395,7 @@ TEST(FloorRefine, UnalignedScanOneMetreOffTenDegreesTiltedIsRecovered) {
     Scene s = build_scene(make_room_spec(po, 5, 2));
     const std::vector<Vec3d> truth = truth_positions(s);
     const double sigma = s.floor_truth->noise_sigma;
-    const double angle = 10.0 * std::numbers::pi / 180.0;
+    const double angle = radians(10.0);
     move_rigidly(s, angle, Vec3d(1, 2, 0), Vec3d(0.3, -0.2, 1.0));
     const FloorRefineResult r = (*fn)(s, FloorRefineOptions{});
     ASSERT_TRUE(r.applied) << r.skip_reason;
@@ -411,7 +411,7 @@ TEST(FloorRefine, UnalignedScanOneMetreOffTenDegreesTiltedIsRecovered) {
   }
   // Without the coarse step most 10 degree windows exceed max_tilt and are interpolated.
   Scene s = build_scene(make_room_spec(po, 5, 2));
-  move_rigidly(s, 10.0 * std::numbers::pi / 180.0, Vec3d(1, 2, 0), Vec3d(0, 0, 1.0));
+  move_rigidly(s, radians(10.0), Vec3d(1, 2, 0), Vec3d(0, 0, 1.0));
   FloorRefineOptions o;
   o.coarse_alignment = false;
   const FloorRefineResult r = refine_floor(s, o);
@@ -428,12 +428,12 @@ TEST(FloorRefine, RigidlyMisalignedFlatRoomIsMovedRigidly) {
     Rng noise({17, 1});
     if (sigma > 0)
       for (auto& v : s.mesh.vertices) v.z() += float(sigma * noise.normal());
-    move_rigidly(s, 10.0 * std::numbers::pi / 180.0, Vec3d(2, -1, 0), Vec3d(0.4, 0.1, 1.0));
+    move_rigidly(s, radians(10.0), Vec3d(2, -1, 0), Vec3d(0.4, 0.1, 1.0));
     const std::vector<Vec3d> before = positions(s);
     const FloorRefineResult r = refine_floor(s, FloorRefineOptions{});
     ASSERT_TRUE(r.applied) << r.skip_reason;
     EXPECT_TRUE(r.coarse_applied);
-    EXPECT_NEAR(r.coarse_tilt, 10.0 * std::numbers::pi / 180.0, sigma > 0 ? 1e-3 : 1e-6);
+    EXPECT_NEAR(r.coarse_tilt, radians(10.0), sigma > 0 ? 1e-3 : 1e-6);
     if (sigma == 0) {
       EXPECT_LT(max_abs_floor_z(s), 1e-5);
       EXPECT_LT(distortion(s, before), 2e-6);
@@ -492,7 +492,7 @@ TEST(FloorRefine, OutliersLabelledFloorDoNotTiltTheirWindows) {
 // from their neighbours and the hidden true floor still ends near z = 0.
 TEST(FloorRefine, FloorWithAHoleIsInterpolated) {
   const HeightFn warp = [](double x, double y) {
-    return 0.03 + 0.01 * x + 0.01 * std::sin(2 * std::numbers::pi * (x + 0.5 * y) / 5.0);
+    return 0.03 + 0.01 * x + 0.01 * std::sin(2 * kPi * (x + 0.5 * y) / 5.0);
   };
   for (auto* fn : {&refine_floor, &refine_floor_ref}) {
     Scene s = synthetic(5, 4, 0.05, warp, false);

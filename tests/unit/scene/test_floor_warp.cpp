@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/scene/floor_warp.hpp"
@@ -36,7 +36,7 @@ TEST(FloorWarp, HeightKnownValues) {
   w.slope_x = 0.01;
   w.slope_y = -0.02;
   EXPECT_NEAR(w.height(2.0, 1.0), 0.1 + 0.02 - 0.02, 1e-15);
-  w.waves.push_back({0.02, std::numbers::pi, 0.0, 0.0});
+  w.waves.push_back({0.02, mogras::kPi, 0.0, 0.0});
   EXPECT_NEAR(w.height(0.5, 1.0), 0.1 + 0.005 - 0.02 + 0.02, 1e-15);
   FloorWarp s;  // sharp step at x = 2, then a ramp over [2, 3] along y
   s.steps.push_back({1, 0, 2, 0.03, 0});

@@ -4,9 +4,10 @@
 #include <cmath>
 #include <cstring>
 #include <map>
-#include <numbers>
 #include <set>
+#include <string>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/scene/procedural.hpp"
 
@@ -78,7 +79,7 @@ TEST(Procedural, EstimatedVertexCountIsExactAndTypical) {
 TEST(Procedural, RoomsAndWarpsInTheirRanges) {
   const ProceduralOptions opt;
   int with_step = 0, with_ceiling = 0, with_door = 0;
-  const double max_slope = std::tan(opt.max_tilt_deg * std::numbers::pi / 180.0);
+  const double max_slope = std::tan(radians(opt.max_tilt_deg));
   const int n = 200;
   for (int i = 0; i < n; ++i) {
     const RoomSpec r = make_room_spec(opt, 99, i);
@@ -95,7 +96,7 @@ TEST(Procedural, RoomsAndWarpsInTheirRanges) {
     for (const auto& wave : w.waves) {
       EXPECT_GE(wave.amplitude, opt.wave_amplitude.lo);
       EXPECT_LE(wave.amplitude, opt.wave_amplitude.hi);
-      const double length = 2 * std::numbers::pi / std::hypot(wave.kx, wave.ky);
+      const double length = 2 * kPi / std::hypot(wave.kx, wave.ky);
       EXPECT_GE(length, opt.wave_length.lo - 1e-12);
       EXPECT_LE(length, opt.wave_length.hi + 1e-12);
     }
@@ -311,7 +312,7 @@ TEST(Procedural, PrimitivesTessellateAsSpecified) {
   Primitive box;
   box.kind = Primitive::Kind::box;
   box.base = {1.0, 1.5, 0.0};
-  box.yaw = std::numbers::pi / 2;
+  box.yaw = kPi / 2;
   box.size = {0.4, 0.2, 0.1};
   box.label = nyu40::box;
   box.instance = 0;
@@ -383,4 +384,48 @@ TEST(Procedural, RejectsBadOptions) {
   o.max_furniture = 2;
   o.min_furniture = 3;
   EXPECT_THROW(make_room_spec(o, 1, 0), ConfigError);
+}
+
+// The public validator: each bound accepted on its inside, rejected just outside, naming the
+// option.
+TEST(Procedural, ValidatorBoundsAreExact) {
+  const auto rejects = [](auto edit, const std::string& key) {
+    ProceduralOptions o;
+    edit(o);
+    try {
+      validate(o);
+      ADD_FAILURE() << key << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("procedural scenes option " + key + " = "),
+                std::string::npos)
+          << e.what();
+    }
+  };
+  const auto accepts = [](auto edit) {
+    ProceduralOptions o;
+    edit(o);
+    EXPECT_NO_THROW(validate(o));
+  };
+  accepts([](ProceduralOptions&) {});
+  accepts([](ProceduralOptions& o) { o.room_x = {2.5, 2.5}; });
+  rejects([](ProceduralOptions& o) { o.room_x = {std::nextafter(2.5, 0.0), 4.0}; }, "room_x");
+  rejects([](ProceduralOptions& o) { o.room_y = {4.0, 3.0}; }, "room_y");
+  rejects([](ProceduralOptions& o) { o.room_height = {2.1, 3.0}; }, "room_height");
+  accepts([](ProceduralOptions& o) { o.floor_spacing = 0.005; });
+  accepts([](ProceduralOptions& o) { o.floor_spacing = 1.0; });
+  rejects([](ProceduralOptions& o) { o.floor_spacing = 1.01; }, "floor_spacing");
+  rejects([](ProceduralOptions& o) { o.wall_spacing = 0.004; }, "wall_spacing");
+  accepts([](ProceduralOptions& o) { o.max_tilt_deg = std::nextafter(45.0, 0.0); });
+  rejects([](ProceduralOptions& o) { o.max_tilt_deg = 45.0; }, "max_tilt_deg");
+  accepts([](ProceduralOptions& o) { o.max_coverage = 1.0; });
+  rejects([](ProceduralOptions& o) { o.max_coverage = 0.0; }, "max_coverage");
+  rejects([](ProceduralOptions& o) { o.max_furniture = o.min_furniture - 1; }, "max_furniture");
+  rejects([](ProceduralOptions& o) { o.min_waves = -1; }, "min_waves");
+  rejects([](ProceduralOptions& o) { o.max_windows = -1; }, "max_windows");
+  rejects([](ProceduralOptions& o) { o.wave_length = {0.05, 1.0}; }, "wave_length");
+  rejects([](ProceduralOptions& o) { o.noise_sigma = {-0.001, 0.0}; }, "noise_sigma");
+  rejects([](ProceduralOptions& o) { o.clearance = -0.1; }, "clearance");
+  accepts([](ProceduralOptions& o) { o.step_probability = 1.0; });
+  rejects([](ProceduralOptions& o) { o.step_probability = 1.5; }, "step_probability");
+  rejects([](ProceduralOptions& o) { o.door_probability = -0.1; }, "door_probability");
 }

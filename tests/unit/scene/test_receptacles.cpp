@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/scene/receptacles.hpp"
 
@@ -289,4 +291,32 @@ TEST(Receptacles, RejectsBadInputAndOptions) {
   EXPECT_THROW(extract_receptacles(good, o), ConfigError);
   // An empty scene has no receptacles.
   EXPECT_TRUE(extract_receptacles(Scene{}, {}).empty());
+}
+
+TEST(Receptacles, ValidatorBoundsAreExact) {
+  ReceptacleOptions o;
+  EXPECT_NO_THROW(validate(o));
+  o.max_tilt = 0;
+  EXPECT_NO_THROW(validate(o));
+  o.max_tilt = std::nextafter(kPi / 2, 0.0);
+  EXPECT_NO_THROW(validate(o));
+  o.max_tilt = kPi / 2;
+  EXPECT_THROW(validate(o), ConfigError);
+  o = {};
+  o.min_height = o.max_height;
+  EXPECT_NO_THROW(validate(o));
+  o.min_height = std::nextafter(o.max_height, 10.0);
+  try {
+    validate(o);
+    ADD_FAILURE() << "min_height > max_height accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("receptacles option min_height = "), std::string::npos)
+        << e.what();
+  }
+  o = {};
+  o.height_tolerance = -0.01;
+  EXPECT_THROW(validate(o), ConfigError);
+  o = {};
+  o.min_area = 0;
+  EXPECT_NO_THROW(validate(o));
 }

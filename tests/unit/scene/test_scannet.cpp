@@ -2,10 +2,10 @@
 
 #include <cmath>
 #include <fstream>
-#include <numbers>
 #include <string>
 
 #include "expect_error.hpp"
+#include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/io/ply.hpp"
 #include "mogras/scene/procedural.hpp"
@@ -324,8 +324,7 @@ TEST(ScanNet, AxisAlignmentApplied) {
   const Scene s = build_scene(make_room_spec(opt, 8, 1));
   write_scannet_scene(s, root);
   Mat4d M = Mat4d::Identity();
-  M.topLeftCorner<3, 3>() =
-      Eigen::AngleAxisd(std::numbers::pi / 2, Vec3d::UnitZ()).toRotationMatrix();
+  M.topLeftCorner<3, 3>() = Eigen::AngleAxisd(kPi / 2, Vec3d::UnitZ()).toRotationMatrix();
   M.topRightCorner<3, 1>() = Vec3d(1.5, -2.0, 0.25);
   std::string line = "axisAlignment =";
   for (int r = 0; r < 4; ++r)
@@ -412,4 +411,22 @@ TEST(ScanNet, TsvLabelMapConvertsScanNetIds) {
   write_file(tsv, "id\traw_category\tnyu40id\n1\twall\n");
   expect_input_error([&] { read_scannet_label_map(tsv); }, tsv, "columns");
   expect_input_error([&] { read_scannet_scene(root / s.id, o); }, tsv, "columns");
+}
+
+TEST(ScanNet, ValidatorChecksTheLabelConvention) {
+  ScanNetOptions o;
+  EXPECT_NO_THROW(validate(o));
+  o.label_convention = "tsv:labels.tsv";  // the file is read by the reader, not checked here
+  EXPECT_NO_THROW(validate(o));
+  for (const char* bad : {"tsv:", "nyu", "NYU40", "", "labels.tsv"}) {
+    o.label_convention = bad;
+    try {
+      validate(o);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("ScanNet scenes option label_convention = "),
+                std::string::npos)
+          << e.what();
+    }
+  }
 }
