@@ -7,3 +7,8 @@ add_test(NAME checks.layering_selftest
          COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/test_check_layering.py ${_graph}
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(checks.layering checks.layering_selftest PROPERTIES LABELS unit TIMEOUT 120)
+# The output file against docs/output-format.md: the check itself runs on the demo's output in
+# e2e.demo_np1_vs_np2 (tests/regression/run_demo.sh); this is its self-test.
+add_test(NAME checks.output_doc_selftest
+         COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/test_check_output_doc.py)
+set_tests_properties(checks.output_doc_selftest PROPERTIES LABELS unit TIMEOUT 120)

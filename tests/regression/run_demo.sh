@@ -23,6 +23,17 @@ OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" run "$src/input/demo.toml" "
 OMP_NUM_THREADS=1 $mpiexec -n 2 $preflags "$mogras" run "$src/input/demo.toml" "${small[@]}" \
   --set run.output="$work/np2.h5" | tee np2.log
 $py "$src/tests/regression/check_output.py" np1.h5 np2.h5 --expect-skipped 0 --expect-approaches
+# Every dataset and attribute is documented in docs/output-format.md and every documented one
+# exists; the same file against the documentation without the /grasps/success row must fail.
+doc="$src/docs/output-format.md"
+$py "$src/tests/checks/check_output_doc.py" np1.h5 "$doc"
+grep -v '^| `success` |' "$doc" > doc_minus_one.md
+[ "$(wc -l < doc_minus_one.md)" -eq $(($(wc -l < "$doc") - 1)) ] || { echo "FAIL: no success row"; exit 1; }
+if $py "$src/tests/checks/check_output_doc.py" np1.h5 doc_minus_one.md > doc_minus_one.log; then
+  echo "FAIL: an undocumented dataset passed the output documentation check"; exit 1
+fi
+grep -q "dataset /grasps/success is in np1.h5 but not documented" doc_minus_one.log ||
+  { echo "FAIL: output documentation check"; cat doc_minus_one.log; exit 1; }
 # The run summary counts what the file holds.
 $py - <<'PY'
 import h5py, re, sys
