@@ -8,6 +8,7 @@
 // velocity W_parent(k) J_l(theta_k) e_i. Vertex Jacobians include the pose blend shapes
 // (posedirs) when the model has them. Derivatives with respect to transl are the identity
 // for every point and are not stored.
+// See docs/body.md, "Jacobians".
 #include <cstdint>
 #include <span>
 #include <vector>

@@ -1,18 +1,7 @@
 #pragma once
 // The SMPL-X forward model (linear blend skinning) over a body model in SMPL-X's .npz key
-// layout. Both the built-in body and real SMPL-X files go through these functions.
-//
-//   v_shaped = v_template + shapedirs * [betas, expression]
-//   J        = J_regressor * v_shaped                        (rest joints)
-//   R_k      = Rodrigues(theta_k)                            (local, in the parent frame)
-//   feature  = (R_1 - I, ..., R_{J-1} - I) row-major          (9 (J - 1) values)
-//   v_posed  = v_shaped + posedirs * feature
-//   G_k      = G_parent(k) * [R_k | J_k - J_parent(k)]       (G_0 = [R_0 | J_0])
-//   A_k      = G_k with the rest correction: [W_k | p_k - W_k J_k]
-//   v        = sum_k weights[v, k] A_k v_posed + transl;  joints p_k + transl
-//
-// Rodrigues is evaluated exactly (SMPL-X's reference code adds 1e-8 to the angle; the two
-// differ by less than ~1e-8 in the rotation).
+// layout. Both the built-in body and real SMPL-X files go through these functions; the model
+// equations are stated at forward_kinematics. See docs/body.md, "Forward model".
 #include <Eigen/SparseCore>
 #include <cstdint>
 #include <span>
@@ -131,6 +120,18 @@ struct Kinematics {
   std::vector<double> pose_feature;  ///< (R_k - I) row-major for k >= 1
   Vec3d transl = Vec3d::Zero();
 };
+/// The forward model:
+///   v_shaped = v_template + shapedirs * [betas, expression]
+///   J        = J_regressor * v_shaped                        (rest joints)
+///   R_k      = Rodrigues(theta_k)                            (local, in the parent frame)
+///   feature  = (R_1 - I, ..., R_{J-1} - I) row-major          (9 (J - 1) values)
+///   v_posed  = v_shaped + posedirs * feature
+///   G_k      = G_parent(k) * [R_k | J_k - J_parent(k)]       (G_0 = [R_0 | J_0])
+///   A_k      = G_k with the rest correction: [W_k | p_k - W_k J_k]
+///   v        = sum_k weights[v, k] A_k v_posed + transl;  joints p_k + transl
+///
+/// Rodrigues is evaluated exactly (SMPL-X's reference code adds 1e-8 to the angle; the two
+/// differ by less than ~1e-8 in the rotation).
 void forward_kinematics(const BodyModel& model, const ShapedBody& shaped, const FullPose& pose,
                         Kinematics& out);
 

@@ -9,6 +9,7 @@
 // The split of shapedirs into shape and expression coefficients follows SMPL-X: with more
 // than 300 columns (v1.1: 300 + 100) the first 300 are shape; with exactly 20 (v1.0) the first
 // 10; otherwise every column is shape.
+// See docs/body.md, "SMPL-X model files".
 #include <filesystem>
 
 #include "mogras/body/lbs.hpp"

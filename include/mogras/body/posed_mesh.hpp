@@ -1,5 +1,6 @@
 #pragma once
 // A posed body as a triangle mesh (the model's faces), ready for io::write_mesh.
+// See docs/body.md, "Forward model".
 #include "mogras/body/lbs.hpp"
 #include "mogras/geometry/mesh.hpp"
 

@@ -1,6 +1,7 @@
 #pragma once
-// Rigid re-posing (FORMATS.md): global_orient rotates the body about the rest pelvis joint
-// j0, not about the origin, so moving a posed body by a rigid motion x -> R x + t changes
+// Rigid re-posing (docs/body.md, "Rigid re-posing"): global_orient rotates the body about the rest
+// pelvis joint j0, not about the origin, so moving a posed body by a rigid motion x -> R x + t
+// changes
 //   transl'        = R (transl + j0) - j0 + t
 //   global_orient' = axis_angle(R * Rodrigues(global_orient))
 // and leaves every other parameter unchanged. j0 is the shaped rest pelvis (it depends on

@@ -3,6 +3,7 @@
 // the full pose vector: global_orient, 21 body joints, jaw, left eye, right eye, 15 left-hand
 // joints, 15 right-hand joints). Parents are those of SMPL-X's kintree_table; every parent
 // index is smaller than its child's, so a forward pass in index order is a valid traversal.
+// See docs/body.md, "Skeleton".
 #include <array>
 #include <optional>
 #include <string_view>

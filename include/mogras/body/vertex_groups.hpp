@@ -1,24 +1,8 @@
 #pragma once
-// Vertex groups of a body model, derived from its skinning weights and rest geometry, so they
-// exist for the built-in body and for real SMPL-X files alike. Rules, at the rest pose in
-// SMPL-X's canonical frame (+Y up, facing +Z, T-pose with the palms down), with d(v) the
-// joint of largest weight of vertex v and n(v) its area-weighted normal:
-// - hand[s]: d(v) is the wrist or a finger joint of side s.
-// - palm[s]: d(v) is the wrist of s, v lies beyond the wrist along the arm (|x| > |x_wrist|)
-//   and n(v) . (-Y) >= palm_cos (the palm faces down at rest).
-// - fingertips[s][f]: d(v) is the distal joint (finger3) of finger f and v lies in the outer
-//   `tip_fraction` of those vertices' extent along the distal segment direction.
-// - fingertip_contact[s][f]: the fingertip vertex whose normal points most toward the palm
-//   side (-Y for the four fingers; for the thumb, toward the index finger's base joint).
-// - soles[s]: d(v) is the ankle or foot of s, n(v) . (-Y) >= sole_cos and v within
-//   `sole_height` of the lowest such vertex.
-// - feet_lower_legs[s]: d(v) is the knee, ankle or foot of s (SMPL-X weights the shin to the
-//   knee joint).
-// - head: d(v) is the head, jaw or an eye. The gaze ray starts midway between the eye joints
-//   and points along the head joint's +Z (forward at rest).
-// - collision: `collision_vertices` vertices spread over the body by farthest-point sampling
-//   (deterministic: starts from the vertex of largest y), for collision residuals.
-// Every list is sorted and duplicate-free.
+// Vertex groups of a body model (hands, palms, fingertips, soles, feet and lower legs, head
+// with a gaze ray, a spread-out collision subset), derived from its skinning weights and rest
+// geometry, so they exist for the built-in body and for real SMPL-X files alike. The rules
+// are listed at VertexGroups. See docs/body.md, "Vertex groups".
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -37,6 +21,24 @@ struct VertexGroupOptions {
 
 using VertexList = std::vector<std::uint32_t>;
 
+/// Rules, at the rest pose in SMPL-X's canonical frame (+Y up, facing +Z, T-pose with the palms
+/// down), with d(v) the joint of largest weight of vertex v and n(v) its area-weighted normal:
+/// - hand[s]: d(v) is the wrist or a finger joint of side s.
+/// - palm[s]: d(v) is the wrist of s, v lies beyond the wrist along the arm (|x| > |x_wrist|)
+///   and n(v) . (-Y) >= palm_cos (the palm faces down at rest).
+/// - fingertips[s][f]: d(v) is the distal joint (finger3) of finger f and v lies in the outer
+///   `tip_fraction` of those vertices' extent along the distal segment direction.
+/// - fingertip_contact[s][f]: the fingertip vertex whose normal points most toward the palm
+///   side (-Y for the four fingers; for the thumb, toward the index finger's base joint).
+/// - soles[s]: d(v) is the ankle or foot of s, n(v) . (-Y) >= sole_cos and v within
+///   `sole_height` of the lowest such vertex.
+/// - feet_lower_legs[s]: d(v) is the knee, ankle or foot of s (SMPL-X weights the shin to the
+///   knee joint).
+/// - head: d(v) is the head, jaw or an eye. The gaze ray starts midway between the eye joints
+///   and points along the head joint's +Z (forward at rest).
+/// - collision: `collision_vertices` vertices spread over the body by farthest-point sampling
+///   (deterministic: starts from the vertex of largest y), for collision residuals.
+/// Every list is sorted and duplicate-free.
 struct VertexGroups {
   std::array<VertexList, 2> hand, palm, soles, feet_lower_legs;  ///< [Side]
   std::array<std::array<VertexList, 5>, 2> fingertips;           ///< [Side][Finger]

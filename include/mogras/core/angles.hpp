@@ -2,6 +2,7 @@
 // Angles: pi, degree/radian conversion and wrapping, spelled once for the whole code base.
 // Angles are radians everywhere in the library; degrees appear only at the edges (BVH
 // channels, option structs that say so in their member names, printed tables).
+// See docs/architecture.md, "Modules".
 #include <cmath>
 #include <numbers>
 

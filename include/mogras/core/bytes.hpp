@@ -1,6 +1,7 @@
 #pragma once
 // Little serialisation helpers for moving records between ranks (and, later, checkpoints).
 // The format is the host's native layout: only for exchange between processes of one run.
+// See docs/architecture.md, "Modules".
 #include <cstdint>
 #include <cstring>
 #include <span>

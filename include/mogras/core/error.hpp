@@ -2,6 +2,7 @@
 // Exception types and checks. MOGRAS_CHECK is always on (input validation, invariants whose
 // failure depends on data); MOGRAS_ASSERT is for programming errors and compiled out in
 // release builds (NDEBUG).
+// See docs/architecture.md, "Errors".
 #include <sstream>
 #include <stdexcept>
 #include <string>

@@ -2,6 +2,7 @@
 // Rank-aware logging. Info and debug messages are printed by rank 0 only (progress, summaries);
 // warnings and errors are printed by whichever rank raises them, tagged with the rank and the
 // scene being processed (set per thread with log::SceneScope). Thread-safe.
+// See docs/architecture.md, "Modules".
 #include <sstream>
 #include <string>
 #include <string_view>

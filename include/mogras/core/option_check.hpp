@@ -4,6 +4,7 @@
 // (dataset/stage_options), so a configuration the schema admits but a stage refuses stops the
 // run with a ConfigError (exit status 2) before any work. Messages read
 //   "<stage> option <key> = <value>: expected <what>".
+// See docs/architecture.md, "Errors".
 #include <cmath>
 #include <string>
 #include <string_view>

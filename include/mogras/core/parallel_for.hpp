@@ -6,6 +6,7 @@
 /// one in item order is rethrown, so which error surfaces does not depend on the thread
 /// count or the schedule. Include from a target compiled with OpenMP (without it the loop
 /// runs serially).
+// See docs/architecture.md, "Determinism".
 #include <exception>
 #include <vector>
 #ifdef _OPENMP

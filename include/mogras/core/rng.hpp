@@ -3,6 +3,7 @@
 // id, candidate index - never by rank or thread, so results do not depend on how work is
 // distributed. Distributions are implemented here (not <random>'s), so numbers are identical
 // across standard libraries.
+// See docs/architecture.md, "Determinism".
 #include <cstdint>
 #include <initializer_list>
 #include <string_view>

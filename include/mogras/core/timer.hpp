@@ -1,5 +1,6 @@
 #pragma once
 // Wall-clock stopwatch.
+// See docs/architecture.md, "Modules".
 #include <chrono>
 
 namespace mogras {

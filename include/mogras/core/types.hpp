@@ -1,5 +1,6 @@
 #pragma once
 // Eigen aliases used across mogras. Units: metres, radians, seconds; +Z up; right-handed.
+// See docs/architecture.md, "Modules".
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>

@@ -1,4 +1,5 @@
 #pragma once
+// The mogras version and build information. See docs/development.md, "Build".
 #include <string>
 
 namespace mogras {

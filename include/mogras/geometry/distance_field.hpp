@@ -1,24 +1,8 @@
 #pragma once
 // Signed distance field sampled at voxel centres, with trilinear interpolation and the exact
-// gradient of the interpolant.
-//
-// Values (metres), from an occupancy grid with voxel size h, by the exact EDT between voxel
-// centres (distance_transform.hpp), with a half-voxel shift:
-//   free voxel:     +h * (d_occ  - 1/2), d_occ  = distance (voxels) to the nearest occupied centre
-//   occupied voxel: -h * (d_free - 1/2), d_free = distance (voxels) to the nearest free centre
-// so a free and an occupied voxel that share a face get +h/2 and -h/2, and the interpolated
-// zero level set passes through their shared face: it approximates the boundary of the union
-// of occupied voxel boxes (error below one voxel). Space outside the grid is not a site. With
-// no occupied voxel every value is +h * |dims| (farther than anything in the grid); with no
-// free voxel every value is -h * |dims|.
-//
-// Sampling: p maps to continuous centre coordinates u = (p - origin) / h - 1/2 (voxel
-// (i, j, k)'s centre at u = (i, j, k)) and the value is the trilinear interpolant of the 8
-// surrounding centres. Outside the box spanned by the centres, p is clamped to it, c = clamp(p),
-// and value(p) = value(c) + |p - c| (the field keeps growing like a distance away from the
-// grid); its gradient there is the interpolant's gradient along the unclamped axes plus
-// (p - c) / |p - c|. The gradient is that of the interpolant (piecewise, discontinuous across
-// cell faces, where the right-hand cell is used).
+// gradient of the interpolant; built from an occupancy grid by the exact EDT
+// (distance_transform.hpp). The value and sampling conventions are stated at DistanceField.
+// See docs/scenes.md, "Collision fields".
 #include <array>
 #include <cstddef>
 #include <span>
@@ -30,6 +14,23 @@
 
 namespace mogras::geometry {
 
+/// Values (metres), from an occupancy grid with voxel size h, by the exact EDT between voxel
+/// centres (distance_transform.hpp), with a half-voxel shift:
+///   free voxel:     +h * (d_occ  - 1/2), d_occ  = distance (voxels) to the nearest occupied centre
+///   occupied voxel: -h * (d_free - 1/2), d_free = distance (voxels) to the nearest free centre
+/// so a free and an occupied voxel that share a face get +h/2 and -h/2, and the interpolated
+/// zero level set passes through their shared face: it approximates the boundary of the union
+/// of occupied voxel boxes (error below one voxel). Space outside the grid is not a site. With
+/// no occupied voxel every value is +h * |dims| (farther than anything in the grid); with no
+/// free voxel every value is -h * |dims|.
+///
+/// Sampling: p maps to continuous centre coordinates u = (p - origin) / h - 1/2 (voxel
+/// (i, j, k)'s centre at u = (i, j, k)) and the value is the trilinear interpolant of the 8
+/// surrounding centres. Outside the box spanned by the centres, p is clamped to it, c = clamp(p),
+/// and value(p) = value(c) + |p - c| (the field keeps growing like a distance away from the
+/// grid); its gradient there is the interpolant's gradient along the unclamped axes plus
+/// (p - c) / |p - c|. The gradient is that of the interpolant (piecewise, discontinuous across
+/// cell faces, where the right-hand cell is used).
 class DistanceField {
  public:
   DistanceField() = default;
@@ -71,7 +72,7 @@ class DistanceField {
   LargeVector<float> values_;
 };
 
-/// The signed distance field of an occupancy grid (convention above). OpenMP inside.
+/// The signed distance field of an occupancy grid (convention at DistanceField). OpenMP inside.
 DistanceField signed_distance_field(const VoxelGrid& occupancy);
 
 /// Reference: the same field from squared_distance_transform_ref (small grids, tests).

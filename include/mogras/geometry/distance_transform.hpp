@@ -4,6 +4,7 @@
 // D(p) = min_q ((p - q)^2 + f(q)) by the lower envelope of parabolas, applied separably along
 // x, then y, then z. Distances are between voxel centres, squared, in voxel units, as exact
 // integers.
+// See docs/scenes.md, "Collision fields".
 #include <array>
 #include <cstdint>
 #include <limits>

@@ -4,6 +4,7 @@
 // page faults otherwise dominate building a 24-million-voxel field: on the development VM,
 // touching 96 MiB takes about 250 ms with 4 KiB pages and 10-30 ms with huge pages.
 // Smaller blocks use operator new. A no-op advice where THP is disabled.
+// See docs/architecture.md, "Modules".
 #include <cstddef>
 #include <new>
 #include <vector>

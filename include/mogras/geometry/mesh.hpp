@@ -1,5 +1,6 @@
 #pragma once
 // Triangle mesh: the common currency of the mesh readers, scenes, objects and the body.
+// See docs/architecture.md, "Modules".
 #include <string>
 #include <vector>
 

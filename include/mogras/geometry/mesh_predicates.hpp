@@ -1,16 +1,8 @@
 #pragma once
 // Topology and exact-predicate queries on a triangle mesh (CGAL inside; no CGAL types here).
-//
-// Definitions used throughout:
-// - edge: an unordered pair of vertex indices used by at least one face.
-// - closed: no edge is used by only one face (no border). Meshes with edges shared by three or
-//   more faces can be closed without being manifold.
-// - manifold: every edge is used by exactly two faces that traverse it in opposite directions
-//   (consistent orientation), no face repeats a vertex, and the faces around every vertex form
-//   a single fan. A manifold mesh here is therefore also closed: a watertight, oriented surface.
-// - polygon mesh: CGAL's notion (is_polygon_soup_a_polygon_mesh): like manifold but borders are
-//   allowed. Self-intersection tests need it.
-// All queries are const and thread-safe once constructed.
+// The definitions (edge, closed, manifold, polygon mesh) are stated at MeshPredicates. All
+// queries are const and thread-safe once constructed.
+// See docs/architecture.md, "Modules".
 #include <memory>
 #include <string>
 
@@ -30,6 +22,16 @@ struct EdgeStats {
 };
 EdgeStats edge_stats(const TriMesh& mesh);
 
+/// Definitions used throughout:
+/// - edge: an unordered pair of vertex indices used by at least one face.
+/// - closed: no edge is used by only one face (no border). Meshes with edges shared by three or
+///   more faces can be closed without being manifold.
+/// - manifold: every edge is used by exactly two faces that traverse it in opposite directions
+///   (consistent orientation), no face repeats a vertex, and the faces around every vertex form
+///   a single fan. A manifold mesh here is therefore also closed: a watertight, oriented surface.
+/// - polygon mesh: CGAL's notion (is_polygon_soup_a_polygon_mesh): like manifold but borders are
+///   allowed. Self-intersection tests need it.
+/// All queries are const and thread-safe once constructed.
 class MeshPredicates {
  public:
   /// Validates the mesh (throws naming `context`) and builds the CGAL structures: an AABB

@@ -4,6 +4,7 @@
 // triangle-box overlap test: 3 box normals, the triangle normal, 9 edge x box-axis cross
 // products). Touching counts as overlap. Vertices are mapped to voxel units, (v - origin) / h,
 // in double, and voxel (i, j, k) is the box [i, i+1] x [j, j+1] x [k, k+1] there.
+// See docs/scenes.md, "Collision fields".
 #include <cstddef>
 #include <span>
 

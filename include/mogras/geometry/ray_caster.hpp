@@ -5,6 +5,7 @@
 // it) and then answers queries. Every query is const and thread-safe: call it from any number
 // of OpenMP threads at once. Embree errors become mogras::Error carrying the Embree error code
 // name and message.
+// See docs/architecture.md, "Modules".
 #include <cstdint>
 #include <limits>
 #include <memory>

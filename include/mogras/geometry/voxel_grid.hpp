@@ -4,12 +4,7 @@
 // origin + h * ([i, i+1] x [j, j+1] x [k, k+1]); a point p lies in the voxel
 // floor((p - origin) / h) (computed in float with the precomputed 1 / h, as the hot path does).
 // Points outside the grid read as free unless set_outside_occupied(true).
-//
-// One byte per voxel rather than one bit: on a 2 cm grid of an 8 x 8 x 3 m room a bit-packed
-// grid is about 1.8x faster for lookups spread over the whole room (fewer cache misses) but
-// no faster for body-sized clusters of points (the pipeline's case), and bytes keep
-// rasterisation, column fill and the distance transform simple (tests/bench/bench_voxel.cpp,
-// BM_Lookup vs BM_LookupBitsAlternative).
+// See docs/scenes.md, "Collision fields", and docs/performance.md.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -21,6 +16,11 @@
 
 namespace mogras::geometry {
 
+/// One byte per voxel rather than one bit: on a 2 cm grid of an 8 x 8 x 3 m room a bit-packed
+/// grid is about 1.8x faster for lookups spread over the whole room (fewer cache misses) but
+/// no faster for body-sized clusters of points (the pipeline's case), and bytes keep
+/// rasterisation, column fill and the distance transform simple (tests/bench/bench_voxel.cpp,
+/// BM_Lookup vs BM_LookupBitsAlternative).
 class VoxelGrid {
  public:
   /// An empty grid (0 x 0 x 0).

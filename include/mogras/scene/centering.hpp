@@ -2,6 +2,7 @@
 // HUMANISE's scene convention: translate a scene by minus the mean of its floor vertices
 // (labels 2 floor, 20 floor mat), so the floor sits near z = 0. Used for ScanNet scans and the
 // built-in rooms alike.
+// See docs/scenes.md, "Sources".
 #include "mogras/scene/scene.hpp"
 
 namespace mogras::scene {

@@ -1,21 +1,8 @@
 #pragma once
-// Collision fields of a scene (METHOD.md step 3): an occupancy grid of everything the body must
-// not enter, and its signed distance field for smooth penalties.
-//
-// Rules:
-// - Occupied faces: a face is occupied if at least two of its three vertices carry a label
-//   with is_collision_occupied (everything but floor, floor mat, ceiling and unlabeled), i.e.
-//   the majority label class of the face decides. Their triangles are rasterised exactly
-//   (geometry/rasterize.hpp): a voxel is occupied iff an occupied face meets it.
-// - Grid: voxel size `voxel_size`, covering the bounding box of all scene vertices grown by
-//   `padding` in x, y and at the top; the bottom is floor_z - padding, floor_z = the lowest
-//   floor / floor-mat vertex (the lowest vertex when the scene has no floor label). Geometry
-//   below the bottom is clipped. Outside the grid reads as free.
-// - Column fill (default on): every voxel below an occupied voxel is occupied (space under a
-//   table top is unreachable for the body).
-// - SDF (when signed_distance): geometry/distance_field.hpp of the final occupancy; positive
-//   outside, negative inside, metres, half-voxel convention documented there. When off, `sdf`
-//   is empty.
+// Collision fields of a scene: an occupancy grid of everything the body must not enter, and
+// its signed distance field for smooth penalties. The rules (occupied faces, grid extent,
+// column fill, SDF) are listed at build_collision_fields.
+// See docs/scenes.md, "Collision fields".
 #include <cstddef>
 
 #include "mogras/geometry/distance_field.hpp"
@@ -39,7 +26,7 @@ struct CollisionFields {
   std::size_t surface_voxels = 0;   ///< occupied voxels before the column fill
   std::size_t occupied_voxels = 0;  ///< occupied voxels of `occupancy`
   double occupied_fraction = 0.0;   ///< occupied_voxels / voxel count
-  double floor_z = 0.0;             ///< m, see the grid rule above
+  double floor_z = 0.0;             ///< m, see the grid rule at build_collision_fields
   double rasterize_seconds = 0.0, column_fill_seconds = 0.0, sdf_seconds = 0.0;
   double build_seconds = 0.0;  ///< total wall time
 };
@@ -49,13 +36,27 @@ struct CollisionFields {
 /// the scene and is checked by build_collision_fields.
 void validate(const CollisionOptions& options);
 
-/// The face rule above. `scene.labels` must have one label per vertex.
+/// The face rule (build_collision_fields). `scene.labels` must have one label per vertex.
 bool is_collision_face(const Scene& scene, std::size_t face);
 
 /// Builds the fields. Throws mogras::InputError (naming the scene) for a mesh without faces,
 /// bad face indices, non-finite vertices or a label count that differs from the vertex count,
 /// and mogras::ConfigError for a non-positive voxel size, a negative padding or a grid above
 /// max_voxels.
+/// Rules:
+/// - Occupied faces: a face is occupied if at least two of its three vertices carry a label
+///   with is_collision_occupied (everything but floor, floor mat, ceiling and unlabeled), i.e.
+///   the majority label class of the face decides. Their triangles are rasterised exactly
+///   (geometry/rasterize.hpp): a voxel is occupied iff an occupied face meets it.
+/// - Grid: voxel size `voxel_size`, covering the bounding box of all scene vertices grown by
+///   `padding` in x, y and at the top; the bottom is floor_z - padding, floor_z = the lowest
+///   floor / floor-mat vertex (the lowest vertex when the scene has no floor label). Geometry
+///   below the bottom is clipped. Outside the grid reads as free.
+/// - Column fill (default on): every voxel below an occupied voxel is occupied (space under a
+///   table top is unreachable for the body).
+/// - SDF (when signed_distance): geometry/distance_field.hpp of the final occupancy; positive
+///   outside, negative inside, metres, half-voxel convention documented there. When off, `sdf`
+///   is empty.
 CollisionFields build_collision_fields(const Scene& scene, const CollisionOptions& options = {});
 
 }  // namespace mogras::scene

@@ -4,6 +4,7 @@
 // value; "Global" columns pool all floor vertices of all scenes. Both the mean of z and the mean of
 // |z| are given: the paper's text does not say which it reports (centred floors have a mean z near
 // 0, so the mean of |z| is the informative one).
+// See docs/scenes.md, "Table 1 statistics".
 #include <span>
 #include <string>
 

@@ -2,6 +2,7 @@
 // A smooth vertical deformation of a scan's floor, z_observed = z_true + height(x, y).
 // Procedural scenes apply one to every vertex (as reconstruction drift deforms a whole scan)
 // and store it as ground truth, so floor refinement can be scored.
+// See docs/scenes.md, "Procedural rooms".
 #include <string>
 #include <vector>
 

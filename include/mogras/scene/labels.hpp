@@ -1,6 +1,7 @@
 #pragma once
 // NYU40 semantic classes (the label convention of ScanNet v2 *.labels.ply) and the label sets
 // the pipeline uses.
+// See docs/scenes.md, "Sources".
 #include <cstdint>
 #include <string_view>
 

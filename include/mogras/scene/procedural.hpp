@@ -7,6 +7,7 @@
 //
 // Everything is a pure function of (options, seed, index): a `RoomSpec` is drawn cheaply
 // (no geometry, for load balancing), then `build_scene` tessellates it.
+// See docs/scenes.md, "Procedural rooms".
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -1,27 +1,9 @@
 #pragma once
 // Receptacles: upward-facing surface patches of furniture where a small object can rest.
-//
-// Rules (extract_receptacles):
-// 1. Objects. A face belongs to object instance i (index into Scene::instances) when its three
-//    vertices have Scene::instance == i and carry that instance's label (Instance::nyu40),
-//    and that label is in `labels`. Faces whose three vertices have no instance (-1, or the
-//    scene has no instance array) belong to a label object instead: the connected components
-//    (through shared vertices) of faces whose three vertices carry the same label from
-//    `labels`. Faces mixing instances or labels belong to no object.
-//    "Shared vertex" means the same index or bit-identical coordinates (unwelded meshes).
-// 2. Upward faces: non-degenerate faces whose unit normal (from the vertex order, counter-
-//    clockwise seen from outside) is within `max_tilt` of +Z.
-// 3. Patches: within one object, upward faces are grown into patches from seeds taken in
-//    order of decreasing area (ties: lower face index); a face joins the patch when it shares
-//    a vertex with a face already in it and its centroid height is within `height_tolerance`
-//    of the seed's. So the boards of a shelf, not connected through upward faces, and the
-//    levels of a stepped surface are separate patches.
-// 4. A patch is kept when its area >= `min_area` and its height (area-weighted mean z of its
-//    faces) lies in [min_height, max_height] (metres above the floor plane z = 0).
-// 5. Objects whose label is in `top_only_labels` (cabinets by default) keep only their highest
-//    kept patch: their top surface.
-// 6. Order: by instance (-1, label objects, first), then by object (lowest face index), then
-//    by height, then by lowest face index. Deterministic; no randomness.
+// extract_receptacles groups the faces of each object (instance, or label-connected component),
+// keeps those facing up, grows them into patches of similar height and keeps the patches by
+// area and height; the rules are numbered at extract_receptacles. Deterministic.
+// See docs/scenes.md, "Receptacles".
 #include <cstdint>
 #include <vector>
 
@@ -58,8 +40,30 @@ struct Receptacle {
 /// max_tilt in [0, pi/2) rad, min_area >= 0, height_tolerance >= 0, min_height <= max_height.
 void validate(const ReceptacleOptions& opt);
 
-/// Applies the rules above. Throws ConfigError for invalid options (validate) and InputError
-/// (naming the scene) when the label or instance arrays do not match the mesh.
+/// Extracts the receptacles by the rules below. Throws ConfigError for invalid options
+/// (validate) and InputError (naming the scene) when the label or instance arrays do not
+/// match the mesh.
+/// Rules:
+/// 1. Objects. A face belongs to object instance i (index into Scene::instances) when its three
+///    vertices have Scene::instance == i and carry that instance's label (Instance::nyu40),
+///    and that label is in `labels`. Faces whose three vertices have no instance (-1, or the
+///    scene has no instance array) belong to a label object instead: the connected components
+///    (through shared vertices) of faces whose three vertices carry the same label from
+///    `labels`. Faces mixing instances or labels belong to no object.
+///    "Shared vertex" means the same index or bit-identical coordinates (unwelded meshes).
+/// 2. Upward faces: non-degenerate faces whose unit normal (from the vertex order, counter-
+///    clockwise seen from outside) is within `max_tilt` of +Z.
+/// 3. Patches: within one object, upward faces are grown into patches from seeds taken in
+///    order of decreasing area (ties: lower face index); a face joins the patch when it shares
+///    a vertex with a face already in it and its centroid height is within `height_tolerance`
+///    of the seed's. So the boards of a shelf, not connected through upward faces, and the
+///    levels of a stepped surface are separate patches.
+/// 4. A patch is kept when its area >= `min_area` and its height (area-weighted mean z of its
+///    faces) lies in [min_height, max_height] (metres above the floor plane z = 0).
+/// 5. Objects whose label is in `top_only_labels` (cabinets by default) keep only their highest
+///    kept patch: their top surface.
+/// 6. Order: by instance (-1, label objects, first), then by object (lowest face index), then
+///    by height, then by lowest face index. Deterministic; no randomness.
 std::vector<Receptacle> extract_receptacles(const Scene& scene, const ReceptacleOptions& opt);
 
 /// The receptacle's faces as a standalone mesh (only the vertices they use), e.g. for

@@ -1,5 +1,5 @@
 #pragma once
-// ScanNet v2 scene folders (see docs FORMATS.md): reader, folder scan and writer.
+// ScanNet v2 scene folders (docs/scenes.md, "ScanNet v2 layout"): reader, folder scan, writer.
 // A folder <dir>/<id>/ holds <id>_vh_clean_2.labels.ply (mesh + ushort NYU40 label), the
 // colour mesh <id>_vh_clean_2.ply, optional <id>_vh_clean_2.0.010000.segs.json and
 // <id>.aggregation.json (instances), <id>.txt (axisAlignment) and, for mogras' procedural

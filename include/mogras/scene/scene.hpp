@@ -1,5 +1,6 @@
 #pragma once
 // A labelled indoor scene: mesh, per-vertex NYU40 labels and optional object instances.
+// See docs/scenes.md and docs/architecture.md, "Modules".
 #include <optional>
 #include <string>
 #include <vector>
