@@ -230,7 +230,6 @@ GraspProblem::GraspProblem(const GraspBody& body, const GraspInputs& inputs,
   active_of_u_.assign(union_.size(), -1);
   active_.reserve(union_.size() + 64);
   vrows_.reserve(num_rows_);
-  pair_state_.resize(body.capsule_pairs.size());
 }
 
 void GraspProblem::set_weights(const GraspWeights& w) {
@@ -339,130 +338,79 @@ void GraspProblem::flush_rows(int count) {
 }
 
 // --- Evaluation ----------------------------------------------------------------------------
+//
+// One function per residual block, each computing its rows of r and its Jacobian together.
+// The vertex blocks (kContact .. kFloorPenetration) give d r / d v of their active rows
+// (VertexRow); vertex_jacobian_rows chains those through the vertex Jacobian of the active
+// vertices, which is computed once for all of them. The other blocks append their Jacobian rows
+// directly, after the vertex rows (row order is block order).
 
-void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, JacobianRows* jacobian) {
-  const BodyModel& model = *body_->model;
-  const GraspBody& gb = *body_;
-  const GraspWeights& w = options_.weights;
-  const double hw = options_.hinge_width;
-  const int n = params_.size();
-  MOGRAS_CHECK(x.size() == n, "GraspProblem::evaluate: wrong number of parameters");
+void GraspProblem::check_rows(Block b, int end) const {
+  MOGRAS_CHECK(end == rows_[static_cast<int>(b)].second, "GraspProblem: row layout");
+}
 
-  params_.pose(x, pose_);
-  forward_kinematics(model, gb.shaped, pose_, kin_);
-  pose_vertices(model, gb.shaped, kin_, union_, positions_);
-  if (r.size() != num_rows_) r.resize(num_rows_);
-  r.setZero();
-  vrows_.clear();
-  const bool jac = jacobian != nullptr;
-  auto P = [&](int u) { return Vec3d(positions_.row(u).transpose()); };
-
-  // Vertex blocks.
-  Vec3d g;
+void GraspProblem::contact_block(Eigen::VectorXd& r, bool jac) {
+  const double w = options_.weights.contact;
   int row = rows_[int(Block::kContact)].first;
+  Vec3d g;
   for (int u : contact_u_) {
-    const double phi = inputs_.object.value_and_gradient(P(u), g);
-    r[row] = w.contact * phi;
-    if (jac && w.contact != 0.0) vrows_.push_back({row, u, w.contact * g});
+    const double phi = inputs_.object.value_and_gradient(posed(u), g);
+    r[row] = w * phi;
+    if (jac && w != 0.0) vrows_.push_back({row, u, w * g});
     ++row;
   }
-  {
-    const Vec3d d = P(palm_u_) - pregrasp_point_;
-    for (int c = 0; c < 3; ++c) {
-      r[row] = w.palm_target * d[c];
-      if (jac && w.palm_target != 0.0)
-        vrows_.push_back({row, palm_u_, w.palm_target * Vec3d::Unit(c)});
-      ++row;
-    }
+  check_rows(Block::kContact, row);
+}
+
+void GraspProblem::palm_target_block(Eigen::VectorXd& r, bool jac) {
+  const double w = options_.weights.palm_target;
+  int row = rows_[int(Block::kPalmTarget)].first;
+  const Vec3d d = posed(palm_u_) - pregrasp_point_;
+  for (int c = 0; c < 3; ++c) {
+    r[row] = w * d[c];
+    if (jac && w != 0.0) vrows_.push_back({row, palm_u_, w * Vec3d::Unit(c)});
+    ++row;
   }
-  // A block of weight 0 has zero rows (not evaluated).
-  auto penetration = [&](const std::vector<int>& us, double weight, double margin, auto&& field) {
-    if (weight == 0.0) {
-      row += int(us.size());
-      return;
-    }
-    for (int u : us) {
-      const double phi = field(P(u), g);
-      double dh;
-      r[row] = weight * hinge(margin - phi, hw, dh);
-      if (jac && dh != 0.0) vrows_.push_back({row, u, -weight * dh * g});
-      ++row;
-    }
-  };
-  auto object_field = [&](const Vec3d& p, Vec3d& grad) {
-    return inputs_.object.value_and_gradient(p, grad);
-  };
-  penetration(hand_u_, w.hand_object, options_.hand_margin, object_field);
-  penetration(body_u_, w.body_object, options_.body_margin, object_field);
-  if (inputs_.scene_sdf) {
-    const geometry::DistanceField& scene = *inputs_.scene_sdf;
-    penetration(collision_u_, w.body_scene, options_.scene_margin,
-                [&](const Vec3d& p, Vec3d& grad) { return scene.value_and_gradient(p, grad); });
+  check_rows(Block::kPalmTarget, row);
+}
+
+template <class Field>
+void GraspProblem::penetration_block(Block b, const std::vector<int>& vertices, double margin,
+                                     const Field& field, Eigen::VectorXd& r, bool jac) {
+  // r = w h(margin - phi(v)): d r / d v = -w h' grad phi. A block of weight 0 has zero rows
+  // (not evaluated).
+  const double w = options_.weights[b];
+  int row = rows_[static_cast<int>(b)].first;
+  if (w == 0.0) {
+    check_rows(b, row + int(vertices.size()));
+    return;
   }
+  Vec3d g;
+  for (int u : vertices) {
+    const double phi = field(posed(u), g);
+    double dh;
+    r[row] = w * hinge(margin - phi, options_.hinge_width, dh);
+    if (jac && dh != 0.0) vrows_.push_back({row, u, -w * dh * g});
+    ++row;
+  }
+  check_rows(b, row);
+}
+
+void GraspProblem::floor_contact_block(Eigen::VectorXd& r, bool jac) {
+  const double w = options_.weights.floor_contact;
+  int row = rows_[int(Block::kFloorContact)].first;
   if (options_.standing) {
     for (int u : sole_u_) {
-      r[row] = w.floor_contact * P(u).z();
-      if (jac && w.floor_contact != 0.0) vrows_.push_back({row, u, Vec3d(0, 0, w.floor_contact)});
+      r[row] = w * posed(u).z();
+      if (jac && w != 0.0) vrows_.push_back({row, u, Vec3d(0, 0, w)});
       ++row;
     }
   }
-  penetration(collision_u_, w.floor_penetration, 0.0, [](const Vec3d& p, Vec3d& grad) {
-    grad = Vec3d::UnitZ();
-    return p.z();
-  });
-  MOGRAS_CHECK(row == rows_[int(Block::kFloorPenetration)].second, "GraspProblem: row layout");
+  check_rows(Block::kFloorContact, row);
+}
 
-  // Prior.
-  for (std::size_t k = 0; k < prior_columns_.size(); ++k)
-    r[row++] = prior_weights_[k] * (x[prior_columns_[k]] - prior_values_[k]);
-
-  // Gaze.
-  {
-    const Mat3d& W = kin_.world[gb.groups.gaze_joint];
-    const int hj = gb.groups.gaze_joint;
-    gaze_origin_ = W * (gb.groups.gaze_origin_rest - gb.shaped.joints[hj]) + kin_.positions[hj];
-    gaze_dir_ = W.col(2);
-    const Vec3d to = inputs_.object.centre - gaze_origin_;
-    gaze_length_ = std::max(to.norm(), 1e-6);
-    const Vec3d u = to / gaze_length_;
-    r.segment<3>(row) = w.gaze * (gaze_dir_ - u);
-    row += 3;
-  }
-  // Wrist alignment.
-  palm_normal_ = kin_.world[kRightWrist] * gb.palm_normal_rest;
-  r.segment<3>(row) = w.wrist * (palm_normal_ - inputs_.approach);
-  row += 3;
-  // Balance.
-  double balance_dh = 0.0;
-  {
-    Vec3d com = Vec3d::Zero();
-    for (int j = 0; j < kNumJoints; ++j) com += gb.joint_mass[j] * kin_.positions[j];
-    const Vec3d feet = 0.25 * (kin_.positions[kLeftAnkle] + kin_.positions[kRightAnkle] +
-                               kin_.positions[kLeftFoot] + kin_.positions[kRightFoot]);
-    com_offset_ = Vec3d(com.x() - feet.x(), com.y() - feet.y(), 0.0);
-    const double d = com_offset_.norm();
-    r[row] = w.balance * hinge(d - options_.support_radius, hw, balance_dh);
-    if (d > 0) com_offset_ /= d;
-    ++row;
-  }
-  // Continuity.
-  r[row++] = w.continuity * (pose_.transl.x() - inputs_.root_target.x());
-  r[row++] = w.continuity * (pose_.transl.y() - inputs_.root_target.y());
-  // Self-penetration.
-  for (std::size_t p = 0; p < gb.capsule_pairs.size(); ++p) {
-    const Capsule& A = gb.capsules[gb.capsule_pairs[p][0]];
-    const Capsule& B = gb.capsules[gb.capsule_pairs[p][1]];
-    double s, t, dh;
-    const double d = segment_distance(kin_.positions[A.a], kin_.positions[A.b], kin_.positions[B.a],
-                                      kin_.positions[B.b], s, t);
-    r[row++] = w.self_penetration * hinge(A.radius + B.radius - d, hw, dh);
-    pair_state_[p] = {s, t, d, dh};
-  }
-  MOGRAS_CHECK(row == num_rows_, "GraspProblem: row layout");
-  if (!jac) return;
-
-  // Jacobian: vertex Jacobians of the active vertices only.
-  jac_ = jacobian;
+void GraspProblem::vertex_jacobian_rows() {
+  // Vertex Jacobians of the active vertices only.
   std::fill(active_of_u_.begin(), active_of_u_.end(), -1);
   for (const VertexRow& vr : vrows_) active_of_u_[vr.u] = 0;
   active_.clear();
@@ -476,10 +424,9 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
   const std::size_t used = active_.size();
   active_capacity_ = std::max(active_capacity_, (used + 63) / 64 * 64);
   active_.resize(active_capacity_, union_.empty() ? 0u : union_[0]);
-  vertex_jacobian(model, gb.shaped, kin_, active_, vjac_);
+  vertex_jacobian(*body_->model, body_->shaped, kin_, active_, vjac_);
   active_.resize(used);
 
-  jacobian->begin(n);
   std::size_t vi = 0;
   const int vertex_end = rows_[int(Block::kFloorPenetration)].second;
   for (int i = 0; i < vertex_end; ++i) {
@@ -489,48 +436,112 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
     }
     flush_rows(1);
   }
+}
+
+void GraspProblem::prior_block(const Eigen::VectorXd& x, Eigen::VectorXd& r,
+                               JacobianRows* jacobian) {
+  int row = rows_[int(Block::kPrior)].first;
+  for (std::size_t k = 0; k < prior_columns_.size(); ++k)
+    r[row++] = prior_weights_[k] * (x[prior_columns_[k]] - prior_values_[k]);
+  check_rows(Block::kPrior, row);
+  if (!jacobian) return;
   for (std::size_t k = 0; k < prior_columns_.size(); ++k) {
     jacobian->add(prior_columns_[k], prior_weights_[k]);
     jacobian->end_row();
   }
-  {
-    const int hj = gb.groups.gaze_joint;
-    const Vec3d u = (inputs_.object.centre - gaze_origin_) / gaze_length_;
-    add_attached_vector(hj, gaze_dir_, w.gaze * Mat3d::Identity());
-    add_attached_point(hj, gaze_origin_,
-                       w.gaze * (Mat3d::Identity() - u * u.transpose()) / gaze_length_);
-    flush_rows(3);
-  }
-  add_attached_vector(kRightWrist, palm_normal_, w.wrist * Mat3d::Identity());
+}
+
+void GraspProblem::gaze_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
+  const GraspBody& gb = *body_;
+  const double w = options_.weights.gaze;
+  const int row = rows_[int(Block::kGaze)].first;
+  const int hj = gb.groups.gaze_joint;
+  const Mat3d& W = kin_.world[hj];
+  const Vec3d origin = W * (gb.groups.gaze_origin_rest - gb.shaped.joints[hj]) + kin_.positions[hj];
+  const Vec3d dir = W.col(2);
+  const Vec3d to = inputs_.object.centre - origin;
+  const double length = std::max(to.norm(), 1e-6);
+  const Vec3d u = to / length;
+  r.segment<3>(row) = w * (dir - u);
+  check_rows(Block::kGaze, row + 3);
+  if (!jacobian) return;
+  add_attached_vector(hj, dir, w * Mat3d::Identity());
+  add_attached_point(hj, origin, w * (Mat3d::Identity() - u * u.transpose()) / length);
   flush_rows(3);
-  if (balance_dh != 0.0) {
+}
+
+void GraspProblem::wrist_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
+  const double w = options_.weights.wrist;
+  const int row = rows_[int(Block::kWrist)].first;
+  const Vec3d palm_normal = kin_.world[kRightWrist] * body_->palm_normal_rest;
+  r.segment<3>(row) = w * (palm_normal - inputs_.approach);
+  check_rows(Block::kWrist, row + 3);
+  if (!jacobian) return;
+  add_attached_vector(kRightWrist, palm_normal, w * Mat3d::Identity());
+  flush_rows(3);
+}
+
+void GraspProblem::balance_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
+  const GraspBody& gb = *body_;
+  const double w = options_.weights.balance;
+  const int row = rows_[int(Block::kBalance)].first;
+  Vec3d com = Vec3d::Zero();
+  for (int j = 0; j < kNumJoints; ++j) com += gb.joint_mass[j] * kin_.positions[j];
+  const Vec3d feet = 0.25 * (kin_.positions[kLeftAnkle] + kin_.positions[kRightAnkle] +
+                             kin_.positions[kLeftFoot] + kin_.positions[kRightFoot]);
+  Vec3d offset(com.x() - feet.x(), com.y() - feet.y(), 0.0);
+  const double d = offset.norm();
+  double dh = 0.0;
+  r[row] = w * hinge(d - options_.support_radius, options_.hinge_width, dh);
+  if (d > 0) offset /= d;
+  check_rows(Block::kBalance, row + 1);
+  if (!jacobian) return;
+  if (dh != 0.0) {
     // r = w h(|c - f|_xy - R): d r / d p_j = w h' (m_j - f_j) e^T, e the unit xy offset.
     for (int j = 0; j < kNumJoints; ++j) {
       double c = gb.joint_mass[j];
       if (j == kLeftAnkle || j == kRightAnkle || j == kLeftFoot || j == kRightFoot) c -= 0.25;
       if (c == 0.0) continue;
       Mat3d M = Mat3d::Zero();
-      M.row(0) = w.balance * balance_dh * c * com_offset_.transpose();
+      M.row(0) = w * dh * c * offset.transpose();
       add_attached_point(j, kin_.positions[j], M);
     }
   }
   flush_rows(1);
+}
+
+void GraspProblem::continuity_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
+  const double w = options_.weights.continuity;
+  int row = rows_[int(Block::kContinuity)].first;
+  r[row++] = w * (pose_.transl.x() - inputs_.root_target.x());
+  r[row++] = w * (pose_.transl.y() - inputs_.root_target.y());
+  check_rows(Block::kContinuity, row);
+  if (!jacobian) return;
   for (int a = 0; a < 2; ++a) {
     const int col = params_.transl_column(a);
-    if (col >= 0) jacobian->add(col, w.continuity);
+    if (col >= 0) jacobian->add(col, w);
     jacobian->end_row();
   }
+}
+
+void GraspProblem::self_penetration_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
+  const GraspBody& gb = *body_;
+  const double w = options_.weights.self_penetration;
+  int row = rows_[int(Block::kSelfPenetration)].first;
   for (std::size_t p = 0; p < gb.capsule_pairs.size(); ++p) {
-    const auto& st = pair_state_[p];
-    if (st[3] != 0.0 && st[2] > 1e-12) {
-      const Capsule& A = gb.capsules[gb.capsule_pairs[p][0]];
-      const Capsule& B = gb.capsules[gb.capsule_pairs[p][1]];
-      const double s = st[0], t = st[1];
+    const Capsule& A = gb.capsules[gb.capsule_pairs[p][0]];
+    const Capsule& B = gb.capsules[gb.capsule_pairs[p][1]];
+    double s, t, dh;
+    const double d = segment_distance(kin_.positions[A.a], kin_.positions[A.b], kin_.positions[B.a],
+                                      kin_.positions[B.b], s, t);
+    r[row++] = w * hinge(A.radius + B.radius - d, options_.hinge_width, dh);
+    if (!jacobian) continue;
+    if (dh != 0.0 && d > 1e-12) {
       const Vec3d PA = (1 - s) * kin_.positions[A.a] + s * kin_.positions[A.b];
       const Vec3d PB = (1 - t) * kin_.positions[B.a] + t * kin_.positions[B.b];
-      const Vec3d nrm = (PA - PB) / st[2];
+      const Vec3d nrm = (PA - PB) / d;
       // r = w h(rA + rB - |PA - PB|): d r = -w h' n^T (dPA - dPB).
-      const double c = -w.self_penetration * st[3];
+      const double c = -w * dh;
       auto point = [&](int joint, double factor) {
         Mat3d M = Mat3d::Zero();
         M.row(0) = c * factor * nrm.transpose();
@@ -543,7 +554,60 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
     }
     flush_rows(1);
   }
-  MOGRAS_ASSERT(jacobian->num_rows() == num_rows_);
+  check_rows(Block::kSelfPenetration, row);
+}
+
+void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, JacobianRows* jacobian) {
+  const BodyModel& model = *body_->model;
+  const GraspBody& gb = *body_;
+  const int n = params_.size();
+  MOGRAS_CHECK(x.size() == n, "GraspProblem::evaluate: wrong number of parameters");
+
+  params_.pose(x, pose_);
+  forward_kinematics(model, gb.shaped, pose_, kin_);
+  pose_vertices(model, gb.shaped, kin_, union_, positions_);
+  if (r.size() != num_rows_) r.resize(num_rows_);
+  r.setZero();
+  vrows_.clear();
+  jac_ = jacobian;
+  const bool jac = jacobian != nullptr;
+
+  // Vertex blocks: residuals and d r / d v.
+  contact_block(r, jac);
+  palm_target_block(r, jac);
+  const auto object_field = [this](const Vec3d& p, Vec3d& grad) {
+    return inputs_.object.value_and_gradient(p, grad);
+  };
+  penetration_block(Block::kHandObject, hand_u_, options_.hand_margin, object_field, r, jac);
+  penetration_block(Block::kBodyObject, body_u_, options_.body_margin, object_field, r, jac);
+  if (inputs_.scene_sdf) {
+    const geometry::DistanceField& scene = *inputs_.scene_sdf;
+    penetration_block(
+        Block::kBodyScene, collision_u_, options_.scene_margin,
+        [&scene](const Vec3d& p, Vec3d& grad) { return scene.value_and_gradient(p, grad); }, r,
+        jac);
+  }
+  floor_contact_block(r, jac);
+  penetration_block(
+      Block::kFloorPenetration, collision_u_, 0.0,
+      [](const Vec3d& p, Vec3d& grad) {
+        grad = Vec3d::UnitZ();
+        return p.z();
+      },
+      r, jac);
+  if (jacobian) {
+    jacobian->begin(n);
+    vertex_jacobian_rows();
+  }
+
+  // The other blocks: residuals and Jacobian rows.
+  prior_block(x, r, jacobian);
+  gaze_block(r, jacobian);
+  wrist_block(r, jacobian);
+  balance_block(r, jacobian);
+  continuity_block(r, jacobian);
+  self_penetration_block(r, jacobian);
+  MOGRAS_ASSERT(!jacobian || jacobian->num_rows() == num_rows_);
 }
 
 GraspSolution solve_grasp(GraspProblem& problem, const GraspSolveOptions& options,

@@ -172,6 +172,26 @@ class GraspProblem : public LeastSquaresProblem {
     int u;        // index into union_
     Vec3d coeff;  // d r / d v
   };
+  // Residual blocks (grasp_problem.cpp): each writes its rows of r and its Jacobian. Vertex
+  // blocks record d r / d v per active row in vrows_ (when jac); vertex_jacobian_rows turns
+  // those into Jacobian rows. The others append their rows to the Jacobian when it is given.
+  void contact_block(Eigen::VectorXd& r, bool jac);
+  void palm_target_block(Eigen::VectorXd& r, bool jac);
+  template <class Field>
+  void penetration_block(Block b, const std::vector<int>& vertices, double margin,
+                         const Field& field, Eigen::VectorXd& r, bool jac);
+  void floor_contact_block(Eigen::VectorXd& r, bool jac);
+  void vertex_jacobian_rows();  // into jac_
+  void prior_block(const Eigen::VectorXd& x, Eigen::VectorXd& r, JacobianRows* jacobian);
+  void gaze_block(Eigen::VectorXd& r, JacobianRows* jacobian);
+  void wrist_block(Eigen::VectorXd& r, JacobianRows* jacobian);
+  void balance_block(Eigen::VectorXd& r, JacobianRows* jacobian);
+  void continuity_block(Eigen::VectorXd& r, JacobianRows* jacobian);
+  void self_penetration_block(Eigen::VectorXd& r, JacobianRows* jacobian);
+  void check_rows(Block b, int end) const;
+  Vec3d posed(int u) const { return Vec3d(positions_.row(u).transpose()); }
+
+  // Jacobian row assembly: rowbuf_ holds up to 3 rows being built, flush_rows appends them.
   void add_point(int u_active, const Vec3d& coeff);
   void add_attached_point(int joint, const Vec3d& q, const Mat3d& dr_dq);
   void add_attached_vector(int joint, const Vec3d& v, const Mat3d& dr_dv);
@@ -204,11 +224,7 @@ class GraspProblem : public LeastSquaresProblem {
   Eigen::Matrix<double, Eigen::Dynamic, 3> rowbuf_;  // n x up to 3 rows being assembled
   std::vector<int> touched_;
   std::vector<char> mark_;
-  JacobianRows* jac_ = nullptr;
-  // Cached per evaluation for the Jacobian of the non-vertex blocks.
-  Vec3d gaze_origin_, gaze_dir_, palm_normal_, com_offset_;
-  double gaze_length_ = 1.0;
-  std::vector<std::array<double, 4>> pair_state_;  // s, t, distance, hinge derivative
+  JacobianRows* jac_ = nullptr;  // the Jacobian being filled (null: residuals only)
 };
 
 /// Two stages: a pre-grasp stage (contact weight scaled by pregrasp_contact_scale, palm
