@@ -1,6 +1,8 @@
 #include "mogras/config/load.hpp"
 
 #include <toml++/toml.h>
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -142,28 +144,14 @@ void check_range(const KeySpec& k, const Value& v, const std::string& at) {
   }
 }
 
-/// Cross-key rules that a single key's range cannot express.
+/// Cross-key rules that no stage owns. Rules inside one stage's options (a range's lower
+/// key above its upper key, window size and stride) are that stage's validator's, run at
+/// start-up by dataset::validate_stage_options: one source of truth for each option.
 void check_consistency(const RunConfig& c, const std::string& origin) {
   const auto fail = [&](const std::string& m) { throw ConfigError(origin + ": " + m); };
-  if (c.procedural.min_room_size > c.procedural.max_room_size)
-    fail("procedural.min_room_size (" + format_value(c.procedural.min_room_size) +
-         ") must not exceed procedural.max_room_size (" + format_value(c.procedural.max_room_size) +
-         ")");
-  if (c.floor.window_size < c.floor.window_stride)
-    fail("floor.window_size (" + format_value(c.floor.window_size) +
-         ") must not be smaller than floor.window_stride (" + format_value(c.floor.window_stride) +
-         "): windows would leave gaps");
-  if (c.receptacles.min_height >= c.receptacles.max_height)
-    fail("receptacles.min_height must be below receptacles.max_height");
   if (c.scenes.source == "scannet" && c.scenes.root.empty())
     fail("scenes.source = \"scannet\" needs scenes.root (the folder holding scene*/ folders)");
   if (c.run.output.empty()) fail("run.output must name the output file");
-  if (c.clips.min_duration > c.clips.max_duration)
-    fail("clips.min_duration (" + format_value(c.clips.min_duration) +
-         ") must not exceed clips.max_duration (" + format_value(c.clips.max_duration) + ")");
-  if (c.alignment.min_reach > c.alignment.max_reach)
-    fail("alignment.min_reach (" + format_value(c.alignment.min_reach) +
-         ") must not exceed alignment.max_reach (" + format_value(c.alignment.max_reach) + ")");
   if (!c.clips.babel.empty() && c.clips.amass_root.empty())
     fail("clips.babel needs clips.amass_root (the folder BABEL's feat_p paths are relative to)");
 }
@@ -257,10 +245,24 @@ RunConfig parse_config(const std::string& toml_text, const std::string& origin,
 
 RunConfig load_config_file(const std::filesystem::path& path,
                            const std::vector<std::string>& overrides) {
+  // A directory opens as an empty stream and a FIFO blocks: only regular files are read.
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(st))
+    throw ConfigError(path.string() + ": cannot open configuration file (no such file)");
+  if (!std::filesystem::is_regular_file(st))
+    throw ConfigError(path.string() + ": the configuration must be a regular TOML file, not " +
+                      (std::filesystem::is_directory(st) ? "a directory" : "a special file"));
+  constexpr std::uintmax_t kMaxBytes = 16u << 20;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > kMaxBytes)
+    throw ConfigError(path.string() + ": configuration file of " + std::to_string(size) +
+                      " bytes; expected a TOML file of at most 16 MiB");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path.string() + ": cannot open configuration file");
   std::ostringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw ConfigError(path.string() + ": read error");
   return parse_config(ss.str(), path.string(), overrides);
 }
 

@@ -6,6 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include "mogras/core/angles.hpp"
+
 namespace mogras::config {
 
 namespace {
@@ -96,9 +98,9 @@ std::vector<KeySpec> make_schema() {
                "If set, every loaded scene is also written there in the ScanNet v2 layout."),
       // [procedural]
       key_spec("procedural.min_room_size", &C::procedural, &C::Procedural::min_room_size,
-               "Lower bound of a procedural room's side length.", "m", {2.0, 50.0}),
+               "Lower bound of a procedural room's side length.", "m", {2.5, 50.0}),
       key_spec("procedural.max_room_size", &C::procedural, &C::Procedural::max_room_size,
-               "Upper bound of a procedural room's side length.", "m", {2.0, 50.0}),
+               "Upper bound of a procedural room's side length.", "m", {2.5, 50.0}),
       key_spec("procedural.warp_amplitude", &C::procedural, &C::Procedural::warp_amplitude,
                "Amplitude scale of the smooth low-frequency floor warp.", "m", {0.0, 0.5}),
       key_spec("procedural.max_tilt", &C::procedural, &C::Procedural::max_tilt,
@@ -140,7 +142,7 @@ std::vector<KeySpec> make_schema() {
       key_spec("floor.max_tilt", &C::floor, &C::Floor::max_tilt,
                "A window fitted more tilted than this is treated as a failed fit and "
                "interpolated.",
-               "rad", {0.001, 1.5}),
+               "rad", {0.001, 1.4}),
       key_spec("floor.coarse_alignment", &C::floor, &C::Floor::coarse_alignment,
                "First fit one robust plane to all floor vertices and apply it rigidly (scans "
                "without axis alignment can be a metre off and tilted by degrees)."),
@@ -227,13 +229,13 @@ std::vector<KeySpec> make_schema() {
       key_spec("alignment.max_facing_error", &C::alignment, &C::Alignment::max_facing_error,
                "Largest angle between the last frame's forward direction and the direction to "
                "the target point (the receptacle point nearest the pelvis).",
-               "rad", {0.0, 3.1416}),
+               "rad", {0.0, kPi}),
       key_spec("alignment.max_penetration", &C::alignment, &C::Alignment::max_penetration,
                "Deepest body vertex allowed inside the scene's collision field in any frame.", "m",
                {0.0, 1.0}),
       key_spec("alignment.max_inside_fraction", &C::alignment, &C::Alignment::max_inside_fraction,
                "Fraction of body vertices in occupied voxels that no frame may reach.", "1",
-               {0.0, 1.0}),
+               {0.0001, 1.0}),
       key_spec("alignment.max_sole_deviation", &C::alignment, &C::Alignment::max_sole_deviation,
                "Largest distance between the lowest sole vertex of a frame and the floor.", "m",
                {0.0, 1.0}),
@@ -271,7 +273,7 @@ std::vector<KeySpec> make_schema() {
                "Object meshes (PLY or OBJ, metres, +Z up) added to the library."),
       key_spec("objects.max_size", &C::objects, &C::Objects::max_size,
                "Largest bounding-box diagonal of an object; larger meshes follow objects.oversize.",
-               "m", {0.01, 2.0}),
+               "m", {0.02, 2.0}),
       key_spec("objects.oversize", &C::objects, &C::Objects::oversize,
                "Meshes larger than objects.max_size: `reject` (an error naming the file and the "
                "size) or `rescale` (uniformly scaled down to max_size).",

@@ -1,8 +1,11 @@
 #include "mogras/dataset/stage_options.hpp"
 
+#include <algorithm>
 #include <cmath>
-#include <numbers>
 
+#include "mogras/core/angles.hpp"
+
+#include "mogras/config/load.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/object/procedural_objects.hpp"
 
@@ -14,7 +17,7 @@ scene::ProceduralOptions procedural_options(const config::RunConfig& cfg) {
   o.room_x = {p.min_room_size, p.max_room_size};
   o.room_y = {p.min_room_size, p.max_room_size};
   o.floor_spacing = p.floor_resolution;
-  o.max_tilt_deg = p.max_tilt * 180.0 / std::numbers::pi;
+  o.max_tilt_deg = degrees(p.max_tilt);
   o.wave_amplitude = {0.5 * p.warp_amplitude, 1.5 * p.warp_amplitude};
   o.step_probability = p.step_probability;
   o.noise_sigma = {0.75 * p.noise_sigma, 1.25 * p.noise_sigma};
@@ -87,6 +90,8 @@ motion::ClipLibraryOptions clip_library_options(const config::RunConfig& cfg) {
   o.bvh.unit_scale = c.bvh_unit_scale;
   o.min_duration = c.min_duration;
   o.max_duration = c.max_duration;
+  // The procedural walks' durations are drawn inside the accepted range of clip durations.
+  for (double& d : o.duration) d = std::clamp(d, c.min_duration, c.max_duration);
   return o;
 }
 
@@ -103,6 +108,8 @@ motion::AlignmentOptions alignment_options(const config::RunConfig& cfg) {
   o.grid_spacing = a.grid_spacing;
   o.heading_step = a.heading_step;
   o.max_alignments = static_cast<int>(a.max_alignments);
+  // The pool the kept alignments are spread from holds at least as many as are kept.
+  o.pool_size = std::max(o.pool_size, o.max_alignments);
   o.max_per_receptacle = static_cast<int>(a.max_per_receptacle);
   o.min_separation = a.min_separation;
   o.seed = static_cast<std::uint64_t>(cfg.run.seed);
@@ -151,7 +158,7 @@ grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg) {
   o.crouch = g.crouch;
   o.top_down = g.top_down;
   o.approach_offsets = {0.0};
-  if (g.approach_spread > 0) {
+  if (g.approach_spread != 0) {  // (a NaN reaches the stage's validator)
     o.approach_offsets.push_back(-g.approach_spread);
     o.approach_offsets.push_back(g.approach_spread);
   }
@@ -162,6 +169,40 @@ grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg) {
   o.limits.min_fingertips = static_cast<int>(g.min_fingertips);
   o.limits.max_hand_depth = g.max_hand_depth;
   return o;
+}
+
+namespace {
+
+/// Runs one stage's validator; a refusal names the configuration section it came from.
+template <class Options>
+void check_section(const char* section, const Options& options) {
+  try {
+    validate(options);
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string("[") + section + "] " + e.what());
+  }
+}
+
+}  // namespace
+
+void validate_stage_options(const config::RunConfig& cfg) {
+  check_section("procedural", procedural_options(cfg));
+  check_section("scenes", scannet_options(cfg));
+  check_section("floor", floor_options(cfg));
+  check_section("collision", collision_options(cfg));
+  check_section("receptacles", receptacle_options(cfg));
+  check_section("clips", clip_library_options(cfg));
+  check_section("alignment", alignment_options(cfg));
+  check_section("objects", object_library_options(cfg));
+  check_section("placement", placement_options(cfg));
+  check_section("grasp", synthesis_options(cfg));
+}
+
+config::RunConfig load_run_config(const parallel::Comm& comm, const std::filesystem::path& path,
+                                  const std::vector<std::string>& overrides) {
+  auto cfg = config::load_config_collective(comm, path, overrides);
+  validate_stage_options(cfg);
+  return cfg;
 }
 
 }  // namespace mogras::dataset

@@ -27,3 +27,9 @@ add_test(NAME e2e.bvh_clip_tao
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_clips ${MOGRAS_SHARED_DIR})
 set_tests_properties(e2e.bvh_clip_tao PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2
                      SKIP_RETURN_CODE 77)
+add_test(NAME e2e.config_errors_exit_2
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_config_errors.sh $<TARGET_FILE:mogras>
+                 ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_config_errors)
+set_tests_properties(e2e.config_errors_exit_2 PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2
+                     ENVIRONMENT "OMP_NUM_THREADS=1")

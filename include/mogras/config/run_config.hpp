@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 #include <vector>
+#include "mogras/core/angles.hpp"
 
 namespace mogras::config {
 
@@ -87,21 +88,21 @@ struct RunConfig {
   } clips;
 
   struct Alignment {
-    bool enabled = true;                           ///< align walking clips and place objects
-    double min_reach = 0.1;                        ///< m, receptacle edge to the end pelvis
-    double max_reach = 0.6;                        ///< m
-    double max_facing_error = 0.5235987755982988;  ///< rad (30 degrees)
-    double max_penetration = 0.01;                 ///< m
-    double max_inside_fraction = 0.005;            ///< per frame
-    double max_sole_deviation = 0.02;              ///< m
-    double path_clearance = 0.05;                  ///< m
-    double grid_spacing = 0.1;                     ///< m
-    double heading_step = 0.17453292519943295;     ///< rad (10 degrees)
-    std::int64_t max_alignments = 1;               ///< kept per (receptacle, clip)
-    std::int64_t max_per_receptacle = 2;           ///< kept per receptacle (0 = no limit)
-    double min_separation = 0.3;                   ///< m
-    double max_receptacle_height = 1.5;            ///< m, receptacles above are not used
-    std::int64_t max_receptacles = 4;              ///< receptacles used per scene (0 = all)
+    bool enabled = true;                        ///< align walking clips and place objects
+    double min_reach = 0.1;                     ///< m, receptacle edge to the end pelvis
+    double max_reach = 0.6;                     ///< m
+    double max_facing_error = radians(30.0);    ///< rad
+    double max_penetration = 0.01;              ///< m
+    double max_inside_fraction = 0.005;         ///< per frame
+    double max_sole_deviation = 0.02;           ///< m
+    double path_clearance = 0.05;               ///< m
+    double grid_spacing = 0.1;                  ///< m
+    double heading_step = 0.17453292519943295;  ///< rad (10 degrees)
+    std::int64_t max_alignments = 1;            ///< kept per (receptacle, clip)
+    std::int64_t max_per_receptacle = 2;        ///< kept per receptacle (0 = no limit)
+    double min_separation = 0.3;                ///< m
+    double max_receptacle_height = 1.5;         ///< m, receptacles above are not used
+    std::int64_t max_receptacles = 4;           ///< receptacles used per scene (0 = all)
   } alignment;
 
   struct Objects {
@@ -119,18 +120,18 @@ struct RunConfig {
   } placement;
 
   struct Grasp {
-    bool enabled = true;               ///< synthesise a grasp at the end of each approach
-    std::string solver = "lm";         ///< "lm" (Eigen Levenberg-Marquardt) or "tao"
-    std::int64_t max_iterations = 60;  ///< final LM stage
-    bool lean = true, crouch = true;   ///< lean / crouch starts besides standing
-    bool top_down = true;              ///< a top-down start for low or flat objects
-    double approach_spread = 0.5235987755982988;  ///< rad, side approaches at +- this
-    bool contact_check = true;            ///< hand re-solve when a fingertip is off the surface
-    double max_scene_penetration = 0.01;  ///< fraction of body vertices
-    double max_floor_penetration = 1e-4;  ///< fraction of foot vertices
-    double max_feet_height = 0.02;        ///< m
-    std::int64_t min_fingertips = 3;      ///< within 5 mm of the surface
-    double max_hand_depth = 0.002;        ///< m
+    bool enabled = true;                     ///< synthesise a grasp at the end of each approach
+    std::string solver = "lm";               ///< "lm" (Eigen Levenberg-Marquardt) or "tao"
+    std::int64_t max_iterations = 60;        ///< final LM stage
+    bool lean = true, crouch = true;         ///< lean / crouch starts besides standing
+    bool top_down = true;                    ///< a top-down start for low or flat objects
+    double approach_spread = radians(30.0);  ///< rad, side approaches at +- this
+    bool contact_check = true;               ///< hand re-solve when a fingertip is off the surface
+    double max_scene_penetration = 0.01;     ///< fraction of body vertices
+    double max_floor_penetration = 1e-4;     ///< fraction of foot vertices
+    double max_feet_height = 0.02;           ///< m
+    std::int64_t min_fingertips = 3;         ///< within 5 mm of the surface
+    double max_hand_depth = 0.002;           ///< m
   } grasp;
 
   struct Output {

@@ -1,12 +1,20 @@
 #pragma once
 // Translation of the run configuration into the options structs of the stages. Stages never
 // see RunConfig: they take their own options, so they are usable (and tested) on their own.
+// Each stage's public `validate(options)` is the one source of truth for its options; the
+// schema's ranges (config/schema.cpp) are kept inside them (a test checks every bound), and
+// validate_stage_options runs all of them at start-up (docs/configuration.md).
+#include <filesystem>
+#include <string>
+#include <vector>
+
 #include "mogras/config/run_config.hpp"
 #include "mogras/grasp/grasp_synthesis.hpp"
 #include "mogras/motion/alignment.hpp"
 #include "mogras/motion/clip_library.hpp"
 #include "mogras/object/object_library.hpp"
 #include "mogras/object/placement.hpp"
+#include "mogras/parallel/comm.hpp"
 #include "mogras/scene/collision.hpp"
 #include "mogras/scene/floor_refine.hpp"
 #include "mogras/scene/procedural.hpp"
@@ -33,5 +41,15 @@ std::vector<std::string> object_entries(const config::RunConfig& cfg);
 object::PlacementOptions placement_options(const config::RunConfig& cfg);
 /// [grasp]
 grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg);
+
+/// Translates the options of every stage from `cfg` and runs each stage's validator, so a
+/// configuration that the schema admits but a stage refuses stops before any work. Throws
+/// ConfigError "[section] <stage> option <key> = <value>: expected <what>".
+void validate_stage_options(const config::RunConfig& cfg);
+
+/// The configuration of a command that runs stages: config::load_config_collective, then
+/// validate_stage_options on every rank (the same outcome everywhere).
+config::RunConfig load_run_config(const parallel::Comm& comm, const std::filesystem::path& path,
+                                  const std::vector<std::string>& overrides = {});
 
 }  // namespace mogras::dataset

@@ -5,6 +5,7 @@
 #include "../command.hpp"
 #include "mogras/config/load.hpp"
 #include "mogras/config/schema.hpp"
+#include "mogras/dataset/stage_options.hpp"
 
 namespace mogras::app {
 
@@ -25,10 +26,12 @@ void add_config_command(CLI::App& app, Context& ctx) {
       if (!ctx.comm.is_root()) return 0;
       if (o->docs) {
         std::cout << config::schema_markdown();
-      } else if (o->file.empty()) {
-        std::cout << config::parse_config("", "defaults", o->overrides).effective_toml;
       } else {
-        std::cout << config::load_config_file(o->file, o->overrides).effective_toml;
+        // The same checks as `mogras run`: the schema, then every stage's own validator.
+        const auto cfg = o->file.empty() ? config::parse_config("", "defaults", o->overrides)
+                                         : config::load_config_file(o->file, o->overrides);
+        dataset::validate_stage_options(cfg);
+        std::cout << cfg.effective_toml;
       }
       return 0;
     };

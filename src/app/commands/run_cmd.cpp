@@ -2,9 +2,9 @@
 #include <cstdio>
 
 #include "../command.hpp"
-#include "mogras/config/load.hpp"
 #include "mogras/core/log.hpp"
 #include "mogras/dataset/pipeline.hpp"
+#include "mogras/dataset/stage_options.hpp"
 
 namespace mogras::app {
 
@@ -23,7 +23,7 @@ void add_run_command(CLI::App& app, Context& ctx) {
       "OMP_NUM_THREADS sets the threads per rank.");
   cmd->callback([&ctx, o] {
     ctx.action = [&ctx, o] {
-      const auto cfg = config::load_config_collective(ctx.comm, o->file, o->overrides);
+      const auto cfg = dataset::load_run_config(ctx.comm, o->file, o->overrides);
       const auto s = dataset::run_pipeline(cfg, ctx.comm);
       char line[512];
       std::snprintf(

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -118,13 +121,39 @@ TEST(Config, OverridesApplyAndValidate) {
 }
 
 TEST(Config, CrossKeyRules) {
+  // Rules inside one stage's options are that stage's (test_schema_bounds); these are not.
   EXPECT_TRUE(contains(error_of("[scenes]\nsource = \"scannet\"\n"), "scenes.root"));
-  EXPECT_TRUE(contains(error_of("[procedural]\nmin_room_size = 9.0\nmax_room_size = 4.0\n"),
-                       "min_room_size"));
+  EXPECT_TRUE(contains(error_of("", {"run.output="}), "run.output"));
 }
 
 TEST(Config, MissingFileIsConfigError) {
   EXPECT_THROW(load_config_file("/nonexistent/x.toml"), mogras::ConfigError);
+}
+
+namespace {
+std::string load_error(const std::filesystem::path& p) {
+  try {
+    load_config_file(p);
+  } catch (const mogras::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Config, OnlyRegularFilesAreRead) {
+  // A directory used to read as empty text and run the built-in defaults; a FIFO blocked.
+  const auto dir = std::filesystem::temp_directory_path() / "mogras_cfg_dir_test";
+  std::filesystem::create_directories(dir);
+  const auto e = load_error(dir);
+  EXPECT_TRUE(contains(e, dir.string())) << e;
+  EXPECT_TRUE(contains(e, "not a directory")) << e;
+  const auto fifo = dir / "cfg.fifo";
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const auto f = load_error(fifo);  // returns at once instead of blocking in open()
+  EXPECT_TRUE(contains(f, "special file")) << f;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Config, ShippedConfigurationsAreValid) {
@@ -167,9 +196,6 @@ TEST(Config, StringListsReadOverrideAndRoundTrip) {
 }
 
 TEST(Config, MotionCrossKeyRules) {
-  EXPECT_TRUE(contains(error_of("[clips]\nmin_duration = 3.0\nmax_duration = 2.0\n"),
-                       "clips.min_duration"));
-  EXPECT_TRUE(contains(error_of("[alignment]\nmin_reach = 0.7\n"), "alignment.min_reach"));
   EXPECT_TRUE(
       contains(error_of("[clips]\nbabel = [\"b.json\"]\n"), "clips.babel needs clips.amass_root"));
 }
