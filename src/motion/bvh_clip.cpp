@@ -107,31 +107,27 @@ struct Unit {
   const char* name;
 };
 
-}  // namespace
+/// The joint map of phase 1.
+struct JointMap {
+  std::string preset;             ///< used
+  std::vector<int> bvh_of;        ///< model joint (0..21) -> BVH joint or -1
+  std::vector<int> track_joints;  ///< mapped model joints, ascending (the pelvis first)
+  /// The position of model joint m's BVH joint in a pose.
+  const Vec3d& at(const io::BvhPose& p, int m) const {
+    return p.positions[static_cast<std::size_t>(bvh_of[static_cast<std::size_t>(m)])];
+  }
+};
 
-void validate(const BvhClipOptions& o) {
-  const OptionCheck check("bvh");
-  check.require(
-      o.preset == "auto" || o.preset == "cmu" || o.preset == "static_root" || o.preset == "smplx",
-      "preset", o.preset, "\"cmu\", \"static_root\", \"smplx\" or \"auto\"");
-  check.non_negative("unit_scale", o.unit_scale, "m per unit (0: detect)");
-  check.require(o.up_axis == "auto" || o.up_axis == "y" || o.up_axis == "z", "up_axis", o.up_axis,
-                "\"y\", \"z\" or \"auto\"");
-  check.positive("target_fps", o.target_fps, "frames/s");
-  check.at_least("max_iterations", o.max_iterations, 1);
-  check.non_negative("pose_prior", o.pose_prior);
-  check.non_negative("body_scale", o.body_scale, "(0: measured)");
-  check.positive("planted_speed", o.planted_speed, "m/s");
-}
+/// The world of phase 2: the up axis and metres per BVH unit.
+struct World {
+  char up = 'y';
+  double unit_scale = 1.0;
+  Vec3d to_zup(const Vec3d& p) const { return up == 'y' ? Vec3d(p.x(), -p.z(), p.y()) : p; }
+};
 
-Clip bvh_to_clip(const io::Bvh& bvh, const body::BodyModel& model, const body::VertexGroups& groups,
-                 const BvhClipOptions& options, RetargetReport* report_out) {
-  RetargetReport report;
+// 1. Joint map: the preset's names, then options.joint_map's overrides.
+JointMap map_joints(const io::Bvh& bvh, const BvhClipOptions& options, RetargetReport& report) {
   const std::string& file = bvh.source;
-  validate(options);
-  if (bvh.num_frames < 1) throw InputError(file, "MOTION", "the file has no frames");
-
-  // 1. Joint map.
   std::string preset = options.preset;
   if (preset == "auto") preset = choose_preset(bvh);
   std::vector<int> bvh_of(body::kNumBodyJoints + 1, -1);  // model joint -> BVH joint
@@ -193,97 +189,130 @@ Clip bvh_to_clip(const io::Bvh& bvh, const body::BodyModel& model, const body::V
                            "joint_map");
   }
   report.preset = preset;
-  std::vector<int> track_joints;
+  JointMap map;
   for (int m = 0; m <= body::kNumBodyJoints; ++m)
     if (bvh_of[static_cast<std::size_t>(m)] >= 0) {
-      track_joints.push_back(m);
+      map.track_joints.push_back(m);
       report.joint_map.emplace_back(
           bvh.joints[static_cast<std::size_t>(bvh_of[static_cast<std::size_t>(m)])].name,
           std::string(body::joint_name(m)));
     }
-  report.mapped_joints = static_cast<int>(track_joints.size());
+  report.mapped_joints = static_cast<int>(map.track_joints.size());
+  map.preset = std::move(preset);
+  map.bvh_of = std::move(bvh_of);
+  return map;
+}
 
-  // 2. Up axis and units from the rest pose.
-  const io::BvhPose rest = io::bvh_rest_pose(bvh);
-  auto bq = [&](const io::BvhPose& p, int m) {
-    return p.positions[static_cast<std::size_t>(bvh_of[static_cast<std::size_t>(m)])];
-  };
-  char up = 'y';
-  if (options.up_axis == "auto") {
-    int top = -1;
-    for (int m : {body::kHead, body::kNeck, body::kSpine3, body::kSpine2, body::kSpine1})
-      if (bvh_of[static_cast<std::size_t>(m)] >= 0) {
-        top = m;
-        break;
-      }
-    const Vec3d feet = 0.5 * (bq(rest, body::kLeftAnkle) + bq(rest, body::kRightAnkle));
-    Vec3d v = (top >= 0 ? bq(rest, top) : bq(rest, 0)) - feet;
-    if (v.norm() < 1e-9)
-      v = (top >= 0 ? bq(io::bvh_frame_pose(bvh, 0), top) : Vec3d::Zero()) - feet;
-    int axis = 0;
-    v.cwiseAbs().maxCoeff(&axis);
-    if ((axis != 1 && axis != 2) || v[axis] <= 0)
+// 2a. Up axis: options.up_axis, or the axis of the head (or highest mapped trunk joint) above
+// the ankles in the rest pose.
+char up_axis(const io::Bvh& bvh, const JointMap& map, const io::BvhPose& rest,
+             const BvhClipOptions& options, RetargetReport& report) {
+  if (options.up_axis != "auto") return options.up_axis[0];
+  int top = -1;
+  for (int m : {body::kHead, body::kNeck, body::kSpine3, body::kSpine2, body::kSpine1})
+    if (map.bvh_of[static_cast<std::size_t>(m)] >= 0) {
+      top = m;
+      break;
+    }
+  const Vec3d feet = 0.5 * (map.at(rest, body::kLeftAnkle) + map.at(rest, body::kRightAnkle));
+  Vec3d v = (top >= 0 ? map.at(rest, top) : map.at(rest, 0)) - feet;
+  if (v.norm() < 1e-9)
+    v = (top >= 0 ? map.at(io::bvh_frame_pose(bvh, 0), top) : Vec3d::Zero()) - feet;
+  int axis = 0;
+  v.cwiseAbs().maxCoeff(&axis);
+  if ((axis != 1 && axis != 2) || v[axis] <= 0)
+    throw InputError(bvh.source, "HIERARCHY",
+                     "cannot detect the up axis: in the rest pose the head is above the ankles "
+                     "along (" +
+                         fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) +
+                         "), not +Y or +Z; set up_axis");
+  const char up = axis == 1 ? 'y' : 'z';
+  report.warnings.push_back(std::string("up axis detected as +") + (up == 'y' ? "Y" : "Z") +
+                            " (rest pose, head above the ankles)");
+  return up;
+}
+
+// 2b. Units: options.unit_scale, or the unit whose stature (rest pelvis height / 0.55) is
+// plausible and closest to 1.70 m.
+double unit_scale(const io::Bvh& bvh, const JointMap& map, const io::BvhPose& rest, char up,
+                  const BvhClipOptions& options, RetargetReport& report) {
+  const std::string& file = bvh.source;
+  const int ua = up == 'y' ? 1 : 2;
+  double lo = std::numeric_limits<double>::infinity();
+  for (const Vec3d& p : rest.positions) lo = std::min(lo, p[ua]);
+  for (const Vec3d& p : rest.end_sites) lo = std::min(lo, p[ua]);
+  const double h = map.at(rest, 0)[ua] - lo;  // pelvis height, BVH units
+  constexpr double kPelvisFraction = 0.55, kStature = 1.70;
+  double scale = options.unit_scale;
+  if (scale == 0) {
+    if (!(h > 0))
       throw InputError(file, "HIERARCHY",
-                       "cannot detect the up axis: in the rest pose the head is above the ankles "
-                       "along (" +
-                           fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) +
-                           "), not +Y or +Z; set up_axis");
-    up = axis == 1 ? 'y' : 'z';
-    report.warnings.push_back(std::string("up axis detected as +") + (up == 'y' ? "Y" : "Z") +
-                              " (rest pose, head above the ankles)");
-  } else {
-    up = options.up_axis[0];
-  }
-  report.up_axis = up;
-  auto to_zup = [up](const Vec3d& p) { return up == 'y' ? Vec3d(p.x(), -p.z(), p.y()) : p; };
-  {
-    const int ua = up == 'y' ? 1 : 2;
-    double lo = std::numeric_limits<double>::infinity();
-    for (const Vec3d& p : rest.positions) lo = std::min(lo, p[ua]);
-    for (const Vec3d& p : rest.end_sites) lo = std::min(lo, p[ua]);
-    const double h = bq(rest, 0)[ua] - lo;  // pelvis height, BVH units
-    constexpr double kPelvisFraction = 0.55, kStature = 1.70;
-    double scale = options.unit_scale;
-    if (scale == 0) {
-      if (!(h > 0))
-        throw InputError(file, "HIERARCHY",
-                         "cannot detect the unit: the rest pelvis is not above the feet; set "
-                         "unit_scale");
-      static const Unit units[] = {
-          {1.0, "metres"},        {0.01, "centimetres"},
-          {0.001, "millimetres"}, {0.0254, "inches"},
-          {0.3048, "feet"},       {0.0254 / 0.45, "CMU ASF units (1/0.45 inch)"}};
-      const Unit* best = nullptr;
-      double best_d = std::numeric_limits<double>::infinity();
-      for (const Unit& u : units) {
-        const double H = h * u.scale / kPelvisFraction;
-        if (H < 1.2 || H > 2.3) continue;
-        const double d = std::abs(std::log(H / kStature));
-        if (d < best_d) {
-          best_d = d;
-          best = &u;
-        }
-      }
-      if (best) {
-        scale = best->scale;
-        report.warnings.push_back("unit detected as " + std::string(best->name) + " (" +
-                                  fmt(scale, 6) + " m per unit) from the rest pelvis height of " +
-                                  fmt(h) + " units (stature ~" +
-                                  fmt(h * scale / kPelvisFraction, 3) + " m)");
-      } else {
-        scale = kStature * kPelvisFraction / h;
-        report.warnings.push_back("unit not recognised: scaled to a 1.70 m stature (" +
-                                  fmt(scale, 6) + " m per unit; rest pelvis height " + fmt(h) +
-                                  " units)");
+                       "cannot detect the unit: the rest pelvis is not above the feet; set "
+                       "unit_scale");
+    static const Unit units[] = {
+        {1.0, "metres"},    {0.01, "centimetres"}, {0.001, "millimetres"},
+        {0.0254, "inches"}, {0.3048, "feet"},      {0.0254 / 0.45, "CMU ASF units (1/0.45 inch)"}};
+    const Unit* best = nullptr;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (const Unit& u : units) {
+      const double H = h * u.scale / kPelvisFraction;
+      if (H < 1.2 || H > 2.3) continue;
+      const double d = std::abs(std::log(H / kStature));
+      if (d < best_d) {
+        best_d = d;
+        best = &u;
       }
     }
-    report.unit_scale = scale;
-    report.stature_estimate = h * scale / kPelvisFraction;
+    if (best) {
+      scale = best->scale;
+      report.warnings.push_back("unit detected as " + std::string(best->name) + " (" +
+                                fmt(scale, 6) + " m per unit) from the rest pelvis height of " +
+                                fmt(h) + " units (stature ~" + fmt(h * scale / kPelvisFraction, 3) +
+                                " m)");
+    } else {
+      scale = kStature * kPelvisFraction / h;
+      report.warnings.push_back("unit not recognised: scaled to a 1.70 m stature (" +
+                                fmt(scale, 6) + " m per unit; rest pelvis height " + fmt(h) +
+                                " units)");
+    }
   }
+  report.stature_estimate = h * scale / kPelvisFraction;
+  return scale;
+}
 
-  // 3. Joint track, fit, clip.
+// 3. A leading reference frame (cgspeed's CMU conversions start with a T-pose at frame 1's
+// root position): a pose jump from frame 0 to 1 far above the typical frame-to-frame change.
+void drop_reference_frame(JointTrack& track, RetargetReport& report) {
+  if (track.frames.size() < 4) return;
+  const std::size_t i0 = 0;  // the pelvis is track.joints[0]
+  auto change = [&](std::size_t f) {
+    double sum = 0;
+    for (std::size_t i = 1; i < track.joints.size(); ++i)
+      sum += ((track.frames[f + 1][i] - track.frames[f + 1][i0]) -
+              (track.frames[f][i] - track.frames[f][i0]))
+                 .norm();
+    return sum / static_cast<double>(track.joints.size() - 1);
+  };
+  std::vector<double> later;
+  for (std::size_t f = 1; f + 1 < track.frames.size(); ++f) later.push_back(change(f));
+  std::nth_element(later.begin(), later.begin() + static_cast<std::ptrdiff_t>(later.size() / 2),
+                   later.end());
+  const double median = later[later.size() / 2], first = change(0);
+  if (first > 5 * median && first > 0.02) {
+    track.frames.erase(track.frames.begin());
+    report.dropped_first_frame = true;
+    report.warnings.push_back("frame 0 dropped: a reference pose (mean joint jump " +
+                              fmt(first * 100, 3) + " cm to frame 1, typical " +
+                              fmt(median * 100, 3) + " cm)");
+  }
+}
+
+// 3. The joint track in the Z-up world in metres, at the file's rate (rounded to an integer
+// rate when within 1e-4 of one).
+JointTrack joint_track(const io::Bvh& bvh, const JointMap& map, const io::BvhPose& rest,
+                       const World& world, const BvhClipOptions& options, RetargetReport& report) {
   JointTrack track;
-  track.joints = track_joints;
+  track.joints = map.track_joints;
   double fps = 1.0 / bvh.frame_time;
   if (std::abs(fps - std::round(fps)) < 1e-4 * fps) fps = std::round(fps);
   track.fps = fps;
@@ -293,45 +322,18 @@ Clip bvh_to_clip(const io::Bvh& bvh, const body::BodyModel& model, const body::V
   for (int f = 0; f < bvh.num_frames; ++f) {
     io::bvh_forward_kinematics(bvh, bvh.frame(f), pose);
     auto& tf = track.frames[static_cast<std::size_t>(f)];
-    tf.reserve(track_joints.size());
-    for (int m : track_joints) tf.push_back(report.unit_scale * to_zup(bq(pose, m)));
+    tf.reserve(map.track_joints.size());
+    for (int m : map.track_joints) tf.push_back(world.unit_scale * world.to_zup(map.at(pose, m)));
   }
-  // A leading reference frame (cgspeed's CMU conversions start with a T-pose at frame 1's
-  // root position): a pose jump from frame 0 to 1 far above the typical frame-to-frame change.
-  if (options.drop_reference_frame && track.frames.size() >= 4) {
-    const std::size_t i0 = 0;  // the pelvis is track_joints[0]
-    auto change = [&](std::size_t f) {
-      double sum = 0;
-      for (std::size_t i = 1; i < track_joints.size(); ++i)
-        sum += ((track.frames[f + 1][i] - track.frames[f + 1][i0]) -
-                (track.frames[f][i] - track.frames[f][i0]))
-                   .norm();
-      return sum / static_cast<double>(track_joints.size() - 1);
-    };
-    std::vector<double> later;
-    for (std::size_t f = 1; f + 1 < track.frames.size(); ++f) later.push_back(change(f));
-    std::nth_element(later.begin(), later.begin() + static_cast<std::ptrdiff_t>(later.size() / 2),
-                     later.end());
-    const double median = later[later.size() / 2], first = change(0);
-    if (first > 5 * median && first > 0.02) {
-      track.frames.erase(track.frames.begin());
-      report.dropped_first_frame = true;
-      report.warnings.push_back("frame 0 dropped: a reference pose (mean joint jump " +
-                                fmt(first * 100, 3) + " cm to frame 1, typical " +
-                                fmt(median * 100, 3) + " cm)");
-    }
-  }
-  for (int m : track_joints) track.rest.push_back(report.unit_scale * to_zup(bq(rest, m)));
-  RetargetOptions ro;
-  ro.max_iterations = options.max_iterations;
-  ro.pose_prior = options.pose_prior;
-  ro.body_scale = options.body_scale;
-  ro.floor = options.floor;
-  ro.planted_speed = options.planted_speed;
-  ro.level_floor = options.level_floor;
-  RetargetResult fit = retarget_joint_track(model, options.betas, track, groups.soles, ro);
+  if (options.drop_reference_frame) drop_reference_frame(track, report);
+  for (int m : map.track_joints)
+    track.rest.push_back(world.unit_scale * world.to_zup(map.at(rest, m)));
+  return track;
+}
 
-  report.frames = static_cast<int>(track.frames.size());
+// 4. The fit's figures in the report.
+void report_fit(RetargetResult& fit, int frames, RetargetReport& report) {
+  report.frames = frames;
   report.body_scale = fit.body_scale;
   report.floor_shift = fit.floor_shift;
   report.floor_tilt = fit.floor_tilt;
@@ -344,12 +346,58 @@ Clip bvh_to_clip(const io::Bvh& bvh, const body::BodyModel& model, const body::V
   report.sole_height = std::move(fit.sole_height);
   report.planted = std::move(fit.planted);
   for (auto& w : fit.warnings) report.warnings.push_back(std::move(w));
+}
+
+}  // namespace
+
+void validate(const BvhClipOptions& o) {
+  const OptionCheck check("bvh");
+  check.require(
+      o.preset == "auto" || o.preset == "cmu" || o.preset == "static_root" || o.preset == "smplx",
+      "preset", o.preset, "\"cmu\", \"static_root\", \"smplx\" or \"auto\"");
+  check.non_negative("unit_scale", o.unit_scale, "m per unit (0: detect)");
+  check.require(o.up_axis == "auto" || o.up_axis == "y" || o.up_axis == "z", "up_axis", o.up_axis,
+                "\"y\", \"z\" or \"auto\"");
+  check.positive("target_fps", o.target_fps, "frames/s");
+  check.at_least("max_iterations", o.max_iterations, 1);
+  check.non_negative("pose_prior", o.pose_prior);
+  check.non_negative("body_scale", o.body_scale, "(0: measured)");
+  check.positive("planted_speed", o.planted_speed, "m/s");
+}
+
+Clip bvh_to_clip(const io::Bvh& bvh, const body::BodyModel& model, const body::VertexGroups& groups,
+                 const BvhClipOptions& options, RetargetReport* report_out) {
+  RetargetReport report;
+  const std::string& file = bvh.source;
+  validate(options);
+  if (bvh.num_frames < 1) throw InputError(file, "MOTION", "the file has no frames");
+
+  // 1. Joint map.
+  const JointMap map = map_joints(bvh, options, report);
+  // 2. Up axis and units from the rest pose.
+  const io::BvhPose rest = io::bvh_rest_pose(bvh);
+  World world;
+  world.up = up_axis(bvh, map, rest, options, report);
+  report.up_axis = world.up;
+  world.unit_scale = unit_scale(bvh, map, rest, world.up, options, report);
+  report.unit_scale = world.unit_scale;
+  // 3. Joint track; 4. fit, clip.
+  const JointTrack track = joint_track(bvh, map, rest, world, options, report);
+  RetargetOptions ro;
+  ro.max_iterations = options.max_iterations;
+  ro.pose_prior = options.pose_prior;
+  ro.body_scale = options.body_scale;
+  ro.floor = options.floor;
+  ro.planted_speed = options.planted_speed;
+  ro.level_floor = options.level_floor;
+  RetargetResult fit = retarget_joint_track(model, options.betas, track, groups.soles, ro);
+  report_fit(fit, static_cast<int>(track.frames.size()), report);
 
   Clip clip;
   clip.id = "bvh/" + std::filesystem::path(file).stem().string();
   clip.source = "bvh";
   clip.file = file;
-  clip.fps = fps;
+  clip.fps = track.fps;
   clip.betas = options.betas;
   clip.frames = std::move(fit.frames);
   clip = resample_by_stride(clip, options.target_fps);

@@ -17,6 +17,7 @@
 #include "mogras/body/skeleton.hpp"
 #include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
 #include "mogras/geometry/rotation.hpp"
 
 namespace mogras::motion {
@@ -246,21 +247,38 @@ class FrameFitter {
   body::PosedPoints vjac_;
 };
 
-}  // namespace
+// --- Phases of retarget_joint_track ----------------------------------------------------------
 
-RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<const double> betas,
-                                    const JointTrack& track,
-                                    const std::array<body::VertexList, 2>& soles,
-                                    const RetargetOptions& options) {
+/// Track joint index per model joint (-1: no target).
+using Slots = std::array<int, kFitJoints>;
+
+/// What every phase reads.
+struct FitContext {
+  const body::BodyModel& model;
+  const body::ShapedBody& shaped;
+  const JointTrack& track;
+  const std::array<body::VertexList, 2>& soles;
+  const RetargetOptions& options;
+};
+
+/// How the clip was turned to level a tilted capture floor (identity: not turned).
+struct Levelling {
+  Mat3d R = Mat3d::Identity();
+  Vec3d t = Vec3d::Zero();
+};
+
+/// Lowest sole vertex and sole centroid per frame and side.
+struct SoleFrames {
+  std::vector<std::array<Vec3d, 2>> lowest, centroid;
+};
+
+// 0. The track checked; its joint index per model joint.
+Slots map_track_joints(const body::BodyModel& model, const JointTrack& track) {
   MOGRAS_CHECK(model.num_joints() >= kFitJoints,
                "retarget: the body model has " << model.num_joints() << " joints");
   MOGRAS_CHECK(!track.frames.empty(), "retarget: the joint track has no frames");
   MOGRAS_CHECK(track.fps > 0 && std::isfinite(track.fps), "retarget: bad fps " << track.fps);
-  MOGRAS_CHECK(options.max_iterations >= 1 && options.pose_prior >= 0 && options.root_weight > 0 &&
-                   options.body_scale >= 0 && options.planted_speed > 0,
-               "retarget: bad options");
-  // Track joint index per model joint.
-  std::array<int, kFitJoints> slot;
+  Slots slot;
   slot.fill(-1);
   for (std::size_t i = 0; i < track.joints.size(); ++i) {
     const int j = track.joints[i];
@@ -271,12 +289,12 @@ RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<cons
   MOGRAS_CHECK(slot[0] >= 0, "retarget: the pelvis has no target");
   for (const auto& f : track.frames)
     MOGRAS_CHECK(f.size() == track.joints.size(), "retarget: ragged joint track");
+  return slot;
+}
 
-  const body::ShapedBody shaped = body::shape_body(model, betas);
+// 1. Segments: each mapped joint from its nearest mapped ancestor; the hip pair as one.
+std::vector<Segment> make_segments(const Slots& slot, const std::vector<Vec3d>& J) {
   const auto& parents = body::joint_parents();
-  const auto& J = shaped.joints;
-
-  // Segments: each mapped joint from its nearest mapped ancestor; the hip pair as one.
   std::vector<Segment> segments;
   const bool hip_pair = slot[body::kLeftHip] >= 0 && slot[body::kRightHip] >= 0;
   auto nearest_mapped_ancestor = [&](int j) {
@@ -303,82 +321,90 @@ RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<cons
     }
     segments.push_back(make_segment(a, b));
   }
-  // Feet: the source's rest foot direction is taken to be the model's rest foot direction.
-  RetargetResult res;
-  if (!track.rest.empty()) {
-    MOGRAS_CHECK(track.rest.size() == track.joints.size(), "retarget: rest pose size");
-    for (Segment& sg : segments) {
-      if (!((sg.b == body::kLeftFoot && sg.a == body::kLeftAnkle) ||
-            (sg.b == body::kRightFoot && sg.a == body::kRightAnkle)))
-        continue;
-      const Vec3d dq =
-          track.rest[static_cast<std::size_t>(sg.ib)] - track.rest[static_cast<std::size_t>(sg.ia)];
-      const Vec3d dm = J[static_cast<std::size_t>(sg.b)] - J[static_cast<std::size_t>(sg.a)];
-      const double hq = std::hypot(dq.x(), dq.y()), hm = std::hypot(dm.x(), dm.z());
-      if (!(hq > 1e-6) || !(hm > 1e-6)) continue;
-      const double pitch = std::atan2(dm.y(), hm) - std::atan2(dq.z(), hq);  // model is Y-up
-      if (std::abs(pitch) > kPi / 4) {
-        res.warnings.push_back("rest foot directions differ by more than 45 deg: not calibrated");
-        continue;
-      }
-      sg.pitch = pitch;
-      res.foot_pitch = degrees(pitch);
+  return segments;
+}
+
+// 2. Feet: the source's rest foot direction is taken to be the model's rest foot direction.
+void calibrate_feet(const JointTrack& track, const std::vector<Vec3d>& J,
+                    std::vector<Segment>& segments, RetargetResult& res) {
+  if (track.rest.empty()) return;
+  MOGRAS_CHECK(track.rest.size() == track.joints.size(), "retarget: rest pose size");
+  for (Segment& sg : segments) {
+    if (!((sg.b == body::kLeftFoot && sg.a == body::kLeftAnkle) ||
+          (sg.b == body::kRightFoot && sg.a == body::kRightAnkle)))
+      continue;
+    const Vec3d dq =
+        track.rest[static_cast<std::size_t>(sg.ib)] - track.rest[static_cast<std::size_t>(sg.ia)];
+    const Vec3d dm = J[static_cast<std::size_t>(sg.b)] - J[static_cast<std::size_t>(sg.a)];
+    const double hq = std::hypot(dq.x(), dq.y()), hm = std::hypot(dm.x(), dm.z());
+    if (!(hq > 1e-6) || !(hm > 1e-6)) continue;
+    const double pitch = std::atan2(dm.y(), hm) - std::atan2(dq.z(), hq);  // model is Y-up
+    if (std::abs(pitch) > kPi / 4) {
+      res.warnings.push_back("rest foot directions differ by more than 45 deg: not calibrated");
+      continue;
+    }
+    sg.pitch = pitch;
+    res.foot_pitch = degrees(pitch);
+  }
+}
+
+// 3. Body scale from the legs at frame 0 (options.body_scale > 0 overrides it).
+double body_scale(const std::vector<Vec3d>& q0, const std::vector<Segment>& segments,
+                  const RetargetOptions& options, RetargetResult& res) {
+  const auto& parents = body::joint_parents();
+  double lm = 0, lq = 0, am = 0, aq = 0;
+  for (const Segment& sg : segments) {
+    const double d =
+        (q0[static_cast<std::size_t>(sg.ib)] - q0[static_cast<std::size_t>(sg.ia)]).norm();
+    am += sg.length;
+    aq += d;
+    const bool leg = sg.b == body::kLeftKnee || sg.b == body::kRightKnee ||
+                     sg.b == body::kLeftAnkle || sg.b == body::kRightAnkle;
+    if (leg && (sg.a == parents[static_cast<std::size_t>(sg.b)])) {
+      lm += sg.length;
+      lq += d;
     }
   }
+  double s = lq > 0 ? lm / lq : (aq > 0 ? am / aq : 1.0);
+  if (lq <= 0) res.warnings.push_back("no leg segments mapped: body scale from all segments");
+  if (options.body_scale > 0) s = options.body_scale;
+  return s;
+}
 
-  // Body scale from the legs at frame 0.
-  {
-    double lm = 0, lq = 0, am = 0, aq = 0;
-    const auto& q0 = track.frames[0];
-    for (const Segment& sg : segments) {
-      const double d =
-          (q0[static_cast<std::size_t>(sg.ib)] - q0[static_cast<std::size_t>(sg.ia)]).norm();
-      am += sg.length;
-      aq += d;
-      const bool leg = sg.b == body::kLeftKnee || sg.b == body::kRightKnee ||
-                       sg.b == body::kLeftAnkle || sg.b == body::kRightAnkle;
-      if (leg && (sg.a == parents[static_cast<std::size_t>(sg.b)])) {
-        lm += sg.length;
-        lq += d;
-      }
-    }
-    double s = lq > 0 ? lm / lq : (aq > 0 ? am / aq : 1.0);
-    if (lq <= 0) res.warnings.push_back("no leg segments mapped: body scale from all segments");
-    if (options.body_scale > 0) s = options.body_scale;
-    res.body_scale = s;
-  }
-  const double s = res.body_scale;
-
-  FrameFitter fitter(model, shaped, segments, options);
-  const std::size_t nf = track.frames.size();
-  std::vector<ParamVec> xs(nf);
+// 4. Rigid initial alignment of the rest pose at frame 0 (torso joints if there are 3+).
+ParamVec initial_alignment(const Slots& slot, const std::vector<Vec3d>& J,
+                           const std::vector<Vec3d>& q0, double s) {
   ParamVec x = ParamVec::Zero();
-  {
-    // Rigid initial alignment of the rest pose at frame 0 (torso joints if there are 3+).
-    const auto& q0 = track.frames[0];
-    std::vector<Vec3d> a, b, at, bt;
-    const std::size_t i0 = static_cast<std::size_t>(slot[0]);
-    for (int j = 1; j < kFitJoints; ++j) {
-      const int i = slot[static_cast<std::size_t>(j)];
-      if (i < 0) continue;
-      const Vec3d ma = J[static_cast<std::size_t>(j)] - J[0];
-      const Vec3d qb = q0[static_cast<std::size_t>(i)] - q0[i0];
-      a.push_back(ma);
-      b.push_back(qb);
-      const bool limb = j == body::kLeftKnee || j == body::kRightKnee || j == body::kLeftAnkle ||
-                        j == body::kRightAnkle || j == body::kLeftFoot || j == body::kRightFoot ||
-                        j == body::kLeftElbow || j == body::kRightElbow || j == body::kLeftWrist ||
-                        j == body::kRightWrist;
-      if (!limb) {
-        at.push_back(ma);
-        bt.push_back(qb);
-      }
+  std::vector<Vec3d> a, b, at, bt;
+  const std::size_t i0 = static_cast<std::size_t>(slot[0]);
+  for (int j = 1; j < kFitJoints; ++j) {
+    const int i = slot[static_cast<std::size_t>(j)];
+    if (i < 0) continue;
+    const Vec3d ma = J[static_cast<std::size_t>(j)] - J[0];
+    const Vec3d qb = q0[static_cast<std::size_t>(i)] - q0[i0];
+    a.push_back(ma);
+    b.push_back(qb);
+    const bool limb = j == body::kLeftKnee || j == body::kRightKnee || j == body::kLeftAnkle ||
+                      j == body::kRightAnkle || j == body::kLeftFoot || j == body::kRightFoot ||
+                      j == body::kLeftElbow || j == body::kRightElbow || j == body::kLeftWrist ||
+                      j == body::kRightWrist;
+    if (!limb) {
+      at.push_back(ma);
+      bt.push_back(qb);
     }
-    const Mat3d R =
-        at.size() >= 3 ? kabsch(at, bt) : (a.size() >= 2 ? kabsch(a, b) : Mat3d::Identity());
-    x.segment<3>(3) = geometry::axis_angle(R);
-    x.segment<3>(0) = s * q0[i0] - J[0];
   }
+  const Mat3d R =
+      at.size() >= 3 ? kabsch(at, bt) : (a.size() >= 2 ? kabsch(a, b) : Mat3d::Identity());
+  x.segment<3>(3) = geometry::axis_angle(R);
+  x.segment<3>(0) = s * q0[i0] - J[0];
+  return x;
+}
+
+// 5. First pass: every frame from the previous frame's solution, translated by the pelvis
+// target's motion. Returns the LM iterations over all frames.
+double fit_frames(FrameFitter& fitter, const JointTrack& track, const Slots& slot, double s,
+                  ParamVec x, std::vector<ParamVec>& xs) {
+  const std::size_t nf = track.frames.size();
   double iterations = 0;
   for (std::size_t f = 0; f < nf; ++f) {
     const auto& q = track.frames[f];
@@ -390,179 +416,211 @@ RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<cons
     iterations += its;
     xs[f] = x;
   }
-  res.mean_iterations = iterations / static_cast<double>(nf);
+  return iterations;
+}
 
-  // Floor.
+// The targets moved like the clip: s q' = R (s q) + t + shift z.
+std::vector<std::vector<Vec3d>> moved_targets(const JointTrack& track, const Levelling& level,
+                                              double s, double shift) {
+  std::vector<std::vector<Vec3d>> out = track.frames;
+  for (auto& fr : out)
+    for (Vec3d& q : fr) q = level.R * q + (level.t + Vec3d(0, 0, shift)) / s;
+  return out;
+}
+
+// 6a. Lowest sole vertex and sole centroid per frame and side of the fitted frames xs;
+// planted flags into res.planted.
+void measure_soles(const FitContext& c, const std::vector<ParamVec>& xs, SoleFrames& sf,
+                   RetargetResult& res) {
+  const std::size_t nf = xs.size();
+  std::vector<std::uint32_t> sole_idx;
+  for (int side = 0; side < 2; ++side)
+    sole_idx.insert(sole_idx.end(), c.soles[static_cast<std::size_t>(side)].begin(),
+                    c.soles[static_cast<std::size_t>(side)].end());
+  const std::size_t n_left = c.soles[0].size();
+  sf.lowest.resize(nf);
+  sf.centroid.resize(nf);
   body::Kinematics kin;
+  body::RowMatX3d verts;
+  for (std::size_t f = 0; f < nf; ++f) {
+    body::forward_kinematics(c.model, c.shaped, pose_of(xs[f]), kin);
+    body::pose_vertices(c.model, c.shaped, kin, sole_idx, verts);
+    for (std::size_t side = 0; side < 2; ++side) {
+      const std::size_t b = side == 0 ? 0 : n_left, e = side == 0 ? n_left : sole_idx.size();
+      Vec3d lo = Vec3d::Constant(std::numeric_limits<double>::infinity());
+      Vec3d ctr = Vec3d::Zero();
+      for (std::size_t v = b; v < e; ++v) {
+        const Vec3d pv = verts.row(static_cast<Eigen::Index>(v)).transpose();
+        if (pv.z() < lo.z()) lo = pv;
+        ctr += pv;
+      }
+      sf.lowest[f][side] = lo;
+      sf.centroid[f][side] = ctr / static_cast<double>(e - b);
+    }
+  }
+  for (std::size_t f = 0; f < nf; ++f) {
+    const std::size_t f0 = f > 0 ? f - 1 : f, f1 = f + 1 < nf ? f + 1 : f;
+    const double dt = static_cast<double>(f1 - f0) / c.track.fps;
+    for (std::size_t side = 0; side < 2; ++side) {
+      Vec3d d = sf.centroid[f1][side] - sf.centroid[f0][side];
+      d.z() = 0;
+      res.planted[f][side] = dt > 0 ? d.norm() / dt < c.options.planted_speed : true;
+    }
+  }
+}
+
+// 6b. Level a tilted capture floor: fit z = a + b t to the planted lowest sole points, t along
+// their main horizontal direction u, and turn the clip about the horizontal axis z x u through
+// their centroid by atan(b). True when the clip was turned (xs, level and res.floor_tilt set).
+bool level_floor(const FitContext& c, const SoleFrames& sf, const std::vector<Vec3d>& J,
+                 std::vector<ParamVec>& xs, Levelling& level, RetargetResult& res) {
+  const std::size_t nf = xs.size();
+  std::vector<Vec3d> pts;
+  for (std::size_t f = 0; f < nf; ++f)
+    for (std::size_t side = 0; side < 2; ++side)
+      if (res.planted[f][side]) pts.push_back(sf.lowest[f][side]);
+  if (pts.size() < 4) return false;
+  Vec3d ctr = Vec3d::Zero();
+  for (const Vec3d& p : pts) ctr += p;
+  ctr /= static_cast<double>(pts.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const Vec3d& p : pts) {
+    const Vec2d d(p.x() - ctr.x(), p.y() - ctr.y());
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+  const Vec2d u2 = es.eigenvectors().col(1);
+  const Vec3d u(u2.x(), u2.y(), 0.0);
+  double stt = 0, stz = 0, tmin = 0, tmax = 0;
+  for (const Vec3d& p : pts) {
+    const double t = u.dot(p - ctr);
+    stt += t * t;
+    stz += t * (p.z() - ctr.z());
+    tmin = std::min(tmin, t);
+    tmax = std::max(tmax, t);
+  }
+  const double slope = stt > 0 ? stz / stt : 0.0;
+  const double tilt = std::atan(slope);
+  if (tmax - tmin >= c.options.level_min_extent && std::abs(tilt) <= c.options.level_max_tilt) {
+    const Vec3d axis = Vec3d::UnitZ().cross(u).normalized();
+    const Mat3d R = Eigen::AngleAxisd(tilt, axis).toRotationMatrix();
+    const Vec3d t = ctr - R * ctr;
+    level.R = R;
+    level.t = t;
+    for (ParamVec& xf : xs) {
+      Vec3d tr = xf.segment<3>(0), go = xf.segment<3>(3);
+      body::move_rigidly(J[0], R, t, tr, go);
+      xf.segment<3>(0) = tr;
+      xf.segment<3>(3) = go;
+    }
+    res.floor_tilt = degrees(tilt);
+    return true;
+  }
+  if (std::abs(tilt) > c.options.level_max_tilt)
+    res.warnings.push_back("planted soles tilted by " + std::to_string(degrees(tilt)) +
+                           " deg along the walk (more than level_max_tilt): not levelled");
+  return false;
+}
+
+// 6c. Lowest planted sole (or all soles) z.
+double floor_level(const SoleFrames& sf, const RetargetResult& res) {
+  double lo_planted = std::numeric_limits<double>::infinity();
+  double lo_all = std::numeric_limits<double>::infinity();
+  for (std::size_t f = 0; f < sf.lowest.size(); ++f)
+    for (std::size_t side = 0; side < 2; ++side) {
+      lo_all = std::min(lo_all, sf.lowest[f][side].z());
+      if (res.planted[f][side]) lo_planted = std::min(lo_planted, sf.lowest[f][side].z());
+    }
+  return std::isfinite(lo_planted) ? lo_planted : lo_all;
+}
+
+// 6d. Second pass with the planted feet held on the floor, to the targets moved like the clip;
+// then the shift recomputed over the same planted set. Returns the final shift.
+double hold_feet_on_floor(const FitContext& c, FrameFitter& fitter, const Levelling& level,
+                          double s, double shift, std::vector<ParamVec>& xs, SoleFrames& sf,
+                          RetargetResult& res) {
+  const std::size_t nf = xs.size();
+  const auto targets = moved_targets(c.track, level, s, shift);
+  double its = 0;
+  bool walks = false;  // any planted foot: the clip stands or walks on the floor
+  for (const auto& pf : res.planted) walks = walks || pf[0] || pf[1];
+  for (std::size_t f = 0; f < nf; ++f) {
+    // A walk always touches the ground: a frame with no planted foot whose lower foot is
+    // near the floor (a retargeting artefact around heel strike) holds that foot on it.
+    std::array<bool, 2> on = res.planted[f];
+    const std::size_t low = sf.lowest[f][0].z() <= sf.lowest[f][1].z() ? 0 : 1;
+    if (walks && !on[0] && !on[1] && sf.lowest[f][low].z() + shift < c.options.ground_max_height)
+      on[low] = true;
+    fitter.set_contacts(&c.soles, on);
+    its += fitter.solve(xs[f], targets[f], s);
+  }
+  fitter.set_contacts(nullptr, {false, false});
+  res.mean_iterations += its / static_cast<double>(nf);
+  const auto held = res.planted;  // the planted set stays the one held on the floor
+  measure_soles(c, xs, sf, res);
+  res.planted = held;
+  const double more = -floor_level(sf, res);
+  for (ParamVec& xf : xs) xf[2] += more;
+  shift += more;
+  for (auto& fr : sf.lowest)
+    for (Vec3d& p : fr) p.z() += more;
+  return shift;
+}
+
+// 6. Floor: level, shift, second pass; sole heights and planted flags. Returns how the clip
+// was turned.
+Levelling put_on_floor(const FitContext& c, FrameFitter& fitter, const std::vector<Vec3d>& J,
+                       double s, std::vector<ParamVec>& xs, RetargetResult& res) {
+  const std::size_t nf = xs.size();
+  Levelling level;
   res.sole_height.assign(nf, {0.0, 0.0});
   res.planted.assign(nf, {false, false});
-  const bool floor = options.floor && !soles[0].empty() && !soles[1].empty();
-  if (options.floor && !floor)
+  const bool floor = c.options.floor && !c.soles[0].empty() && !c.soles[1].empty();
+  if (c.options.floor && !floor)
     res.warnings.push_back("no sole vertices: the clip is not put on the floor");
-  Mat3d level_R = Mat3d::Identity();
-  Vec3d level_t = Vec3d::Zero();
-  // The targets moved like the clip: s q' = R (s q) + t + shift z.
-  auto moved_targets = [&](double shift) {
-    std::vector<std::vector<Vec3d>> out = track.frames;
-    for (auto& fr : out)
-      for (Vec3d& q : fr) q = level_R * q + (level_t + Vec3d(0, 0, shift)) / s;
-    return out;
-  };
-  if (floor) {
-    std::vector<std::uint32_t> sole_idx;
-    for (int side = 0; side < 2; ++side)
-      sole_idx.insert(sole_idx.end(), soles[static_cast<std::size_t>(side)].begin(),
-                      soles[static_cast<std::size_t>(side)].end());
-    const std::size_t n_left = soles[0].size();
-    std::vector<std::array<Vec3d, 2>> lowest(nf), centroid(nf);
-    body::RowMatX3d verts;
-    // Lowest sole vertex and sole centroid per frame and side; planted flags.
-    auto soles_of = [&]() {
-      for (std::size_t f = 0; f < nf; ++f) {
-        body::forward_kinematics(model, shaped, pose_of(xs[f]), kin);
-        body::pose_vertices(model, shaped, kin, sole_idx, verts);
-        for (std::size_t side = 0; side < 2; ++side) {
-          const std::size_t b = side == 0 ? 0 : n_left, e = side == 0 ? n_left : sole_idx.size();
-          Vec3d lo = Vec3d::Constant(std::numeric_limits<double>::infinity());
-          Vec3d c = Vec3d::Zero();
-          for (std::size_t v = b; v < e; ++v) {
-            const Vec3d pv = verts.row(static_cast<Eigen::Index>(v)).transpose();
-            if (pv.z() < lo.z()) lo = pv;
-            c += pv;
-          }
-          lowest[f][side] = lo;
-          centroid[f][side] = c / static_cast<double>(e - b);
-        }
-      }
-      for (std::size_t f = 0; f < nf; ++f) {
-        const std::size_t f0 = f > 0 ? f - 1 : f, f1 = f + 1 < nf ? f + 1 : f;
-        const double dt = static_cast<double>(f1 - f0) / track.fps;
-        for (std::size_t side = 0; side < 2; ++side) {
-          Vec3d d = centroid[f1][side] - centroid[f0][side];
-          d.z() = 0;
-          res.planted[f][side] = dt > 0 ? d.norm() / dt < options.planted_speed : true;
-        }
-      }
-    };
-    soles_of();
-    // Level a tilted capture floor: fit z = a + b t to the planted lowest sole points, t along
-    // their main horizontal direction u, and turn the clip about the horizontal axis z x u
-    // through their centroid by atan(b).
-    if (options.level_floor) {
-      std::vector<Vec3d> pts;
-      for (std::size_t f = 0; f < nf; ++f)
-        for (std::size_t side = 0; side < 2; ++side)
-          if (res.planted[f][side]) pts.push_back(lowest[f][side]);
-      if (pts.size() >= 4) {
-        Vec3d c = Vec3d::Zero();
-        for (const Vec3d& p : pts) c += p;
-        c /= static_cast<double>(pts.size());
-        Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-        for (const Vec3d& p : pts) {
-          const Vec2d d(p.x() - c.x(), p.y() - c.y());
-          cov += d * d.transpose();
-        }
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
-        const Vec2d u2 = es.eigenvectors().col(1);
-        const Vec3d u(u2.x(), u2.y(), 0.0);
-        double stt = 0, stz = 0, tmin = 0, tmax = 0;
-        for (const Vec3d& p : pts) {
-          const double t = u.dot(p - c);
-          stt += t * t;
-          stz += t * (p.z() - c.z());
-          tmin = std::min(tmin, t);
-          tmax = std::max(tmax, t);
-        }
-        const double slope = stt > 0 ? stz / stt : 0.0;
-        const double tilt = std::atan(slope);
-        if (tmax - tmin >= options.level_min_extent && std::abs(tilt) <= options.level_max_tilt) {
-          const Vec3d axis = Vec3d::UnitZ().cross(u).normalized();
-          const Mat3d R = Eigen::AngleAxisd(tilt, axis).toRotationMatrix();
-          const Vec3d t = c - R * c;
-          level_R = R;
-          level_t = t;
-          for (ParamVec& xf : xs) {
-            Vec3d tr = xf.segment<3>(0), go = xf.segment<3>(3);
-            body::move_rigidly(J[0], R, t, tr, go);
-            xf.segment<3>(0) = tr;
-            xf.segment<3>(3) = go;
-          }
-          res.floor_tilt = degrees(tilt);
-          soles_of();
-        } else if (std::abs(tilt) > options.level_max_tilt) {
-          res.warnings.push_back("planted soles tilted by " + std::to_string(degrees(tilt)) +
-                                 " deg along the walk (more than level_max_tilt): not levelled");
-        }
-      }
-    }
-    // Lowest planted sole (or all soles) z.
-    auto floor_level = [&]() {
-      double lo_planted = std::numeric_limits<double>::infinity();
-      double lo_all = std::numeric_limits<double>::infinity();
-      for (std::size_t f = 0; f < nf; ++f)
-        for (std::size_t side = 0; side < 2; ++side) {
-          lo_all = std::min(lo_all, lowest[f][side].z());
-          if (res.planted[f][side]) lo_planted = std::min(lo_planted, lowest[f][side].z());
-        }
-      return std::isfinite(lo_planted) ? lo_planted : lo_all;
-    };
-    double shift = -floor_level();
-    for (ParamVec& xf : xs) xf[2] += shift;
-    // Second pass with the planted feet held on the floor.
-    if (options.contact_weight > 0) {
-      const auto targets = moved_targets(shift);
-      double its = 0;
-      bool walks = false;  // any planted foot: the clip stands or walks on the floor
-      for (const auto& pf : res.planted) walks = walks || pf[0] || pf[1];
-      for (std::size_t f = 0; f < nf; ++f) {
-        // A walk always touches the ground: a frame with no planted foot whose lower foot is
-        // near the floor (a retargeting artefact around heel strike) holds that foot on it.
-        std::array<bool, 2> on = res.planted[f];
-        const std::size_t low = lowest[f][0].z() <= lowest[f][1].z() ? 0 : 1;
-        if (walks && !on[0] && !on[1] && lowest[f][low].z() + shift < options.ground_max_height)
-          on[low] = true;
-        fitter.set_contacts(&soles, on);
-        its += fitter.solve(xs[f], targets[f], s);
-      }
-      fitter.set_contacts(nullptr, {false, false});
-      res.mean_iterations += its / static_cast<double>(nf);
-      const auto held = res.planted;  // the planted set stays the one held on the floor
-      soles_of();
-      res.planted = held;
-      const double more = -floor_level();
-      for (ParamVec& xf : xs) xf[2] += more;
-      shift += more;
-      for (auto& fr : lowest)
-        for (Vec3d& p : fr) p.z() += more;
-    } else {
-      for (auto& fr : lowest)
-        for (Vec3d& p : fr) p.z() += shift;
-    }
-    res.floor_shift = shift;
-    bool any_planted = false;
-    for (std::size_t f = 0; f < nf; ++f) {
-      bool any = false;
-      for (std::size_t side = 0; side < 2; ++side) {
-        res.sole_height[f][side] = lowest[f][side].z();
-        any = any || res.planted[f][side];
-      }
-      res.planted_frames += any ? 1 : 0;
-      any_planted = any_planted || any;
-    }
-    if (!any_planted)
-      res.warnings.push_back(
-          "no planted foot in any frame: floor from the lowest sole vertex of all frames");
+  if (!floor) return level;
+  SoleFrames sf;
+  measure_soles(c, xs, sf, res);
+  if (c.options.level_floor && level_floor(c, sf, J, xs, level, res)) measure_soles(c, xs, sf, res);
+  double shift = -floor_level(sf, res);
+  for (ParamVec& xf : xs) xf[2] += shift;
+  if (c.options.contact_weight > 0) {
+    shift = hold_feet_on_floor(c, fitter, level, s, shift, xs, sf, res);
+  } else {
+    for (auto& fr : sf.lowest)
+      for (Vec3d& p : fr) p.z() += shift;
   }
+  res.floor_shift = shift;
+  bool any_planted = false;
+  for (std::size_t f = 0; f < nf; ++f) {
+    bool any = false;
+    for (std::size_t side = 0; side < 2; ++side) {
+      res.sole_height[f][side] = sf.lowest[f][side].z();
+      any = any || res.planted[f][side];
+    }
+    res.planted_frames += any ? 1 : 0;
+    any_planted = any_planted || any;
+  }
+  if (!any_planted)
+    res.warnings.push_back(
+        "no planted foot in any frame: floor from the lowest sole vertex of all frames");
+  return level;
+}
 
-  // Errors.
+// 7. Errors against the targets moved like the clip.
+void measure_errors(const FitContext& c, const std::vector<Segment>& segments,
+                    const std::vector<ParamVec>& xs, const Levelling& level, double s,
+                    RetargetResult& res) {
   double err_sum = 0, dir_sum = 0;
   long err_n = 0, dir_n = 0;
-  const auto final_targets = moved_targets(res.floor_shift);
-  for (std::size_t f = 0; f < nf; ++f) {
-    body::forward_kinematics(model, shaped, pose_of(xs[f]), kin);
+  const auto final_targets = moved_targets(c.track, level, s, res.floor_shift);
+  body::Kinematics kin;
+  for (std::size_t f = 0; f < xs.size(); ++f) {
+    body::forward_kinematics(c.model, c.shaped, pose_of(xs[f]), kin);
     const auto& q = final_targets[f];
-    for (std::size_t i = 0; i < track.joints.size(); ++i) {
-      const double e = (kin.positions[static_cast<std::size_t>(track.joints[i])] - s * q[i]).norm();
+    for (std::size_t i = 0; i < c.track.joints.size(); ++i) {
+      const double e =
+          (kin.positions[static_cast<std::size_t>(c.track.joints[i])] - s * q[i]).norm();
       err_sum += e;
       res.max_error = std::max(res.max_error, e);
       ++err_n;
@@ -580,15 +638,58 @@ RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<cons
   }
   res.mean_error = err_n ? err_sum / static_cast<double>(err_n) : 0.0;
   res.mean_direction_error = dir_n ? dir_sum / static_cast<double>(dir_n) : 0.0;
+}
 
-  res.frames.resize(nf);
-  for (std::size_t f = 0; f < nf; ++f) {
-    ClipFrame& fr = res.frames[f];
+// 8. The clip frames.
+std::vector<ClipFrame> clip_frames(const std::vector<ParamVec>& xs) {
+  std::vector<ClipFrame> frames(xs.size());
+  for (std::size_t f = 0; f < xs.size(); ++f) {
+    ClipFrame& fr = frames[f];
     fr.transl = xs[f].segment<3>(0);
     fr.global_orient = xs[f].segment<3>(3);
     for (int k = 0; k < body::kNumBodyJoints; ++k)
       fr.body[static_cast<std::size_t>(k)] = xs[f].segment<3>(6 + 3 * k);
   }
+  return frames;
+}
+
+}  // namespace
+
+void validate(const RetargetOptions& o) {
+  const OptionCheck check("retarget");
+  check.at_least("max_iterations", o.max_iterations, 1);
+  check.non_negative("pose_prior", o.pose_prior);
+  check.positive("root_weight", o.root_weight);
+  check.non_negative("body_scale", o.body_scale, "(0: measured)");
+  check.positive("planted_speed", o.planted_speed, "m/s");
+}
+
+RetargetResult retarget_joint_track(const body::BodyModel& model, std::span<const double> betas,
+                                    const JointTrack& track,
+                                    const std::array<body::VertexList, 2>& soles,
+                                    const RetargetOptions& options) {
+  const Slots slot = map_track_joints(model, track);
+  validate(options);
+  const body::ShapedBody shaped = body::shape_body(model, betas);
+  const auto& J = shaped.joints;
+  const FitContext c{model, shaped, track, soles, options};
+
+  RetargetResult res;
+  std::vector<Segment> segments = make_segments(slot, J);
+  calibrate_feet(track, J, segments, res);
+  res.body_scale = body_scale(track.frames[0], segments, options, res);
+  const double s = res.body_scale;
+
+  FrameFitter fitter(model, shaped, segments, options);
+  const std::size_t nf = track.frames.size();
+  std::vector<ParamVec> xs(nf);
+  const double iterations =
+      fit_frames(fitter, track, slot, s, initial_alignment(slot, J, track.frames[0], s), xs);
+  res.mean_iterations = iterations / static_cast<double>(nf);
+
+  const Levelling level = put_on_floor(c, fitter, J, s, xs, res);
+  measure_errors(c, segments, xs, level, s, res);
+  res.frames = clip_frames(xs);
   return res;
 }
 

@@ -89,6 +89,10 @@ struct RetargetOptions {
   double step_tolerance = 1e-7;
 };
 
+/// Throws ConfigError naming the first bad option: max_iterations >= 1, pose_prior >= 0,
+/// root_weight > 0, body_scale >= 0, planted_speed > 0.
+void validate(const RetargetOptions& options);
+
 struct RetargetResult {
   std::vector<ClipFrame> frames;  ///< floor shift included
   double body_scale = 1.0;        ///< used
