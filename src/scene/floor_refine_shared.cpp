@@ -321,31 +321,14 @@ FloorStats stats_of(const std::vector<double>& z) {
 
 }  // namespace
 
-FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, const Phases& phases) {
-  validate(opt);
-  Stopwatch clock;
-  FloorRefineResult res;
-  const std::size_t nv = scene.mesh.num_vertices();
-  MOGRAS_CHECK(scene.labels.size() == nv, "scene " << scene.id << ": " << scene.labels.size()
-                                                   << " labels for " << nv << " vertices");
-  MOGRAS_CHECK(nv < std::numeric_limits<std::uint32_t>::max(), "scene too large");
-  const int threads = phases.threads;
-  FloorPoints fp = gather_floor(scene, threads);
-  const std::size_t nf = fp.id.size();
-  res.before = stats_of(fp.z);
-  res.after = res.before;
-  auto skip = [&](std::string why) {
-    res.applied = false;
-    res.skip_reason = std::move(why);
-    res.seconds = clock.seconds();
-    return res;
-  };
-  if (nf == 0) return skip("no floor vertices (labels 2, 20)");
-  if (nf < opt.min_floor_vertices)
-    return skip("only " + std::to_string(nf) + " floor vertices, fewer than min_floor_vertices = " +
-                std::to_string(opt.min_floor_vertices));
+namespace {
 
-  // 1. Coarse alignment: one robust plane fit of all floor vertices about their centroid.
+/// Phase 1: the robust plane fit of the floor and, when its tilt exceeds coarse_min_tilt, the
+/// rigid motion removing it, applied to the floor points. Sets res.coarse_*; false when the
+/// fit fails (a degenerate floor).
+bool coarse_alignment(FloorPoints& fp, const FloorRefineOptions& opt, const Phases& phases,
+                      FloorRefineResult& res) {
+  const std::size_t nf = fp.id.size();
   Mat3d Rc = Mat3d::Identity();
   Vec3d tc = Vec3d::Zero();
   FitResult coarse_fit;
@@ -367,9 +350,7 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, const Phas
     coarse_fit = phases.coarse_fit(fp, subset, c0, thr, cp);
     const FitResult& fr = coarse_fit;
     res.coarse_iterations = fr.iterations;
-    if (!fr.ok)
-      return skip("degenerate floor: the global robust plane fit of " + std::to_string(nf) +
-                  " floor vertices failed (collinear or coincident points)");
+    if (!fr.ok) return false;
     res.coarse_tilt = std::atan2(std::hypot(fr.plane.n.x(), fr.plane.n.y()), fr.plane.n.z());
     res.coarse_offset = fr.plane.dc / fr.plane.n.z();
   }
@@ -388,22 +369,16 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, const Phas
   }
   res.coarse_rotation = Rc;
   res.coarse_translation = tc;
+  return true;
+}
 
-  // 2. Windows.
-  const Grid g = make_grid(fp, opt);
-  res.grid_nx = g.nx;
-  res.grid_ny = g.ny;
+/// Phase 3: the fitted windows' transforms as world twists (and their statistics in
+/// res.windows); `valid` marks the fitted windows. Returns their number.
+std::size_t fitted_twists(const Grid& g, const std::vector<FitResult>& fits, FloorRefineResult& res,
+                          std::vector<Twist>& tw, std::vector<char>& valid) {
   const std::size_t nw = g.size();
-  res.windows.resize(nw);
-  std::vector<FitResult> fits(nw);
-  const FitParams wp = fit_params(opt, true, g.extent);
-  Stopwatch window_clock;
-  phases.fit_windows(fp, g, opt, wp, threads, res.windows, fits);
-  res.seconds_windows = window_clock.seconds();
-
-  // 3. Window transforms as world twists; interpolation of the invalid windows.
-  std::vector<Twist> tw(nw);
-  std::vector<char> valid(nw, 0);
+  tw.assign(nw, Twist{});
+  valid.assign(nw, 0);
   std::size_t nvalid = 0;
   for (std::size_t k = 0; k < nw; ++k) {
     const int i = static_cast<int>(k % g.nx), j = static_cast<int>(k / g.nx);
@@ -423,23 +398,27 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, const Phas
       tw[k] = window_twist(f.plane, w.center, g.anchor);
     }
   }
-  if (nvalid == 0)
-    return skip("no usable window: none of the " + std::to_string(nw) + " windows has " +
-                std::to_string(opt.min_floor_vertices) +
-                " floor vertices spread over it with a tilt below max_tilt");
-  res.interpolated_windows = fill_invalid(g, valid, tw);
-  for (std::size_t k = 0; k < nw; ++k) {
-    FloorWindow& w = res.windows[k];
+  return nvalid;
+}
+
+/// Phase 3, after the interpolation: every window's parameters from its twist.
+void window_parameters(const std::vector<Twist>& tw, const std::vector<char>& valid,
+                       std::vector<FloorWindow>& windows) {
+  for (std::size_t k = 0; k < windows.size(); ++k) {
+    FloorWindow& w = windows[k];
     w.interpolated = !valid[k];
     w.rx = tw[k].w.x();
     w.ry = tw[k].w.y();
     // Vertical motion of the window centre on z = 0 (= -dc for fitted windows).
     w.tz = se3_apply(tw[k], Vec3d(w.center.x(), w.center.y(), 0.0)).z();
   }
+}
 
-  // Vertical mode: the floor plane of each window (z = a x + b y + e, preimage of z = 0).
-  std::vector<Vec3d> planes(nw);
-  for (std::size_t k = 0; k < nw; ++k) {
+/// For the vertical blend: the floor plane of each window, z = a x + b y + e as (a, b, e)
+/// (the preimage of z = 0).
+std::vector<Vec3d> window_planes(const std::vector<Twist>& tw) {
+  std::vector<Vec3d> planes(tw.size());
+  for (std::size_t k = 0; k < tw.size(); ++k) {
     const Vec3d o = se3_apply(tw[k], Vec3d::Zero());
     const Vec3d ex = se3_apply(tw[k], Vec3d::UnitX()) - o;
     const Vec3d ey = se3_apply(tw[k], Vec3d::UnitY()) - o;
@@ -448,17 +427,69 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, const Phas
     const Vec3d n(ex.z(), ey.z(), ez.z());
     planes[k] = Vec3d(-n.x() / n.z(), -n.y() / n.z(), -o.z() / n.z());
   }
+  return planes;
+}
+
+}  // namespace
+
+FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, const Phases& phases) {
+  validate(opt);
+  Stopwatch clock;
+  FloorRefineResult res;
+  const std::size_t nv = scene.mesh.num_vertices();
+  MOGRAS_CHECK(scene.labels.size() == nv, "scene " << scene.id << ": " << scene.labels.size()
+                                                   << " labels for " << nv << " vertices");
+  MOGRAS_CHECK(nv < std::numeric_limits<std::uint32_t>::max(), "scene too large");
+  FloorPoints fp = gather_floor(scene, phases.threads);
+  const std::size_t nf = fp.id.size();
+  res.before = stats_of(fp.z);
+  res.after = res.before;
+  auto skip = [&](std::string why) {
+    res.applied = false;
+    res.skip_reason = std::move(why);
+    res.seconds = clock.seconds();
+    return res;
+  };
+  if (nf == 0) return skip("no floor vertices (labels 2, 20)");
+  if (nf < opt.min_floor_vertices)
+    return skip("only " + std::to_string(nf) + " floor vertices, fewer than min_floor_vertices = " +
+                std::to_string(opt.min_floor_vertices));
+
+  // 1. Coarse alignment: one robust plane fit of all floor vertices about their centroid.
+  if (!coarse_alignment(fp, opt, phases, res))
+    return skip("degenerate floor: the global robust plane fit of " + std::to_string(nf) +
+                " floor vertices failed (collinear or coincident points)");
+
+  // 2. Windows.
+  const Grid g = make_grid(fp, opt);
+  res.grid_nx = g.nx;
+  res.grid_ny = g.ny;
+  const std::size_t nw = g.size();
+  res.windows.resize(nw);
+  std::vector<FitResult> fits(nw);
+  const FitParams wp = fit_params(opt, true, g.extent);
+  Stopwatch window_clock;
+  phases.fit_windows(fp, g, opt, wp, phases.threads, res.windows, fits);
+  res.seconds_windows = window_clock.seconds();
+
+  // 3. Window transforms as world twists; interpolation of the invalid windows.
+  Blend blend;
+  std::vector<char> valid;
+  if (fitted_twists(g, fits, res, blend.twists, valid) == 0)
+    return skip("no usable window: none of the " + std::to_string(nw) + " windows has " +
+                std::to_string(opt.min_floor_vertices) +
+                " floor vertices spread over it with a tilt below max_tilt");
+  res.interpolated_windows = fill_invalid(g, valid, blend.twists);
+  window_parameters(blend.twists, valid, res.windows);
+  blend.planes = window_planes(blend.twists);
 
   // 4. Apply to every vertex.
-  Blend blend;
   blend.grid = g;
-  blend.twists = std::move(tw);
-  blend.planes = std::move(planes);
-  blend.coarse_rotation = Rc;
-  blend.coarse_translation = tc;
+  blend.coarse_rotation = res.coarse_rotation;
+  blend.coarse_translation = res.coarse_translation;
   blend.coarse_applied = res.coarse_applied;
   blend.rigid = opt.blend == FloorBlend::rigid;
-  phases.apply(scene.mesh.vertices, blend, threads);
+  phases.apply(scene.mesh.vertices, blend, phases.threads);
   res.applied = true;
   res.after = floor_stats(scene);
   res.seconds = clock.seconds();
