@@ -1,16 +1,16 @@
 #include "mogras/core/option_check.hpp"
 
-#include <sstream>
+#include <charconv>
 
 namespace mogras {
 
 namespace {
 
+/// The shortest text that reads back to the same double ("0.2", not "0.20000000000000001").
 std::string shown(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 std::string with_unit(std::string s, std::string_view unit) {

@@ -33,7 +33,7 @@ const Scene& default_room() {
 void run(benchmark::State& state, const Scene& scene, const std::string& blend) {
   FloorRefineOptions o;
   o.threads = int(state.range(0));
-  o.blend = blend;
+  o.blend = *scene::floor_blend_from_string(blend);
   Scene s = scene;
   double total_s = 0, window_s = 0, visits = 0;
   std::size_t windows = 0, floor = 0;
