@@ -6,6 +6,39 @@
 
 #include "mogras/core/error.hpp"
 
+// The rules in full (moved here from mogras/eval/grasp_metrics.hpp; docs/ has the
+// user-facing description).
+//
+// Physical plausibility metrics of a posed body grasping an object in a scene (the MOGRAS
+// paper's Table 4), and contact labels with precision / recall / F1.
+// World frame: +Z up, the floor at z = 0, metres. `vertices` are all posed body vertices
+// (world); `groups` the model's vertex groups (body/vertex_groups.hpp); the grasping hand is
+// `side` (the right hand by default).
+//
+// Definitions (phi = the object's signed distance, negative inside):
+// - scene_penetration: fraction of all body vertices lying in an occupied voxel of the scene
+//   occupancy grid (scene::CollisionFields::occupancy: column-filled, so the space under a
+//   table top counts as occupied; points outside the grid are free). 0 without a grid.
+// - floor_penetration: fraction of the foot vertices (groups.feet_lower_legs of both sides,
+//   or groups.soles when MetricOptions::floor_group_soles) with z < 0.
+// - hand-object penetration: over the grasping hand's vertices (groups.hand[side]) with
+//   phi < 0: mean_depth = mean of -phi (0 when none is inside; the paper's "mean signed
+//   distance of hand vertices inside the object", reported positive), max_depth = max -phi.
+// - fingertip / palm contact: finger f of the grasping hand is in contact when some vertex of
+//   groups.fingertips[side][f] has phi <= contact_distance (inside counts as touching);
+//   fingertip_distance[f] = min phi over those vertices (negative: the tip is inside). The
+//   palm likewise over groups.palm[side].
+// - feet height: foot_height[s] = min z over groups.soles[s] (signed; < 0 below the floor);
+//   feet_height = max_s |foot_height[s]|, the worse foot's distance to the floor.
+// - contact labels: object_contact = body vertices with phi <= object_contact_band (2 cm);
+//   floor_contact = vertices of feet_lower_legs (both sides) with z <= floor_contact_band.
+//   Both lists ascending.
+// Object distances: the object's SDF grid (object/object.hpp: exact at voxel centres, below
+// 0.1 mm interpolation error within 5 mm of smooth surfaces at a 2 mm voxel) unless an exact
+// MeshPredicates is given, which then replaces the grid value for points with
+// |phi_grid| < exact_band (CGAL closest point and side test; requires a manifold mesh).
+// Points outside the SDF grid use the grid's extrapolation (value grows like a distance).
+
 namespace mogras::eval {
 
 double PlacedObject::signed_distance(const Vec3d& world) const {

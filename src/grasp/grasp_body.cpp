@@ -6,6 +6,27 @@
 
 #include "mogras/core/error.hpp"
 
+// The rules in full (moved here from mogras/grasp/grasp_body.hpp; docs/ has the
+// user-facing description).
+//
+// What the grasp residuals need of a body model, derived once per (model, betas) and shared
+// read-only by every problem of a batch:
+// - the shaped rest body and the vertex groups (body/vertex_groups.hpp);
+// - contact vertices of the right hand: fingertip_contact per finger and the palm centre (the
+//   right palm vertex nearest to the palm vertices' centroid, at rest);
+// - the rest palm normal of the right hand (normalised mean rest normal of its palm
+//   vertices; -Y at rest for SMPL-X's T-pose);
+// - hand vertices: every right-hand vertex (object penetration);
+// - body vertices: the collision subset without right-hand vertices (object penetration);
+// - sole samples: up to `sole_samples` vertices per sole by farthest-point sampling among the
+//   sole vertices within sole_flat_tolerance of the sole's lowest rest vertex (the flat part);
+// - capsules per bone (segment between two posed joints, radius = capsule_radius_scale x the
+//   median rest distance of the bone's dominant vertices to the segment) and the pairs tested
+//   for self-penetration: each forearm and hand against the lower and upper torso, thigh
+//   against thigh, shin against shin;
+// - masses per joint for the centre of mass: segment masses (fractions of body mass after de
+//   Leva 1996) split evenly between the segment's two end joints, normalised to sum 1.
+
 namespace mogras::grasp {
 
 using namespace mogras::body;

@@ -15,6 +15,56 @@
 #include "mogras/core/timer.hpp"
 #include "mogras/geometry/rotation.hpp"
 
+// The rules in full (moved here from mogras/grasp/grasp_synthesis.hpp).
+//
+// Multi-start grasp synthesis with scene-aware selection and a contact consistency check
+// (docs/grasp-synthesis.md). World frame: +Z up, floor at z = 0, metres.
+//
+// Starts (grasp_starts): approach directions x postures, all from the given start pose (the
+// walk's last frame):
+// - approaches: the horizontal direction a0 from the start root (pelvis) to the object centre,
+//   rotated about +Z by each of approach_offsets (default 0, -30, +30 deg); plus a top-down
+//   approach (-Z) when the object is low (its top below top_down_max_top) or flat (height <
+//   top_down_flatness x its grasp width).
+// - postures: stand (the start pose), lean (spine flexed forward by lean_spine, split over
+//   spine1..3, with the pelvis pitched forward by lean_pelvis and the hips extended by the
+//   same amount, so the legs stay put), crouch (hips flexed by crouch_hip, knees by
+//   crouch_knee, ankles by crouch_hip - crouch_knee so the feet stay flat, spine forward by
+//   crouch_spine) - crouch only when the object centre is below crouch_max_height, lean only
+//   below lean_max_height. Lean and crouch are clamped into the joint limits and re-grounded:
+//   transl.z moves the lowest sole vertex to z = 0 (stand is the start pose as it is). Each start's
+//   pose prior is its own posture; the root target is the start's transl. Order: postures outer
+//   (stand, lean, crouch), approaches inner (offsets in order, then top-down); candidate ids follow
+//   that order.
+// Hand-scene rows: the scene residuals (kBodyScene) use GraspBody::collision_vertices, a
+// subset spread over the body by area that holds few hand vertices, so fingers sink into a
+// table top between the samples. synthesize_grasp therefore solves with a copy of the body
+// whose collision list also holds hand_scene_samples right-hand vertices (with_hand_samples:
+// farthest-point sampling over the rest hand, starting from its lowest-index vertex).
+// Floor snap: after each solve, the body is lifted (transl.z) so that its lowest foot vertex
+// (feet_lower_legs) is 1e-6 m above z = 0 when it lies below by at most floor_snap_max (1 cm;
+// the sole rows settle a hinge width below the floor), before the limits are checked.
+// Solve: every start as a GraspProblem (grasp_problem.hpp), one batch: solve_grasps (two LM
+// stages: pre-grasp, then the full weights) with backend lm, or solve_batch (one stage) with
+// backend tao. The hand re-solve below is always LM (solve.lm, hand_iterations iterations).
+// Hard limits (check_hard_limits, from eval::grasp_metrics of the full posed body):
+//   scene penetration  > max_scene_penetration (fraction of vertices in occupied voxels)
+//   floor penetration  > max_floor_penetration (fraction of foot vertices below z = 0)
+//   feet height        > max_feet_height (the worse foot's lowest sole vertex, |z|)
+//   hand contact       < min_fingertips fingertips, or no palm when require_palm (5 mm)
+//   hand-object depth  > max_hand_depth (deepest right-hand vertex inside the object)
+// Contact consistency (FLEX-style, contact_check): a candidate that passes the scene, floor
+// and feet limits but has a template contact (fingertip of the template's finger set, or the
+// palm for templates with the palm) farther than contact_gap from the surface is re-solved
+// with the right wrist and right-hand joints free only (body fixed, same residuals), then
+// re-checked; the re-solved pose replaces the candidate's when it violates no more limits
+// than before.
+// Selection: among candidates meeting every limit, the lowest final cost (ties: lower id);
+// success = such a candidate exists. Otherwise the candidate with the fewest violated limits
+// (then lowest cost) is returned with success = false.
+// Determinism: the result does not depend on the thread count (per-candidate work is
+// independent and written to fixed slots).
+
 namespace mogras::grasp {
 
 using body::FullPose;

@@ -2,6 +2,30 @@
 
 #include <limits>
 
+// The rules in full (moved here from mogras/grasp/least_squares.hpp; docs/ has the
+// user-facing description).
+//
+// Generic bounded nonlinear least squares: minimise
+//   cost(x) = 1/2 sum_i r_i(x)^2   subject to   lower <= x <= upper (componentwise)
+// over x in R^n with m residuals, m and n fixed for the life of a problem. Every solver
+// backend (the Levenberg-Marquardt solver of levenberg_marquardt.hpp; a PETSc TAO backend,
+// TAOBRGN) talks to a problem only through this interface.
+//
+// Rules:
+// - evaluate() returns all m residuals; rows that are inactive at x (a hinge below its
+//   threshold) are present with value 0 and no Jacobian entries.
+// - The Jacobian is returned as compressed sparse rows (JacobianRows): row i lists the
+//   columns of d r_i / d x that may be non-zero, each column at most once, in any order.
+//   Columns not listed are zero. The sparsity may change from one x to the next (hinges
+//   switch on and off): a backend that needs a fixed pattern must take the union itself or
+//   rebuild its matrix.
+// - evaluate() is not const: a problem owns its workspace (no allocation once warm) and is
+//   used by one thread at a time. A batch solves distinct problem objects in parallel.
+// - bounds(): -inf / +inf for unbounded components. The start point returned by
+//   initial_point() lies inside the bounds.
+// - Residuals and Jacobians are deterministic functions of x (no hidden state that changes
+//   results between calls), so results are identical for any thread count.
+
 namespace mogras::grasp {
 
 Eigen::MatrixXd JacobianRows::dense() const {

@@ -9,6 +9,30 @@
 #include "mogras/core/parallel_for.hpp"
 #include "mogras/core/timer.hpp"
 
+// The rules in full (moved here from mogras/grasp/levenberg_marquardt.hpp; docs/ has the
+// user-facing description).
+//
+// Bounded Levenberg-Marquardt over a LeastSquaresProblem (least_squares.hpp).
+//
+// Iteration k at x (inside the bounds), with r, J and the gradient g = J^T r:
+// - Active set: a component at its lower bound with g_j > 0, or at its upper bound with
+//   g_j < 0, is fixed for this step (its row and column of the system are replaced by the
+//   identity, step 0).
+// - Step: (J^T J + lambda D) dx = -g over the free components, D = diag(max(diag(J^T J),
+//   min_diagonal)) (Marquardt scaling), solved by Cholesky (LLT; lambda is raised on failure).
+// - Trial x' = clamp(x + dx, lower, upper), evaluated with its Jacobian (kept if accepted). The
+// gain ratio rho = (cost - cost') /
+//   (predicted decrease of the linear model for the projected step). Accept when rho > 0
+//   (and cost' < cost): lambda *= max(1/3, 1 - (2 rho - 1)^3), nu = 2; otherwise lambda *=
+//   nu, nu *= 2 (Nielsen's rule).
+// - Stop: |g_free|_inf <= gradient_tolerance; |dx| <= step_tolerance (|x| + step_tolerance);
+//   relative cost decrease of an accepted step < cost_tolerance; cost <= absolute_cost;
+//   lambda > max_lambda; max_iterations reached.
+// Normal equations: accumulated from the sparse Jacobian rows (default) or formed densely
+// (J dense, then J^T J); both give the same result up to rounding.
+// All storage is allocated once in an LmWorkspace sized for the problem; the iteration loop
+// does not allocate (the problem's evaluate() is responsible for its own storage).
+
 namespace mogras::grasp {
 
 const char* to_string(LmTermination t) {

@@ -16,6 +16,56 @@
 #include "mogras/core/rng.hpp"
 #include "mogras/core/timer.hpp"
 
+// The rules in full (moved here from mogras/motion/alignment.hpp; docs/ has the
+// user-facing description).
+//
+// Walk-to-scene alignment (HUMANISE's method with collision fields): for a
+// (scene, receptacle, clip) find rigid motions x -> R_z(yaw) x + t of the whole clip such that
+// the walk ends next to the receptacle, facing it, without entering the scene, with the feet
+// on the floor. Full description: docs/alignment.md.
+//
+// Conventions:
+// - Scenes are floor-refined (floor at z = 0), Z-up, metres. Clips are Z-up (clip.hpp). The
+//   moved clip is motion::moved_rigidly(clip, rest_pelvis, R, t): its posed vertices are
+//   exactly R v + t of the clip's own.
+// - Pelvis = posed joint 0. End pelvis = the last frame's pelvis. Forward = the last frame's
+//   forward_direction (clip.hpp) rotated by yaw.
+// - Vertical offset t_z (per clip, independent of yaw and x-y): -min over frames and sole
+//   vertices of z, so the lowest sole point of the clip touches z = 0.
+// - Reach: d = distance in the plane from the end pelvis to the receptacle's footprint
+//   (receptacle_footprint.hpp), min_reach <= d <= max_reach. Target point = the footprint
+//   point nearest to the end pelvis, lifted onto the receptacle surface. Facing error = angle
+//   between the forward direction and (target - end pelvis) in the plane, <= max_facing_error.
+// - Path: every pelvis position of every frame, and points every `path_step` on the segments
+//   between consecutive frames, lies in a free-space-map cell (free_space_map.hpp) with
+//   clearance >= path_clearance ("inside the room and off furniture").
+// - Floor: for every frame, s_f = min over sole vertices of (z - floor height under it) with
+//   the floor height of the free-space map (0 where it has no measurement); |s_f| <=
+//   max_sole_deviation (one foot on the floor, none sunk into it).
+// - Penetration: a vertex is inside when its occupancy voxel is occupied
+//   (VoxelGrid::occupied); its depth is max(0, -sdf). In every frame: max depth <=
+//   max_penetration and (inside vertices) / (all vertices) < max_inside_fraction.
+// - Staged rejection, cheapest first: reach/facing, path, floor, collision subset, all
+//   vertices. The subset stage only rejects what it proves (a subset vertex deeper than the
+//   limit, or at least ceil(max_inside_fraction V) inside subset vertices in a frame), so
+//   staging never changes which candidates are accepted. Part culling (part_culling) skips a
+//   body part in a frame when the SDF proves it far from every occupied voxel (exact too).
+// Search (per receptacle and clip):
+// - Coarse candidates: end positions on the world grid (grid_spacing m, aligned to the
+//   origin) with min_reach <= d <= max_reach, times heading offsets k heading_step within
+//   +-max_facing_error of the exact facing heading. Shuffled by
+//   Rng({seed, hash(scene id), receptacle index, hash(clip id)}), cut to max_candidates.
+// - Evaluated in that order (OpenMP over chunks of chunk_size candidates; the chunk is scanned
+//   in order afterwards) until pool_size valid ones are found: the first pool_size valid in
+//   the fixed order, so the thread count never changes the result. Statistics count exactly
+//   the candidates up to the last one needed.
+// - Local refinement (when the pool is not full): around the refine_seeds coarse candidates
+//   that failed only in the floor or collision stages, least violating first (ties: order),
+//   the 26 neighbours at half the grid spacing and half the heading step.
+// - Kept: up to max_alignments from the pool by farthest-point selection (first = the first
+//   valid), distance sqrt(|end_a - end_b|^2 + (heading_scale dyaw)^2), stopping below
+//   min_separation.
+
 namespace mogras::motion {
 
 namespace {

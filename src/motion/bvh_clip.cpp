@@ -16,6 +16,42 @@
 #include "mogras/core/log.hpp"
 #include "mogras/core/option_check.hpp"
 
+// The rules in full (moved here from mogras/motion/bvh_clip.hpp; docs/ has the
+// user-facing description).
+//
+// A BVH file as a walking clip: parsed by io::read_bvh, converted to a Z-up world in metres,
+// and retargeted onto the body model by fitting the model's joints to the BVH joint positions
+// frame by frame (motion/retarget.hpp). Any skeleton, units and channel layout.
+//
+// Steps (docs/motion-bvh.md):
+// 1. Joint map: BVH joint name -> SMPL-X body joint (0..21) from a preset, overridden by
+//    options.joint_map. Preset names match a BVH joint's name, or its name after a namespace
+//    prefix up to ':' (e.g. "mixamorig:Hips"). The pelvis, both hips, knees and ankles must
+//    be mapped.
+//      "cmu"         Hips, LeftUpLeg/LeftLeg/LeftFoot/LeftToeBase, Spine -> spine1,
+//                    Spine1 -> spine3, Neck1 -> neck, Head, LeftArm/LeftForeArm/LeftHand
+//                    (and Right*). LHipJoint, LowerBack, Neck, LeftShoulder, fingers are
+//                    unmapped: they sit on other joints' positions (zero offsets).
+//      "static_root" a Hips joint (under a static root, or itself the root), Spine/Spine1/
+//                    Spine2 -> spine1/2/3, Neck, Head, LeftShoulder -> collar, LeftArm,
+//                    LeftForeArm, LeftHand, LeftUpLeg, LeftLeg, LeftFoot, LeftToeBase or
+//                    LeftToe (Mixamo, LAFAN-like, Truebones-like skeletons).
+//      "smplx"       SMPL-X's own joint names (pelvis, left_hip, ...).
+//      "auto"        "smplx" if there are joints pelvis and left_hip; else "cmu" if the ROOT
+//                    is Hips and LHipJoint or LowerBack exists; else "static_root" if a Hips
+//                    joint exists; else a ConfigError.
+// 2. World: up axis 'y' maps BVH (x, y, z) to (x, -z, y) (a +90 deg turn about X), 'z' keeps
+//    it; then metres = units * unit_scale. "auto" up: the axis of the head (or highest mapped
+//    trunk joint) minus the mean ankle in the rest pose (all channels 0), which must be +Y or
+//    +Z. unit_scale 0: the rest pelvis height above the lowest rest point h (BVH units) is
+//    taken as 0.55 of the stature; the unit is the first of metre, centimetre, millimetre,
+//    inch, foot and CMU's ASF unit (1/0.45 inch = 0.056444 m) whose stature 1.2 .. 2.3 m is
+//    closest to 1.70 m in ratio, else 1.70 * 0.55 / h. Both detections add a warning.
+// 3. A leading reference frame is dropped (options.drop_reference_frame).
+// 4. Fit (retarget_joint_track) at the file's rate, floor shift, then resample_by_stride to
+//    target_fps. The source rate 1 / frame_time is rounded to an integer when within 1e-4 of
+//    one (".0083333" -> 120).
+
 namespace mogras::motion {
 
 namespace {

@@ -10,6 +10,31 @@
 #include "mogras/core/error.hpp"
 #include "mogras/core/option_check.hpp"
 
+// The rules in full (moved here from mogras/motion/clip_library.hpp; docs/ has the
+// user-facing description).
+//
+// The run's walking clips from every source, with stable ids and a deterministic choice.
+//
+// Sources and ids:
+// - procedural walks i = 0 .. procedural_count - 1: "procedural/%04d"; speed, step length,
+//   arm swing, turning rate, duration and phase drawn (uniform, in that order) from
+//   Rng({seed, hash_string("walk"), i}) within the ranges below; other gait options from
+//   `gait` (its betas are the walker's shape; fps = target_fps).
+// - AMASS files: "amass/<file stem>" (load_amass_clip at target_fps).
+// - BABEL files: "babel/<babel_sid>/<piece>" (load_babel_walks under amass_root).
+// - BVH files: "bvh/<file stem>" (load_bvh_clip onto the body model at target_fps).
+// A second clip with an id already taken gets "~2", "~3", ... appended (in input order).
+//
+// Durations: a clip longer than max_duration is cut to its last max_duration seconds
+// (last_seconds: the end of the walk is what alignment places at the receptacle); a clip
+// shorter than min_duration is not used and recorded in `failures`. Betas: AMASS/BABEL betas
+// beyond the body model's shape space are dropped (the model cannot use them).
+//
+// Failures: a source that cannot be read (missing file, bad data, BVH retarget error, a
+// BABEL entry) is recorded as (file, reason) and the library is built from the rest.
+// Clips are sorted by id (byte order), so the library is the same for the same inputs
+// whatever order the files are listed in (except the "~n" suffixes).
+
 namespace mogras::motion {
 
 namespace {

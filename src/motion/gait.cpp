@@ -10,6 +10,56 @@
 #include "mogras/core/option_check.hpp"
 #include "mogras/geometry/rotation.hpp"
 
+// The rules in full (moved here from mogras/motion/gait.hpp; docs/ has the
+// user-facing description).
+//
+// Procedural walks: a parametric gait on the body model's own skeleton (rest joints of
+// body::shape_body(model, betas)), returned as a motion::Clip in a Z-up world.
+//
+// World and facing. global_orient = Rz(heading) * Rz(90 deg) * Rx(90 deg) * (pelvis yaw
+// oscillation): Rz(90) Rx(90) is the canonical rotation taking SMPL-X's +Y up to +Z and its
+// facing +Z to world +X, so heading 0 walks along +X; the heading grows at turn_rate (rad/s,
+// positive = counter-clockwise seen from above = turning left) along a constant-curvature path
+// of the pelvis centre line that starts at the origin at t = 0 (frame 0 is at the origin up to
+// the lateral sway). The floor is z = 0: the lowest rest vertex of the shaped body touches it
+// when the foot is flat.
+//
+// Timing. step length L (m) and speed v (m/s) fix the step time L / v, the stride time
+// T = 2 L / v and the cadence 60 v / L steps/min (or cadence given, L = 60 v / cadence).
+// The left heel strikes at t = -phase T + k T, the right one half a stride later; each foot
+// is planted for duty_factor T and swings for the rest.
+//
+// Footprints. The k-th planting of a foot is at the centre-line point of its mid-stance time
+// (heel strike + duty_factor T / 2), offset sideways by +-step_width / 2, the foot turned to
+// the heading there. A planted foot is flat and does not move at all: its ankle joint is
+// exactly at the footprint (height: the rest ankle above the rest floor) and its world
+// rotation is Rz(foot heading) * canonical. A swinging foot stays flat, rises
+// foot_clearance (2 s - s^2), s = sin(pi u) (u the swing fraction), and travels to the next
+// footprint during u in [lift_fraction, 1 - lift_fraction] (position and heading along a
+// cubic whose end slopes make the foot start and end its travel at about the walking speed,
+// so it neither trails the hip after lift-off nor waits ahead of it), so the sole leaves and
+// meets the floor vertically.
+//
+// Legs: analytic two-bone IK (hip-knee-ankle, bone lengths of the rest skeleton) with the knee
+// in the plane through the hip-ankle line and the foot's forward direction; the hip and shin
+// frames come from that plane, the ankle rotation then gives the foot's target orientation.
+// Pelvis height (vertical bob): at each frame, h_s = the highest pelvis for which planted foot
+// s's ankle is at max_leg_extension (thigh + shin) from the hip (the rigid-leg arc over the
+// foot), h = soft-min(rest pelvis height, h_s over the planted feet) with
+// softmin(x) = min - k log sum exp(-(x_i - min) / k), k = 1 cm (smooth, never above any h_s);
+// then h <- h_low + bob_fraction (h - h_low), h_low the lowest h of the clip. So planted ankles
+// are always reached exactly (ConfigError if a step is too long for the leg), the pelvis is
+// highest at mid-stance and lowest in double support (two bobs per stride), and the stance
+// knee stays nearly at one flexion (which keeps the shin, and the sole vertices skinned to
+// it, from sweeping the floor).
+//
+// Pelvis: lateral sway toward the planted foot sway_amplitude cos(2 pi (t - m_left) / T), yaw
+// oscillation (the hip of the forward leg forward). The spine turns the thorax against the
+// pelvis, the neck keeps the head on the heading. Arms: lowered by arm_down from the T-pose,
+// swinging about the lateral axis with amplitude arm_swing, opposite to the leg of their side
+// (left arm forward when the right heel strikes), elbows flexed by elbow_flexion (more when
+// the arm is forward). Fingers, jaw and eyes stay at zero.
+
 namespace mogras::motion {
 
 namespace {

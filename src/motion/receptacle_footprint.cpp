@@ -7,6 +7,24 @@
 
 #include "mogras/core/error.hpp"
 
+// The rules in full (moved here from mogras/motion/receptacle_footprint.hpp; docs/ has the
+// user-facing description).
+//
+// The x-y footprint of a receptacle for walk alignment: its surface faces projected onto the
+// floor plane, with their heights kept, so a walk can end "within reach" of the surface and
+// face it (docs/alignment.md).
+//
+// Rules:
+// - The footprint is the union of the x-y projections of the receptacle's faces (closed
+//   triangles; a degenerate projection is a segment or a point).
+// - nearest(p): the point of the footprint nearest to p in the plane (p itself when p lies
+//   over the surface), its distance (0 over the surface), and the *target point*: that point
+//   lifted onto the face it lies on (z from the face's plane by barycentric interpolation).
+//   Ties between faces: the lowest face index wins (strictly nearer replaces), so the result
+//   is deterministic.
+// - The distance from the footprint is the distance "from the receptacle's surface edge" for
+//   points outside it.
+
 namespace mogras::motion {
 
 namespace {

@@ -23,6 +23,46 @@
 #include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/geometry/ray_caster.hpp"
 
+// The rules in full (moved here from mogras/object/object.hpp; docs/ has the
+// user-facing description).
+//
+// A graspable object: a closed triangle mesh in its own frame, with a precomputed signed
+// distance field (SDF) for hand-object contact and penetration.
+//
+// Object frame (make_object): metres, +Z up; the base (lowest vertex) at z = 0; the bounding
+// box centred on x = y = 0. `source_to_object` maps the input mesh's coordinates (after any
+// rotation to the rest orientation and any rescale) to this frame.
+//
+// Mesh repair (ObjectOptions::fill_holes, default on): the boundary loops of an open mesh (a
+// scanned bunny's holes at the bottom) are closed by fans from each loop's centroid, so the
+// object is a closed surface and "inside" is meaningful. The repaired mesh is the object's
+// mesh. A mesh that is still not closed, manifold and consistently oriented after that (or
+// with fill_holes off) keeps its faces as they are and gets its SDF sign by ray parity.
+//
+// SDF (signed_distance_field): values at voxel centres (geometry::DistanceField convention:
+// trilinear, gradient of the interpolant, negative inside), grid = the mesh bounds grown by
+// `sdf_padding` on every side (centred), voxel size `sdf_voxel_size`.
+// - Watertight meshes (closed, manifold, oriented): every face is scattered over the voxel
+//   centres within `exact_band` (at least 2 voxels) of its bounding box, each centre keeping
+//   its exact closest face (point-triangle distance in double; ties to the lower face index),
+//   so every centre within the band of the surface holds its exact distance. Centres beyond
+//   the band take the closest of their axis neighbours' faces and the exact distance to it
+//   (forward and backward passes along x, y, z, twice): distances to real faces, never below
+//   the true distance, measured within 2.5 % of it. Sign: the angle-weighted pseudonormal of
+//   the closest feature (face, edge or vertex) in the band (Baerentzen & Aanaes 2005; exact for
+//   closed manifold meshes), flood fill from the band beyond it (neighbouring centres both
+//   farther than h / 2 from the surface lie on the same side). OpenMP; the result does not
+//   depend on the thread count.
+// - Other meshes: exact unsigned distance at every centre (CGAL AABB tree), sign by ray parity
+//   through Embree, majority over `sign_rays` fixed spread directions (odd; robust to small
+//   holes: most rays leave through closed parts). Much slower.
+// Error of the interpolated field against the exact signed distance: a 1-Lipschitz function
+// interpolated trilinearly from exact centre values errs by at most h * sqrt(3) / 2 (tested);
+// near smooth surfaces it is the curvature term, about h^2 / (8 R) per axis; it is largest on
+// the medial axis (inside thin walls, at concave creases). Measured at h = 2 mm
+// (tests/unit/object/test_object.cpp, docs/objects.md): 0.15 mm within 5 mm of a 3.5 cm
+// sphere; for a mug with a 5 mm wall 0.5 mm outside and 1 mm inside the wall.
+
 namespace mogras::object {
 
 namespace {

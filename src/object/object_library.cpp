@@ -17,6 +17,32 @@
 #include "mogras/io/mesh_io.hpp"
 #include "mogras/object/procedural_objects.hpp"
 
+// The rules in full (moved here from mogras/object/object_library.hpp; docs/ has the
+// user-facing description).
+//
+// Loading objects: any PLY / OBJ mesh (io/mesh_io.hpp) or a built-in shape
+// (procedural_objects.hpp), checked for size and units, turned into an Object (object.hpp).
+//
+// Rules (load_object):
+// 1. The mesh is read in its own units times `unit_scale` (1: metres expected).
+// 2. Rest orientation: `up_axis` ("+z" default, or "-z", "+y", "-y", "+x", "-x") names the
+//    mesh axis that becomes +Z (a proper rotation; "+y" maps the mesh's +Y to +Z and its +Z to
+//    -Y). With `stable_rest`, the mesh then rests instead on the face of its convex hull on
+//    which it is most stable: the hull plane whose support polygon (the hull vertices within
+//    0.5 mm of the plane, their 2-D convex hull) contains the projection of the centre of mass
+//    (uniform density; the bounds centre for meshes that are not watertight) farthest from
+//    its edges; ties go to the plane closest to the up_axis orientation.
+// 3. Size: `size_measure` of the oriented mesh (the bounding-box diagonal or its largest
+//    extent). Above `max_size`: policy reject -> InputError naming the file, the size and the
+//    limit, with a unit guess when size / 100 or size / 1000 fits (the mesh is likely in
+//    centimetres / millimetres: set unit_scale); policy rescale -> uniform scale to max_size,
+//    logged as a warning and recorded in Object::source_to_object. Below `min_size`: always an
+//    InputError (with the guess that the mesh is in a larger unit).
+// 4. Object frame, hole filling and the SDF: make_object (object.hpp). A mesh that is not
+//    watertight after hole filling is accepted (SDF sign by ray parity) and logged.
+// Built-ins: entries "builtin:<name>" (e.g. "builtin:mug") in load_objects; they are never
+// rescaled.
+
 namespace mogras::object {
 
 namespace {

@@ -13,6 +13,56 @@
 #include "mogras/geometry/ray_caster.hpp"
 #include "mogras/geometry/rotation.hpp"
 
+// The rules in full (moved here from mogras/object/placement.hpp; docs/ has the
+// user-facing description).
+//
+// Placing an object on a receptacle, within reach of the walk's end.
+//
+// Rules (place_object):
+// 1. Candidate points: `samples` = clamp(area / sample_spacing^2, 1, max_samples) points on
+//    the receptacle's faces, area-weighted (face by the cumulative area, uniform barycentrics),
+//    drawn from the Rng passed in (so deterministic for a seed).
+// 2. Reach: a 2-D KD-tree (nanoflann) over their x-y finds those within `reach_radius` of the
+//    reach centre (the pelvis x-y at the end of the aligned walk). They are tried in a random
+//    order (Fisher-Yates with the Rng), at most `max_candidates`, each with a yaw drawn
+//    uniformly in [0, 2 pi) (or 0 with random_yaw off).
+// 3. Footprint: the object's base = its vertices within `base_height` of z = 0 (object frame);
+//    the footprint = their 2-D convex hull, sampled at its vertices, on a grid of spacing
+//    `footprint_spacing` inside it, and at the hull vertices pushed `edge_margin` outwards
+//    (from the hull centroid), and at every base vertex. Each sample inside the hull carries
+//    the object's bottom height there (an upward ray against the object mesh; a base vertex:
+//    its own z).
+// 4. Support: a ray straight down from `ray_start_above` above the object's top when resting
+//    on the receptacle's highest vertex (Embree, against the whole scene mesh) at every
+//    footprint sample, so anything in the footprint's columns up to the object's height is hit
+//    first. Every ray must first
+//    hit a support face: a face of this receptacle, or a face of the same object (its three
+//    vertices carry the receptacle's label, and its instance when it has one) whose hit lies
+//    within `support_band` of the receptacle's height range (noisy scans leave tilted faces
+//    out of the patch). Else the candidate is rejected: "off_surface" when the hit is missing
+//    or lower than the receptacle's lowest vertex minus `support_tolerance`, "on_clutter" when
+//    it is another face. The object's base is set at the highest support:
+//    z = max over samples of (hit z - the object's bottom height there), so no sample sinks and
+//    the highest one touches. Enclosure: from each support point a ray goes up for
+//    `enclosure_check`; if the first other surface it meets faces up (outward normal z > 0: a
+//    clutter top seen from inside a closed object taller than this one) the candidate is
+//    rejected ("inside_clutter"). Single-surface scanned boards facing up within that range
+//    above the footprint are rejected too (conservative).
+// 5. Clutter (avoid_clutter): rejected ("collision") if any sample of the scene's other faces
+//    near the object (vertices and a barycentric grid of spacing `clutter_sample_spacing`)
+//    lies inside the object grown by `clutter_clearance` (object SDF < clearance), ignoring
+//    samples within `support_tolerance` above the base plane (the supporting surface), or, with
+//    use_occupancy, if an interior sample of the object (the SDF grid's inside centres, every
+//    4th per axis, and its vertices) more than `occupancy_ignore` above the base plane falls in
+//    an occupied voxel of the collision occupancy. (Off by default: the collision fields'
+//    column fill marks everything under a shelf board or table top as occupied, so objects on
+//    lower shelves would always collide; the surface samples alone find every overlap with a
+//    surface sampled finely enough.)
+// 6. The first candidate passing 3-5 is the placement. Its gap and penetration are measured at
+//    the object's base vertices by downward rays: gap = the smallest vertical clearance between
+//    a base vertex and the surface below it (>= 0), penetration = the largest depth of a base
+//    vertex below the surface (>= 0).
+
 namespace mogras::object {
 
 struct PlacementScene::Impl {

@@ -1,36 +1,11 @@
 #pragma once
 // Scene-aware full-body grasp synthesis as one bounded nonlinear least-squares problem
 // (least_squares.hpp) over the free pose parameters of pose_parameters.hpp (transl, global
-// orientation, 21 body joints, the right hand's 15 joints; the left hand, jaw and eyes stay at
-// the start pose). World frame: +Z up, floor at z = 0, metres.
-//
-// Residual blocks, in row order (w = the block's weight in GraspWeights; h = smooth hinge
-// h(s) = 0 (s <= 0), s^2 / (2 d) (0 < s < d), s - d / 2 (s >= d), d = hinge_width; phi_o =
-// object SDF (negative inside), phi_s = scene SDF; v = posed vertex in the world):
-//  kContact          per template contact vertex c:  w phi_o(v_c)
-//  kPalmTarget       3 rows: w (v_palm - p*), the pre-grasp point p* = centre - a (t_s +
-//                    pregrasp_offset[template]), t_s the distance from the object centre to
-//                    its surface along -a (zero weight by default: used by the pre-grasp
-//                    stage of solve_grasps)
-//  kHandObject       per right-hand vertex:           w h(hand_margin - phi_o(v))
-//  kBodyObject       per collision vertex off the right hand: w h(body_margin - phi_o(v))
-//  kBodyScene        per collision vertex:            w h(scene_margin - phi_s(v)) (no rows
-//                    without a scene field)
-//  kFloorContact     per sole sample (standing only): w v_z
-//  kFloorPenetration per collision vertex:            w h(-v_z)
-//  kPrior            per free rotation component:     w_j (theta - theta_prior), w_j by joint
-//                    class (global orientation, reaching arm, other arm, other body joints, hand)
-//  kGaze             3 rows: w (d_head - u), d_head = the head joint's rotation applied to its
-//                    rest +Z, u = unit vector from the posed gaze origin to the object centre
-//  kWrist            3 rows: w (n_palm - a), n_palm = the right wrist's rotation applied to the
-//                    rest palm normal, a = the approach direction
-//  kBalance          1 row: w h(|c_xy - f_xy| - support_radius), c = centre of mass (joint
-//                    masses of grasp_body.hpp), f = mean of the ankle and foot joints
-//  kContinuity       2 rows: w (transl_xy - root_target_xy)
-//  kSelfPenetration  per capsule pair: w h(r_a + r_b - segment distance)
-// Every Jacobian is analytic (body/jacobian.hpp for vertices; rotations of attached vectors
-// and points from Kinematics::angular). Joint limits (body::smplx_joint_limits) are box bounds
-// of the solver when options.joint_limits. Rows of inactive hinges are zero with no entries.
+// orientation, 21 body joints, the right hand's 15 joints). World frame: +Z up, floor at
+// z = 0, metres. Residual blocks (Block, in row order): contact, palm target, hand / body /
+// scene / floor penetration, floor contact, prior, gaze, wrist, balance, continuity,
+// self-penetration; every Jacobian analytic; joint limits as box bounds.
+// Details: docs/grasp.md; the blocks' formulas at the top of grasp/grasp_problem.cpp.
 #include <array>
 #include <memory>
 #include <span>

@@ -1,50 +1,13 @@
 #pragma once
-// Multi-start grasp synthesis with scene-aware selection and a contact consistency check
-// (METHOD.md step 6; docs/grasp-synthesis.md). World frame: +Z up, floor at z = 0, metres.
-//
-// Starts (grasp_starts): approach directions x postures, all from the given start pose (the
-// walk's last frame):
-// - approaches: the horizontal direction a0 from the start root (pelvis) to the object centre,
-//   rotated about +Z by each of approach_offsets (default 0, -30, +30 deg); plus a top-down
-//   approach (-Z) when the object is low (its top below top_down_max_top) or flat (height <
-//   top_down_flatness x its grasp width).
-// - postures: stand (the start pose), lean (spine flexed forward by lean_spine, split over
-//   spine1..3, with the pelvis pitched forward by lean_pelvis and the hips extended by the
-//   same amount, so the legs stay put), crouch (hips flexed by crouch_hip, knees by
-//   crouch_knee, ankles by crouch_hip - crouch_knee so the feet stay flat, spine forward by
-//   crouch_spine) - crouch only when the object centre is below crouch_max_height, lean only
-//   below lean_max_height. Every posture is re-grounded: transl.z moves the lowest sole vertex
-//   to z = 0. Each start's pose prior is its own posture; the root target is the start's
-//   transl. Order: postures outer (stand, lean, crouch), approaches inner (offsets in order,
-//   then top-down); candidate ids follow that order.
-// Hand-scene rows: the scene residuals (kBodyScene) use GraspBody::collision_vertices, a
-// subset spread over the body by area that holds few hand vertices, so fingers sink into a
-// table top between the samples. synthesize_grasp therefore solves with a copy of the body
-// whose collision list also holds hand_scene_samples right-hand vertices (with_hand_samples:
-// farthest-point sampling over the rest hand, starting from its lowest-index vertex).
-// Floor snap: after each solve, the body is lifted (transl.z) so that its lowest foot vertex
-// (feet_lower_legs) is at z = 0 when it lies below by at most floor_snap_max (1 cm; the sole rows
-// settle a hinge width below the floor); the hand re-solve then closes any contact gap.
-// Solve: every start as a GraspProblem (grasp_problem.hpp), one batch: solve_grasps (two LM
-// stages: pre-grasp, then the full weights) with backend lm, or solve_batch (one stage) with
-// backend tao.
-// Hard limits (check_hard_limits, from eval::grasp_metrics of the full posed body):
-//   scene penetration  > max_scene_penetration (fraction of vertices in occupied voxels)
-//   floor penetration  > max_floor_penetration (fraction of foot vertices below z = 0)
-//   feet height        > max_feet_height (the worse foot's lowest sole vertex, |z|)
-//   hand contact       < min_fingertips fingertips, or no palm when require_palm (5 mm)
-//   hand-object depth  > max_hand_depth (deepest right-hand vertex inside the object)
-// Contact consistency (FLEX-style, contact_check): a candidate that passes the scene, floor
-// and feet limits but has a template contact (fingertip of the template's finger set, or the
-// palm for templates with the palm) farther than contact_gap from the surface is re-solved
-// with the right wrist and right-hand joints free only (body fixed, same residuals), then
-// re-checked; the re-solved pose replaces the candidate's when it violates no more limits
-// than before.
-// Selection: among candidates meeting every limit, the lowest final cost (ties: lower id);
-// success = such a candidate exists. Otherwise the candidate with the fewest violated limits
-// (then lowest cost) is returned with success = false.
-// Determinism: the result does not depend on the thread count (per-candidate work is
-// independent and written to fixed slots).
+// Multi-start grasp synthesis with scene-aware selection and a contact consistency check.
+// World frame: +Z up, floor at z = 0, metres. Starts are approaches (the horizontal direction
+// from the start pelvis to the object, turned by approach_offsets; top-down for low or flat
+// objects) x postures (stand; lean and crouch for low objects). Every start is solved as a
+// GraspProblem, snapped to the floor and checked against the hard limits; a candidate whose
+// template contacts are too far from the surface is re-solved hand-only. The candidate with
+// the fewest violated limits, then the lowest cost, is chosen; the result does not depend on
+// the thread count.
+// Details: docs/grasp-synthesis.md; the rules in full at the top of grasp/grasp_synthesis.cpp.
 #include <array>
 #include <string>
 #include <string_view>
@@ -98,7 +61,7 @@ struct SynthesisOptions {
   /// Weights and margins of every problem: GraspOptions' defaults except hand_margin 3 mm,
   /// scene_margin 5 mm and contact weight 200 (tuned on tests/bench/grasp_acceptance.cpp).
   GraspOptions grasp = synthesis_grasp_options();
-  GraspSolveOptions solve;  ///< LM stages (backend lm)
+  GraspSolveOptions solve;  ///< LM stages (backend lm); solve.lm also for the hand re-solve
   SolverOptions solver;     ///< backend switch; tao settings (backend tao)
   /// Grasp template by object width. Default: power grasps for every object (widths 0), since
   /// the hard limits require the palm in contact; TemplateChoiceOptions{} restores the
@@ -132,7 +95,6 @@ struct SynthesisOptions {
 /// stage and solver.max_iterations >= 1; every other number finite.
 void validate(const SynthesisOptions& options);
 
-/// Hard-limit values of a candidate and the violations.
 /// Hard limits as bit flags (LimitCheck::failed; the /grasps failed_limits column).
 enum LimitBit : std::uint32_t {
   kLimitScenePenetration = 1,
@@ -142,6 +104,7 @@ enum LimitBit : std::uint32_t {
   kLimitHandDepth = 16,
 };
 
+/// Hard-limit values of a candidate and the violations.
 struct LimitCheck {
   double scene_penetration = 0.0, floor_penetration = 0.0, feet_height = 0.0;
   double hand_depth = 0.0;
@@ -156,7 +119,7 @@ LimitCheck check_hard_limits(const eval::GraspMetrics& metrics, const HardLimits
 struct CandidateDiagnostics {
   StartKind start;
   GraspKind kind = GraspKind::kPower;
-  int iterations = 0;  ///< both LM stages (+ the hand re-solve)
+  int iterations = 0;  ///< the solver's (both LM stages with lm) + the hand re-solve's
   double initial_cost = 0.0, cost = 0.0;
   std::array<double, kNumBlocks> block_costs{};
   LimitCheck limits;
@@ -179,10 +142,12 @@ struct GraspResult {
   double seconds = 0.0;
 };
 
-/// The starts for an object (rules above); `root` = the start pose's posed pelvis.
+/// The starts for an object: postures outer (stand, lean, crouch), approaches inner
+/// (approach_offsets in order, then top-down); candidate ids follow that order.
 std::vector<StartKind> grasp_starts(const GraspObject& object, const SynthesisOptions& options);
 
-/// The start pose in a posture (rules above).
+/// The start pose in a posture: stand returns it unchanged; lean and crouch add their joint
+/// rotations, are clamped into the joint limits and re-grounded (lowest sole vertex at z = 0).
 body::FullPose posture_pose(const GraspBody& body, const body::FullPose& start, Posture posture,
                             const SynthesisOptions& options = {});
 

@@ -1,17 +1,7 @@
 #pragma once
 // One entry point for the least-squares backends, so the pipeline picks the solver from its
-// configuration:
-//   "lm"  - the bounded Levenberg-Marquardt solver (levenberg_marquardt.hpp); the default;
-//   "tao" - PETSc TAO, TAOBRGN (tao_solver.hpp).
-// Rules:
-// - The common options (max_iterations, gradient_tolerance, absolute_cost, record_history)
-//   override the same settings of the backend's own options struct (lm / tao), whose other
-//   fields are used as they are. gradient_tolerance is LM's |projected g|_inf bound and TAO's
-//   gatol (2-norm of the projected gradient).
-// - Both backends return LmResult (the cost is 1/2 |r|^2 without TAO's regulariser).
-// - solve_batch: LM runs the problems in parallel over OpenMP (threads, 0 = OpenMP's default);
-//   TAO runs them one after another (PETSc is not thread-safe). Results do not depend on the
-//   thread count with either backend.
+// configuration: "lm" (levenberg_marquardt.hpp, the default) or "tao" (tao_solver.hpp).
+// Details: docs/grasp.md; the rules in full at the top of grasp/solver_backend.cpp.
 #include <Eigen/Core>
 #include <span>
 #include <string>

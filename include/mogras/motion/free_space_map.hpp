@@ -1,25 +1,8 @@
 #pragma once
-// 2-D free-space map of a scene for walk alignment (docs/alignment.md): where a walking body's
-// pelvis may pass. Built once per scene from the collision occupancy grid and the
-// floor-labelled faces of the (floor-refined, floor at z = 0) scene.
-//
-// Rules:
-// - Lattice: the x-y lattice of the occupancy grid (same origin x, y, same cell size h, nx x ny
-//   cells); cell (i, j) is the square origin + h [i, i+1] x [j, j+1]. Points outside read as
-//   not free.
-// - Floor faces: faces with at least two of three vertices labelled floor or floor mat (the
-//   majority rule of scene/collision.hpp), whose unit normal has |n_z| >= floor_min_normal_z
-//   and whose three vertices lie within floor_max_abs_z of z = 0. A cell has floor when the
-//   x-y projection of a floor face meets the closed cell square (exact 2-D separating-axis
-//   test). Its floor height is the mean over those faces of the face's plane evaluated at the
-//   cell centre. Holes are then closed morphologically (floor_close_radius, disc, exact EDT):
-//   cells filled this way have floor but no measured height (NaN).
-// - Blocked column: a cell is blocked when any occupancy voxel of its column whose z span
-//   [z_k, z_k + h] meets [min_height, max_height] (ankle to head height above z = 0) is occupied.
-// - free = floor && !blocked. clearance = for free cells h (d - 1/2) with d the distance in
-//   cells between the cell centre and the nearest non-free cell centre (exact EDT; cells
-//   outside the lattice count as non-free, so clearance also measures the distance to the map
-//   border); -1 for cells that are not free.
+// 2-D free-space map of a scene for walk alignment: where a walking body's pelvis may pass,
+// built once per scene from the collision occupancy grid and the floor-labelled faces of the
+// (floor-refined, floor at z = 0) scene.
+// Details: docs/alignment.md; the rules in full at the top of motion/free_space_map.cpp.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -102,9 +85,9 @@ class FreeSpaceMap {
   std::vector<float> clearance_, floor_height_;
 };
 
-/// Builds the map (rules above). Throws ConfigError for min_height >= max_height, negative
-/// radii or tolerances, and InputError (naming the scene) when the label count differs from
-/// the vertex count or the occupancy grid is empty.
+/// Builds the map (rules in motion/free_space_map.cpp). Throws ConfigError for min_height >=
+/// max_height, negative radii or tolerances, and InputError (naming the scene) when the label count
+/// differs from the vertex count or the occupancy grid is empty.
 FreeSpaceMap build_free_space_map(const scene::Scene& scene, const scene::CollisionFields& fields,
                                   const FreeSpaceOptions& options = {});
 

@@ -1,52 +1,12 @@
 #pragma once
 // Retargeting a tracked skeleton onto the body model: fit the model's pose (transl,
 // global_orient, the 21 body joints) to target positions of some of its joints, frame by
-// frame, by Levenberg-Marquardt on the analytic joint Jacobian (body/jacobian.hpp).
-//
-// Why directions: the source skeleton's bone lengths and proportions differ from the model's
-// (CMU's thorax is short, its hip joints sit forward of the pelvis, ...), so fitting absolute
-// positions would bend the model's limbs to make up for the length differences (a longer
-// source leg straightens the model's knee). Instead the fit matches, for every mapped segment,
-// the model segment to the source segment's DIRECTION at the model's own length, and only the
-// pelvis to a position. Residuals (metres), per frame:
-//   root       w_root (p_pelvis - s q_pelvis)
-//   segment    (p_b - p_a) - |J_b - J_a| unit(q_b - q_a)    for each mapped joint b, a its
-//              nearest mapped ancestor in the SMPL-X tree; the two hips (when both are mapped
-//              under the pelvis) form one segment right_hip -> left_hip instead, so a source
-//              whose hip joints sit forward of or below its root does not tilt the pelvis.
-//              Segments whose source length is below 1e-6 m in a frame are skipped there.
-//              Feet (ankle -> foot) with a source rest pose: skeletons put the foot joint at
-//              different heights (CMU's toe base is 10 deg below its ankle at rest, SMPL-X's
-//              ~20 deg), so both rest poses are taken as flat-footed and the source direction's
-//              elevation is raised by (model rest elevation - source rest elevation), keeping
-//              its heading; otherwise the model's soles would tilt toe-up by the difference.
-//   prior      sqrt(pose_prior) theta_k, k = 1..21 (keeps undetermined twists and unmapped
-//              joints near the rest pose)
-// p = posed model joints, J = shaped rest joints, q = source positions, s = body_scale (the
-// model's leg length / the source's, hip-knee-ankle over both sides at frame 0; all mapped
-// segments if the legs are not mapped), so the pelvis trajectory is scaled like the legs and
-// the feet do not slide. Joint limits: after every step each body joint's axis-angle is
-// clamped into body::smplx_joint_limits() (projected LM). Frame 0 starts from the rest pose
-// rigidly aligned to the targets (Kabsch over the mapped joints about the pelvis); every later
-// frame starts from the previous frame's solution, translated by the pelvis target's motion.
-//
-// Floor: after the fit the clip is shifted along z so that the lowest sole vertex over the
-// planted frames is at z = 0. A foot is planted in a frame when the horizontal speed of its
-// sole vertices' centroid (central differences) is below planted_speed. If no frame is planted
-// the lowest sole vertex of all frames is used, with a warning. Before the shift, a tilted
-// capture floor is levelled (level_floor): a line z = a + b t is fitted by least squares to
-// the lowest sole points of the planted feet, t their coordinate along the main horizontal
-// direction u of those points, and the whole clip is turned by atan(b) about the horizontal
-// axis z x u through their centroid (body::move_rigidly), when the points spread over at
-// least level_min_extent along u and the tilt is at most level_max_tilt. (The CMU example
-// walk's floor rises ~5 cm over its 3.7 m: ~0.8 deg.) The planted flags are recomputed after
-// the turn. Then the clip is shifted so the lowest planted sole vertex is at z = 0, and a
-// second pass (contact_weight > 0) refits every frame from its first-pass pose with one more
-// residual per planted foot, contact_weight * z of its lowest sole vertex (vertex Jacobian),
-// to the targets moved like the clip; the shift is then recomputed over the same planted set
-// (the final shift puts the lowest planted sole vertex at z = 0 again). The source's pelvis
-// height and leg lengths rarely agree with the model's to the centimetre through a stance,
-// which the first pass alone leaves as feet floating or sinking by a few centimetres.
+// frame, by Levenberg-Marquardt on the analytic joint Jacobian (body/jacobian.hpp). The fit
+// matches segment directions at the model's own lengths (and the pelvis position), within the
+// joint limits; the clip is then levelled, put on the floor and refitted with the planted feet
+// held on it.
+// Details: docs/motion-bvh.md; the residuals and floor rules in full at the top of
+// motion/retarget.cpp.
 #include <array>
 #include <span>
 #include <string>
@@ -73,11 +33,11 @@ struct RetargetOptions {
   int max_iterations = 30;   ///< LM iterations per frame
   double pose_prior = 1e-4;  ///< weight of sum |theta_k|^2 over the body joints (m^2 / rad^2)
   double root_weight = 1.0;
-  double body_scale = 0.0;  ///< s above; 0 = measured from the legs
+  double body_scale = 0.0;  ///< trajectory scale s; 0 = measured from the legs
   bool joint_limits = true;
   bool floor = true;            ///< shift to the floor (needs sole vertices)
   double planted_speed = 0.3;   ///< m/s
-  bool level_floor = true;      ///< remove a tilt of the capture floor (see above)
+  bool level_floor = true;      ///< remove a tilt of the capture floor (retarget.cpp)
   double contact_weight = 3.0;  ///< second pass: planted soles held on z = 0; 0 = no second pass
   /// Second pass, clips with planted feet: a frame with no planted foot whose lower foot's
   /// lowest sole vertex is below this height (after the floor shift) holds that foot on the

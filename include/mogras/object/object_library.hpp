@@ -1,26 +1,7 @@
 #pragma once
 // Loading objects: any PLY / OBJ mesh (io/mesh_io.hpp) or a built-in shape
 // (procedural_objects.hpp), checked for size and units, turned into an Object (object.hpp).
-//
-// Rules (load_object):
-// 1. The mesh is read in its own units times `unit_scale` (1: metres expected).
-// 2. Rest orientation: `up_axis` ("+z" default, or "-z", "+y", "-y", "+x", "-x") names the
-//    mesh axis that becomes +Z (a proper rotation; "+y" maps the mesh's +Y to +Z and its +Z to
-//    -Y). With `stable_rest`, the mesh then rests instead on the face of its convex hull on
-//    which it is most stable: the hull plane whose support polygon (the hull vertices within
-//    0.5 mm of the plane, their 2-D convex hull) contains the projection of the centre of mass
-//    (uniform density; the bounds centre for meshes that are not watertight) farthest from
-//    its edges; ties go to the plane closest to the up_axis orientation.
-// 3. Size: `size_measure` of the oriented mesh (the bounding-box diagonal or its largest
-//    extent). Above `max_size`: policy reject -> InputError naming the file, the size and the
-//    limit, with a unit guess when size / 100 or size / 1000 fits (the mesh is likely in
-//    centimetres / millimetres: set unit_scale); policy rescale -> uniform scale to max_size,
-//    logged as a warning and recorded in Object::source_to_object. Below `min_size`: always an
-//    InputError (with the guess that the mesh is in a larger unit).
-// 4. Object frame, hole filling and the SDF: make_object (object.hpp). A mesh that is not
-//    watertight after hole filling is accepted (SDF sign by ray parity) and logged.
-// Built-ins: entries "builtin:<name>" (e.g. "builtin:mug") in load_objects; they are never
-// rescaled.
+// Details: docs/objects.md; the rules in full at the top of object/object_library.cpp.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -47,7 +28,8 @@ struct LibraryOptions {
 /// up_axis one of +z, -z, +y, -y, +x, -x, and validate(object).
 void validate(const LibraryOptions& options);
 
-/// The rotation taking `up_axis` to +Z (see rule 2). Throws ConfigError for other strings.
+/// The rotation taking `up_axis` to +Z (rule 2 in object/object_library.cpp). Throws ConfigError
+/// for other strings.
 Mat3d up_axis_rotation(const std::string& up_axis);
 
 /// The rotation (about the origin) that puts the most stable convex-hull face of `mesh` (in
@@ -55,7 +37,7 @@ Mat3d up_axis_rotation(const std::string& up_axis);
 /// distance (m) from the projected centre of mass to the nearest support-polygon edge.
 Mat3d stable_rest_rotation(const geometry::TriMesh& mesh, double* stability = nullptr);
 
-/// Loads one mesh file (rules above); id and category = the file stem.
+/// Loads one mesh file (rules in object/object_library.cpp); id and category = the file stem.
 Object load_object(const std::filesystem::path& path, const LibraryOptions& options = {});
 
 /// Loads every entry in order: "builtin:<name>" or a mesh path. Ids are the built-in name or
