@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "grasp_fixture.hpp"
 #include "mogras/body/joint_limits.hpp"
+#include "mogras/core/angles.hpp"
+#include "mogras/core/error.hpp"
 #include "mogras/grasp/grasp_synthesis.hpp"
 
 using namespace mogras;
@@ -315,3 +318,38 @@ TEST(GraspSynthesis, RejectsBadCandidatesAndReSolvesTheHand) {
 }
 
 }  // namespace
+
+// The options validator: the defaults and the edges of each bound pass; just outside a bound,
+// or NaN, is a ConfigError naming the option.
+TEST(GraspSynthesis, OptionsAreValidated) {
+  const SynthesisOptions defaults;
+  EXPECT_NO_THROW(validate(defaults));
+  auto refused = [](const char* key, auto&& edit) {
+    SynthesisOptions o;
+    edit(o);
+    try {
+      validate(o);
+      ADD_FAILURE() << "no ConfigError for " << key;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  SynthesisOptions edge;
+  edge.limits.max_scene_penetration = 1.0;
+  edge.limits.max_floor_penetration = 0.0;
+  edge.limits.min_fingertips = 5;
+  edge.approach_offsets = {-kPi, kPi};
+  edge.solve.lm.max_iterations = 1;
+  EXPECT_NO_THROW(validate(edge));
+  refused("limits.max_scene_penetration", [](auto& o) { o.limits.max_scene_penetration = 1.01; });
+  refused("limits.max_floor_penetration", [](auto& o) { o.limits.max_floor_penetration = -1e-9; });
+  refused("limits.max_feet_height", [](auto& o) { o.limits.max_feet_height = std::nan(""); });
+  refused("limits.min_fingertips", [](auto& o) { o.limits.min_fingertips = 6; });
+  refused("limits.max_hand_depth", [](auto& o) { o.limits.max_hand_depth = -0.001; });
+  refused("approach_offsets", [](auto& o) { o.approach_offsets = {0.0, 3.2}; });
+  refused("solve.lm.max_iterations", [](auto& o) { o.solve.lm.max_iterations = 0; });
+  refused("solver.max_iterations", [](auto& o) { o.solver.max_iterations = 0; });
+  refused("grasp.hinge_width", [](auto& o) { o.grasp.hinge_width = 0.0; });
+  refused("grasp.weights.contact", [](auto& o) { o.grasp.weights.contact = -1.0; });
+  refused("metrics.contact_distance", [](auto& o) { o.metrics.contact_distance = 0.0; });
+}

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
@@ -351,6 +352,31 @@ TEST(Placement, ProceduralRoomsEveryPlacementRestsOnItsReceptacle) {
   EXPECT_GT(receptacles, 2);
   EXPECT_GT(placed, receptacles / 2);
   std::printf("placed on %d of %d receptacles\n", placed, receptacles);
+}
+
+// The options validator: defaults pass; a bad or NaN value is a ConfigError naming the option.
+TEST(Placement, OptionsAreValidated) {
+  const PlacementOptions defaults;
+  EXPECT_NO_THROW(validate(defaults));
+  auto refused = [](const char* key, auto&& edit) {
+    PlacementOptions o;
+    edit(o);
+    try {
+      validate(o);
+      ADD_FAILURE() << "no ConfigError for " << key;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  refused("reach_radius", [](auto& o) { o.reach_radius = 0.0; });
+  refused("edge_margin", [](auto& o) { o.edge_margin = std::nan(""); });
+  refused("max_candidates", [](auto& o) { o.max_candidates = 0; });
+  refused("sample_spacing", [](auto& o) { o.sample_spacing = -0.01; });
+  refused("clutter_clearance", [](auto& o) { o.clutter_clearance = std::nan(""); });
+  PlacementOptions edge;
+  edge.edge_margin = 0.0;
+  edge.max_candidates = 1;
+  EXPECT_NO_THROW(validate(edge));
 }
 
 }  // namespace
