@@ -71,7 +71,7 @@ class TableWriter {
   const parallel::Comm& comm_;
   h5::Group group_;
   const std::vector<const Row*>& rows_;
-  OutputOptions opt_;
+  const OutputOptions& opt_;
   OutputReport& report_;
 };
 
@@ -701,6 +701,7 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
   OutputReport report;
   try {
     auto file = h5::File::create_parallel(tmp, comm);
+    if (options.fault_injection) options.fault_injection("created", tmp);
     {
       const h5::Group& root = file.root();
       write_root_attributes(root, info, n_done, n_skipped);
@@ -714,6 +715,7 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
       write_timing(report, comm, root, all, options);
     }
     file.close();
+    if (options.fault_injection) options.fault_injection("written", tmp);
   } catch (...) {
     // No collective here: the failure may be local to this rank (main then aborts the run).
     std::error_code ec;

@@ -3,6 +3,7 @@
 #include "mogras/core/error.hpp"
 #include "mogras/dataset/redistribute.hpp"
 #include "mogras/parallel/partition.hpp"
+#include "mpi_test.hpp"
 
 using namespace mogras;
 
@@ -33,7 +34,9 @@ TEST(Redistribute, BlocksInCatalogueOrderWhateverComputedThem) {
     const auto block = dataset::redistribute_to_blocks(comm, computed, n);
     const std::size_t lo = dataset::block_begin(n, comm.size(), comm.rank());
     const std::size_t hi = dataset::block_begin(n, comm.size(), comm.rank() + 1);
-    ASSERT_EQ(block.size(), hi - lo);
+    // The next iteration redistributes again (a collective): every rank stops together.
+    ASSERT_ALL_RANKS(comm, block.size() == hi - lo)
+        << "n = " << n << ": block of " << block.size() << " results, expected " << hi - lo;
     for (std::size_t k = 0; k < block.size(); ++k) {
       EXPECT_EQ(block[k].index, static_cast<std::int64_t>(lo + k));
       EXPECT_EQ(block[k].id, name_of(lo + k));

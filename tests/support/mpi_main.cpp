@@ -66,7 +66,10 @@ int main(int argc, char** argv) {
   const auto codes = comm.allgather(static_cast<std::int64_t>(rc));
   std::string failed;
   for (std::size_t r = 0; r < codes.size(); ++r)
-    if (codes[r] != 0) failed += (failed.empty() ? "" : " ") + std::to_string(r);
+    if (codes[r] != 0) {
+      if (!failed.empty()) failed += ' ';
+      failed += std::to_string(r);
+    }
   if (comm.is_root() && !failed.empty()) {
     std::printf("[  FAILED  ] on rank(s) %s of %d (the listing above is rank 0's)\n",
                 failed.c_str(), comm.size());

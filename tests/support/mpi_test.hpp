@@ -42,7 +42,8 @@ struct RankAgreement {
     std::string ranks;
     bool here = false;
     for (int r : failed) {
-      ranks += (ranks.empty() ? "" : ", ") + std::to_string(r);
+      if (!ranks.empty()) ranks += ", ";
+      ranks += std::to_string(r);
       here = here || r == rank;
     }
     return std::string("Agreement of all ranks failed: ") + condition + " is false on rank" +

@@ -7,7 +7,9 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mogras/dataset/run_resources.hpp"
@@ -50,6 +52,15 @@ struct RunInfo {
 struct OutputOptions {
   int deflate = 4;
   std::int64_t chunk_rows = 1024;
+  /// Fault injection, for tests only (of this writer, and of checkpoint/restart later): when
+  /// set, called on every rank (at the same point, so it may call collectives) with the
+  /// temporary file's path at each step of the write:
+  /// "created" (the temporary file exists, nothing is written yet) and "written" (complete and
+  /// closed, not yet renamed). An exception thrown from it takes the path of a real I/O failure
+  /// at that step: the temporary file is removed, `path` is untouched, the exception propagates.
+  /// Throw on every rank or on none: a throw on some ranks only is a local failure, which leaves
+  /// the others in a collective call (the run then aborts).
+  std::function<void(std::string_view step, const std::filesystem::path& tmp)> fault_injection;
 };
 
 /// How the datasets were really written (H5Pget_mpio_actual_io_mode of every write).
