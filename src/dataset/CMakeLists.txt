@@ -1,5 +1,8 @@
 mogras_module(mogras_dataset
   SOURCES scene_catalog.cpp scene_record.cpp scene_stage.cpp stage_options.cpp redistribute.cpp
-          output.cpp pipeline.cpp body_stage.cpp run_resources.cpp approach_stage.cpp
+          output.cpp pipeline.cpp body_stage.cpp run_resources.cpp
+          # the approach stage: the chain (approach_stage.cpp) and its stages, in order
+          approach_stage.cpp receptacle_filter.cpp clip_draw.cpp alignment_stage.cpp
+          placement_stage.cpp grasp_stage.cpp
   DEPS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5 mogras_scene mogras_body
        mogras_motion mogras_object mogras_grasp mogras_eval OpenMP::OpenMP_CXX)

@@ -1,6 +1,7 @@
 #pragma once
 // The run's body model: the SMPL-X file named by body.model, or the built-in body. Loaded once
-// per rank at the start of a run, so a bad model file stops the run before any scene work.
+// per rank at the start of a run, so a bad model file stops the run before any scene work
+// (docs/body.md).
 #include "mogras/body/lbs.hpp"
 #include "mogras/config/run_config.hpp"
 #include "mogras/parallel/comm.hpp"

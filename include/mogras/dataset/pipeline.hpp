@@ -1,7 +1,7 @@
 #pragma once
 // The SPMD driver of `mogras run`: catalogue -> partition across ranks (longest first by
 // estimated cost) -> per-scene stages -> redistribution into catalogue order -> collective
-// HDF5 output -> summary.
+// HDF5 output -> summary (docs/architecture.md, "Data flow of `mogras run`").
 #include <cstdint>
 #include <string>
 

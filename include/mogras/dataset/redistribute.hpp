@@ -2,7 +2,7 @@
 // Moves results from the rank that computed them to the rank that writes them: rank r of P
 // writes catalogue indices [N r / P, N (r+1) / P). The file's row order therefore depends only
 // on the catalogue, not on which rank computed what or when (static partitioning today,
-// dynamic load balancing or restart from a checkpoint later).
+// dynamic load balancing or restart from a checkpoint later; docs/architecture.md).
 #include <vector>
 
 #include "mogras/dataset/scene_record.hpp"

@@ -3,7 +3,8 @@
 // vertex groups, the walking-clip library (each clip posed once for the alignment) and the
 // object library (each object with its signed distance grid). Every rank ends with the same
 // resources (deterministic builds; objects are built by one rank each and broadcast).
-// Sources that cannot be read are recorded as failures and the run goes on without them.
+// Sources that cannot be read are recorded as failures and the run goes on without them
+// (docs/architecture.md, step 2 of the data flow).
 #include <memory>
 #include <string>
 #include <vector>

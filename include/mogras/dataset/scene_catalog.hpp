@@ -1,6 +1,7 @@
 #pragma once
 // The run's list of scenes: every scene gets a catalogue index (its position in sorted id
-// order), which fixes its place in the output whatever rank processes it and whenever.
+// order), which fixes its place in the output whatever rank processes it and whenever
+// (docs/architecture.md, "Determinism").
 #include <string>
 #include <vector>
 

@@ -1,7 +1,8 @@
 #pragma once
 // What the pipeline records per scene at this stage, as plain rows: a deterministic scene
 // summary, its receptacles, the timing of its stages, or the reason it was skipped. Results are
-// keyed by the scene's catalogue index and serialised for exchange between ranks.
+// keyed by the scene's catalogue index and serialised for exchange between ranks. The columns
+// they become: docs/output-format.md.
 #include <array>
 #include <cstdint>
 #include <span>

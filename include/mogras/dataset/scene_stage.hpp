@@ -1,7 +1,7 @@
 #pragma once
 // The per-scene pipeline at this stage: load -> validate -> summarise -> floor -> collision
 // fields -> receptacles -> approaches (-> optional export). OpenMP threads share the work inside
-// each step.
+// each step (docs/architecture.md, step 4 of the data flow).
 #include "mogras/config/run_config.hpp"
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_catalog.hpp"

@@ -55,7 +55,7 @@ TEST(StageOptions, OverridesReachTheStage) {
   const auto c = config::parse_config("", "t", {"floor.window_size=3", "floor.robust_loss=huber"});
   const auto f = dataset::floor_options(c);
   EXPECT_DOUBLE_EQ(f.window_size, 3.0);
-  EXPECT_EQ(f.robust_loss, "huber");
+  EXPECT_EQ(f.robust_loss, scene::RobustLoss::huber);
 }
 
 TEST(StageOptions, AlignmentConstraintDefaultsAgree) {

@@ -1,0 +1,24 @@
+#pragma once
+// The grasp stage of one approach with a placed object: a grasp synthesised
+// (grasp::synthesize_grasp) from the walk's last frame as the start pose, with a grasp body of
+// the clip's own shape when the clip has betas. Every synthesised grasp is recorded, successful
+// or not: its row (pose, metrics, the solver's account), its contact vertices, and the scene's
+// grasp counts. Rules of the whole approach stage: docs/approaches.md.
+#include <cstdint>
+
+#include "mogras/dataset/run_resources.hpp"
+#include "mogras/dataset/scene_record.hpp"
+#include "mogras/grasp/grasp_synthesis.hpp"
+#include "mogras/motion/alignment.hpp"
+#include "mogras/scene/collision.hpp"
+
+namespace mogras::dataset {
+
+/// Synthesises the grasp of approach row `approach` (`row`, ending with alignment `a`, its
+/// object placed) and appends it to r.grasps and r.grasp_contacts; counts r.alignment.grasps
+/// and r.alignment.grasp_successes.
+void grasp_approach(const motion::Alignment& a, const ApproachRow& row,
+                    const scene::CollisionFields& fields, const RunResources& resources,
+                    const grasp::SynthesisOptions& options, std::int32_t approach, SceneResult& r);
+
+}  // namespace mogras::dataset

@@ -1,0 +1,35 @@
+#pragma once
+// The placement stage of one approach: an object of the library put on the receptacle within
+// reach of the walk's end pelvis (object::place_object). The k-th kept approach of a receptacle
+// tries the object drawn from Rng({seed, hash_string(scene id), hash_string("object"),
+// receptacle, k}) first, then the next ones in library order, kObjectsTried in all (fewer when
+// the library is smaller); each attempt draws from its own stream Rng({seed, hash_string(scene
+// id), hash_string("place"), receptacle, k, attempt}). The approach is kept without an object
+// (object = -1) when none fits. Rules of the whole approach stage: docs/approaches.md.
+#include <cstdint>
+#include <vector>
+
+#include "mogras/dataset/scene_record.hpp"
+#include "mogras/object/object.hpp"
+#include "mogras/object/placement.hpp"
+#include "mogras/scene/receptacles.hpp"
+
+namespace mogras::dataset {
+
+inline constexpr int kObjectsTried = 4;
+
+/// Library indices of the objects tried, in order (empty for an empty library).
+std::vector<int> objects_to_try(std::uint64_t seed, std::uint64_t scene_key,
+                                std::uint64_t receptacle, std::uint64_t k, int num_objects);
+
+/// Places an object for the k-th kept approach of `receptacle` (its index in the scene; `rc`
+/// is that receptacle) ending at `end_pelvis`: fills row.object and the object columns of
+/// `row` with the first object that fits, and counts counts.objects_placed or
+/// counts.placement_failures.
+void place_approach_object(const object::PlacementScene& scene, const scene::Receptacle& rc,
+                           std::uint64_t receptacle, std::uint64_t k, const Vec2d& end_pelvis,
+                           const std::vector<object::Object>& objects,
+                           const object::PlacementOptions& options, std::uint64_t seed,
+                           std::uint64_t scene_key, ApproachRow& row, AlignmentCounts& counts);
+
+}  // namespace mogras::dataset

@@ -1,0 +1,46 @@
+#include "mogras/dataset/placement_stage.hpp"
+
+#include <algorithm>
+
+#include "mogras/core/rng.hpp"
+
+namespace mogras::dataset {
+
+std::vector<int> objects_to_try(std::uint64_t seed, std::uint64_t scene_key,
+                                std::uint64_t receptacle, std::uint64_t k, int num_objects) {
+  if (num_objects <= 0) return {};
+  Rng choose({seed, scene_key, hash_string("object"), receptacle, k});
+  const int first = static_cast<int>(choose.uniform_int(0, num_objects - 1));
+  std::vector<int> order;
+  for (int attempt = 0; attempt < std::min(kObjectsTried, num_objects); ++attempt)
+    order.push_back((first + attempt) % num_objects);
+  return order;
+}
+
+void place_approach_object(const object::PlacementScene& scene, const scene::Receptacle& rc,
+                           std::uint64_t receptacle, std::uint64_t k, const Vec2d& end_pelvis,
+                           const std::vector<object::Object>& objects,
+                           const object::PlacementOptions& options, std::uint64_t seed,
+                           std::uint64_t scene_key, ApproachRow& row, AlignmentCounts& counts) {
+  const auto order =
+      objects_to_try(seed, scene_key, receptacle, k, static_cast<int>(objects.size()));
+  for (std::size_t attempt = 0; attempt < order.size(); ++attempt) {
+    const int oi = order[attempt];
+    Rng place({seed, scene_key, hash_string("place"), receptacle, k, attempt});
+    const auto p = object::place_object(scene, rc, objects[static_cast<std::size_t>(oi)],
+                                        end_pelvis, place, options);
+    if (!p.placed) continue;
+    row.object = oi;
+    row.object_position = {p.translation.x(), p.translation.y(), p.translation.z()};
+    row.object_yaw = p.yaw;
+    row.object_gap = p.gap;
+    row.object_penetration = p.penetration;
+    break;
+  }
+  if (row.object >= 0)
+    ++counts.objects_placed;
+  else
+    ++counts.placement_failures;
+}
+
+}  // namespace mogras::dataset
