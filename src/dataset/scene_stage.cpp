@@ -161,6 +161,8 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
     r.floor_windows.clear();
     r.approaches.clear();
     r.approach_frames.clear();
+    r.grasps.clear();
+    r.grasp_contacts.clear();
     r.alignment = {};
   }
   r.times.total = total.seconds();
