@@ -91,7 +91,9 @@ motion::ClipLibraryOptions clip_library_options(const config::RunConfig& cfg) {
   o.min_duration = c.min_duration;
   o.max_duration = c.max_duration;
   // The procedural walks' durations are drawn inside the accepted range of clip durations.
-  for (double& d : o.duration) d = std::clamp(d, c.min_duration, c.max_duration);
+  // (A reversed range is left to the clip library's validator to refuse.)
+  if (c.min_duration <= c.max_duration)
+    for (double& d : o.duration) d = std::clamp(d, c.min_duration, c.max_duration);
   return o;
 }
 
