@@ -61,8 +61,8 @@ std::array<JointLimit, kNumJoints> build() {
   for (const Row& r : kLeftAndCentre) set(r.joint, r.lo, r.hi);
   for (int f = 0; f < 5; ++f)
     for (int k = 0; k < 3; ++k) {
-      const Row& r = f == static_cast<int>(Finger::kThumb) ? kThumb[k] : kFinger[k];
-      set(finger_joint(Side::kLeft, static_cast<Finger>(f), k), r.lo, r.hi);
+      const Row& r = f == static_cast<int>(Finger::thumb) ? kThumb[k] : kFinger[k];
+      set(finger_joint(Side::left, static_cast<Finger>(f), k), r.lo, r.hi);
     }
   // Mirror: x -> -x maps an axis-angle (a, b, c) to (a, -b, -c).
   for (int j = 0; j < kNumJoints; ++j) {

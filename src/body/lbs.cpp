@@ -185,15 +185,15 @@ FullPose from_vector(const Eigen::VectorXd& x) {
 
 namespace {
 const Eigen::MatrixXd& hand_components(const BodyModel& m, Side side) {
-  const Eigen::MatrixXd& c = side == Side::kLeft ? m.hands_components_l : m.hands_components_r;
-  MOGRAS_CHECK(c.rows() == 45 && c.cols() == 45,
-               m.source << ": the model has no " << (side == Side::kLeft ? "left" : "right")
-                        << " hand PCA components");
+  const Eigen::MatrixXd& c = side == Side::left ? m.hands_components_l : m.hands_components_r;
+  MOGRAS_CHECK(c.rows() == 45 && c.cols() == 45, m.source << ": the model has no "
+                                                          << (side == Side::left ? "left" : "right")
+                                                          << " hand PCA components");
   return c;
 }
 Eigen::VectorXd hand_mean(const BodyModel& m, Side side, bool add_mean) {
   if (!add_mean) return Eigen::VectorXd::Zero(45);
-  const Eigen::VectorXd& mean = side == Side::kLeft ? m.hands_mean_l : m.hands_mean_r;
+  const Eigen::VectorXd& mean = side == Side::left ? m.hands_mean_l : m.hands_mean_r;
   MOGRAS_CHECK(mean.size() == 45, m.source << ": the model has no hand mean");
   return mean;
 }

@@ -137,7 +137,7 @@ RestPose rest_pose(const RestShape& shape, const RestPoseOptions& options) {
     const Vec3d wrist(sx * (shoulder_x + upper_arm + forearm), arm_y, 0);
     J[pick(kLeftWrist, kRightWrist)] = wrist;
 
-    const Side s = left ? Side::kLeft : Side::kRight;
+    const Side s = left ? Side::left : Side::right;
     const auto in_hand = [&](double x, double y, double z) {
       return Vec3d(wrist + hand * Vec3d(sx * x, y, z));
     };
@@ -153,7 +153,7 @@ RestPose rest_pose(const RestShape& shape, const RestPoseOptions& options) {
     const Vec3d dir(std::cos(kThumbAngle), 0, std::sin(kThumbAngle));
     Vec3d t(kThumbCmc[0], kThumbCmc[1], kThumbCmc[2]);
     for (int k = 0; k < 3; ++k) {
-      J[finger_joint(s, Finger::kThumb, k)] = in_hand(t.x(), t.y(), t.z());
+      J[finger_joint(s, Finger::thumb, k)] = in_hand(t.x(), t.y(), t.z());
       t += dir * (kPhalanges[4][k] / kRefHand);
     }
     r.fingertips[side][4] = in_hand(t.x(), t.y(), t.z());

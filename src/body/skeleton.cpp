@@ -109,7 +109,7 @@ const std::array<int, kNumJoints>& joint_parents() {
 
 int finger_joint(Side side, Finger f, int k) {
   MOGRAS_CHECK(k >= 0 && k < 3, "finger segment " << k << " out of range 0..2");
-  return (side == Side::kLeft ? kLeftHandFirst : kRightHandFirst) + 3 * static_cast<int>(f) + k;
+  return (side == Side::left ? kLeftHandFirst : kRightHandFirst) + 3 * static_cast<int>(f) + k;
 }
 
 int mirror_joint(int joint) {

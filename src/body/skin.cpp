@@ -210,7 +210,7 @@ BodySdf build_sdf(const RestPose& rest, const RestShape& shape) {
 
   // Hand, in hand units h (wrist to middle fingertip), hand frame = world axes (x along the
   // arm, y up, z thumb side).
-  const double h = rest.fingertips[0][int(Finger::kMiddle)].x() - wr.x();
+  const double h = rest.fingertips[0][int(Finger::middle)].x() - wr.x();
   const Vec3d hx(1, 0, 0);
   {
     const double x0 = 0.02 * h, x1 = 0.50 * h, z0 = -0.205 * h, z1 = 0.14 * h;
@@ -230,7 +230,7 @@ BodySdf build_sdf(const RestPose& rest, const RestShape& shape) {
     const double* r = f < 4 ? kFingerR[f] : kThumbR;
     std::array<Vec3d, 4> p;
     for (int k = 0; k < 3; ++k)
-      p[std::size_t(k)] = J[std::size_t(finger_joint(Side::kLeft, Finger(f), k))];
+      p[std::size_t(k)] = J[std::size_t(finger_joint(Side::left, Finger(f), k))];
     p[3] = rest.fingertips[0][std::size_t(f)];
     const Vec3d dir = (p[3] - p[2]).normalized();
     p[3] -= dir * (r[3] * h);            // the skin's extremity is the fingertip point
@@ -730,8 +730,8 @@ std::array<Bone, kNumJoints> rest_bones(const RestPose& rest) {
   }
   child[kPelvis] = kSpine1;
   child[kSpine3] = kNeck;
-  child[kLeftWrist] = finger_joint(Side::kLeft, Finger::kMiddle, 0);
-  child[kRightWrist] = finger_joint(Side::kRight, Finger::kMiddle, 0);
+  child[kLeftWrist] = finger_joint(Side::left, Finger::middle, 0);
+  child[kRightWrist] = finger_joint(Side::right, Finger::middle, 0);
   for (int j = 0; j < kNumJoints; ++j)
     if (child[std::size_t(j)] >= 0) bones[std::size_t(j)].b = J[std::size_t(child[std::size_t(j)])];
   bones[kHead].b = rest.head_top;

@@ -81,7 +81,7 @@ VertexGroups make_vertex_groups(const BodyModel& m, const VertexGroupOptions& o)
         g.soles[s].push_back(uv);
     }
     // Fingertips: the outer part of each distal segment, and one contact vertex.
-    const Vec3d index_base = J(finger_joint(side, Finger::kIndex, 0));
+    const Vec3d index_base = J(finger_joint(side, Finger::index, 0));
     for (int f = 0; f < 5; ++f) {
       const int j3 = finger_joint(side, static_cast<Finger>(f), 2);
       const int j2 = finger_joint(side, static_cast<Finger>(f), 1);
@@ -95,7 +95,7 @@ VertexGroups make_vertex_groups(const BodyModel& m, const VertexGroupOptions& o)
           tips.push_back(static_cast<std::uint32_t>(v));
       require(tips, m, "fingertip");
       Vec3d toward = down;
-      if (static_cast<Finger>(f) == Finger::kThumb) {
+      if (static_cast<Finger>(f) == Finger::thumb) {
         Vec3d c = Vec3d::Zero();
         for (auto v : tips) c += P(v);
         c /= static_cast<double>(tips.size());

@@ -114,7 +114,7 @@ GraspBody make_grasp_body(const BodyModel& model, const VertexGroups& groups,
   gb.model = &model;
   gb.shaped = shape_body(model, betas);
   gb.groups = groups;
-  const int right = static_cast<int>(Side::kRight);
+  const int right = static_cast<int>(Side::right);
   gb.fingertip_contact = gb.groups.fingertip_contact[right];
 
   const std::vector<Vec3d> normals = rest_vertex_normals(model);
@@ -159,8 +159,8 @@ GraspBody make_grasp_body(const BodyModel& model, const VertexGroups& groups,
     int a, b;
     std::vector<int> dominant;
   };
-  const int rmid = finger_joint(Side::kRight, Finger::kMiddle, 0);
-  const int lmid = finger_joint(Side::kLeft, Finger::kMiddle, 0);
+  const int rmid = finger_joint(Side::right, Finger::middle, 0);
+  const int lmid = finger_joint(Side::left, Finger::middle, 0);
   const std::vector<Spec> specs = {
       {kSpine1, kSpine3, {kSpine1, kSpine2}},  // 0 lower torso
       {kSpine3, kNeck, {kSpine3}},             // 1 upper torso

@@ -21,27 +21,27 @@
 // Residual blocks, in row order (w = the block's weight in GraspWeights; h = smooth hinge
 // h(s) = 0 (s <= 0), s^2 / (2 d) (0 < s < d), s - d / 2 (s >= d), d = hinge_width; phi_o =
 // object SDF (negative inside), phi_s = scene SDF; v = posed vertex in the world):
-//  kContact          per template contact vertex c:  w phi_o(v_c)
-//  kPalmTarget       3 rows: w (v_palm - p*), the pre-grasp point p* = centre - a (t_s +
+//  contact          per template contact vertex c:  w phi_o(v_c)
+//  palm_target       3 rows: w (v_palm - p*), the pre-grasp point p* = centre - a (t_s +
 //                    pregrasp_offset[template]), t_s the distance from the object centre to
 //                    its surface along -a (zero weight by default: used by the pre-grasp
 //                    stage of solve_grasps)
-//  kHandObject       per right-hand vertex:           w h(hand_margin - phi_o(v))
-//  kBodyObject       per collision vertex off the right hand: w h(body_margin - phi_o(v))
-//  kBodyScene        per collision vertex:            w h(scene_margin - phi_s(v)) (no rows
+//  hand_object       per right-hand vertex:           w h(hand_margin - phi_o(v))
+//  body_object       per collision vertex off the right hand: w h(body_margin - phi_o(v))
+//  body_scene        per collision vertex:            w h(scene_margin - phi_s(v)) (no rows
 //                    without a scene field)
-//  kFloorContact     per sole sample (standing only): w v_z
-//  kFloorPenetration per collision vertex:            w h(-v_z)
-//  kPrior            per free rotation component:     w_j (theta - theta_prior), w_j by joint
+//  floor_contact     per sole sample (standing only): w v_z
+//  floor_penetration per collision vertex:            w h(-v_z)
+//  prior            per free rotation component:     w_j (theta - theta_prior), w_j by joint
 //                    class (global orientation, reaching arm, other arm, other body joints, hand)
-//  kGaze             3 rows: w (d_head - u), d_head = the head joint's rotation applied to its
+//  gaze             3 rows: w (d_head - u), d_head = the head joint's rotation applied to its
 //                    rest +Z, u = unit vector from the posed gaze origin to the object centre
-//  kWrist            3 rows: w (n_palm - a), n_palm = the right wrist's rotation applied to the
+//  wrist            3 rows: w (n_palm - a), n_palm = the right wrist's rotation applied to the
 //                    rest palm normal, a = the approach direction
-//  kBalance          1 row: w h(|c_xy - f_xy| - support_radius), c = centre of mass (joint
+//  balance          1 row: w h(|c_xy - f_xy| - support_radius), c = centre of mass (joint
 //                    masses of grasp_body.hpp), f = mean of the ankle and foot joints
-//  kContinuity       2 rows: w (transl_xy - root_target_xy)
-//  kSelfPenetration  per capsule pair: w h(r_a + r_b - segment distance)
+//  continuity       2 rows: w (transl_xy - root_target_xy)
+//  self_penetration  per capsule pair: w h(r_a + r_b - segment distance)
 // Every Jacobian is analytic (body/jacobian.hpp for vertices; rotations of attached vectors
 // and points from Kinematics::angular). Joint limits (body::smplx_joint_limits) are box bounds
 // of the solver when options.joint_limits. Rows of inactive hinges are zero with no entries.
@@ -60,31 +60,31 @@ std::string_view block_name(Block b) {
 
 double& GraspWeights::operator[](Block b) {
   switch (b) {
-    case Block::kContact:
+    case Block::contact:
       return contact;
-    case Block::kPalmTarget:
+    case Block::palm_target:
       return palm_target;
-    case Block::kHandObject:
+    case Block::hand_object:
       return hand_object;
-    case Block::kBodyObject:
+    case Block::body_object:
       return body_object;
-    case Block::kBodyScene:
+    case Block::body_scene:
       return body_scene;
-    case Block::kFloorContact:
+    case Block::floor_contact:
       return floor_contact;
-    case Block::kFloorPenetration:
+    case Block::floor_penetration:
       return floor_penetration;
-    case Block::kPrior:
+    case Block::prior:
       return prior_body;
-    case Block::kGaze:
+    case Block::gaze:
       return gaze;
-    case Block::kWrist:
+    case Block::wrist:
       return wrist;
-    case Block::kBalance:
+    case Block::balance:
       return balance;
-    case Block::kContinuity:
+    case Block::continuity:
       return continuity;
-    case Block::kSelfPenetration:
+    case Block::self_penetration:
       return self_penetration;
   }
   return contact;
@@ -226,19 +226,19 @@ GraspProblem::GraspProblem(const GraspBody& body, const GraspInputs& inputs,
   std::array<int, kNumBlocks> counts;
   counts.fill(-1);
   auto count = [&](Block b, std::size_t c) { counts[static_cast<int>(b)] = int(c); };
-  count(Block::kContact, contact_u_.size());
-  count(Block::kPalmTarget, 3);
-  count(Block::kHandObject, hand_u_.size());
-  count(Block::kBodyObject, body_u_.size());
-  count(Block::kBodyScene, inputs_.scene_sdf ? collision_u_.size() : 0);
-  count(Block::kFloorContact, options_.standing ? sole_u_.size() : 0);
-  count(Block::kFloorPenetration, collision_u_.size());
-  count(Block::kPrior, prior_columns_.size());
-  count(Block::kGaze, 3);
-  count(Block::kWrist, 3);
-  count(Block::kBalance, 1);
-  count(Block::kContinuity, 2);
-  count(Block::kSelfPenetration, body.capsule_pairs.size());
+  count(Block::contact, contact_u_.size());
+  count(Block::palm_target, 3);
+  count(Block::hand_object, hand_u_.size());
+  count(Block::body_object, body_u_.size());
+  count(Block::body_scene, inputs_.scene_sdf ? collision_u_.size() : 0);
+  count(Block::floor_contact, options_.standing ? sole_u_.size() : 0);
+  count(Block::floor_penetration, collision_u_.size());
+  count(Block::prior, prior_columns_.size());
+  count(Block::gaze, 3);
+  count(Block::wrist, 3);
+  count(Block::balance, 1);
+  count(Block::continuity, 2);
+  count(Block::self_penetration, body.capsule_pairs.size());
   for (int c : counts) MOGRAS_CHECK(c >= 0, "GraspProblem: a block without a row count");
   for (int b = 0; b < kNumBlocks; ++b) {
     rows_[b] = {num_rows_, num_rows_ + counts[b]};
@@ -376,7 +376,7 @@ void GraspProblem::flush_rows(int count) {
 // --- Evaluation ----------------------------------------------------------------------------
 //
 // One function per residual block, each computing its rows of r and its Jacobian together.
-// The vertex blocks (kContact .. kFloorPenetration) give d r / d v of their active rows
+// The vertex blocks (contact .. floor_penetration) give d r / d v of their active rows
 // (VertexRow); vertex_jacobian_rows chains those through the vertex Jacobian of the active
 // vertices, which is computed once for all of them. The other blocks append their Jacobian rows
 // directly, after the vertex rows (row order is block order).
@@ -387,7 +387,7 @@ void GraspProblem::check_rows(Block b, int end) const {
 
 void GraspProblem::contact_block(Eigen::VectorXd& r, bool jac) {
   const double w = options_.weights.contact;
-  int row = rows_[int(Block::kContact)].first;
+  int row = rows_[int(Block::contact)].first;
   Vec3d g;
   for (int u : contact_u_) {
     const double phi = inputs_.object.value_and_gradient(posed(u), g);
@@ -395,19 +395,19 @@ void GraspProblem::contact_block(Eigen::VectorXd& r, bool jac) {
     if (jac && w != 0.0) vrows_.push_back({row, u, w * g});
     ++row;
   }
-  check_rows(Block::kContact, row);
+  check_rows(Block::contact, row);
 }
 
 void GraspProblem::palm_target_block(Eigen::VectorXd& r, bool jac) {
   const double w = options_.weights.palm_target;
-  int row = rows_[int(Block::kPalmTarget)].first;
+  int row = rows_[int(Block::palm_target)].first;
   const Vec3d d = posed(palm_u_) - pregrasp_point_;
   for (int c = 0; c < 3; ++c) {
     r[row] = w * d[c];
     if (jac && w != 0.0) vrows_.push_back({row, palm_u_, w * Vec3d::Unit(c)});
     ++row;
   }
-  check_rows(Block::kPalmTarget, row);
+  check_rows(Block::palm_target, row);
 }
 
 template <class Field>
@@ -434,7 +434,7 @@ void GraspProblem::penetration_block(Block b, const std::vector<int>& vertices, 
 
 void GraspProblem::floor_contact_block(Eigen::VectorXd& r, bool jac) {
   const double w = options_.weights.floor_contact;
-  int row = rows_[int(Block::kFloorContact)].first;
+  int row = rows_[int(Block::floor_contact)].first;
   if (options_.standing) {
     for (int u : sole_u_) {
       r[row] = w * posed(u).z();
@@ -442,7 +442,7 @@ void GraspProblem::floor_contact_block(Eigen::VectorXd& r, bool jac) {
       ++row;
     }
   }
-  check_rows(Block::kFloorContact, row);
+  check_rows(Block::floor_contact, row);
 }
 
 void GraspProblem::vertex_jacobian_rows() {
@@ -464,7 +464,7 @@ void GraspProblem::vertex_jacobian_rows() {
   active_.resize(used);
 
   std::size_t vi = 0;
-  const int vertex_end = rows_[int(Block::kFloorPenetration)].second;
+  const int vertex_end = rows_[int(Block::floor_penetration)].second;
   for (int i = 0; i < vertex_end; ++i) {
     if (vi < vrows_.size() && vrows_[vi].row == i) {
       add_point(active_of_u_[vrows_[vi].u], vrows_[vi].coeff);
@@ -476,10 +476,10 @@ void GraspProblem::vertex_jacobian_rows() {
 
 void GraspProblem::prior_block(const Eigen::VectorXd& x, Eigen::VectorXd& r,
                                JacobianRows* jacobian) {
-  int row = rows_[int(Block::kPrior)].first;
+  int row = rows_[int(Block::prior)].first;
   for (std::size_t k = 0; k < prior_columns_.size(); ++k)
     r[row++] = prior_weights_[k] * (x[prior_columns_[k]] - prior_values_[k]);
-  check_rows(Block::kPrior, row);
+  check_rows(Block::prior, row);
   if (!jacobian) return;
   for (std::size_t k = 0; k < prior_columns_.size(); ++k) {
     jacobian->add(prior_columns_[k], prior_weights_[k]);
@@ -490,7 +490,7 @@ void GraspProblem::prior_block(const Eigen::VectorXd& x, Eigen::VectorXd& r,
 void GraspProblem::gaze_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
   const GraspBody& gb = *body_;
   const double w = options_.weights.gaze;
-  const int row = rows_[int(Block::kGaze)].first;
+  const int row = rows_[int(Block::gaze)].first;
   const int hj = gb.groups.gaze_joint;
   const Mat3d& W = kin_.world[hj];
   const Vec3d origin = W * (gb.groups.gaze_origin_rest - gb.shaped.joints[hj]) + kin_.positions[hj];
@@ -499,7 +499,7 @@ void GraspProblem::gaze_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
   const double length = std::max(to.norm(), 1e-6);
   const Vec3d u = to / length;
   r.segment<3>(row) = w * (dir - u);
-  check_rows(Block::kGaze, row + 3);
+  check_rows(Block::gaze, row + 3);
   if (!jacobian) return;
   add_attached_vector(hj, dir, w * Mat3d::Identity());
   add_attached_point(hj, origin, w * (Mat3d::Identity() - u * u.transpose()) / length);
@@ -508,10 +508,10 @@ void GraspProblem::gaze_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
 
 void GraspProblem::wrist_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
   const double w = options_.weights.wrist;
-  const int row = rows_[int(Block::kWrist)].first;
+  const int row = rows_[int(Block::wrist)].first;
   const Vec3d palm_normal = kin_.world[kRightWrist] * body_->palm_normal_rest;
   r.segment<3>(row) = w * (palm_normal - inputs_.approach);
-  check_rows(Block::kWrist, row + 3);
+  check_rows(Block::wrist, row + 3);
   if (!jacobian) return;
   add_attached_vector(kRightWrist, palm_normal, w * Mat3d::Identity());
   flush_rows(3);
@@ -520,7 +520,7 @@ void GraspProblem::wrist_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
 void GraspProblem::balance_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
   const GraspBody& gb = *body_;
   const double w = options_.weights.balance;
-  const int row = rows_[int(Block::kBalance)].first;
+  const int row = rows_[int(Block::balance)].first;
   Vec3d com = Vec3d::Zero();
   for (int j = 0; j < kNumJoints; ++j) com += gb.joint_mass[j] * kin_.positions[j];
   const Vec3d feet = 0.25 * (kin_.positions[kLeftAnkle] + kin_.positions[kRightAnkle] +
@@ -530,7 +530,7 @@ void GraspProblem::balance_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
   double dh = 0.0;
   r[row] = w * hinge(d - options_.support_radius, options_.hinge_width, dh);
   if (d > 0) offset /= d;
-  check_rows(Block::kBalance, row + 1);
+  check_rows(Block::balance, row + 1);
   if (!jacobian) return;
   if (dh != 0.0) {
     // r = w h(|c - f|_xy - R): d r / d p_j = w h' (m_j - f_j) e^T, e the unit xy offset.
@@ -548,10 +548,10 @@ void GraspProblem::balance_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
 
 void GraspProblem::continuity_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
   const double w = options_.weights.continuity;
-  int row = rows_[int(Block::kContinuity)].first;
+  int row = rows_[int(Block::continuity)].first;
   r[row++] = w * (pose_.transl.x() - inputs_.root_target.x());
   r[row++] = w * (pose_.transl.y() - inputs_.root_target.y());
-  check_rows(Block::kContinuity, row);
+  check_rows(Block::continuity, row);
   if (!jacobian) return;
   for (int a = 0; a < 2; ++a) {
     const int col = params_.transl_column(a);
@@ -563,7 +563,7 @@ void GraspProblem::continuity_block(Eigen::VectorXd& r, JacobianRows* jacobian) 
 void GraspProblem::self_penetration_block(Eigen::VectorXd& r, JacobianRows* jacobian) {
   const GraspBody& gb = *body_;
   const double w = options_.weights.self_penetration;
-  int row = rows_[int(Block::kSelfPenetration)].first;
+  int row = rows_[int(Block::self_penetration)].first;
   for (std::size_t p = 0; p < gb.capsule_pairs.size(); ++p) {
     const Capsule& A = gb.capsules[gb.capsule_pairs[p][0]];
     const Capsule& B = gb.capsules[gb.capsule_pairs[p][1]];
@@ -590,7 +590,7 @@ void GraspProblem::self_penetration_block(Eigen::VectorXd& r, JacobianRows* jaco
     }
     flush_rows(1);
   }
-  check_rows(Block::kSelfPenetration, row);
+  check_rows(Block::self_penetration, row);
 }
 
 void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, JacobianRows* jacobian) {
@@ -614,18 +614,18 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
   const auto object_field = [this](const Vec3d& p, Vec3d& grad) {
     return inputs_.object.value_and_gradient(p, grad);
   };
-  penetration_block(Block::kHandObject, hand_u_, options_.hand_margin, object_field, r, jac);
-  penetration_block(Block::kBodyObject, body_u_, options_.body_margin, object_field, r, jac);
+  penetration_block(Block::hand_object, hand_u_, options_.hand_margin, object_field, r, jac);
+  penetration_block(Block::body_object, body_u_, options_.body_margin, object_field, r, jac);
   if (inputs_.scene_sdf) {
     const geometry::DistanceField& scene = *inputs_.scene_sdf;
     penetration_block(
-        Block::kBodyScene, collision_u_, options_.scene_margin,
+        Block::body_scene, collision_u_, options_.scene_margin,
         [&scene](const Vec3d& p, Vec3d& grad) { return scene.value_and_gradient(p, grad); }, r,
         jac);
   }
   floor_contact_block(r, jac);
   penetration_block(
-      Block::kFloorPenetration, collision_u_, 0.0,
+      Block::floor_penetration, collision_u_, 0.0,
       [](const Vec3d& p, Vec3d& grad) {
         grad = Vec3d::UnitZ();
         return p.z();

@@ -71,11 +71,11 @@ using body::FullPose;
 
 std::string_view to_string(Posture p) {
   switch (p) {
-    case Posture::kStand:
+    case Posture::stand:
       return "stand";
-    case Posture::kLean:
+    case Posture::lean:
       return "lean";
-    case Posture::kCrouch:
+    case Posture::crouch:
       return "crouch";
   }
   return "?";
@@ -159,9 +159,9 @@ std::vector<StartKind> grasp_starts(const GraspObject& object, const SynthesisOp
   const Vec3d size = object.bounds.size();
   const bool low = object.bounds.hi.z() < options.top_down_max_top;
   const bool flat = size.z() < options.top_down_flatness * grasp_width(object.bounds);
-  std::vector<Posture> postures = {Posture::kStand};
-  if (options.lean && centre_z < options.lean_max_height) postures.push_back(Posture::kLean);
-  if (options.crouch && centre_z < options.crouch_max_height) postures.push_back(Posture::kCrouch);
+  std::vector<Posture> postures = {Posture::stand};
+  if (options.lean && centre_z < options.lean_max_height) postures.push_back(Posture::lean);
+  if (options.crouch && centre_z < options.crouch_max_height) postures.push_back(Posture::crouch);
   std::vector<StartKind> out;
   for (Posture p : postures) {
     for (double offset : options.approach_offsets) out.push_back({p, false, offset});
@@ -195,8 +195,8 @@ FullPose posture_pose(const GraspBody& gb, const FullPose& start, Posture postur
   MOGRAS_CHECK(start.rotations.size() == std::size_t(body::kNumJoints),
                "posture_pose: the start pose must have 55 rotations");
   FullPose p = start;
-  if (posture == Posture::kStand) return p;
-  if (posture == Posture::kLean) {
+  if (posture == Posture::stand) return p;
+  if (posture == Posture::lean) {
     add_pitch(p, body::kPelvis, o.lean_pelvis);
     add_pitch(p, body::kLeftHip, -o.lean_pelvis);
     add_pitch(p, body::kRightHip, -o.lean_pelvis);
@@ -426,7 +426,7 @@ GraspResult synthesize_grasp(const GraspBody& body_in, const FullPose& start,
   // Batch solve.
   std::vector<CandidateDiagnostics>& cands = result.candidates;
   cands.resize(n);
-  if (o.solver.backend == SolverBackend::kLm) {
+  if (o.solver.backend == SolverBackend::lm) {
     const std::vector<GraspSolution> sols = solve_grasps(problems, o.solve, o.threads);
     for (int i = 0; i < n; ++i) {
       cands[i].pose = sols[i].pose;

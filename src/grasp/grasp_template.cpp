@@ -9,20 +9,20 @@ namespace mogras::grasp {
 
 std::string_view to_string(GraspKind kind) {
   switch (kind) {
-    case GraspKind::kPower:
+    case GraspKind::power:
       return "power";
-    case GraspKind::kTripod:
+    case GraspKind::tripod:
       return "tripod";
-    case GraspKind::kPinch:
+    case GraspKind::pinch:
       return "pinch";
   }
   return "unknown";
 }
 
 GraspKind parse_grasp_kind(std::string_view name, std::string_view key) {
-  if (name == "power") return GraspKind::kPower;
-  if (name == "tripod") return GraspKind::kTripod;
-  if (name == "pinch") return GraspKind::kPinch;
+  if (name == "power") return GraspKind::power;
+  if (name == "tripod") return GraspKind::tripod;
+  if (name == "pinch") return GraspKind::pinch;
   throw ConfigError(std::string(key) + ": expected \"power\", \"tripod\" or \"pinch\", got \"" +
                     std::string(name) + "\"");
 }
@@ -33,18 +33,18 @@ GraspTemplate make_template(GraspKind kind) {
   t.kind = kind;
   auto set = [&](Finger f) { t.fingers[static_cast<int>(f)] = true; };
   switch (kind) {
-    case GraspKind::kPower:
+    case GraspKind::power:
       t.fingers.fill(true);
       t.palm = true;
       break;
-    case GraspKind::kTripod:
-      set(Finger::kThumb);
-      set(Finger::kIndex);
-      set(Finger::kMiddle);
+    case GraspKind::tripod:
+      set(Finger::thumb);
+      set(Finger::index);
+      set(Finger::middle);
       break;
-    case GraspKind::kPinch:
-      set(Finger::kThumb);
-      set(Finger::kIndex);
+    case GraspKind::pinch:
+      set(Finger::thumb);
+      set(Finger::index);
       break;
   }
   return t;
@@ -58,9 +58,9 @@ double grasp_width(const Box3d& bounds) {
 
 GraspKind choose_grasp_kind(const Box3d& object_bounds, const TemplateChoiceOptions& options) {
   const double w = grasp_width(object_bounds);
-  if (w <= options.pinch_max_width) return GraspKind::kPinch;
-  if (w <= options.tripod_max_width) return GraspKind::kTripod;
-  return GraspKind::kPower;
+  if (w <= options.pinch_max_width) return GraspKind::pinch;
+  if (w <= options.tripod_max_width) return GraspKind::tripod;
+  return GraspKind::power;
 }
 
 Vec3d horizontal_approach(const Vec3d& from, const Vec3d& to) {

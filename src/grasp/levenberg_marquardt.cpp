@@ -37,17 +37,17 @@ namespace mogras::grasp {
 
 const char* to_string(LmTermination t) {
   switch (t) {
-    case LmTermination::kGradient:
+    case LmTermination::gradient:
       return "gradient";
-    case LmTermination::kStep:
+    case LmTermination::step:
       return "step";
-    case LmTermination::kCost:
+    case LmTermination::cost:
       return "cost";
-    case LmTermination::kAbsoluteCost:
+    case LmTermination::absolute_cost:
       return "absolute_cost";
-    case LmTermination::kDamping:
+    case LmTermination::damping:
       return "damping";
-    case LmTermination::kMaxIterations:
+    case LmTermination::max_iterations:
       return "max_iterations";
   }
   return "unknown";
@@ -105,10 +105,10 @@ LmResult solve_lm(LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const
 
   double lambda = options.initial_lambda, nu = 2.0;
   bool need_normal = true;
-  result.termination = LmTermination::kMaxIterations;
+  result.termination = LmTermination::max_iterations;
   while (result.iterations < options.max_iterations) {
     if (cost <= options.absolute_cost) {
-      result.termination = LmTermination::kAbsoluteCost;
+      result.termination = LmTermination::absolute_cost;
       break;
     }
     if (need_normal) {
@@ -122,7 +122,7 @@ LmResult solve_lm(LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const
       if (!ws.fixed[j]) gmax = std::max(gmax, std::abs(ws.g[j]));
     }
     if (gmax <= options.gradient_tolerance) {
-      result.termination = LmTermination::kGradient;
+      result.termination = LmTermination::gradient;
       break;
     }
     ws.system.triangularView<Eigen::Upper>() = ws.jtj.triangularView<Eigen::Upper>();
@@ -143,7 +143,7 @@ LmResult solve_lm(LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const
       lambda *= nu;
       nu *= 2;
       if (lambda > options.max_lambda) {
-        result.termination = LmTermination::kDamping;
+        result.termination = LmTermination::damping;
         break;
       }
       if (options.record_history) result.cost_history.push_back(cost);
@@ -153,7 +153,7 @@ LmResult solve_lm(LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const
     ws.trial = (ws.x + ws.step).cwiseMax(ws.lower).cwiseMin(ws.upper);
     ws.step = ws.trial - ws.x;  // the projected step
     if (ws.step.norm() <= options.step_tolerance * (ws.x.norm() + options.step_tolerance)) {
-      result.termination = LmTermination::kStep;
+      result.termination = LmTermination::step;
       if (options.record_history) result.cost_history.push_back(cost);
       break;
     }
@@ -176,7 +176,7 @@ LmResult solve_lm(LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const
       nu = 2.0;
       if (options.record_history) result.cost_history.push_back(cost);
       if (relative < options.cost_tolerance) {
-        result.termination = LmTermination::kCost;
+        result.termination = LmTermination::cost;
         break;
       }
     } else {
@@ -184,7 +184,7 @@ LmResult solve_lm(LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const
       nu *= 2;
       if (options.record_history) result.cost_history.push_back(cost);
       if (lambda > options.max_lambda) {
-        result.termination = LmTermination::kDamping;
+        result.termination = LmTermination::damping;
         break;
       }
     }

@@ -23,17 +23,17 @@ namespace mogras::grasp {
 
 const char* to_string(SolverBackend b) {
   switch (b) {
-    case SolverBackend::kLm:
+    case SolverBackend::lm:
       return "lm";
-    case SolverBackend::kTao:
+    case SolverBackend::tao:
       return "tao";
   }
   return "unknown";
 }
 
 SolverBackend solver_backend_from_string(const std::string& s, const std::string& key) {
-  if (s == "lm") return SolverBackend::kLm;
-  if (s == "tao") return SolverBackend::kTao;
+  if (s == "lm") return SolverBackend::lm;
+  if (s == "tao") return SolverBackend::tao;
   throw ConfigError(std::string("[") + key + "]: unknown solver \"" + s +
                     "\" (expected \"lm\" or \"tao\")");
 }
@@ -58,15 +58,14 @@ TaoOptions tao_options(const SolverOptions& options) {
 
 LmResult solve(LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
                const SolverOptions& options) {
-  if (options.backend == SolverBackend::kTao) return solve_tao(problem, x0, tao_options(options));
+  if (options.backend == SolverBackend::tao) return solve_tao(problem, x0, tao_options(options));
   LmWorkspace ws;
   return solve_lm(problem, x0, lm_options(options), ws);
 }
 
 std::vector<LmResult> solve_batch(std::span<LeastSquaresProblem* const> problems,
                                   const SolverOptions& options) {
-  if (options.backend == SolverBackend::kTao)
-    return solve_tao_batch(problems, tao_options(options));
+  if (options.backend == SolverBackend::tao) return solve_tao_batch(problems, tao_options(options));
   return solve_lm_batch(problems, lm_options(options), options.threads);
 }
 

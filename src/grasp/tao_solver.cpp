@@ -49,9 +49,9 @@
 // - The returned cost is 1/2 |r|^2 at the returned x (without the regulariser).
 //   LmResult::iterations and ::accepted are TAO's iteration count (each accepted Newton step);
 //   cost_history is the cost before iteration 0 and after each TAO iteration.
-//   LmResult::termination maps TAO's converged reason: GATOL/GRTOL/GTTOL -> kGradient,
-//   STEPTOL -> kStep, MINF -> kAbsoluteCost, MAXITS/MAXFCN -> kMaxIterations, line-search /
-//   trust-region failure or NaN -> kDamping (no descent found); TaoReport has TAO's own name.
+//   LmResult::termination maps TAO's converged reason: GATOL/GRTOL/GTTOL -> gradient,
+//   STEPTOL -> step, MINF -> absolute_cost, MAXITS/MAXFCN -> max_iterations, line-search /
+//   trust-region failure or NaN -> damping (no descent found); TaoReport has TAO's own name.
 // - Options: TaoOptions below are applied first; then the PETSc options database is read with
 //   the prefix options_prefix (default "mogras_": -mogras_tao_max_it 50,
 //   -mogras_tao_brgn_regularization_type lm, -mogras_tao_brgn_subsolver_tao_monitor ...).
@@ -80,11 +80,11 @@ namespace mogras::grasp {
 
 const char* to_string(TaoRegularization r) {
   switch (r) {
-    case TaoRegularization::kL2Prox:
+    case TaoRegularization::l2_prox:
       return "l2prox";
-    case TaoRegularization::kL2Pure:
+    case TaoRegularization::l2_pure:
       return "l2pure";
-    case TaoRegularization::kLm:
+    case TaoRegularization::lm:
       return "lm";
   }
   return "unknown";
@@ -92,7 +92,7 @@ const char* to_string(TaoRegularization r) {
 
 TaoRegularization tao_regularization_from_string(const std::string& s, const std::string& key) {
   for (TaoRegularization r :
-       {TaoRegularization::kL2Prox, TaoRegularization::kL2Pure, TaoRegularization::kLm})
+       {TaoRegularization::l2_prox, TaoRegularization::l2_pure, TaoRegularization::lm})
     if (s == to_string(r)) return r;
   throw ConfigError(std::string("[") + key + "]: unknown TAO regularization \"" + s +
                     "\" (expected \"l2prox\", \"l2pure\" or \"lm\")");
@@ -107,8 +107,8 @@ std::mutex& petsc_mutex() {
   return m;
 }
 
-enum class PetscState { kUninitialised, kOwned, kForeign, kFinalised };
-PetscState g_state = PetscState::kUninitialised;
+enum class PetscState { uninitialised, owned, foreign, finalised };
+PetscState g_state = PetscState::uninitialised;
 int g_self_keyval = MPI_KEYVAL_INVALID;
 
 // The message of the error being propagated (PETSC_ERROR_INITIAL) and the functions it passed.
@@ -151,8 +151,8 @@ PetscErrorCode capture_error(MPI_Comm, int line, const char* func, const char* f
   } while (0)
 
 void finalise_owned_petsc() {
-  if (g_state != PetscState::kOwned) return;
-  g_state = PetscState::kFinalised;
+  if (g_state != PetscState::owned) return;
+  g_state = PetscState::finalised;
   PetscBool finalised = PETSC_FALSE;
   PetscFinalized(&finalised);
   if (!finalised) PetscFinalize();
@@ -168,11 +168,11 @@ int finalise_at_mpi_finalize(MPI_Comm, int, void*, void*) {
 
 void finalise_at_exit() {
   std::lock_guard lock(petsc_mutex());
-  if (g_state != PetscState::kOwned) return;
+  if (g_state != PetscState::owned) return;
   int mpi_finalised = 0;
   MPI_Finalized(&mpi_finalised);
   if (mpi_finalised) {
-    g_state = PetscState::kFinalised;  // too late: MPI went away without the callback
+    g_state = PetscState::finalised;  // too late: MPI went away without the callback
     return;
   }
   finalise_owned_petsc();  // also finalises MPI if PETSc initialised it
@@ -180,23 +180,23 @@ void finalise_at_exit() {
 
 void petsc_environment_locked() {
   switch (g_state) {
-    case PetscState::kOwned:
+    case PetscState::owned:
       return;
-    case PetscState::kForeign: {
+    case PetscState::foreign: {
       PetscBool finalised = PETSC_FALSE;
       PetscFinalized(&finalised);
       if (finalised) throw Error("PETSc was finalised by its owner: no TAO solve is possible");
       return;
     }
-    case PetscState::kFinalised:
+    case PetscState::finalised:
       throw Error("PETSc was finalised (at MPI_Finalize or exit): no TAO solve is possible");
-    case PetscState::kUninitialised:
+    case PetscState::uninitialised:
       break;
   }
   PetscBool initialised = PETSC_FALSE;
   PetscInitialized(&initialised);
   if (initialised) {
-    g_state = PetscState::kForeign;
+    g_state = PetscState::foreign;
     return;
   }
   int mpi_initialised = 0, mpi_finalised = 0;
@@ -208,7 +208,7 @@ void petsc_environment_locked() {
     throw Error("PETSc: could not set -no_signal_handler before PetscInitialize");
   const PetscErrorCode rc = PetscInitializeNoArguments();
   if (rc != 0) throw Error(std::string("PetscInitialize failed with code ") + std::to_string(rc));
-  g_state = PetscState::kOwned;
+  g_state = PetscState::owned;
   if (mpi_initialised) {
     if (MPI_Comm_create_keyval(MPI_COMM_NULL_COPY_FN, finalise_at_mpi_finalize, &g_self_keyval,
                                nullptr) != MPI_SUCCESS ||
@@ -418,17 +418,17 @@ LmTermination termination_of(TaoConvergedReason reason) {
     case TAO_CONVERGED_GATOL:
     case TAO_CONVERGED_GRTOL:
     case TAO_CONVERGED_GTTOL:
-      return LmTermination::kGradient;
+      return LmTermination::gradient;
     case TAO_CONVERGED_STEPTOL:
-      return LmTermination::kStep;
+      return LmTermination::step;
     case TAO_CONVERGED_MINF:
-      return LmTermination::kAbsoluteCost;
+      return LmTermination::absolute_cost;
     case TAO_DIVERGED_MAXITS:
     case TAO_DIVERGED_MAXFCN:
     case TAO_CONTINUE_ITERATING:
-      return LmTermination::kMaxIterations;
+      return LmTermination::max_iterations;
     default:
-      return LmTermination::kDamping;
+      return LmTermination::damping;
   }
 }
 
@@ -488,7 +488,7 @@ LmResult solve_tao_locked(LeastSquaresProblem& problem, const Eigen::VectorXd& x
   ctx.record = options.record_history;
   ctx.x.resize(n);
   const Eigen::VectorXd start = x0.cwiseMax(lower).cwiseMin(upper);
-  if (options.regularization == TaoRegularization::kLm &&
+  if (options.regularization == TaoRegularization::lm &&
       (lower.array().isFinite().any() || upper.array().isFinite().any()))
     throw ConfigError(
         "TAO regularization \"lm\" uses a unit line search that leaves the bounds: use "
@@ -614,7 +614,7 @@ void petsc_environment() {
 
 bool petsc_owned_by_mogras() {
   std::lock_guard lock(petsc_mutex());
-  return g_state == PetscState::kOwned;
+  return g_state == PetscState::owned;
 }
 
 LmResult solve_tao(LeastSquaresProblem& problem, const Eigen::VectorXd& x0,

@@ -90,8 +90,8 @@ void BM_EvaluateBlock(benchmark::State& state) {
   for (int b = 0; b < kNumBlocks; ++b)
     if (b != block) w[Block(b)] = 0.0;
   w.prior_global = w.prior_reach_arm = w.prior_other_arm = w.prior_hand =
-      block == int(Block::kPrior) ? 1.0 : 0.0;
-  if (block == int(Block::kPalmTarget)) w.palm_target = 100.0;
+      block == int(Block::prior) ? 1.0 : 0.0;
+  if (block == int(Block::palm_target)) w.palm_target = 100.0;
   GraspProblem full = problem(0);
   const Eigen::VectorXd x = mid_solve_point(full);
   options.weights = w;

@@ -95,7 +95,7 @@ void BM_LmTwoStage(benchmark::State& state) {
 BENCHMARK(BM_LmTwoStage)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Regularisation 0: l2prox (PETSc's default type and weight 1e-4); 1: lm through the PETSc
-// options (TaoOptions rejects kLm for bounded problems; the result is projected into the
+// options (TaoOptions rejects lm for bounded problems; the result is projected into the
 // bounds).
 TaoOptions tao_options(int regularization) {
   TaoOptions o;

@@ -58,8 +58,8 @@ inline constexpr JointRange kRightHandJoints{40, 55};
 
 /// Fingers in SMPL-X's hand order; finger f's joints k = 0, 1, 2 (MCP, PIP, DIP; for the
 /// thumb CMC, MCP, IP) are at hand_first + 3 f + k.
-enum class Finger : int { kIndex = 0, kMiddle = 1, kPinky = 2, kRing = 3, kThumb = 4 };
-enum class Side : int { kLeft = 0, kRight = 1 };
+enum class Finger : int { index = 0, middle = 1, pinky = 2, ring = 3, thumb = 4 };
+enum class Side : int { left = 0, right = 1 };
 
 /// Joint names as in SMPL-X (e.g. "left_eye_smplhf", "right_thumb3").
 const std::array<std::string_view, kNumJoints>& joint_names();
@@ -76,7 +76,7 @@ const std::array<int, kNumJoints>& joint_parents();
 int finger_joint(Side side, Finger f, int k);
 /// The wrist of a side.
 inline int wrist_joint(Side side) {
-  return side == Side::kLeft ? kLeftWrist : kRightWrist;
+  return side == Side::left ? kLeftWrist : kRightWrist;
 }
 /// The mirror image (left <-> right) of a joint; central joints map to themselves.
 int mirror_joint(int joint);

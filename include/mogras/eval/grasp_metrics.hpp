@@ -33,7 +33,7 @@ struct MetricOptions {
   double object_contact_band = 0.02;  ///< m: object contact labels
   double floor_contact_band = 0.02;   ///< m: floor contact labels
   bool floor_group_soles = false;     ///< floor penetration over the soles, not feet + shins
-  body::Side side = body::Side::kRight;
+  body::Side side = body::Side::right;
 };
 
 struct GraspMetrics {

@@ -25,19 +25,19 @@
 namespace mogras::grasp {
 
 enum class Block : int {
-  kContact,
-  kPalmTarget,
-  kHandObject,
-  kBodyObject,
-  kBodyScene,
-  kFloorContact,
-  kFloorPenetration,
-  kPrior,
-  kGaze,
-  kWrist,
-  kBalance,
-  kContinuity,
-  kSelfPenetration,
+  contact,
+  palm_target,
+  hand_object,
+  body_object,
+  body_scene,
+  floor_contact,
+  floor_penetration,
+  prior,
+  gaze,
+  wrist,
+  balance,
+  continuity,
+  self_penetration,
 };
 inline constexpr int kNumBlocks = 13;
 std::string_view block_name(Block b);
@@ -60,7 +60,7 @@ struct GraspWeights {
   double balance = 20.0;             ///< per m outside the support radius
   double continuity = 5.0;           ///< per m of horizontal root displacement
   double self_penetration = 100.0;   ///< per m of capsule overlap
-  double& operator[](Block b);       ///< the block's weight (kPrior: prior_body)
+  double& operator[](Block b);       ///< the block's weight (prior: prior_body)
 };
 
 struct GraspOptions {
@@ -70,7 +70,7 @@ struct GraspOptions {
   double body_margin = 0.01;     ///< m, other body vertices
   double scene_margin = 0.0;     ///< m
   double support_radius = 0.06;  ///< m, balance dead zone around the mid-feet point
-  bool standing = true;          ///< soles on the floor (kFloorContact rows)
+  bool standing = true;          ///< soles on the floor (floor_contact rows)
   bool joint_limits = true;      ///< box bounds from body::smplx_joint_limits()
   /// m, palm centre to the object surface at the pre-grasp point, by GraspKind
   /// (power, tripod, pinch).
@@ -104,7 +104,7 @@ struct GraspInputs {
   body::FullPose prior;  ///< pose prior; empty rotations: the start pose
   GraspObject object;
   const geometry::DistanceField* scene_sdf = nullptr;  ///< world frame; null: no scene rows
-  GraspTemplate grasp_template = make_template(GraspKind::kPower);
+  GraspTemplate grasp_template = make_template(GraspKind::power);
   Vec3d approach = Vec3d::UnitX();    ///< unit; the palm normal's target
   Vec3d root_target = Vec3d::Zero();  ///< transl the root stays near (x, y used)
 };

@@ -22,11 +22,11 @@
 
 namespace mogras::grasp {
 
-enum class Posture { kStand, kLean, kCrouch };
+enum class Posture { stand, lean, crouch };
 std::string_view to_string(Posture p);
 
 struct StartKind {
-  Posture posture = Posture::kStand;
+  Posture posture = Posture::stand;
   bool top_down = false;
   double yaw_offset = 0.0;  ///< rad about +Z from the horizontal approach (not top-down)
   /// e.g. "stand/+30" or "crouch/top".
@@ -118,7 +118,7 @@ LimitCheck check_hard_limits(const eval::GraspMetrics& metrics, const HardLimits
 
 struct CandidateDiagnostics {
   StartKind start;
-  GraspKind kind = GraspKind::kPower;
+  GraspKind kind = GraspKind::power;
   int iterations = 0;  ///< the solver's (both LM stages with lm) + the hand re-solve's
   double initial_cost = 0.0, cost = 0.0;
   std::array<double, kNumBlocks> block_costs{};
@@ -135,7 +135,7 @@ struct GraspResult {
   bool success = false;
   int chosen = -1;  ///< index into candidates
   body::FullPose pose;
-  GraspKind kind = GraspKind::kPower;
+  GraspKind kind = GraspKind::power;
   eval::GraspMetrics metrics;                   ///< of the chosen pose
   std::vector<std::uint32_t> contact_vertices;  ///< metrics.object_contact of the chosen pose
   std::vector<CandidateDiagnostics> candidates;

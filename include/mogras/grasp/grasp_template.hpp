@@ -18,13 +18,13 @@
 
 namespace mogras::grasp {
 
-enum class GraspKind { kPower, kTripod, kPinch };
+enum class GraspKind { power, tripod, pinch };
 std::string_view to_string(GraspKind kind);
 /// "power", "tripod" or "pinch"; throws mogras::ConfigError(key) otherwise.
 GraspKind parse_grasp_kind(std::string_view name, std::string_view key = "grasp.template");
 
 struct GraspTemplate {
-  GraspKind kind = GraspKind::kPower;
+  GraspKind kind = GraspKind::power;
   std::array<bool, 5> fingers{};  ///< indexed by body::Finger
   bool palm = false;
 };

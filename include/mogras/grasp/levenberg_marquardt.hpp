@@ -28,12 +28,12 @@ struct LmOptions {
 };
 
 enum class LmTermination {
-  kGradient,       ///< projected gradient below gradient_tolerance
-  kStep,           ///< step below step_tolerance
-  kCost,           ///< relative cost decrease below cost_tolerance
-  kAbsoluteCost,   ///< cost <= absolute_cost
-  kDamping,        ///< lambda exceeded max_lambda (no descent found)
-  kMaxIterations,  ///< max_iterations reached
+  gradient,        ///< projected gradient below gradient_tolerance
+  step,            ///< step below step_tolerance
+  cost,            ///< relative cost decrease below cost_tolerance
+  absolute_cost,   ///< cost <= absolute_cost
+  damping,         ///< lambda exceeded max_lambda (no descent found)
+  max_iterations,  ///< max_iterations reached
 };
 const char* to_string(LmTermination t);
 
@@ -43,7 +43,7 @@ struct LmResult {
   int iterations = 0;   ///< accepted + rejected steps (each one linear solve)
   int accepted = 0;     ///< accepted steps
   int evaluations = 0;  ///< residual evaluations (with or without Jacobian)
-  LmTermination termination = LmTermination::kMaxIterations;
+  LmTermination termination = LmTermination::max_iterations;
   std::vector<double> cost_history;  ///< cost before iteration 0, then after each iteration
   double seconds = 0.0;
 };

@@ -13,14 +13,14 @@
 
 namespace mogras::grasp {
 
-enum class SolverBackend { kLm, kTao };
+enum class SolverBackend { lm, tao };
 const char* to_string(SolverBackend b);
 /// "lm" | "tao"; throws ConfigError naming `key` otherwise.
 SolverBackend solver_backend_from_string(const std::string& s,
                                          const std::string& key = "grasp.solver");
 
 struct SolverOptions {
-  SolverBackend backend = SolverBackend::kLm;
+  SolverBackend backend = SolverBackend::lm;
   int max_iterations = 60;
   double gradient_tolerance = 1e-10;
   double absolute_cost = 0.0;

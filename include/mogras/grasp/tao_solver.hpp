@@ -16,9 +16,9 @@
 namespace mogras::grasp {
 
 enum class TaoRegularization {
-  kL2Prox,  ///< lambda/2 |x - x_k|^2 (proximal point; PETSc's default "l2prox")
-  kL2Pure,  ///< lambda/2 |x|^2 ("l2pure")
-  kLm,      ///< damping lambda diag(J^T J) in the Hessian only, unit line search ("lm");
+  l2_prox,  ///< lambda/2 |x - x_k|^2 (proximal point; PETSc's default "l2prox")
+  l2_pure,  ///< lambda/2 |x|^2 ("l2pure")
+  lm,       ///< damping lambda diag(J^T J) in the Hessian only, unit line search ("lm");
             ///< unbounded problems only (its iterates leave the bounds: ConfigError otherwise)
 };
 const char* to_string(TaoRegularization r);
@@ -33,7 +33,7 @@ struct TaoOptions {
   double grtol = 0.0;          ///< |g| / |f| <= grtol
   double gttol = 0.0;          ///< |g| / |g0| <= gttol
   double absolute_cost = 0.0;  ///< TaoSetFunctionLowerBound: stop when cost <= this
-  TaoRegularization regularization = TaoRegularization::kL2Prox;
+  TaoRegularization regularization = TaoRegularization::l2_prox;
   double regularization_weight = 1e-4;  ///< BRGN lambda
   bool dense_jacobian = false;          ///< MATSEQDENSE instead of MATSEQAIJ
   bool record_history = true;

@@ -199,9 +199,9 @@ TEST(Lbs, HandPcaAsSmplx) {
   o.hand_pca = true;
   const BodyModel m = make_synthetic_model(o);
   const std::vector<double> c{0.5, -1.0, 0.25, 2.0, 0.1, -0.3};
-  for (Side side : {Side::kLeft, Side::kRight}) {
-    const auto& comp = side == Side::kLeft ? m.hands_components_l : m.hands_components_r;
-    const auto& mean = side == Side::kLeft ? m.hands_mean_l : m.hands_mean_r;
+  for (Side side : {Side::left, Side::right}) {
+    const auto& comp = side == Side::left ? m.hands_components_l : m.hands_components_r;
+    const auto& mean = side == Side::left ? m.hands_mean_l : m.hands_mean_r;
     const auto hand = hand_pose_from_pca(m, side, c, true);
     // theta = c @ components[:n] + mean, as smplx's einsum('bi,ij->bj').
     const Eigen::VectorXd want =
@@ -213,7 +213,7 @@ TEST(Lbs, HandPcaAsSmplx) {
     const auto flat = hand_pose_from_pca(m, side, c, false);
     EXPECT_LT((flat[0] + mean.segment<3>(0) - hand[0]).norm(), 1e-14);
   }
-  EXPECT_THROW(hand_pose_from_pca(chain(Vec3d::Zero()), Side::kLeft, c, true), Error);
+  EXPECT_THROW(hand_pose_from_pca(chain(Vec3d::Zero()), Side::left, c, true), Error);
 }
 
 TEST(Lbs, FinalizeRefusesInconsistentModels) {
@@ -303,10 +303,10 @@ TEST(Lbs, CanonicalPoseDirections) {
   EXPECT_LT(at(v, kLeftAnkle).z(), at(v, kLeftKnee).z());
   EXPECT_GT(at(v, kLeftAnkle).y(), r0(kLeftAnkle).y() + 0.3);
   // Finger curl: -Z (left) / +Z (right) at the MCP moves the fingertips down (palm side).
-  v = posed({{finger_joint(Side::kLeft, Finger::kIndex, 0), {0, 0, -1.0}},
-             {finger_joint(Side::kRight, Finger::kIndex, 0), {0, 0, 1.0}}});
-  EXPECT_LT(at(v, finger_joint(Side::kLeft, Finger::kIndex, 2)).y(), r0(kLeftWrist).y() - 0.02);
-  EXPECT_LT(at(v, finger_joint(Side::kRight, Finger::kIndex, 2)).y(), r0(kRightWrist).y() - 0.02);
+  v = posed({{finger_joint(Side::left, Finger::index, 0), {0, 0, -1.0}},
+             {finger_joint(Side::right, Finger::index, 0), {0, 0, 1.0}}});
+  EXPECT_LT(at(v, finger_joint(Side::left, Finger::index, 2)).y(), r0(kLeftWrist).y() - 0.02);
+  EXPECT_LT(at(v, finger_joint(Side::right, Finger::index, 2)).y(), r0(kRightWrist).y() - 0.02);
   // Global orientation +90 deg about +Y turns the body to face +X.
   FullPose turn;
   turn.rotations.assign(kNumJoints, Vec3d::Zero());

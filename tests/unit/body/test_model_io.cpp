@@ -74,7 +74,7 @@ TEST(ModelIo, NumpyForwardModelIsReproduced) {
   }
   // Pose 2's right hand came from 6 PCA coefficients with the mean added.
   const auto coeffs = ex.at("right_hand_pca").as_double();
-  const auto hand = body::hand_pose_from_pca(m, body::Side::kRight, coeffs, true);
+  const auto hand = body::hand_pose_from_pca(m, body::Side::right, coeffs, true);
   for (int k = 0; k < 15; ++k)
     for (int c = 0; c < 3; ++c)
       EXPECT_NEAR(hand[static_cast<std::size_t>(k)][c],

@@ -11,7 +11,7 @@ namespace a = mogras::body::anthropometry;
 
 namespace {
 double span(const RestPose& r) {
-  return r.fingertips[0][int(Finger::kMiddle)].x() - r.fingertips[1][int(Finger::kMiddle)].x();
+  return r.fingertips[0][int(Finger::middle)].x() - r.fingertips[1][int(Finger::middle)].x();
 }
 double dist(const RestPose& r, int i, int j) {
   return (r.joints[std::size_t(i)] - r.joints[std::size_t(j)]).norm();
@@ -33,7 +33,7 @@ TEST(RestPose, StatureSpanAndSegmentFractions) {
     EXPECT_NEAR((r.toe_tips[0] - r.heels[0]).norm(), a::kFootLength * H, 1e-12);
     // Arm segments keep the table's ratios (upper arm : forearm : hand).
     const double ua = dist(r, kLeftShoulder, kLeftElbow), fa = dist(r, kLeftElbow, kLeftWrist);
-    const double hand = r.fingertips[0][int(Finger::kMiddle)].x() - r.joints[kLeftWrist].x();
+    const double hand = r.fingertips[0][int(Finger::middle)].x() - r.joints[kLeftWrist].x();
     EXPECT_NEAR(ua / fa, a::kUpperArm / a::kForearm, 1e-12);
     EXPECT_NEAR(hand / fa, a::kHand / a::kForearm, 1e-12);
     EXPECT_GT(ua, 0.15 * H);
@@ -49,9 +49,9 @@ TEST(RestPose, CanonicalFrameAndSymmetry) {
   EXPECT_GT(r.joints[kLeftWrist].x(), r.joints[kLeftElbow].x());
   EXPECT_GT(r.joints[kLeftElbow].x(), r.joints[kLeftShoulder].x());
   EXPECT_DOUBLE_EQ(r.joints[kLeftWrist].y(), r.joints[kLeftShoulder].y());
-  EXPECT_GT(r.joints[finger_joint(Side::kLeft, Finger::kThumb, 2)].z(), 0.0);
-  EXPECT_GT(r.joints[finger_joint(Side::kLeft, Finger::kIndex, 0)].z(),
-            r.joints[finger_joint(Side::kLeft, Finger::kPinky, 0)].z());
+  EXPECT_GT(r.joints[finger_joint(Side::left, Finger::thumb, 2)].z(), 0.0);
+  EXPECT_GT(r.joints[finger_joint(Side::left, Finger::index, 0)].z(),
+            r.joints[finger_joint(Side::left, Finger::pinky, 0)].z());
   // Facing +Z: toes, eyes and jaw are in front.
   EXPECT_GT(r.joints[kLeftFoot].z(), r.joints[kLeftAnkle].z());
   EXPECT_GT(r.joints[kLeftEye].z(), r.joints[kHead].z());
@@ -69,12 +69,11 @@ TEST(RestPose, CanonicalFrameAndSymmetry) {
   }
   // Finger lengths: middle longest, pinky shortest.
   const auto len = [&](Finger f) {
-    return (r.fingertips[0][int(f)] - r.joints[std::size_t(finger_joint(Side::kLeft, f, 0))])
-        .norm();
+    return (r.fingertips[0][int(f)] - r.joints[std::size_t(finger_joint(Side::left, f, 0))]).norm();
   };
-  EXPECT_GT(len(Finger::kMiddle), len(Finger::kRing));
-  EXPECT_GT(len(Finger::kRing), len(Finger::kIndex));
-  EXPECT_GT(len(Finger::kIndex), len(Finger::kPinky));
+  EXPECT_GT(len(Finger::middle), len(Finger::ring));
+  EXPECT_GT(len(Finger::ring), len(Finger::index));
+  EXPECT_GT(len(Finger::index), len(Finger::pinky));
 }
 
 TEST(RestPose, ShapeParametersDoWhatTheySay) {

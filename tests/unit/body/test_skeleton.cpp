@@ -79,8 +79,8 @@ TEST(Skeleton, TopologicalOrderAndRanges) {
   }
   for (int j = kRightHandJoints.begin; j < kRightHandJoints.end; ++j)
     EXPECT_TRUE(is_ancestor_or_self(kRightWrist, j));
-  EXPECT_EQ(finger_joint(Side::kRight, Finger::kThumb, 2), joint_index("right_thumb3"));
-  EXPECT_EQ(finger_joint(Side::kLeft, Finger::kRing, 0), joint_index("left_ring1"));
+  EXPECT_EQ(finger_joint(Side::right, Finger::thumb, 2), joint_index("right_thumb3"));
+  EXPECT_EQ(finger_joint(Side::left, Finger::ring, 0), joint_index("left_ring1"));
   for (int j = 0; j < kNumJoints; ++j) {
     const int m = mirror_joint(j);
     EXPECT_EQ(mirror_joint(m), j);

@@ -189,8 +189,8 @@ void mesh_FiveSeparateFingersPerHand() {
               4)
         << "side " << s;
     // The thumb: a plane across its proximal phalanx, perpendicular to it.
-    const Vec3d t2 = f.rest.joints[std::size_t(finger_joint(side, Finger::kThumb, 1))];
-    const Vec3d t3 = f.rest.joints[std::size_t(finger_joint(side, Finger::kThumb, 2))];
+    const Vec3d t2 = f.rest.joints[std::size_t(finger_joint(side, Finger::thumb, 1))];
+    const Vec3d t3 = f.rest.joints[std::size_t(finger_joint(side, Finger::thumb, 2))];
     const Vec3d mid = 0.5 * (t2 + t3), n = (t3 - t2).normalized();
     EXPECT_EQ(count_loops(f.mesh, n, n.dot(mid), mid, 0.025), 1) << "side " << s;
   }

@@ -45,8 +45,8 @@ TEST(VertexGroups, HandsPalmsAndFingertips) {
   const auto n = rest_vertex_normals(m);
   for (int s = 0; s < 2; ++s) {
     const Side side = static_cast<Side>(s);
-    const double sign = side == Side::kLeft ? 1.0 : -1.0;  // left at +X
-    const double elbow_x = J(m, side == Side::kLeft ? kLeftElbow : kRightElbow).x();
+    const double sign = side == Side::left ? 1.0 : -1.0;  // left at +X
+    const double elbow_x = J(m, side == Side::left ? kLeftElbow : kRightElbow).x();
     const double wrist_x = J(m, wrist_joint(side)).x();
     ASSERT_GT(f.groups.hand[s].size(), 500u) << "a hand with fingers needs many vertices";
     EXPECT_TRUE(sorted_unique(f.groups.hand[s]));
@@ -67,7 +67,7 @@ TEST(VertexGroups, HandsPalmsAndFingertips) {
       EXPECT_LT((c - f.rest.fingertips[s][fi]).norm(), 0.02) << "side " << s << " finger " << fi;
       const auto contact = f.groups.fingertip_contact[s][fi];
       EXPECT_TRUE(std::binary_search(tips.begin(), tips.end(), contact));
-      if (static_cast<Finger>(fi) != Finger::kThumb) {
+      if (static_cast<Finger>(fi) != Finger::thumb) {
         EXPECT_LT(n[contact].y(), -0.5);
       }
     }

@@ -126,9 +126,9 @@ TEST(StageOptions, GraspLimitsAndStarts) {
   ASSERT_EQ(g.approach_offsets.size(), d.approach_offsets.size());
   for (std::size_t i = 0; i < g.approach_offsets.size(); ++i)
     EXPECT_NEAR(g.approach_offsets[i], d.approach_offsets[i], 1e-15);
-  EXPECT_EQ(g.solver.backend, grasp::SolverBackend::kLm);
+  EXPECT_EQ(g.solver.backend, grasp::SolverBackend::lm);
   const auto c = config::parse_config("[grasp]\nsolver = \"tao\"\napproach_spread = 0.0\n", "t");
   const auto t = dataset::synthesis_options(c);
-  EXPECT_EQ(t.solver.backend, grasp::SolverBackend::kTao);
+  EXPECT_EQ(t.solver.backend, grasp::SolverBackend::tao);
   EXPECT_EQ(t.approach_offsets, (std::vector<double>{0.0}));
 }

@@ -90,7 +90,7 @@ TEST(GraspMetrics, KnownCountsDepthsContactsAndFeet) {
   }
 
   // Right hand around the sphere: depths 10 mm and 5 mm inside, others outside.
-  const int R = int(body::Side::kRight);
+  const int R = int(body::Side::right);
   const double hand_r[6] = {0.04, 0.045, 0.06, 0.09, 0.051, 0.2};
   for (int n = 0; n < 6; ++n) g.hand[R].push_back(b.add(sphere.at(hand_r[n], Vec3d(1, n, 2))));
   // Fingertips: two vertices each; the closer one decides.

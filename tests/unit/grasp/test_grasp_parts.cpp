@@ -48,18 +48,18 @@ TEST(PoseParameters, GraspSubsetMapsIntoTheFullLayout) {
 }
 
 TEST(GraspTemplate, ContactSetsAndChoiceBySize) {
-  const GraspTemplate power = make_template(GraspKind::kPower);
+  const GraspTemplate power = make_template(GraspKind::power);
   EXPECT_TRUE(power.palm);
   EXPECT_EQ(std::count(power.fingers.begin(), power.fingers.end(), true), 5);
-  const GraspTemplate tripod = make_template(GraspKind::kTripod);
+  const GraspTemplate tripod = make_template(GraspKind::tripod);
   EXPECT_FALSE(tripod.palm);
-  EXPECT_TRUE(tripod.fingers[int(body::Finger::kThumb)]);
-  EXPECT_TRUE(tripod.fingers[int(body::Finger::kIndex)]);
-  EXPECT_TRUE(tripod.fingers[int(body::Finger::kMiddle)]);
+  EXPECT_TRUE(tripod.fingers[int(body::Finger::thumb)]);
+  EXPECT_TRUE(tripod.fingers[int(body::Finger::index)]);
+  EXPECT_TRUE(tripod.fingers[int(body::Finger::middle)]);
   EXPECT_EQ(std::count(tripod.fingers.begin(), tripod.fingers.end(), true), 3);
-  const GraspTemplate pinch = make_template(GraspKind::kPinch);
+  const GraspTemplate pinch = make_template(GraspKind::pinch);
   EXPECT_EQ(std::count(pinch.fingers.begin(), pinch.fingers.end(), true), 2);
-  EXPECT_TRUE(pinch.fingers[int(body::Finger::kThumb)] && pinch.fingers[int(body::Finger::kIndex)]);
+  EXPECT_TRUE(pinch.fingers[int(body::Finger::thumb)] && pinch.fingers[int(body::Finger::index)]);
 
   auto box = [](double x, double y, double z) {
     Box3d b;
@@ -70,15 +70,15 @@ TEST(GraspTemplate, ContactSetsAndChoiceBySize) {
   // Width = the middle extent: a long thin pen is pinched, a bottle gets a tripod, a ball
   // a power grasp.
   EXPECT_DOUBLE_EQ(grasp_width(box(0.2, 0.01, 0.012)), 0.012);
-  EXPECT_EQ(choose_grasp_kind(box(0.2, 0.01, 0.012)), GraspKind::kPinch);
-  EXPECT_EQ(choose_grasp_kind(box(0.05, 0.05, 0.2)), GraspKind::kTripod);
-  EXPECT_EQ(choose_grasp_kind(box(0.09, 0.09, 0.09)), GraspKind::kPower);
-  EXPECT_EQ(choose_grasp_kind(box(0.03, 0.03, 0.03)), GraspKind::kPinch);  // inclusive
+  EXPECT_EQ(choose_grasp_kind(box(0.2, 0.01, 0.012)), GraspKind::pinch);
+  EXPECT_EQ(choose_grasp_kind(box(0.05, 0.05, 0.2)), GraspKind::tripod);
+  EXPECT_EQ(choose_grasp_kind(box(0.09, 0.09, 0.09)), GraspKind::power);
+  EXPECT_EQ(choose_grasp_kind(box(0.03, 0.03, 0.03)), GraspKind::pinch);  // inclusive
   TemplateChoiceOptions o;
   o.tripod_max_width = 0.1;
-  EXPECT_EQ(choose_grasp_kind(box(0.09, 0.09, 0.09), o), GraspKind::kTripod);
+  EXPECT_EQ(choose_grasp_kind(box(0.09, 0.09, 0.09), o), GraspKind::tripod);
 
-  for (GraspKind k : {GraspKind::kPower, GraspKind::kTripod, GraspKind::kPinch})
+  for (GraspKind k : {GraspKind::power, GraspKind::tripod, GraspKind::pinch})
     EXPECT_EQ(parse_grasp_kind(to_string(k)), k);
   try {
     parse_grasp_kind("claw", "grasp.template");

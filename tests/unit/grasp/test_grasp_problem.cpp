@@ -79,7 +79,7 @@ TEST(GraspProblem, JacobianOfEveryBlockMatchesCentralDifferences) {
                                   Vec3d(-2, -2, -1), Vec3d(2, 2, 3), 0.05);
   GraspObject obj = make_grasp_object(box_corners(Vec3d::Constant(0.03)), object, R, t);
   GraspInputs in = default_grasp_inputs(gb, start, obj, &scene);
-  in.grasp_template = make_template(GraspKind::kPower);
+  in.grasp_template = make_template(GraspKind::power);
   in.prior = perturbed(start, 8, 0.1);
   in.root_target = start.transl + Vec3d(0.05, -0.03, 0);
   GraspOptions options;
@@ -110,12 +110,12 @@ TEST(GraspProblem, JacobianOfEveryBlockMatchesCentralDifferences) {
   Eigen::VectorXd r;
   far_problem.evaluate(far_problem.initial_point(), r, nullptr);
   const auto costs = far_problem.block_costs(r);
-  EXPECT_EQ(costs[int(Block::kHandObject)], 0.0);
-  EXPECT_EQ(costs[int(Block::kBodyObject)], 0.0);
-  EXPECT_EQ(far_problem.block_rows(Block::kBodyScene).first,
-            far_problem.block_rows(Block::kBodyScene).second);
+  EXPECT_EQ(costs[int(Block::hand_object)], 0.0);
+  EXPECT_EQ(costs[int(Block::body_object)], 0.0);
+  EXPECT_EQ(far_problem.block_rows(Block::body_scene).first,
+            far_problem.block_rows(Block::body_scene).second);
   // Contact residual = weight x SDF, about the distance to the far object.
-  const auto [c0, c1] = far_problem.block_rows(Block::kContact);
+  const auto [c0, c1] = far_problem.block_rows(Block::contact);
   EXPECT_GT(r.segment(c0, c1 - c0).minCoeff(), no_scene_options.weights.contact * 10.0);
 }
 
@@ -222,9 +222,9 @@ TEST(GraspProblem, GraspsOfAnalyticObjectsNextToAFloorAndATable) {
                                         s.position - Vec3d(0, 0, 0.0));
     problems.emplace_back(gb, default_grasp_inputs(gb, start, obj, &scene), GraspOptions{});
   }
-  EXPECT_EQ(problems[0].inputs().grasp_template.kind, GraspKind::kPower);
-  EXPECT_EQ(problems[1].inputs().grasp_template.kind, GraspKind::kTripod);
-  EXPECT_EQ(problems[2].inputs().grasp_template.kind, GraspKind::kPinch);
+  EXPECT_EQ(problems[0].inputs().grasp_template.kind, GraspKind::power);
+  EXPECT_EQ(problems[1].inputs().grasp_template.kind, GraspKind::tripod);
+  EXPECT_EQ(problems[2].inputs().grasp_template.kind, GraspKind::pinch);
 
   GraspSolveOptions options;
   const auto one = solve_grasps(problems, options, 1);

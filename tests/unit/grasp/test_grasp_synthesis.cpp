@@ -92,8 +92,8 @@ void starts_and_postures() {
   };
   const auto j0 = joints(stand);
   const SynthesisOptions def;
-  const body::FullPose crouch = posture_pose(f.grasp_body, stand, Posture::kCrouch, def);
-  const body::FullPose lean = posture_pose(f.grasp_body, stand, Posture::kLean, def);
+  const body::FullPose crouch = posture_pose(f.grasp_body, stand, Posture::crouch, def);
+  const body::FullPose lean = posture_pose(f.grasp_body, stand, Posture::lean, def);
   EXPECT_TRUE(body::within_limits(crouch, 1e-12));
   EXPECT_TRUE(body::within_limits(lean, 1e-12));
   EXPECT_NEAR(lowest_sole(crouch), 0.0, 1e-9);

@@ -81,7 +81,7 @@ TEST(LevenbergMarquardt, BoundedOptimumOnTheBound) {
   EXPECT_NEAR(a, 0.7085, 1e-3);  // root of the stationarity condition
   EXPECT_DOUBLE_EQ(result.x[1], 0.5);
   EXPECT_DOUBLE_EQ(result.x[3], 0.5);
-  EXPECT_NE(result.termination, LmTermination::kMaxIterations);
+  EXPECT_NE(result.termination, LmTermination::max_iterations);
 }
 
 TEST(LevenbergMarquardt, SparseAndDenseNormalEquationsAgree) {

@@ -195,7 +195,7 @@ TEST(TaoSolver, ExponentialFitKnownOptimumAndAgreesWithLm) {
   EXPECT_NEAR(tao.x[2], ExponentialFit::c, 1e-6);
   EXPECT_LT(tao.cost, 1e-14);
   EXPECT_GT(tao.initial_cost, 1.0);
-  EXPECT_EQ(tao.termination, LmTermination::kGradient) << report.reason;
+  EXPECT_EQ(tao.termination, LmTermination::gradient) << report.reason;
   EXPECT_GT(tao.iterations, 2);
   // Every evaluate() call is counted, and only those.
   EXPECT_EQ(tao.evaluations, p.evaluations);
@@ -276,7 +276,7 @@ TEST(TaoSolver, OptionsPrefixReachesTao) {
   o.petsc_options = "-mogras_tao_max_it 2";
   const LmResult r = solve_tao(p, p.initial_point(), o);
   EXPECT_EQ(r.iterations, 2);
-  EXPECT_EQ(r.termination, LmTermination::kMaxIterations);
+  EXPECT_EQ(r.termination, LmTermination::max_iterations);
   // The option lives in this solve's database only.
   const LmResult again = solve_tao(p, p.initial_point(), strict());
   EXPECT_GT(again.iterations, 2);
@@ -325,23 +325,23 @@ TEST(TaoSolver, EvaluateExceptionPassesThroughUnchanged) {
 
 TEST(TaoSolver, RegularizationTypes) {
   for (TaoRegularization reg :
-       {TaoRegularization::kL2Prox, TaoRegularization::kL2Pure, TaoRegularization::kLm}) {
+       {TaoRegularization::l2_prox, TaoRegularization::l2_pure, TaoRegularization::lm}) {
     ExponentialFit p;
     TaoOptions o = strict();
     o.regularization = reg;
-    o.regularization_weight = reg == TaoRegularization::kL2Pure ? 1e-12 : 1e-4;
+    o.regularization_weight = reg == TaoRegularization::l2_pure ? 1e-12 : 1e-4;
     const LmResult r = solve_tao(p, p.initial_point(), o);
     EXPECT_NEAR(r.x[0], ExponentialFit::a, 1e-5) << to_string(reg);
     EXPECT_NEAR(r.x[1], ExponentialFit::b, 1e-5) << to_string(reg);
   }
-  EXPECT_EQ(tao_regularization_from_string("lm"), TaoRegularization::kLm);
+  EXPECT_EQ(tao_regularization_from_string("lm"), TaoRegularization::lm);
   // "lm" (unit line search) on a bounded problem: refused as an option, projected into the
   // bounds when chosen through the PETSc options.
   Rosenbrock bounded(2, 0.5);
   TaoOptions o = strict();
-  o.regularization = TaoRegularization::kLm;
+  o.regularization = TaoRegularization::lm;
   EXPECT_THROW(solve_tao(bounded, bounded.initial_point(), o), ConfigError);
-  o.regularization = TaoRegularization::kL2Prox;
+  o.regularization = TaoRegularization::l2_prox;
   o.petsc_options = "-mogras_tao_brgn_regularization_type lm";
   const LmResult r = solve_tao(bounded, bounded.initial_point(), o);
   EXPECT_LE(r.x[1], 0.5);
@@ -395,8 +395,8 @@ TEST(TaoSolver, CallsFromThreadsAreSerialisedAndIdentical) {
 }
 
 TEST(SolverBackend, DispatchAndCommonOptions) {
-  EXPECT_EQ(solver_backend_from_string("tao"), SolverBackend::kTao);
-  EXPECT_EQ(solver_backend_from_string("lm"), SolverBackend::kLm);
+  EXPECT_EQ(solver_backend_from_string("tao"), SolverBackend::tao);
+  EXPECT_EQ(solver_backend_from_string("lm"), SolverBackend::lm);
   try {
     solver_backend_from_string("ceres");
     ADD_FAILURE();
@@ -416,9 +416,9 @@ TEST(SolverBackend, DispatchAndCommonOptions) {
   for (int i = 0; i < 3; ++i) problems.emplace_back(i + 1, 0.5);
   std::vector<LeastSquaresProblem*> ptrs;
   for (auto& p : problems) ptrs.push_back(&p);
-  o.backend = SolverBackend::kLm;
+  o.backend = SolverBackend::lm;
   const auto lm = solve_batch(ptrs, o);
-  o.backend = SolverBackend::kTao;
+  o.backend = SolverBackend::tao;
   const auto tao = solve_batch(ptrs, o);
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT((lm[i].x - tao[i].x).norm(), 1e-6) << i;
@@ -439,7 +439,7 @@ TEST(TaoSolver, GraspProblemBothBackends) {
   LeastSquaresProblem& problem = *scenarios.pointers()[0];
   SolverOptions o;
   const LmResult lm = solve(problem, problem.initial_point(), o);
-  o.backend = SolverBackend::kTao;
+  o.backend = SolverBackend::tao;
   const LmResult tao = solve(problem, problem.initial_point(), o);
   EXPECT_EQ(lm.initial_cost, tao.initial_cost);
   for (const LmResult* r : {&lm, &tao}) {
