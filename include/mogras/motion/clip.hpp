@@ -6,7 +6,7 @@
 //
 // Facing: the body's forward direction in SMPL-X's canonical frame is +Z; a frame's forward
 // direction in the world is global_orient applied to +Z, projected onto the x-y plane.
-// Moving a clip rigidly uses body::move_rigidly (rotation about the rest pelvis, FORMATS.md).
+// Moving a clip rigidly uses body::move_rigidly (rotation about the rest pelvis, docs/body.md).
 #include <array>
 #include <string>
 #include <vector>

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """AMASS-like clip fixtures for tests/unit/motion (run with /usr/bin/python3 from any folder).
 
-Both AMASS layouts (FORMATS.md): SMPL+H `*_poses.npz` and SMPL-X `*_stageii.npz`, a few
+Both AMASS layouts (docs/motion.md): SMPL+H `*_poses.npz` and SMPL-X `*_stageii.npz`, a few
 frames each with values given by formulas the C++ tests recompute, plus broken files. The
 `babel_*` clips are longer (a few seconds) for the BABEL tests (tests/data/babel/*.json).
 """
