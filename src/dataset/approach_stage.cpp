@@ -7,37 +7,35 @@
 #include "mogras/dataset/grasp_stage.hpp"
 #include "mogras/dataset/placement_stage.hpp"
 #include "mogras/dataset/receptacle_filter.hpp"
-#include "mogras/dataset/stage_options.hpp"
 #include "mogras/object/placement.hpp"
 
 namespace mogras::dataset {
 
 void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields& fields,
                         const std::vector<scene::Receptacle>& receptacles, const RunResources& res,
-                        const config::RunConfig& cfg, SceneResult& r) {
+                        const ApproachOptions& opt, SceneResult& r) {
   Stopwatch t;
-  const auto aopt = alignment_options(cfg);
-  const auto popt = placement_options(cfg);
-  const UsableReceptacles used =
-      usable_receptacles(receptacles, fields.occupancy, cfg.alignment.max_receptacles,
-                         cfg.alignment.max_receptacle_height, r.alignment);
+  const auto& aopt = opt.alignment;
+  const auto& popt = opt.placement;
+  const UsableReceptacles used = usable_receptacles(
+      receptacles, fields.occupancy, opt.max_receptacles, opt.max_receptacle_height, r.alignment);
   const std::size_t nrec = used.receptacles.size();
   if (nrec == 0 || res.prepared.empty()) return;
 
   const auto scene_key = hash_string(scene.id);
-  const auto seed = static_cast<std::uint64_t>(cfg.run.seed);
+  const auto seed = opt.seed;
   const motion::AlignmentScene as = motion::prepare_scene(scene, fields, used.receptacles, aopt);
   const object::PlacementScene ps(scene, &fields);
   double placement_seconds = 0, grasp_seconds = 0;
-  const auto gopt = synthesis_options(cfg);
+  const auto& gopt = opt.synthesis;
 
   const int nclips = static_cast<int>(res.prepared.size());
   for (std::size_t ri = 0; ri < nrec; ++ri) {
     const std::uint64_t rec = used.index[ri];
-    const auto clips = draw_clips(seed, scene_key, rec, nclips, cfg.clips.per_receptacle);
+    const auto clips = draw_clips(seed, scene_key, rec, nclips, opt.clips_per_receptacle);
     const auto pairs =
         align_receptacle(as, static_cast<int>(ri), clips, res.prepared, aopt, r.alignment);
-    const auto kept = keep_round_robin(pairs, cfg.alignment.max_per_receptacle);
+    const auto kept = keep_round_robin(pairs, opt.max_per_receptacle);
 
     Stopwatch tp;
     for (std::size_t k = 0; k < kept.size(); ++k) {
@@ -52,7 +50,7 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
       place_approach_object(ps, used.receptacles[ri], rec, k, a.end_pelvis.head<2>(), res.objects,
                             popt, seed, scene_key, row, r.alignment);
       append_approach_frames(a.moved, row, r.approach_frames);
-      if (row.object >= 0 && cfg.grasp.enabled) {
+      if (row.object >= 0 && opt.grasp) {
         Stopwatch tg;
         grasp_approach(a, row, fields, res, gopt, static_cast<std::int32_t>(r.approaches.size()),
                        r);

@@ -143,7 +143,7 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
 
     if (resources != nullptr && approaches_enabled(cfg)) {
       stage = "approaches";
-      run_approach_stage(s, fields, receptacles, *resources, cfg, r);
+      run_approach_stage(s, fields, receptacles, *resources, approach_options(cfg), r);
     }
 
     if (!cfg.scenes.export_dir.empty()) {

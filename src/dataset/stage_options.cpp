@@ -173,6 +173,20 @@ grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg) {
   return o;
 }
 
+ApproachOptions approach_options(const config::RunConfig& cfg) {
+  ApproachOptions o;
+  o.seed = static_cast<std::uint64_t>(cfg.run.seed);
+  o.max_receptacles = cfg.alignment.max_receptacles;
+  o.max_receptacle_height = cfg.alignment.max_receptacle_height;
+  o.clips_per_receptacle = cfg.clips.per_receptacle;
+  o.max_per_receptacle = cfg.alignment.max_per_receptacle;
+  o.grasp = cfg.grasp.enabled;
+  o.alignment = alignment_options(cfg);
+  o.placement = placement_options(cfg);
+  o.synthesis = synthesis_options(cfg);
+  return o;
+}
+
 namespace {
 
 /// Runs one stage's validator; a refusal names the configuration section it came from.

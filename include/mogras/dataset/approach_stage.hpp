@@ -5,22 +5,39 @@
 // reach (placement_stage.hpp) and, when one was placed, a grasp (grasp_stage.hpp). Streams are
 // keyed by (seed, scene id, receptacle, ...), so the result does not depend on ranks or
 // threads. Rules and where the coming stages plug in: docs/approaches.md.
+#include <cstdint>
 #include <vector>
 
-#include "mogras/config/run_config.hpp"
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_record.hpp"
+#include "mogras/grasp/grasp_synthesis.hpp"
+#include "mogras/motion/alignment.hpp"
+#include "mogras/object/placement.hpp"
 #include "mogras/scene/collision.hpp"
 #include "mogras/scene/receptacles.hpp"
 #include "mogras/scene/scene.hpp"
 
 namespace mogras::dataset {
 
+/// The options of the approach chain: the run-level rules of the chain and the options of
+/// each stage in it, translated once from the configuration (dataset::approach_options).
+struct ApproachOptions {
+  std::uint64_t seed = 0;                 ///< run.seed: the root of every stream
+  std::int64_t max_receptacles = 4;       ///< receptacles used per scene (0 = all)
+  double max_receptacle_height = 1.5;     ///< m, receptacles above are not used
+  std::int64_t clips_per_receptacle = 3;  ///< clips drawn per receptacle
+  std::int64_t max_per_receptacle = 2;    ///< approaches kept per receptacle (0 = no limit)
+  bool grasp = true;                      ///< synthesise a grasp for each placed object
+  motion::AlignmentOptions alignment;
+  object::PlacementOptions placement;
+  grasp::SynthesisOptions synthesis;
+};
+
 /// Fills r.approaches, r.approach_frames, r.grasps, r.grasp_contacts, r.alignment and the stage
 /// times.
 void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields& fields,
                         const std::vector<scene::Receptacle>& receptacles,
-                        const RunResources& resources, const config::RunConfig& cfg,
+                        const RunResources& resources, const ApproachOptions& options,
                         SceneResult& r);
 
 }  // namespace mogras::dataset

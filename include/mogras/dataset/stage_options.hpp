@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mogras/config/run_config.hpp"
+#include "mogras/dataset/approach_stage.hpp"
 #include "mogras/grasp/grasp_synthesis.hpp"
 #include "mogras/motion/alignment.hpp"
 #include "mogras/motion/clip_library.hpp"
@@ -41,6 +42,9 @@ std::vector<std::string> object_entries(const config::RunConfig& cfg);
 object::PlacementOptions placement_options(const config::RunConfig& cfg);
 /// [grasp]
 grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg);
+/// The approach chain: run.seed, the receptacle and per-receptacle rules of [alignment] and
+/// [clips], grasp.enabled, and the alignment, placement and grasp options above.
+ApproachOptions approach_options(const config::RunConfig& cfg);
 
 /// Translates the options of every stage from `cfg` and runs each stage's validator, so a
 /// configuration that the schema admits but a stage refuses stops before any work. Throws

@@ -132,3 +132,30 @@ TEST(StageOptions, GraspLimitsAndStarts) {
   EXPECT_EQ(t.solver.backend, grasp::SolverBackend::tao);
   EXPECT_EQ(t.approach_offsets, (std::vector<double>{0.0}));
 }
+
+TEST(StageOptions, ApproachOptionsCarryTheChainRules) {
+  // Defaults agree with the struct's, and each run-level key reaches its field.
+  const auto d = dataset::approach_options(config::RunConfig{});
+  const dataset::ApproachOptions od;
+  EXPECT_EQ(d.max_receptacles, od.max_receptacles);
+  EXPECT_DOUBLE_EQ(d.max_receptacle_height, od.max_receptacle_height);
+  EXPECT_EQ(d.clips_per_receptacle, od.clips_per_receptacle);
+  EXPECT_EQ(d.max_per_receptacle, od.max_per_receptacle);
+  EXPECT_EQ(d.grasp, od.grasp);
+  const auto cfg = config::parse_config(
+      "", "t",
+      {"run.seed=77", "alignment.max_receptacles=9", "alignment.max_receptacle_height=1.1",
+       "clips.per_receptacle=5", "alignment.max_per_receptacle=7", "grasp.enabled=false",
+       "alignment.min_reach=0.45", "placement.reach_radius=0.66", "grasp.max_iterations=13"});
+  const auto o = dataset::approach_options(cfg);
+  EXPECT_EQ(o.seed, 77u);
+  EXPECT_EQ(o.max_receptacles, 9);
+  EXPECT_DOUBLE_EQ(o.max_receptacle_height, 1.1);
+  EXPECT_EQ(o.clips_per_receptacle, 5);
+  EXPECT_EQ(o.max_per_receptacle, 7);
+  EXPECT_FALSE(o.grasp);
+  EXPECT_DOUBLE_EQ(o.alignment.min_reach, 0.45);
+  EXPECT_EQ(o.alignment.seed, 77u);
+  EXPECT_DOUBLE_EQ(o.placement.reach_radius, 0.66);
+  EXPECT_EQ(o.synthesis.solver.max_iterations, 13);
+}
