@@ -601,7 +601,8 @@ void write_skipped(OutputReport& rep, const parallel::Comm& comm, const h5::Grou
   t.strings("source", "folder the scene was read from, or 'procedural'",
             [](const R& r) { return r.source; });
   t.strings("stage",
-            "pipeline stage that failed (load, validate, floor, collision, receptacles, export)",
+            "pipeline stage that failed (load, validate, floor, collision, receptacles, "
+            "approaches, export)",
             [](const R& r) { return r.skip_stage; });
   t.strings("reason", "error message naming the file, the place and what was expected",
             [](const R& r) { return r.skip_reason; });
