@@ -2,7 +2,9 @@
 """Checks a mogras run file (h5py) and, given two files, that their datasets are identical.
 
 usage: check_output.py FILE [OTHER_FILE] [--expect-scenes N] [--expect-skipped N]
-                       [--expect-approaches]
+                       [--expect-approaches] [--across-commits]
+--across-commits: the two files come from builds of different commits (a before/after
+comparison of a refactoring); their mogras_commit attributes may differ.
 Exit status 0 when every check passes; each failure is printed.
 """
 import sys
@@ -302,6 +304,9 @@ def main():
             i = args.index(flag)
             opts[flag] = int(args[i + 1])
             del args[i:i + 2]
+    if "--across-commits" in args:
+        args.remove("--across-commits")
+        RUN_DEPENDENT_ATTRS.add("mogras_commit")
     expect_approaches = "--expect-approaches" in args
     if expect_approaches:
         args.remove("--expect-approaches")
