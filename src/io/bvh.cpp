@@ -145,9 +145,26 @@ class BvhParser {
     return o;
   }
 
-  // After ROOT/JOINT: name, '{', OFFSET, CHANNELS, children, '}'.
+  // After ROOT/JOINT: name, '{', OFFSET, CHANNELS, children, '}'. Children recurse, so the
+  // nesting depth is bounded: a file with thousands of nested joints would otherwise
+  // overflow the stack (real skeletons nest a few dozen levels; SMPL-X's fingertips are 20).
+  static constexpr int kMaxNesting = 256;
+  struct NestingGuard {
+    int& depth;
+    explicit NestingGuard(int& d) : depth(++d) {}
+    ~NestingGuard() { --depth; }
+    NestingGuard(const NestingGuard&) = delete;
+    NestingGuard& operator=(const NestingGuard&) = delete;
+  };
+  int nesting_ = 0;
+
   void joint(int parent) {
     const int kw_line = tok_line_;
+    const NestingGuard guard(nesting_);
+    if (nesting_ > kMaxNesting)
+      fail_at(kw_line, "joints nested more than " + std::to_string(kMaxNesting) +
+                           " levels deep; expected a skeleton hierarchy (real ones nest a few "
+                           "dozen levels)");
     std::string_view name = rest_of_line();
     bool brace_on_line = false;
     if (!name.empty() && name.back() == '{') {  // "JOINT Name {"

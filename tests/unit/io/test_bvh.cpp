@@ -396,3 +396,25 @@ TEST(Bvh, BrokenCopiesOfTheRealFile) {
   expect_input_error([&] { parse_bvh(replace_all(s, "Frames: 278", "Frames: 277"), "cmu.bvh"); },
                      {"line 465", "Frames count mismatch"});
 }
+
+namespace {
+/// A chain of `n` joints, each the only child of the one before, with one frame of motion.
+std::string nested_chain(int n) {
+  std::string t = "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n";
+  for (int i = 1; i < n; ++i)
+    t += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 0 1\nCHANNELS 0\n";
+  for (int i = 0; i < n; ++i) t += "}\n";
+  t += "MOTION\nFrames: 1\nFrame Time: 0.0333333\n0 0 0\n";
+  return t;
+}
+}  // namespace
+
+TEST(Bvh, DeepNestingIsAnErrorNotACrash) {
+  // 20,000 nested joints used to overflow the stack of the recursive hierarchy parser
+  // (SIGSEGV on every rank); now a located InputError.
+  const Bvh ok = parse_bvh(nested_chain(200), "deep200.bvh");
+  EXPECT_EQ(ok.joints.size(), 200u);
+  EXPECT_EQ(ok.joints.back().parent, 198);
+  mogras::test::expect_input_error([&] { parse_bvh(nested_chain(20000), "deep.bvh"); },
+                                   {"deep.bvh", "line 1026", "nested more than 256 levels"});
+}
