@@ -37,4 +37,18 @@ void expect_input_error(F&& f, const std::filesystem::path& file, const std::str
   }
 }
 
+/// Default-constructs an options struct, applies `edit` to it, and expects the stage's
+/// validate() to refuse it with a ConfigError whose message contains `fragment`.
+template <class Options, class Edit>
+void expect_option_refused(Edit&& edit, const std::string& fragment) {
+  Options o;
+  edit(o);
+  try {
+    validate(o);
+    ADD_FAILURE() << "accepted (expected a ConfigError containing '" << fragment << "')";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace mogras::test

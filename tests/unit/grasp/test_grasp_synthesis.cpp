@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "expect_error.hpp"
 #include "grasp_fixture.hpp"
 #include "mogras/body/joint_limits.hpp"
 #include "mogras/core/angles.hpp"
@@ -325,14 +326,7 @@ TEST(GraspSynthesis, OptionsAreValidated) {
   const SynthesisOptions defaults;
   EXPECT_NO_THROW(validate(defaults));
   auto refused = [](const char* key, auto&& edit) {
-    SynthesisOptions o;
-    edit(o);
-    try {
-      validate(o);
-      ADD_FAILURE() << "no ConfigError for " << key;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    }
+    mogras::test::expect_option_refused<SynthesisOptions>(edit, key);
   };
   SynthesisOptions edge;
   edge.limits.max_scene_penetration = 1.0;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "expect_error.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/geometry/ray_caster.hpp"
@@ -359,14 +360,7 @@ TEST(Placement, OptionsAreValidated) {
   const PlacementOptions defaults;
   EXPECT_NO_THROW(validate(defaults));
   auto refused = [](const char* key, auto&& edit) {
-    PlacementOptions o;
-    edit(o);
-    try {
-      validate(o);
-      ADD_FAILURE() << "no ConfigError for " << key;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    }
+    mogras::test::expect_option_refused<PlacementOptions>(edit, key);
   };
   refused("reach_radius", [](auto& o) { o.reach_radius = 0.0; });
   refused("edge_margin", [](auto& o) { o.edge_margin = std::nan(""); });

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_error.hpp"
 #include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
@@ -164,16 +165,8 @@ TEST(FloorRefine, ValidatorBoundsAreExact) {
     validate(o);
   };
   const auto rejects = [](auto edit, const std::string& key) {
-    FloorRefineOptions o;
-    edit(o);
-    try {
-      validate(o);
-      ADD_FAILURE() << key << " accepted";
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("floor refinement option " + key + " = "),
-                std::string::npos)
-          << e.what();
-    }
+    mogras::test::expect_option_refused<FloorRefineOptions>(
+        edit, "floor refinement option " + key + " = ");
   };
   EXPECT_NO_THROW(accepts([](FloorRefineOptions&) {}));
   EXPECT_NO_THROW(accepts([](FloorRefineOptions& o) { o.max_tilt = std::nextafter(1.5, 0.0); }));

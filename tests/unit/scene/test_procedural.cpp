@@ -7,6 +7,7 @@
 #include <set>
 #include <string>
 
+#include "expect_error.hpp"
 #include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/scene/procedural.hpp"
@@ -390,16 +391,8 @@ TEST(Procedural, RejectsBadOptions) {
 // option.
 TEST(Procedural, ValidatorBoundsAreExact) {
   const auto rejects = [](auto edit, const std::string& key) {
-    ProceduralOptions o;
-    edit(o);
-    try {
-      validate(o);
-      ADD_FAILURE() << key << " accepted";
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("procedural scenes option " + key + " = "),
-                std::string::npos)
-          << e.what();
-    }
+    mogras::test::expect_option_refused<ProceduralOptions>(
+        edit, "procedural scenes option " + key + " = ");
   };
   const auto accepts = [](auto edit) {
     ProceduralOptions o;
