@@ -4,3 +4,4 @@ mogras_unit_test(test_bvh_clip SOURCES test_bvh_clip.cpp LIBS mogras_motion mogr
 mogras_unit_test(test_amass SOURCES test_amass.cpp LIBS mogras_motion)
 mogras_unit_test(test_babel SOURCES test_babel.cpp LIBS mogras_motion)
 mogras_unit_test(test_clip_library SOURCES test_clip_library.cpp LIBS mogras_motion)
+mogras_unit_test(test_infill SOURCES test_infill.cpp LIBS mogras_motion)
