@@ -1,1 +1,2 @@
 mogras_unit_test(test_grasp_metrics SOURCES test_grasp_metrics.cpp LIBS mogras_eval)
+mogras_unit_test(test_frame_contacts SOURCES test_frame_contacts.cpp LIBS mogras_eval mogras_object)
