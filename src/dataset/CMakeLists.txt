@@ -3,6 +3,6 @@ mogras_module(mogras_dataset
           output.cpp pipeline.cpp body_stage.cpp run_resources.cpp
           # the approach stage: the chain (approach_stage.cpp) and its stages, in order
           approach_stage.cpp receptacle_filter.cpp clip_draw.cpp alignment_stage.cpp
-          placement_stage.cpp grasp_stage.cpp
+          placement_stage.cpp grasp_stage.cpp sequence_stage.cpp
   DEPS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5 mogras_scene mogras_body
        mogras_motion mogras_object mogras_grasp mogras_eval OpenMP::OpenMP_CXX)

@@ -7,6 +7,7 @@
 #include "mogras/dataset/grasp_stage.hpp"
 #include "mogras/dataset/placement_stage.hpp"
 #include "mogras/dataset/receptacle_filter.hpp"
+#include "mogras/dataset/sequence_stage.hpp"
 #include "mogras/object/placement.hpp"
 
 namespace mogras::dataset {
@@ -26,44 +27,61 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
   const auto seed = opt.seed;
   const motion::AlignmentScene as = motion::prepare_scene(scene, fields, used.receptacles, aopt);
   const object::PlacementScene ps(scene, &fields);
-  double placement_seconds = 0, grasp_seconds = 0;
+  double grasp_seconds = 0;
   const auto& gopt = opt.synthesis;
 
   const int nclips = static_cast<int>(res.prepared.size());
+  // Every usable receptacle is aligned first; the kept alignments are then taken round-robin
+  // over the receptacles (the first of every receptacle, then the second, ...) until
+  // per_scene sequences are kept or none is left.
+  std::vector<std::vector<motion::PairAlignment>> pairs(nrec);
+  std::vector<std::vector<const motion::Alignment*>> kept(nrec);
+  std::size_t most = 0;
   for (std::size_t ri = 0; ri < nrec; ++ri) {
     const std::uint64_t rec = used.index[ri];
     const auto clips = draw_clips(seed, scene_key, rec, nclips, opt.clips_per_receptacle);
-    const auto pairs =
-        align_receptacle(as, static_cast<int>(ri), clips, res.prepared, aopt, r.alignment);
-    const auto kept = keep_round_robin(pairs, opt.max_per_receptacle);
+    pairs[ri] = align_receptacle(as, static_cast<int>(ri), clips, res.prepared, aopt, r.alignment);
+    kept[ri] = keep_round_robin(pairs[ri], opt.max_per_receptacle);
+    most = std::max(most, kept[ri].size());
+  }
+  r.times.alignment = t.seconds();
 
-    Stopwatch tp;
-    for (std::size_t k = 0; k < kept.size(); ++k) {
-      // The stages of one approach, in order. Each is a function in its own file
-      // (<stage>_stage.hpp/.cpp) taking the approach so far and its own options, and adding
-      // its rows to the scene's result. The coming stages plug in after the grasp, in this
-      // order: infill (the walk's frames between the approach's end and the grasp pose),
-      // augmented pelvis positions, contact labels (eval/ computes them) and the quality
-      // filter; their rows are new tables keyed by the approach row (docs/approaches.md).
-      const motion::Alignment& a = *kept[k];
+  Stopwatch tp;
+  SequenceTimes st;
+  const auto target = opt.per_scene;
+  for (std::size_t k = 0; k < most; ++k) {
+    for (std::size_t ri = 0; ri < nrec; ++ri) {
+      if (target > 0 && r.alignment.sequences_kept >= target) break;
+      if (k >= kept[ri].size()) continue;
+      const std::uint64_t rec = used.index[ri];
+      // The stages of one approach, in order, each in its own file (<stage>_stage.hpp/.cpp)
+      // taking the approach so far and its own options and adding its rows to the scene's
+      // result: placement, grasp, sequence (infill, contacts, quality filter). A coming stage
+      // (augmented pelvis positions) plugs in after the sequence (docs/approaches.md).
+      const motion::Alignment& a = *kept[ri][k];
       ApproachRow row = approach_row(a, static_cast<std::int32_t>(rec));
       place_approach_object(ps, used.receptacles[ri], rec, k, a.end_pelvis.head<2>(), res.objects,
                             popt, seed, scene_key, row, r.alignment);
       append_approach_frames(a.moved, row, r.approach_frames);
+      const auto approach = static_cast<std::int32_t>(r.approaches.size());
       if (row.object >= 0 && opt.grasp) {
         Stopwatch tg;
-        grasp_approach(a, row, fields, res, gopt, static_cast<std::int32_t>(r.approaches.size()),
-                       r);
+        grasp::GraspResult g = synthesize_approach_grasp(a, row, fields, res, gopt);
         grasp_seconds += tg.seconds();
+        const auto grasp_row = static_cast<std::int32_t>(r.grasps.size());
+        if (opt.sequences)
+          build_sequence(a, row, g, fields, res, opt.sequence, approach, grasp_row, r, st);
+        append_grasp_row(g, approach, r);
       }
       r.approaches.push_back(row);
       ++r.alignment.accepted;
     }
-    placement_seconds += tp.seconds();
+    if (target > 0 && r.alignment.sequences_kept >= target) break;
   }
   r.times.grasp = grasp_seconds;
-  r.times.placement = placement_seconds - grasp_seconds;
-  r.times.alignment = t.seconds() - placement_seconds;
+  r.times.infill = st.infill;
+  r.times.contacts = st.contacts;
+  r.times.placement = tp.seconds() - grasp_seconds - st.infill - st.contacts;
 }
 
 }  // namespace mogras::dataset

@@ -14,9 +14,10 @@ std::array<double, 3> arr(const Vec3d& v) {
 }
 }  // namespace
 
-void grasp_approach(const motion::Alignment& a, const ApproachRow& row,
-                    const scene::CollisionFields& fields, const RunResources& res,
-                    const grasp::SynthesisOptions& opt, std::int32_t approach, SceneResult& r) {
+grasp::GraspResult synthesize_approach_grasp(const motion::Alignment& a, const ApproachRow& row,
+                                             const scene::CollisionFields& fields,
+                                             const RunResources& res,
+                                             const grasp::SynthesisOptions& opt) {
   const object::Object& obj = res.objects[static_cast<std::size_t>(row.object)];
   const body::FullPose start = motion::frame_full_pose(a.moved.frames.back());
   const Mat3d R = Eigen::AngleAxisd(row.object_yaw, Vec3d::UnitZ()).toRotationMatrix();
@@ -27,12 +28,14 @@ void grasp_approach(const motion::Alignment& a, const ApproachRow& row,
   view.sdf = &fields.sdf;
   view.occupancy = &fields.occupancy;
   // Clips with their own betas get a grasp body of that shape.
-  const grasp::GraspResult g =
-      a.moved.betas.empty()
-          ? grasp::synthesize_grasp(res.grasp_body, start, go, view, opt)
-          : grasp::synthesize_grasp(
-                grasp::make_grasp_body(*res.body, res.grasp_body.groups, a.moved.betas), start, go,
-                view, opt);
+  return a.moved.betas.empty()
+             ? grasp::synthesize_grasp(res.grasp_body, start, go, view, opt)
+             : grasp::synthesize_grasp(
+                   grasp::make_grasp_body(*res.body, res.grasp_body.groups, a.moved.betas), start,
+                   go, view, opt);
+}
+
+void append_grasp_row(const grasp::GraspResult& g, std::int32_t approach, SceneResult& r) {
   GraspRow gr;
   gr.approach = approach;
   gr.success = g.success ? 1 : 0;

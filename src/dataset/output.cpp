@@ -204,6 +204,19 @@ void write_scenes(OutputReport& rep, const parallel::Comm& comm, const h5::Group
         &AlignmentCounts::placement_failures);
   count("grasps", "grasps synthesised (approaches with an object)", &AlignmentCounts::grasps);
   count("grasp_successes", "grasps meeting every hard limit", &AlignmentCounts::grasp_successes);
+  count("sequences", "samples built (one per grasp)", &AlignmentCounts::sequences);
+  count("sequences_kept", "samples that passed the quality filter",
+        &AlignmentCounts::sequences_kept);
+  {
+    std::string names;
+    for (int d = 0; d < kNumSequenceDrops; ++d)
+      names += (d ? "," : "") + std::string(sequence_drop_name(static_cast<SequenceDrop>(d)));
+    t.column<I>("sequence_drops", kNumSequenceDrops, "",
+                "samples by outcome: kept, then each drop reason (names in the attribute "
+                "sequence_drop_names of /scenes)",
+                [](const R& r, auto& v) { append(v, r.alignment.sequence_drops); });
+    h5::write_attribute(t.group(), "sequence_drop_names", names);
+  }
   t.column<I>("receptacle_count", h5::one_dim, "", "receptacle surface patches",
               [](const R& r, auto& v) { v.push_back(static_cast<I>(r.receptacles.size())); });
   t.column<double>("receptacle_area", h5::one_dim, "m^2", "total area of the receptacle patches",
@@ -540,6 +553,209 @@ void write_grasps(OutputReport& rep, const parallel::Comm& comm, const h5::Group
       [](const std::uint32_t& c, auto& v) { v.push_back(static_cast<std::int32_t>(c)); });
 }
 
+struct SequenceRef {
+  const SceneResult* scene;
+  std::int64_t scene_row, approach_row, grasp_row, frame_row;
+  const SequenceRow* row;
+};
+struct SequenceFrameRef {
+  std::int64_t sequence_row, contact_row;
+  const SequenceFrame* frame;
+};
+
+void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
+                     const std::vector<const SceneResult*>& scenes, const OutputOptions& o) {
+  std::int64_t n_app = 0, n_grasp = 0, n_seq = 0, n_frames = 0, n_contacts = 0;
+  for (const auto* sc : scenes) {
+    n_app += static_cast<std::int64_t>(sc->approaches.size());
+    n_grasp += static_cast<std::int64_t>(sc->grasps.size());
+    n_seq += static_cast<std::int64_t>(sc->sequences.size());
+    n_frames += static_cast<std::int64_t>(sc->sequence_frames.size());
+    n_contacts += static_cast<std::int64_t>(sc->sequence_contacts.size());
+  }
+  const std::int64_t first_scene = comm.exscan(static_cast<std::int64_t>(scenes.size()));
+  std::int64_t app_row = comm.exscan(n_app), grasp_row = comm.exscan(n_grasp);
+  std::int64_t seq_row = comm.exscan(n_seq), frame_row = comm.exscan(n_frames);
+  std::int64_t contact_row = comm.exscan(n_contacts);
+  std::vector<SequenceRef> refs;
+  std::vector<SequenceFrameRef> frefs;
+  std::vector<const std::uint32_t*> contacts;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const SceneResult& sc = *scenes[i];
+    for (const auto& q : sc.sequences) {
+      const std::int64_t row = seq_row + static_cast<std::int64_t>(&q - sc.sequences.data());
+      refs.push_back({&sc, first_scene + static_cast<std::int64_t>(i), app_row + q.approach,
+                      q.grasp >= 0 ? grasp_row + q.grasp : -1,
+                      q.num_frames > 0 ? frame_row + q.first_frame : -1, &q});
+      for (std::int32_t f = 0; f < q.num_frames; ++f) {
+        const SequenceFrame& fr = sc.sequence_frames[static_cast<std::size_t>(q.first_frame + f)];
+        frefs.push_back({row, contact_row + fr.first_contact, &fr});
+      }
+    }
+    for (const auto& c : sc.sequence_contacts) contacts.push_back(&c);
+    app_row += static_cast<std::int64_t>(sc.approaches.size());
+    grasp_row += static_cast<std::int64_t>(sc.grasps.size());
+    seq_row += static_cast<std::int64_t>(sc.sequences.size());
+    frame_row += static_cast<std::int64_t>(sc.sequence_frames.size());
+    contact_row += static_cast<std::int64_t>(sc.sequence_contacts.size());
+  }
+  std::vector<const SequenceRef*> rows;
+  for (const auto& r : refs) rows.push_back(&r);
+  {
+    TableWriter<SequenceRef> t(comm, root.create_group("sequences"), rows, o, rep);
+    using R = SequenceRef;
+    using I = std::int64_t;
+    h5::write_attribute(t.group(), "description",
+                        "one sample per grasp: the approach's walk up to a boundary frame, the "
+                        "infill to the grasp and the held grasp as one motion (docs/sequences.md); "
+                        "kept samples have frames first_frame .. first_frame + num_frames - 1 of "
+                        "/sequence_frames, dropped ones (kept = 0) their reason and no frames");
+    h5::write_attribute(t.group(), "version", std::int64_t{1});
+    t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
+                [](const R& r, auto& v) { v.push_back(r.scene_row); });
+    t.column<I>("scene_index", h5::one_dim, "", "catalogue index of the scene",
+                [](const R& r, auto& v) { v.push_back(r.scene->index); });
+    t.column<I>("approach_row", h5::one_dim, "", "row of the approach in /approaches",
+                [](const R& r, auto& v) { v.push_back(r.approach_row); });
+    t.column<I>("grasp_row", h5::one_dim, "", "row of the grasp in /grasps",
+                [](const R& r, auto& v) { v.push_back(r.grasp_row); });
+    t.column<I>(
+        "receptacle", h5::one_dim, "", "receptacle index within the scene",
+        [](const R& r, auto& v) {
+          v.push_back(r.scene->approaches[static_cast<std::size_t>(r.row->approach)].receptacle);
+        });
+    t.column<I>("clip", h5::one_dim, "", "row of the walking clip in /clips",
+                [](const R& r, auto& v) {
+                  v.push_back(r.scene->approaches[static_cast<std::size_t>(r.row->approach)].clip);
+                });
+    t.column<I>(
+        "object", h5::one_dim, "", "row of the object in /objects", [](const R& r, auto& v) {
+          v.push_back(r.scene->approaches[static_cast<std::size_t>(r.row->approach)].object);
+        });
+    t.column<double>(
+        "object_position", 3, "m", "object frame origin (centre of its base)",
+        [](const R& r, auto& v) {
+          append(v, r.scene->approaches[static_cast<std::size_t>(r.row->approach)].object_position);
+        });
+    t.column<double>(
+        "object_yaw", h5::one_dim, "rad", "object rotation about +Z", [](const R& r, auto& v) {
+          v.push_back(r.scene->approaches[static_cast<std::size_t>(r.row->approach)].object_yaw);
+        });
+    t.column<std::int8_t>("kept", h5::one_dim, "", "1 if the sample passed the quality filter",
+                          [](const R& r, auto& v) { v.push_back(r.row->drop == 0 ? 1 : 0); });
+    t.strings("drop_reason", "kept, or the first quality check it failed (docs/sequences.md)",
+              [](const R& r) {
+                return std::string(sequence_drop_name(static_cast<SequenceDrop>(r.row->drop)));
+              });
+    t.column<std::int8_t>("forward_correction", h5::one_dim, "",
+                          "0 none, 1 walk trimmed (boundary before the walk's last double "
+                          "support), 2 another grasp candidate chosen",
+                          [](const R& r, auto& v) { v.push_back(r.row->forward_correction); });
+    t.column<std::int8_t>("repairs", h5::one_dim, "",
+                          "infills re-planned after one entering the scene or the object",
+                          [](const R& r, auto& v) { v.push_back(r.row->repairs); });
+    t.column<std::int32_t>("grasp_candidate", h5::one_dim, "", "grasp candidate used",
+                           [](const R& r, auto& v) { v.push_back(r.row->candidate); });
+    t.column<I>("first_frame", h5::one_dim, "", "first row in /sequence_frames (-1: dropped)",
+                [](const R& r, auto& v) { v.push_back(r.frame_row); });
+    t.column<I>("num_frames", h5::one_dim, "", "walk + infill + grasp frames (0: dropped)",
+                [](const R& r, auto& v) { v.push_back(r.row->num_frames); });
+    t.column<std::int32_t>("walk_frames", h5::one_dim, "",
+                           "frames of the walk (approach frames 0 .. walk_frames - 1)",
+                           [](const R& r, auto& v) { v.push_back(r.row->walk_frames); });
+    t.column<std::int32_t>("infill_frames", h5::one_dim, "", "frames of the infill",
+                           [](const R& r, auto& v) { v.push_back(r.row->infill_frames); });
+    t.column<std::int32_t>("grasp_frames", h5::one_dim, "", "frames of the held grasp pose",
+                           [](const R& r, auto& v) { v.push_back(r.row->grasp_frames); });
+    t.column<std::int32_t>("trimmed_frames", h5::one_dim, "",
+                           "approach frames after the boundary, not used",
+                           [](const R& r, auto& v) { v.push_back(r.row->trimmed_frames); });
+    t.column<std::int32_t>("steps", h5::one_dim, "", "foot steps in the infill",
+                           [](const R& r, auto& v) { v.push_back(r.row->steps); });
+    const auto num = [&t](const std::string& name, const std::string& unit, const std::string& doc,
+                          double SequenceRow::*m) {
+      t.column<double>(name, h5::one_dim, unit, doc,
+                       [m](const R& r, auto& v) { v.push_back(r.row->*m); });
+    };
+    num("fps", "1/s", "frame rate", &SequenceRow::fps);
+    num("infill_duration", "s", "duration of the infill", &SequenceRow::infill_duration);
+    num("infill_distance", "m", "pelvis chord from the boundary to the grasp, horizontal",
+        &SequenceRow::infill_distance);
+    num("forward", "m", "grasp pelvis ahead of the boundary pelvis along its heading",
+        &SequenceRow::forward);
+    num("lateral", "m", "grasp pelvis to the left (+) of the boundary heading",
+        &SequenceRow::lateral);
+    num("turn", "rad", "heading change from the boundary to the grasp", &SequenceRow::turn);
+    num("scene_depth", "m", "deepest body vertex inside the scene, infill frames",
+        &SequenceRow::scene_depth);
+    num("inside_fraction", "1", "largest fraction of body vertices in occupied voxels, infill",
+        &SequenceRow::inside_fraction);
+    num("object_depth", "m", "deepest body vertex inside the object, infill frames",
+        &SequenceRow::object_depth);
+    num("floor_penetration", "m", "deepest foot or lower-leg vertex below the floor, infill",
+        &SequenceRow::floor_penetration);
+    num("floating", "m", "highest lower foot in an infill frame with both feet off the floor",
+        &SequenceRow::floating);
+    t.column<std::int32_t>("floating_frames", h5::one_dim, "",
+                           "infill frames with both feet off the floor",
+                           [](const R& r, auto& v) { v.push_back(r.row->floating_frames); });
+    num("walk_skating", "m/s", "fastest planted sole vertex in the walk frames",
+        &SequenceRow::walk_skating);
+    num("infill_skating", "m/s", "fastest planted sole vertex in the infill",
+        &SequenceRow::infill_skating);
+    num("infill_mean_skating", "m/s", "mean speed of planted sole vertices in the infill",
+        &SequenceRow::infill_mean_skating);
+    num("boundary_velocity_jump", "m/s", "largest joint velocity change at the boundary frame",
+        &SequenceRow::boundary_velocity_jump);
+    num("grasp_velocity_jump", "m/s", "largest joint velocity change at the first grasp frame",
+        &SequenceRow::grasp_velocity_jump);
+    num("max_velocity_jump", "m/s", "largest joint velocity change, infill and both ends",
+        &SequenceRow::max_velocity_jump);
+    num("max_acceleration_jump", "m/s^2", "largest joint acceleration change, infill",
+        &SequenceRow::max_acceleration_jump);
+    num("ik_error", "m", "largest miss of a planted ankle target", &SequenceRow::ik_error);
+  }
+  std::vector<const SequenceFrameRef*> frows;
+  for (const auto& r : frefs) frows.push_back(&r);
+  {
+    TableWriter<SequenceFrameRef> t(comm, root.create_group("sequence_frames"), frows, o, rep);
+    using F = SequenceFrameRef;
+    using I = std::int64_t;
+    h5::write_attribute(t.group(), "description",
+                        "SMPL-X parameters of every frame of every kept sequence (jaw and eyes "
+                        "zero; Z-up world of the scene) and its contact labels: rows "
+                        "first_contact .. + num_object_contacts - 1 of /sequence_contacts touch "
+                        "the object, the next num_floor_contacts the floor");
+    t.column<I>("sequence_row", h5::one_dim, "", "row of the sequence in /sequences",
+                [](const F& f, auto& v) { v.push_back(f.sequence_row); });
+    t.column<std::int8_t>("segment", h5::one_dim, "", "0 walk, 1 infill, 2 grasp",
+                          [](const F& f, auto& v) { v.push_back(f.frame->segment); });
+    t.column<double>("transl", 3, "m", "SMPL-X transl",
+                     [](const F& f, auto& v) { append(v, f.frame->transl); });
+    t.column<double>("global_orient", 3, "rad", "SMPL-X global_orient (axis-angle)",
+                     [](const F& f, auto& v) { append(v, f.frame->global_orient); });
+    t.column<double>("body_pose", 63, "rad", "SMPL-X body_pose, 21 joints x axis-angle",
+                     [](const F& f, auto& v) { append(v, f.frame->body_pose); });
+    t.column<double>("left_hand_pose", 45, "rad", "SMPL-X left_hand_pose (full axis-angle)",
+                     [](const F& f, auto& v) { append(v, f.frame->left_hand_pose); });
+    t.column<double>("right_hand_pose", 45, "rad", "SMPL-X right_hand_pose (full axis-angle)",
+                     [](const F& f, auto& v) { append(v, f.frame->right_hand_pose); });
+    t.column<I>("first_contact", h5::one_dim, "", "first row in /sequence_contacts",
+                [](const F& f, auto& v) { v.push_back(f.contact_row); });
+    t.column<std::int32_t>("num_object_contacts", h5::one_dim, "",
+                           "body vertices within sequences.object_contact_band of the object",
+                           [](const F& f, auto& v) { v.push_back(f.frame->num_object_contacts); });
+    t.column<std::int32_t>("num_floor_contacts", h5::one_dim, "",
+                           "foot and lower-leg vertices within sequences.floor_contact_band of "
+                           "the floor",
+                           [](const F& f, auto& v) { v.push_back(f.frame->num_floor_contacts); });
+  }
+  TableWriter<std::uint32_t> t(comm, root.create_group("sequence_contacts"), contacts, o, rep);
+  t.column<std::int32_t>(
+      "vertex", h5::one_dim, "", "body-model vertex in contact (object, then floor, per frame)",
+      [](const std::uint32_t& c, auto& v) { v.push_back(static_cast<std::int32_t>(c)); });
+}
+
 /// Library tables: identical on every rank, written by rank 0 alone (other ranks add 0 rows).
 void write_libraries(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                      const RunInfo& info, const OutputOptions& o) {
@@ -635,6 +851,11 @@ void write_timing(OutputReport& rep, const parallel::Comm& comm, const h5::Group
                    [](const R& r, auto& v) { v.push_back(r.times.placement); });
   t.column<double>("grasp", h5::one_dim, "s", "grasp synthesis",
                    [](const R& r, auto& v) { v.push_back(r.times.grasp); });
+  t.column<double>("infill", h5::one_dim, "s", "sequence stage: boundary, infill and its checks",
+                   [](const R& r, auto& v) { v.push_back(r.times.infill); });
+  t.column<double>("contacts", h5::one_dim, "s",
+                   "sequence stage: posing every frame, contacts, metrics, filter",
+                   [](const R& r, auto& v) { v.push_back(r.times.contacts); });
   t.column<double>("total", h5::one_dim, "s", "whole scene",
                    [](const R& r, auto& v) { v.push_back(r.times.total); });
 }
@@ -711,6 +932,7 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
       write_floor_windows(report, comm, root, done, options);
       write_approaches(report, comm, root, done, options);
       write_grasps(report, comm, root, done, options);
+      write_sequences(report, comm, root, done, options);
       write_libraries(report, comm, root, info, options);
       write_skipped(report, comm, root, skipped, options);
       write_timing(report, comm, root, all, options);

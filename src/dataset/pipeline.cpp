@@ -103,7 +103,15 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
     local_approaches += static_cast<std::int64_t>(r.approaches.size());
     local_grasps += r.alignment.grasps;  // the scene's own counts (also in /scenes)
     local_successes += r.alignment.grasp_successes;
+    sum.sequences += r.alignment.sequences;
+    sum.sequences_kept += r.alignment.sequences_kept;
+    for (int d = 0; d < kNumSequenceDrops; ++d)
+      sum.sequence_drops[static_cast<std::size_t>(d)] +=
+          r.alignment.sequence_drops[static_cast<std::size_t>(d)];
   }
+  sum.sequences = comm.allreduce(sum.sequences, parallel::Op::sum);
+  sum.sequences_kept = comm.allreduce(sum.sequences_kept, parallel::Op::sum);
+  for (auto& d : sum.sequence_drops) d = comm.allreduce(d, parallel::Op::sum);
   sum.skipped = comm.allreduce(local_skipped, parallel::Op::sum);
   sum.approaches = comm.allreduce(local_approaches, parallel::Op::sum);
   sum.grasps = comm.allreduce(local_grasps, parallel::Op::sum);

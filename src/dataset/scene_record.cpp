@@ -6,6 +6,32 @@
 
 namespace mogras::dataset {
 
+const char* sequence_drop_name(SequenceDrop d) {
+  switch (d) {
+    case SequenceDrop::kept:
+      return "kept";
+    case SequenceDrop::grasp_limits:
+      return "grasp_limits";
+    case SequenceDrop::backward:
+      return "backward";
+    case SequenceDrop::infill_infeasible:
+      return "infill_infeasible";
+    case SequenceDrop::scene_penetration:
+      return "scene_penetration";
+    case SequenceDrop::object_penetration:
+      return "object_penetration";
+    case SequenceDrop::floor_penetration:
+      return "floor_penetration";
+    case SequenceDrop::foot_floating:
+      return "foot_floating";
+    case SequenceDrop::foot_skating:
+      return "foot_skating";
+    case SequenceDrop::velocity_jump:
+      return "velocity_jump";
+  }
+  return "unknown";
+}
+
 SceneSummary summarize_scene(const scene::Scene& s) {
   SceneSummary out;
   out.num_vertices = static_cast<std::int64_t>(s.mesh.num_vertices());
@@ -68,6 +94,9 @@ void serialize(const SceneResult& r, std::vector<std::uint8_t>& out) {
   w.put(r.approach_frames);
   w.put(r.grasps);
   w.put(r.grasp_contacts);
+  w.put(r.sequences);
+  w.put(r.sequence_frames);
+  w.put(r.sequence_contacts);
   w.put(r.times);
   out.insert(out.end(), w.bytes().begin(), w.bytes().end());
 }
@@ -93,6 +122,9 @@ std::vector<SceneResult> deserialize_results(std::span<const std::uint8_t> bytes
     rd.get(r.approach_frames);
     rd.get(r.grasps);
     rd.get(r.grasp_contacts);
+    rd.get(r.sequences);
+    rd.get(r.sequence_frames);
+    rd.get(r.sequence_contacts);
     r.times = rd.get<StageTimes>();
     out.push_back(std::move(r));
   }

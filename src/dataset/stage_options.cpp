@@ -184,6 +184,38 @@ ApproachOptions approach_options(const config::RunConfig& cfg) {
   o.alignment = alignment_options(cfg);
   o.placement = placement_options(cfg);
   o.synthesis = synthesis_options(cfg);
+  o.sequences = cfg.sequences.enabled;
+  o.per_scene = cfg.sequences.per_scene;
+  o.sequence = sequence_options(cfg);
+  return o;
+}
+
+SequenceOptions sequence_options(const config::RunConfig& cfg) {
+  SequenceOptions o;
+  const auto& s = cfg.sequences;
+  const auto& q = cfg.quality;
+  o.infill.speed = s.speed;
+  o.infill.min_duration = s.min_duration;
+  o.infill.max_duration = s.max_duration;
+  o.infill.max_turn = s.max_turn;
+  o.infill.max_trim = s.max_trim;
+  o.infill.max_travel = s.max_travel;
+  o.infill.hand_delay = s.hand_delay;
+  o.contacts.object_band = s.object_contact_band;
+  o.contacts.floor_band = s.floor_contact_band;
+  o.grasp_hold = s.grasp_hold;
+  o.max_repairs = static_cast<std::int32_t>(s.max_repairs);
+  o.other_candidates = s.other_candidates;
+  o.require_grasp_success = q.require_grasp_success;
+  o.limits.max_scene_depth = q.max_scene_depth;
+  o.limits.max_inside_fraction = q.max_inside_fraction;
+  o.limits.max_object_depth = q.max_object_depth;
+  o.limits.max_floor_penetration = q.max_floor_penetration;
+  o.limits.max_floating_frames = static_cast<std::int32_t>(q.max_floating_frames);
+  o.limits.max_skating = q.max_skating;
+  o.limits.max_velocity_jump = q.max_velocity_jump;
+  o.quality.float_height = q.float_height;
+  o.quality.contact_height = q.contact_height;
   return o;
 }
 
@@ -210,6 +242,15 @@ void validate_stage_options(const config::RunConfig& cfg) {
   check_section("clips", clip_library_options(cfg));
   check_section("alignment", alignment_options(cfg));
   check_section("objects", object_library_options(cfg));
+  {
+    // The quality keys first, so that a refusal names [quality]; then the sequence stage.
+    const SequenceOptions so = sequence_options(cfg);
+    eval::MotionQualityOptions q = so.quality;
+    q.fps = 30.0;
+    check_section("quality", so.limits);
+    check_section("quality", q);
+    check_section("sequences", so);
+  }
   check_section("placement", placement_options(cfg));
   check_section("grasp", synthesis_options(cfg));
 }

@@ -502,26 +502,36 @@ GraspResult synthesize_grasp(const GraspBody& body_in, const FullPose& start,
   });
 
   // Selection.
-  int best = -1;
-  for (int i = 0; i < n; ++i) {
-    if (best < 0) {
-      best = i;
-      continue;
-    }
-    const CandidateDiagnostics &a = cands[i], &b = cands[best];
-    if (a.limits.violations != b.limits.violations) {
-      if (a.limits.violations < b.limits.violations) best = i;
-    } else if (a.cost < b.cost) {
-      best = i;
-    }
-  }
-  result.chosen = best;
-  result.success = cands[best].accepted;
-  result.pose = cands[best].pose;
-  result.metrics = std::move(metrics[best]);
-  result.contact_vertices = result.metrics.object_contact;
+  result.candidate_metrics = std::move(metrics);
+  choose_candidate(result, candidate_ranking(result).front());
   result.seconds = total.seconds();
   return result;
+}
+
+std::vector<int> candidate_ranking(const GraspResult& result) {
+  const auto& c = result.candidates;
+  std::vector<int> order(c.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&c](int i, int j) {
+    const auto &a = c[static_cast<std::size_t>(i)], &b = c[static_cast<std::size_t>(j)];
+    if (a.limits.violations != b.limits.violations)
+      return a.limits.violations < b.limits.violations;
+    return a.cost < b.cost;
+  });
+  return order;
+}
+
+void choose_candidate(GraspResult& result, int index) {
+  MOGRAS_CHECK(index >= 0 && static_cast<std::size_t>(index) < result.candidates.size() &&
+                   result.candidate_metrics.size() == result.candidates.size(),
+               "choose_candidate: no candidate " << index);
+  const auto i = static_cast<std::size_t>(index);
+  result.chosen = index;
+  result.success = result.candidates[i].accepted;
+  result.pose = result.candidates[i].pose;
+  result.kind = result.candidates[i].kind;
+  result.metrics = result.candidate_metrics[i];
+  result.contact_vertices = result.metrics.object_contact;
 }
 
 }  // namespace mogras::grasp

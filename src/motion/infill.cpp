@@ -40,19 +40,26 @@
 // n_s = ceil(horizontal travel / max_travel) steps whose travels shrink (fractions
 // proportional to n_s, n_s - 1, ..., 1; the last step lands on F_s exactly); a foot that does
 // not step slides its target from C_s to F_s with h01(u) (under 5 mm). Steps alternate
-// starting with the trailing foot (the one behind along d_f). With N steps, step k has the
-// slot [k tau, (k + 1) tau], tau = T (1 - settle_fraction) / N, and swings in its first
-// swing_fraction; the rest of the infill is the final stance. A swinging ankle moves with
-// g(v) = 3 v^2 - 2 v^3 (v the swing fraction) horizontally and in its rotations (slerp), and
+// starting with the trailing foot (the one behind along d_f); n_s = ceil(2 travel / max_travel
+// - 1) keeps the first (longest) step within max_travel. With N steps, tau = T (1 -
+// settle_fraction) / N, each swing lasts swing_fraction tau, and step k lands when the pelvis
+// has covered the same fraction of its chord as the step's footprint of the foot's way (the
+// pelvis and the feet progress together), but not earlier than (1 - swing_fraction) tau after
+// the previous landing nor later than leaves room for the remaining steps before the final
+// stance (the last settle_fraction of the infill). A swinging ankle moves with
+// g(x) = 3 x^2 - 2 x^3, x = clamp((v - 0.15) / 0.7) (v the swing fraction) horizontally and in
+// its rotations (slerp; it
+// travel over v in [0.15, 0.85] only, so it rises before and sets down after it travels), and
 // rises clearance (2 s - s^2), s = sin(pi v), clearance = min(foot_clearance, max(1.5 cm,
 // 0.4 travel)).
-// Legs: from the blended pose, the knee is turned about its hinge (the normal of thigh and
-// shin; for a straight leg, foot forward x shin) so that the hip-ankle distance is the
-// target's (clamped to the reach), the whole leg is then turned at the hip by the smallest
-// rotation taking the ankle onto the target, and the ankle's local rotation gives the foot
-// its target world rotation; the toe joint takes the footprint's toe rotation. At the
-// boundary and at the grasp the blended pose already meets the targets, so the change is
-// zero there. The last frame is G verbatim.
+// Legs: from the blended pose, the knee is turned about its hinge (the thigh frame's X axis,
+// SMPL-X's knee flexion axis) to the flexion psi >= 0 at which the hip-ankle distance is the
+// target's (exact for any knee twist: the components along the hinge are kept; clamped to the
+// reach), so the knee never bends backwards or flips; the whole leg is then turned at the hip by
+// the smallest rotation taking the ankle onto the target, and the ankle's local rotation gives the
+// foot its target world rotation; the toe joint takes the footprint's toe rotation. At the boundary
+// and at the grasp the blended pose already meets the targets, so the change is zero there. The
+// last frame is G verbatim.
 
 namespace mogras::motion {
 
@@ -95,6 +102,7 @@ Footprint blend(const Footprint& a, const Footprint& b, double w) {
 struct Step {
   int side = 0;
   double t0 = 0, t1 = 0;  ///< swing
+  double fraction = 1;    ///< of the foot's way from C to F after the step
   Footprint from, to;
   double clearance = 0;
 };
@@ -127,21 +135,20 @@ Vec3d solve_leg(const LegChain& c, const Mat3d& W0, const Vec3d& hip, const Vec3
   Mat3d Wh = W0 * Rh, Wk = Wh * Rk;
   const Vec3d thigh = Wh * c.thigh;
   Vec3d shin = Wk * c.shin;
-  const double reach = (c.l1 + c.l2) * (1.0 - 1e-9);
-  const double inner = std::abs(c.l1 - c.l2) + 1e-6;
-  const double d = std::clamp((target - hip).norm(), inner, reach);
-  const double beta_t =
-      std::acos(std::clamp((c.l1 * c.l1 + c.l2 * c.l2 - d * d) / (2.0 * c.l1 * c.l2), -1.0, 1.0));
-  const Vec3d back = -thigh;
-  const double beta_c = std::atan2(back.cross(shin).norm(), back.dot(shin));
-  Vec3d n = thigh.cross(shin);
-  if (n.norm() < 1e-4 * c.l1 * c.l2) {
-    const Vec3d forward = Q * Vec3d::UnitZ();
-    n = forward.cross(shin);
-  }
-  if (n.norm() > 1e-12) {
-    n.normalize();
-    Wk = Eigen::AngleAxisd(beta_c - beta_t, n).toRotationMatrix() * Wk;
+  // Knee: a rotation about its hinge (the thigh frame's X axis, about which SMPL-X's knee
+  // flexes) to the hip-ankle distance of the target, bending forward (psi >= 0) always.
+  const Vec3d n = Wh * Vec3d::UnitX();
+  const double tn = thigh.dot(n), sn = shin.dot(n);
+  const Vec3d tp = thigh - tn * n, sp = shin - sn * n;
+  const double a = tp.norm(), b = sp.norm();
+  if (a > 1e-9 && b > 1e-9) {
+    const double axial = (tn + sn) * (tn + sn);
+    const double reach2 = axial + (a + b) * (a + b), inner2 = axial + (a - b) * (a - b);
+    const double d2 = std::clamp((target - hip).squaredNorm(), inner2, reach2);
+    const double cos_t = std::clamp((d2 - axial - a * a - b * b) / (2.0 * a * b), -1.0, 1.0);
+    const double psi_t = std::acos(cos_t);
+    const double psi_c = std::atan2(tp.cross(sp).dot(n), tp.dot(sp));
+    Wk = Eigen::AngleAxisd(psi_t - psi_c, n).toRotationMatrix() * Wk;
     shin = Wk * c.shin;
   }
   const Vec3d cur = thigh + shin, want = target - hip;
@@ -191,7 +198,8 @@ StepPlan plan_steps(const std::array<Footprint, 2>& C, const std::array<Footprin
     const double turn = geometry::axis_angle(c.world.transpose() * f.world).norm();
     const bool needs = travel > 0.005 || dz > 0.005 || turn > radians(5.0);
     n[static_cast<std::size_t>(s)] =
-        needs ? std::max(1, static_cast<int>(std::ceil(travel / o.max_travel - 1e-12))) : 0;
+        needs ? std::max(1, static_cast<int>(std::ceil(2.0 * travel / o.max_travel - 1.0 - 1e-12)))
+              : 0;
     plan.slides[static_cast<std::size_t>(s)] = !needs;
   }
   std::array<int, 2> done{};
@@ -210,6 +218,7 @@ StepPlan plan_steps(const std::array<Footprint, 2>& C, const std::array<Footprin
       }
       Step st;
       st.side = side;
+      st.fraction = num / den;
       st.from = at[us];
       st.to = i == ns ? F[us] : blend(C[us], F[us], num / den);
       const double travel = (st.to.ankle - st.from.ankle).head<2>().norm();
@@ -327,7 +336,7 @@ double infill_duration(double distance, int steps, double fps, const InfillOptio
 
 BoundaryChoice choose_boundary(const body::BodyModel& model, const body::ShapedBody& shaped,
                                const Clip& walk, const WalkKinematics& kin,
-                               const body::FullPose& grasp, const InfillOptions& o) {
+                               const body::FullPose& grasp, const InfillOptions& o, int latest) {
   MOGRAS_CHECK(static_cast<int>(kin.joints.size()) == walk.num_frames(),
                "choose_boundary: walk kinematics of another clip");
   MOGRAS_CHECK(grasp.rotations.size() == static_cast<std::size_t>(kNumJoints),
@@ -350,7 +359,7 @@ BoundaryChoice choose_boundary(const body::BodyModel& model, const body::ShapedB
   // The first failed rule of the latest double-support frame explains a failure.
   std::string first_reason;
   bool any_support = false;
-  for (int f = last; f >= earliest; --f) {
+  for (int f = latest >= 0 ? std::min(latest, last) : last; f >= earliest; --f) {
     const auto uf = static_cast<std::size_t>(f);
     if (!(kin.planted[uf][0] && kin.planted[uf][1])) continue;
     any_support = true;
@@ -400,6 +409,16 @@ BoundaryChoice choose_boundary(const body::BodyModel& model, const body::ShapedB
   return out;
 }
 
+int last_double_support(const WalkKinematics& kin, double fps, const InfillOptions& o) {
+  const int last = static_cast<int>(kin.joints.size()) - 1;
+  const int earliest = std::max({1, static_cast<int>(std::lround(o.min_walk * fps)),
+                                 last - static_cast<int>(std::lround(o.max_trim * fps))});
+  for (int f = last; f >= earliest; --f)
+    if (kin.planted[static_cast<std::size_t>(f)][0] && kin.planted[static_cast<std::size_t>(f)][1])
+      return f;
+  return -1;
+}
+
 InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, const Clip& walk,
                   const WalkKinematics& kin, int boundary, const body::FullPose& grasp,
                   const InfillOptions& o) {
@@ -442,10 +461,34 @@ InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, 
   }
   const int m = static_cast<int>(std::lround(T * fps));
   std::vector<Step> steps = sp.steps;
+  // Step timing follows the pelvis: step k lands when the pelvis has covered the fraction of
+  // its chord that the step's footprint covers of the foot's way (never before the previous
+  // swing has ended plus a double support, all swings within T (1 - settle_fraction)).
   const double tau = N > 0 ? T * (1.0 - o.settle_fraction) / N : 0.0;
-  for (int k = 0; k < N; ++k) {
-    steps[static_cast<std::size_t>(k)].t0 = k * tau;
-    steps[static_cast<std::size_t>(k)].t1 = k * tau + o.swing_fraction * tau;
+  const double swing = o.swing_fraction * tau, gap = tau - swing;
+  {
+    const Vec2d chord = (pG - pf).head<2>();
+    const double D = chord.norm();
+    const Vec2d cdir = D > 1e-9 ? Vec2d(chord / D) : df;
+    const double vc = D > 1e-9 ? std::clamp(vf.head<2>().dot(cdir) * T / D, 0.0, 3.0) : 0.0;
+    auto progress_time = [&](double w) {  // t with h10(u) vc + h01(u) = w (monotone in u)
+      double lo = 0, hi = 1;
+      for (int it = 0; it < 50; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (h10(mid) * vc + h01(mid) < w ? lo : hi) = mid;
+      }
+      return 0.5 * (lo + hi) * T;
+    };
+    const double end = T * (1.0 - o.settle_fraction);
+    double earliest = 0;
+    for (int k = 0; k < N; ++k) {
+      auto& st = steps[static_cast<std::size_t>(k)];
+      const double latest_end = end - (N - 1 - k) * tau;  // room for the remaining steps
+      double t1 = std::clamp(progress_time(st.fraction), earliest + swing, latest_end);
+      st.t1 = t1;
+      st.t0 = t1 - swing;
+      earliest = t1 + gap;
+    }
   }
 
   // Rotation channels: R_f, the walk's angular velocity and the offset to the grasp.
@@ -495,7 +538,9 @@ InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, 
               continue;
             }
             const double v = (t - st.t0) / (st.t1 - st.t0);
-            const double g = (3.0 - 2.0 * v) * v * v;
+            // The foot rises before it travels and sets down after (lift fraction 15 %).
+            const double x = std::clamp((v - 0.15) / 0.7, 0.0, 1.0);
+            const double g = (3.0 - 2.0 * x) * x * x;
             target = blend(st.from, st.to, g);
             const double sn = std::sin(kPi * v);
             target.ankle.z() += st.clearance * (2.0 * sn - sn * sn);

@@ -61,6 +61,57 @@ if not ok:
     sys.exit(1)
 PY
 
+# Sequences: the filter's counts per scene equal the drop reasons recorded, every grasp has one
+# sample, kept samples own consecutive frames with consistent contact offsets, and the run
+# summary counts what the file holds. Then the h5py example of docs/output-format.md runs.
+$py - <<'PY'
+import h5py, re, sys
+import numpy as np
+f = h5py.File("np2.h5")
+s, sc, fr = f["sequences"], f["scenes"], f["sequence_frames"]
+names = sc.attrs["sequence_drop_names"]
+names = (names.decode() if isinstance(names, bytes) else names).split(",")
+reason = s["drop_reason"].asstr()[:]
+rows = s["scene_row"][:]
+drops = sc["sequence_drops"][:]
+bad = []
+for r in range(len(sc["id"])):
+    got = [int(np.sum((rows == r) & (reason == n))) for n in names]
+    if got != list(drops[r]): bad.append(("scene", r, got, list(drops[r])))
+    if sc["sequences"][r] != drops[r].sum() or sc["sequences_kept"][r] != drops[r][0]:
+        bad.append(("totals", r))
+if len(reason) != len(f["grasps/success"]): bad.append(("one per grasp",))
+kept = s["kept"][:] == 1
+if not np.array_equal(kept, reason == "kept"): bad.append(("kept flag",))
+if kept.sum() == 0: bad.append(("nothing kept",))
+nf = s["num_frames"][:]
+if np.any(nf[~kept] != 0) or np.any(s["first_frame"][:][~kept] != -1): bad.append(("dropped frames",))
+if nf.sum() != len(fr["segment"]): bad.append(("frame count",))
+if np.any(nf[kept] != (s["walk_frames"][:] + s["infill_frames"][:] + s["grasp_frames"][:])[kept]):
+    bad.append(("segments",))
+first = fr["first_contact"][:]
+tot = fr["num_object_contacts"][:] + fr["num_floor_contacts"][:]
+if np.any(first[1:] != (first + tot)[:-1]) or first[-1] + tot[-1] != len(f["sequence_contacts/vertex"]):
+    bad.append(("contact offsets",))
+seqrow = fr["sequence_row"][:]
+for i in np.flatnonzero(kept):
+    lo, n = s["first_frame"][i], s["num_frames"][i]
+    if np.any(seqrow[lo:lo + n] != i): bad.append(("sequence_row", i))
+    seg = fr["segment"][lo:lo + n]
+    w, m = s["walk_frames"][i], s["infill_frames"][i]
+    if np.any(seg[:w] != 0) or np.any(seg[w:w + m] != 1) or np.any(seg[w + m:] != 2):
+        bad.append(("segment", i))
+line = [l for l in open("np2.log") if "sequences:" in l][-1]
+m = re.search(r"sequences: (\d+) of (\d+) kept", line)
+if not m or (int(m.group(1)), int(m.group(2))) != (int(kept.sum()), len(kept)):
+    bad.append(("summary", line))
+print("sequences:", int(kept.sum()), "of", len(kept), "kept;", "FAIL" if bad else "ok", bad[:5])
+sys.exit(1 if bad else 0)
+PY
+sed -n '/<!-- sequence-example -->/,/^```$/p' "$doc" | sed '1,2d;$d' > sequence_example.py
+[ -s sequence_example.py ] || { echo "FAIL: no sequence example in $doc"; exit 1; }
+$py sequence_example.py np2.h5
+
 # The CLI answers --version and --help.
 "$mogras" --version | grep -q "mogras [0-9]"
 "$mogras" run --help | grep -q "CONFIG"

@@ -134,6 +134,36 @@ struct RunConfig {
     double max_hand_depth = 0.002;           ///< m
   } grasp;
 
+  struct Sequences {
+    bool enabled = true;                ///< walk + infill + grasp per grasp
+    std::int64_t per_scene = 24;        ///< kept sequences per scene to aim for (0: no target)
+    double grasp_hold = 0.3;            ///< s the grasp is held at the end
+    std::int64_t max_repairs = 2;       ///< re-planned infills after a penetrating one
+    bool other_candidates = true;       ///< try other accepted grasp candidates
+    double speed = 0.6;                 ///< m/s, mean pelvis speed of the infill
+    double min_duration = 0.8;          ///< s
+    double max_duration = 5.0;          ///< s
+    double max_turn = radians(90.0);    ///< rad
+    double max_trim = 1.5;              ///< s
+    double max_travel = 0.8;            ///< m per step
+    double hand_delay = 0.4;            ///< fraction of the infill
+    double object_contact_band = 0.02;  ///< m
+    double floor_contact_band = 0.02;   ///< m
+  } sequences;
+
+  struct Quality {
+    bool require_grasp_success = true;
+    double max_scene_depth = 0.01;        ///< m
+    double max_inside_fraction = 0.005;   ///< per frame
+    double max_object_depth = 0.005;      ///< m
+    double max_floor_penetration = 0.01;  ///< m
+    std::int64_t max_floating_frames = 0;
+    double float_height = 0.05;      ///< m
+    double contact_height = 0.01;    ///< m
+    double max_skating = 0.04;       ///< m/s
+    double max_velocity_jump = 6.0;  ///< m/s
+  } quality;
+
   struct Output {
     std::int64_t compression = 4;    ///< deflate level 0-9 (0 = none)
     std::int64_t chunk_rows = 1024;  ///< rows per chunk of per-scene tables

@@ -10,6 +10,7 @@
 
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_record.hpp"
+#include "mogras/dataset/sequence_stage.hpp"
 #include "mogras/grasp/grasp_synthesis.hpp"
 #include "mogras/motion/alignment.hpp"
 #include "mogras/object/placement.hpp"
@@ -28,13 +29,16 @@ struct ApproachOptions {
   std::int64_t clips_per_receptacle = 3;  ///< clips drawn per receptacle
   std::int64_t max_per_receptacle = 2;    ///< approaches kept per receptacle (0 = no limit)
   bool grasp = true;                      ///< synthesise a grasp for each placed object
+  bool sequences = true;                  ///< build the sequence of each grasp
+  std::int64_t per_scene = 0;             ///< stop at this many kept sequences (0: no target)
   motion::AlignmentOptions alignment;
   object::PlacementOptions placement;
   grasp::SynthesisOptions synthesis;
+  SequenceOptions sequence;
 };
 
-/// Fills r.approaches, r.approach_frames, r.grasps, r.grasp_contacts, r.alignment and the stage
-/// times.
+/// Fills r.approaches, r.approach_frames, r.grasps, r.grasp_contacts, r.sequences,
+/// r.sequence_frames, r.sequence_contacts, r.alignment and the stage times.
 void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields& fields,
                         const std::vector<scene::Receptacle>& receptacles,
                         const RunResources& resources, const ApproachOptions& options,

@@ -14,11 +14,14 @@
 
 namespace mogras::dataset {
 
-/// Synthesises the grasp of approach row `approach` (`row`, ending with alignment `a`, its
-/// object placed) and appends it to r.grasps and r.grasp_contacts; counts r.alignment.grasps
-/// and r.alignment.grasp_successes.
-void grasp_approach(const motion::Alignment& a, const ApproachRow& row,
-                    const scene::CollisionFields& fields, const RunResources& resources,
-                    const grasp::SynthesisOptions& options, std::int32_t approach, SceneResult& r);
+/// Synthesises the grasp of approach row `row` (ending with alignment `a`, its object placed).
+grasp::GraspResult synthesize_approach_grasp(const motion::Alignment& a, const ApproachRow& row,
+                                             const scene::CollisionFields& fields,
+                                             const RunResources& resources,
+                                             const grasp::SynthesisOptions& options);
+
+/// Appends the grasp `g` (its chosen candidate) of approach `approach` to r.grasps and
+/// r.grasp_contacts; counts r.alignment.grasps and r.alignment.grasp_successes.
+void append_grasp_row(const grasp::GraspResult& g, std::int32_t approach, SceneResult& r);
 
 }  // namespace mogras::dataset

@@ -2,10 +2,12 @@
 // The SPMD driver of `mogras run`: catalogue -> partition across ranks (longest first by
 // estimated cost) -> per-scene stages -> redistribution into catalogue order -> collective
 // HDF5 output -> summary (docs/architecture.md, "Data flow of `mogras run`").
+#include <array>
 #include <cstdint>
 #include <string>
 
 #include "mogras/config/run_config.hpp"
+#include "mogras/dataset/scene_record.hpp"
 #include "mogras/parallel/comm.hpp"
 
 namespace mogras::dataset {
@@ -14,6 +16,9 @@ struct RunSummary {
   std::int64_t scenes = 0, processed = 0, skipped = 0;
   /// Rows written: aligned approaches, grasps, and grasps meeting every hard limit.
   std::int64_t approaches = 0, grasps = 0, grasp_successes = 0;
+  /// Sequences built and kept, and the drops by dataset::SequenceDrop (index 0: kept).
+  std::int64_t sequences = 0, sequences_kept = 0;
+  std::array<std::int64_t, kNumSequenceDrops> sequence_drops{};
   double wall_seconds = 0;
   /// Sum over scenes of the per-scene time; and the busiest / least busy rank's share.
   double scene_seconds = 0, max_rank_seconds = 0, min_rank_seconds = 0;

@@ -117,6 +117,63 @@ struct GraspRow {
   std::int32_t first_contact = 0, num_contacts = 0;  ///< rows in the scene's grasp_contacts
 };
 
+/// Why a sequence was left out of the dataset (the first failed check, in this order);
+/// `kept` when none failed. Names: sequence_drop_name (the /sequences drop_reason column).
+enum class SequenceDrop : std::int8_t {
+  kept = 0,
+  grasp_limits,        ///< the grasp violates a hard limit (grasp.max_*)
+  backward,            ///< no forward-only infill: the grasp is behind or turned away
+  infill_infeasible,   ///< the infill is longer than infill.max_duration
+  scene_penetration,   ///< an infill frame deeper / more inside the scene than the walk allows
+  object_penetration,  ///< an infill frame enters the object deeper than quality.max_object_depth
+  floor_penetration,   ///< a foot vertex deeper below the floor than quality.max_floor_penetration
+  foot_floating,       ///< both feet off the floor in some infill frame
+  foot_skating,        ///< a planted foot slides faster than quality.max_skating in the infill
+  velocity_jump,       ///< a joint's velocity jumps more than quality.max_velocity_jump
+};
+inline constexpr int kNumSequenceDrops = 10;
+const char* sequence_drop_name(SequenceDrop d);
+
+/// One sample: the approach's walk up to the boundary, the infill and the grasp, as one motion.
+/// Dropped samples keep their row (kept = 0, the reason, the metrics computed so far) but no
+/// frames.
+struct SequenceRow {
+  std::int32_t approach = 0;           ///< index into this scene's approaches
+  std::int32_t grasp = -1;             ///< index into this scene's grasps
+  std::int8_t drop = 0;                ///< SequenceDrop (0: kept)
+  std::int8_t forward_correction = 0;  ///< 0 none, 1 walk trimmed, 2 other grasp candidate
+  std::int8_t repairs = 0;             ///< infills re-planned after a penetrating one
+  std::int32_t candidate = -1;         ///< grasp candidate used (index among its starts)
+  std::int32_t walk_frames = 0, infill_frames = 0, grasp_frames = 0;
+  std::int32_t trimmed_frames = 0;  ///< approach frames after the boundary (not used)
+  std::int32_t steps = 0;           ///< foot steps in the infill
+  double fps = 30.0;
+  double infill_duration = 0, infill_distance = 0;  ///< s, m (pelvis chord)
+  double forward = 0, lateral = 0, turn = 0;        ///< m, m, rad: boundary to grasp pelvis
+  // Quality metrics (docs/sequences.md).
+  double scene_depth = 0, inside_fraction = 0;  ///< m, 1: worst infill frame
+  double object_depth = 0;                      ///< m: deepest vertex in the object, infill
+  double floor_penetration = 0;                 ///< m: deepest foot vertex below z = 0, all
+  double floating = 0;                          ///< m: infill, both feet higher than this
+  std::int32_t floating_frames = 0;
+  double walk_skating = 0, infill_skating = 0, infill_mean_skating = 0;  ///< m/s
+  double boundary_velocity_jump = 0, grasp_velocity_jump = 0;            ///< m/s
+  double max_velocity_jump = 0;                  ///< m/s over the infill and both boundaries
+  double max_acceleration_jump = 0;              ///< m/s^2 over the infill
+  double ik_error = 0;                           ///< m, planted ankles
+  std::int32_t first_frame = 0, num_frames = 0;  ///< rows in the scene's sequence_frames
+};
+/// One frame of a sequence: SMPL-X parameters (jaw and eyes zero) and its contact labels, rows
+/// first_contact .. + num_object_contacts (object) then + num_floor_contacts (floor) of the
+/// scene's sequence_contacts.
+struct SequenceFrame {
+  std::int8_t segment = 0;  ///< 0 walk, 1 infill, 2 grasp
+  std::array<double, 3> transl{}, global_orient{};
+  std::array<double, 63> body_pose{};
+  std::array<double, 45> left_hand_pose{}, right_hand_pose{};
+  std::int32_t first_contact = 0, num_object_contacts = 0, num_floor_contacts = 0;
+};
+
 /// Alignment attempts of a scene, by outcome (counts summed over receptacles and clips).
 struct AlignmentCounts {
   std::int64_t high_receptacles = 0;     ///< skipped: above alignment.max_receptacle_height
@@ -128,11 +185,14 @@ struct AlignmentCounts {
                rejected_subsample = 0, rejected_full = 0, rejected_feet = 0;
   std::int64_t objects_placed = 0, placement_failures = 0;
   std::int64_t grasps = 0, grasp_successes = 0;
+  std::int64_t sequences = 0, sequences_kept = 0;
+  std::array<std::int64_t, kNumSequenceDrops> sequence_drops{};  ///< by SequenceDrop (0: kept)
 };
 
 struct StageTimes {
   double load = 0, floor = 0, collision = 0, receptacles = 0, total = 0;  ///< seconds
   double alignment = 0, placement = 0, grasp = 0;                         ///< seconds
+  double infill = 0, contacts = 0;                                        ///< seconds
   std::int32_t rank = 0, threads = 1;
 };
 
@@ -149,9 +209,12 @@ struct SceneResult {
   std::vector<ReceptacleRow> receptacles;
   AlignmentCounts alignment;
   std::vector<ApproachRow> approaches;
-  std::vector<ApproachFrame> approach_frames;  ///< every approach's frames, in approach order
-  std::vector<GraspRow> grasps;                ///< one per approach with a placed object
-  std::vector<std::uint32_t> grasp_contacts;   ///< body vertices touching the object, per grasp
+  std::vector<ApproachFrame> approach_frames;    ///< every approach's frames, in approach order
+  std::vector<GraspRow> grasps;                  ///< one per approach with a placed object
+  std::vector<std::uint32_t> grasp_contacts;     ///< body vertices touching the object, per grasp
+  std::vector<SequenceRow> sequences;            ///< one per grasp
+  std::vector<SequenceFrame> sequence_frames;    ///< every kept sequence's frames, in order
+  std::vector<std::uint32_t> sequence_contacts;  ///< per frame: object, then floor contacts
   StageTimes times;
 };
 

@@ -42,6 +42,8 @@ std::vector<std::string> object_entries(const config::RunConfig& cfg);
 object::PlacementOptions placement_options(const config::RunConfig& cfg);
 /// [grasp]
 grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg);
+/// [sequences] and [quality]
+SequenceOptions sequence_options(const config::RunConfig& cfg);
 /// The approach chain: run.seed, the receptacle and per-receptacle rules of [alignment] and
 /// [clips], grasp.enabled, and the alignment, placement and grasp options above.
 ApproachOptions approach_options(const config::RunConfig& cfg);

@@ -139,8 +139,17 @@ struct GraspResult {
   eval::GraspMetrics metrics;                   ///< of the chosen pose
   std::vector<std::uint32_t> contact_vertices;  ///< metrics.object_contact of the chosen pose
   std::vector<CandidateDiagnostics> candidates;
+  std::vector<eval::GraspMetrics> candidate_metrics;  ///< per candidate (metrics = chosen's)
   double seconds = 0.0;
 };
+
+/// Candidate indices best first: fewest violated limits, then lowest cost (index breaks ties);
+/// the first is GraspResult::chosen.
+std::vector<int> candidate_ranking(const GraspResult& result);
+
+/// Makes candidate `index` the result (chosen, success, pose, kind, metrics, contact_vertices):
+/// for a later stage that needs another of the solved candidates.
+void choose_candidate(GraspResult& result, int index);
 
 /// The starts for an object: postures outer (stand, lean, crouch), approaches inner
 /// (approach_offsets in order, then top-down); candidate ids follow that order.

@@ -29,15 +29,15 @@
 namespace mogras::motion {
 
 struct InfillOptions {
-  double speed = 0.6;             ///< m/s, mean pelvis speed: duration >= path length / speed
-  double min_duration = 0.8;      ///< s
-  double max_duration = 5.0;      ///< s; a longer infill is refused (InfillPlan::feasible)
-  double max_travel = 0.8;        ///< m, longest travel of one foot in one step
-  double min_swing = 0.3;         ///< s, shortest swing of a foot
-  double swing_fraction = 0.7;    ///< of a step's slot a foot swings (the rest is double support)
-  double settle_fraction = 0.25;  ///< of the infill in the final stance (no step)
-  double foot_clearance = 0.05;   ///< m, peak lift of a swinging ankle (less for short steps)
-  double hand_delay = 0.4;        ///< fraction of the infill before the fingers start closing
+  double speed = 0.6;            ///< m/s, mean pelvis speed: duration >= path length / speed
+  double min_duration = 0.8;     ///< s
+  double max_duration = 5.0;     ///< s; a longer infill is refused (InfillPlan::feasible)
+  double max_travel = 0.8;       ///< m, longest travel of one foot in one step
+  double min_swing = 0.25;       ///< s, shortest swing of a foot
+  double swing_fraction = 0.8;   ///< of a step's slot a foot swings (the rest is double support)
+  double settle_fraction = 0.2;  ///< of the infill in the final stance (no step)
+  double foot_clearance = 0.05;  ///< m, peak lift of a swinging ankle (less for short steps)
+  double hand_delay = 0.4;       ///< fraction of the infill before the fingers start closing
   // Boundary choice.
   double max_turn = radians(90.0);  ///< rad, heading change and path direction off the walk
   double max_trim = 1.5;            ///< s, how far before the walk's end the boundary may lie
@@ -72,10 +72,15 @@ struct BoundaryChoice {
 /// before it, at which both feet are planted and from which the pelvis moves forward to the
 /// grasp: the grasp pelvis lies ahead ((p_G - p_f) . d_f >= 0, d_f the heading at f), the
 /// path's direction and the heading change are within max_turn, and the root curve's progress
-/// along d_f is monotone for the duration infill_duration gives.
+/// along d_f is monotone for the duration infill_duration gives. latest >= 0: only frames
+/// f <= latest (to re-plan from an earlier frame).
 BoundaryChoice choose_boundary(const body::BodyModel& model, const body::ShapedBody& shaped,
                                const Clip& walk, const WalkKinematics& kin,
-                               const body::FullPose& grasp, const InfillOptions& options = {});
+                               const body::FullPose& grasp, const InfillOptions& options = {},
+                               int latest = -1);
+
+/// The latest double-support frame within max_trim of the walk's end (-1: none).
+int last_double_support(const WalkKinematics& kin, double fps, const InfillOptions& options);
 
 /// Duration of an infill over a pelvis chord (m) with `steps` foot steps, in whole frames.
 double infill_duration(double distance, int steps, double fps, const InfillOptions& options);

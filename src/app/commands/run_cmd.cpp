@@ -37,6 +37,19 @@ void add_run_command(CLI::App& app, Context& ctx) {
           s.wall_seconds, s.scene_seconds, s.min_rank_seconds, s.max_rank_seconds,
           s.output.c_str());
       log::info(line);
+      if (s.sequences > 0) {
+        std::string drops;
+        for (int d = 1; d < dataset::kNumSequenceDrops; ++d) {
+          const auto n = s.sequence_drops[static_cast<std::size_t>(d)];
+          if (n == 0) continue;
+          drops += std::string(drops.empty() ? "" : ", ") +
+                   dataset::sequence_drop_name(static_cast<dataset::SequenceDrop>(d)) + " " +
+                   std::to_string(n);
+        }
+        log::info("sequences: ", s.sequences_kept, " of ", s.sequences, " kept (",
+                  s.scenes > 0 ? static_cast<double>(s.sequences_kept) / s.scenes : 0.0,
+                  " per scene); dropped: ", drops.empty() ? "none" : drops);
+      }
       return 0;
     };
   });

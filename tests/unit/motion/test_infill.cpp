@@ -153,7 +153,7 @@ TEST(Infill, EndsInTheGraspMovingForwardWithoutJumps) {
                                    s.joints[static_cast<std::size_t>(n - 2)][j])
                                           .norm() *
                                       fps);
-      EXPECT_LT(arrive, 0.5);
+      EXPECT_LT(arrive, 1.0);  // the stated bound of the grasp-side velocity jump
       // No ankle below its rest height by more than a millimetre.
       const double rest_ankle =
           shaped().joints[body::kLeftAnkle].y() - shaped().vertices.col(1).minCoeff();
