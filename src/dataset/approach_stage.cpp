@@ -48,10 +48,12 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
 
   Stopwatch tp;
   SequenceTimes st;
-  const auto target = opt.per_scene;
+  const auto target_reached = [&] {
+    return opt.per_scene > 0 && r.alignment.sequences_kept >= opt.per_scene;
+  };
   for (std::size_t k = 0; k < most; ++k) {
     for (std::size_t ri = 0; ri < nrec; ++ri) {
-      if (target > 0 && r.alignment.sequences_kept >= target) break;
+      if (target_reached()) break;
       if (k >= kept[ri].size()) continue;
       const std::uint64_t rec = used.index[ri];
       // The stages of one approach, in order, each in its own file (<stage>_stage.hpp/.cpp)
@@ -76,7 +78,7 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
       r.approaches.push_back(row);
       ++r.alignment.accepted;
     }
-    if (target > 0 && r.alignment.sequences_kept >= target) break;
+    if (target_reached()) break;
   }
   r.times.grasp = grasp_seconds;
   r.times.infill = st.infill;

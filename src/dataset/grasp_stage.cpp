@@ -8,12 +8,6 @@
 
 namespace mogras::dataset {
 
-namespace {
-std::array<double, 3> arr(const Vec3d& v) {
-  return {v.x(), v.y(), v.z()};
-}
-}  // namespace
-
 grasp::GraspResult synthesize_approach_grasp(const motion::Alignment& a, const ApproachRow& row,
                                              const scene::CollisionFields& fields,
                                              const RunResources& res,
@@ -44,20 +38,8 @@ void append_grasp_row(const grasp::GraspResult& g, std::int32_t approach, SceneR
     const std::string name = g.candidates[static_cast<std::size_t>(g.chosen)].start.name();
     std::copy_n(name.begin(), std::min(name.size(), gr.start.size() - 1), gr.start.begin());
   }
-  const auto& p = g.pose;
-  gr.transl = arr(p.transl);
-  gr.global_orient = arr(p.rotations[0]);
-  for (int j = 0; j < body::kNumBodyJoints; ++j)
-    for (int c = 0; c < 3; ++c)
-      gr.body_pose[static_cast<std::size_t>(3 * j + c)] =
-          p.rotations[static_cast<std::size_t>(1 + j)][c];
-  for (int j = 0; j < body::kNumHandJoints; ++j)
-    for (int c = 0; c < 3; ++c) {
-      gr.left_hand_pose[static_cast<std::size_t>(3 * j + c)] =
-          p.rotations[static_cast<std::size_t>(body::kLeftHandJoints.begin + j)][c];
-      gr.right_hand_pose[static_cast<std::size_t>(3 * j + c)] =
-          p.rotations[static_cast<std::size_t>(body::kRightHandJoints.begin + j)][c];
-    }
+  split_pose(g.pose, gr.transl, gr.global_orient, gr.body_pose, gr.left_hand_pose,
+             gr.right_hand_pose);
   const auto& m = g.metrics;
   gr.scene_penetration = m.scene_penetration;
   gr.floor_penetration = m.floor_penetration;

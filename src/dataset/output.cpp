@@ -557,6 +557,7 @@ struct SequenceRef {
   const SceneResult* scene;
   std::int64_t scene_row, approach_row, grasp_row, frame_row;
   const SequenceRow* row;
+  const ApproachRow* approach;
 };
 struct SequenceFrameRef {
   std::int64_t sequence_row, contact_row;
@@ -586,7 +587,8 @@ void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
       const std::int64_t row = seq_row + static_cast<std::int64_t>(&q - sc.sequences.data());
       refs.push_back({&sc, first_scene + static_cast<std::int64_t>(i), app_row + q.approach,
                       q.grasp >= 0 ? grasp_row + q.grasp : -1,
-                      q.num_frames > 0 ? frame_row + q.first_frame : -1, &q});
+                      q.num_frames > 0 ? frame_row + q.first_frame : -1, &q,
+                      &sc.approaches[static_cast<std::size_t>(q.approach)]});
       for (std::int32_t f = 0; f < q.num_frames; ++f) {
         const SequenceFrame& fr = sc.sequence_frames[static_cast<std::size_t>(q.first_frame + f)];
         frefs.push_back({row, contact_row + fr.first_contact, &fr});
@@ -619,28 +621,16 @@ void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
                 [](const R& r, auto& v) { v.push_back(r.approach_row); });
     t.column<I>("grasp_row", h5::one_dim, "", "row of the grasp in /grasps",
                 [](const R& r, auto& v) { v.push_back(r.grasp_row); });
-    t.column<I>(
-        "receptacle", h5::one_dim, "", "receptacle index within the scene",
-        [](const R& r, auto& v) {
-          v.push_back(r.scene->approaches[static_cast<std::size_t>(r.row->approach)].receptacle);
-        });
+    t.column<I>("receptacle", h5::one_dim, "", "receptacle index within the scene",
+                [](const R& r, auto& v) { v.push_back(r.approach->receptacle); });
     t.column<I>("clip", h5::one_dim, "", "row of the walking clip in /clips",
-                [](const R& r, auto& v) {
-                  v.push_back(r.scene->approaches[static_cast<std::size_t>(r.row->approach)].clip);
-                });
-    t.column<I>(
-        "object", h5::one_dim, "", "row of the object in /objects", [](const R& r, auto& v) {
-          v.push_back(r.scene->approaches[static_cast<std::size_t>(r.row->approach)].object);
-        });
-    t.column<double>(
-        "object_position", 3, "m", "object frame origin (centre of its base)",
-        [](const R& r, auto& v) {
-          append(v, r.scene->approaches[static_cast<std::size_t>(r.row->approach)].object_position);
-        });
-    t.column<double>(
-        "object_yaw", h5::one_dim, "rad", "object rotation about +Z", [](const R& r, auto& v) {
-          v.push_back(r.scene->approaches[static_cast<std::size_t>(r.row->approach)].object_yaw);
-        });
+                [](const R& r, auto& v) { v.push_back(r.approach->clip); });
+    t.column<I>("object", h5::one_dim, "", "row of the object in /objects",
+                [](const R& r, auto& v) { v.push_back(r.approach->object); });
+    t.column<double>("object_position", 3, "m", "object frame origin (centre of its base)",
+                     [](const R& r, auto& v) { append(v, r.approach->object_position); });
+    t.column<double>("object_yaw", h5::one_dim, "rad", "object rotation about +Z",
+                     [](const R& r, auto& v) { v.push_back(r.approach->object_yaw); });
     t.column<std::int8_t>("kept", h5::one_dim, "", "1 if the sample passed the quality filter",
                           [](const R& r, auto& v) { v.push_back(r.row->drop == 0 ? 1 : 0); });
     t.strings("drop_reason", "kept, or the first quality check it failed (docs/sequences.md)",

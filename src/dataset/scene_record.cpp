@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mogras/body/skeleton.hpp"
 #include "mogras/core/bytes.hpp"
 
 namespace mogras::dataset {
@@ -30,6 +31,26 @@ const char* sequence_drop_name(SequenceDrop d) {
       return "velocity_jump";
   }
   return "unknown";
+}
+
+void split_pose(const body::FullPose& p, std::array<double, 3>& transl,
+                std::array<double, 3>& global_orient, std::array<double, 63>& body_pose,
+                std::array<double, 45>& left_hand_pose, std::array<double, 45>& right_hand_pose) {
+  for (int c = 0; c < 3; ++c) {
+    transl[static_cast<std::size_t>(c)] = p.transl[c];
+    global_orient[static_cast<std::size_t>(c)] = p.rotations[0][c];
+  }
+  for (int j = 0; j < body::kNumBodyJoints; ++j)
+    for (int c = 0; c < 3; ++c)
+      body_pose[static_cast<std::size_t>(3 * j + c)] =
+          p.rotations[static_cast<std::size_t>(1 + j)][c];
+  for (int j = 0; j < body::kNumHandJoints; ++j)
+    for (int c = 0; c < 3; ++c) {
+      left_hand_pose[static_cast<std::size_t>(3 * j + c)] =
+          p.rotations[static_cast<std::size_t>(body::kLeftHandJoints.begin + j)][c];
+      right_hand_pose[static_cast<std::size_t>(3 * j + c)] =
+          p.rotations[static_cast<std::size_t>(body::kRightHandJoints.begin + j)][c];
+    }
 }
 
 SceneSummary summarize_scene(const scene::Scene& s) {

@@ -37,26 +37,10 @@ namespace mogras::dataset {
 
 namespace {
 
-std::array<double, 3> arr(const Vec3d& v) {
-  return {v.x(), v.y(), v.z()};
-}
-
 SequenceFrame to_frame(const body::FullPose& p, std::int8_t segment) {
   SequenceFrame f;
   f.segment = segment;
-  f.transl = arr(p.transl);
-  f.global_orient = arr(p.rotations[0]);
-  for (int j = 0; j < body::kNumBodyJoints; ++j)
-    for (int c = 0; c < 3; ++c)
-      f.body_pose[static_cast<std::size_t>(3 * j + c)] =
-          p.rotations[static_cast<std::size_t>(1 + j)][c];
-  for (int j = 0; j < body::kNumHandJoints; ++j)
-    for (int c = 0; c < 3; ++c) {
-      f.left_hand_pose[static_cast<std::size_t>(3 * j + c)] =
-          p.rotations[static_cast<std::size_t>(body::kLeftHandJoints.begin + j)][c];
-      f.right_hand_pose[static_cast<std::size_t>(3 * j + c)] =
-          p.rotations[static_cast<std::size_t>(body::kRightHandJoints.begin + j)][c];
-    }
+  split_pose(p, f.transl, f.global_orient, f.body_pose, f.left_hand_pose, f.right_hand_pose);
   return f;
 }
 
@@ -155,9 +139,7 @@ void validate(const SequenceOptions& o) {
   const OptionCheck check("sequences");
   check.in_closed("grasp_hold", o.grasp_hold, 0.0, 10.0, "s");
   check.in_closed("max_repairs", static_cast<double>(o.max_repairs), 0.0, 100.0);
-  eval::MotionQualityOptions q = o.quality;
-  q.fps = 30.0;  // the clip's at run time
-  eval::validate(q);
+  eval::validate(o.quality);
 }
 
 void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::GraspResult& g,

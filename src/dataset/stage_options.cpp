@@ -245,10 +245,8 @@ void validate_stage_options(const config::RunConfig& cfg) {
   {
     // The quality keys first, so that a refusal names [quality]; then the sequence stage.
     const SequenceOptions so = sequence_options(cfg);
-    eval::MotionQualityOptions q = so.quality;
-    q.fps = 30.0;
     check_section("quality", so.limits);
-    check_section("quality", q);
+    check_section("quality", so.quality);
     check_section("sequences", so);
   }
   check_section("placement", placement_options(cfg));

@@ -349,13 +349,7 @@ BoundaryChoice choose_boundary(const body::BodyModel& model, const body::ShapedB
   const GraspFeet gf = grasp_feet(model, shaped, grasp);
   const Vec3d pG = gf.joints[0];
   const Vec2d hG = pose_heading(grasp);
-  std::array<Footprint, 2> F;
-  for (int s = 0; s < 2; ++s) {
-    auto& f = F[static_cast<std::size_t>(s)];
-    f.ankle = gf.joints[static_cast<std::size_t>(kAnkle[s])];
-    f.world = gf.ankle_world[static_cast<std::size_t>(s)];
-    f.toe = geometry::rodrigues(grasp.rotations[static_cast<std::size_t>(kToe[s])]);
-  }
+  const auto F = footprints(grasp, gf.joints, gf.ankle_world);
   // The first failed rule of the latest double-support frame explains a failure.
   std::string first_reason;
   bool any_support = false;
@@ -441,13 +435,7 @@ InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, 
   const GraspFeet gf = grasp_feet(model, shaped, grasp);
   const Vec3d pG = gf.joints[0];
 
-  std::array<Footprint, 2> F;
-  for (int s = 0; s < 2; ++s) {
-    auto& f = F[static_cast<std::size_t>(s)];
-    f.ankle = gf.joints[static_cast<std::size_t>(kAnkle[s])];
-    f.world = gf.ankle_world[static_cast<std::size_t>(s)];
-    f.toe = geometry::rodrigues(grasp.rotations[static_cast<std::size_t>(kToe[s])]);
-  }
+  const auto F = footprints(grasp, gf.joints, gf.ankle_world);
   const auto C = footprints(P0, kin.joints[ub], kin.ankle_world[ub]);
   const StepPlan sp = plan_steps(C, F, trailing_foot(kin.joints[ub], df), o);
   const int N = static_cast<int>(sp.steps.size());

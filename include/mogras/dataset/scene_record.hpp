@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "mogras/body/lbs.hpp"
 #include "mogras/scene/labels.hpp"
 #include "mogras/scene/scene.hpp"
 
@@ -116,6 +117,11 @@ struct GraspRow {
   std::array<double, kGraspBlocks> block_costs{};    ///< cost per residual block, chosen start
   std::int32_t first_contact = 0, num_contacts = 0;  ///< rows in the scene's grasp_contacts
 };
+
+/// SMPL-X parameters of a 55-rotation pose (jaw and eyes left out), as the rows store them.
+void split_pose(const body::FullPose& pose, std::array<double, 3>& transl,
+                std::array<double, 3>& global_orient, std::array<double, 63>& body_pose,
+                std::array<double, 45>& left_hand_pose, std::array<double, 45>& right_hand_pose);
 
 /// Why a sequence was left out of the dataset (the first failed check, in this order);
 /// `kept` when none failed. Names: sequence_drop_name (the /sequences drop_reason column).

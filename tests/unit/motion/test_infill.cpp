@@ -67,13 +67,12 @@ struct Sequence {
   int boundary = 0;
 };
 
-Sequence joined(const Clip& w, const WalkKinematics& kin, const InfillPlan& plan) {
+Sequence joined(const WalkKinematics& kin, const InfillPlan& plan) {
   Sequence s;
   s.boundary = plan.boundary;
   for (int f = 0; f <= plan.boundary; ++f)
     s.joints.push_back(kin.joints[static_cast<std::size_t>(f)]);
   for (const auto& p : plan.frames) s.joints.push_back(joints_of(p));
-  (void)w;
   return s;
 }
 
@@ -128,7 +127,7 @@ TEST(Infill, EndsInTheGraspMovingForwardWithoutJumps) {
       EXPECT_GE(c.plan.min_progress_rate, -1e-9);
       // Planted ankles are reached.
       EXPECT_LT(c.plan.max_ik_error, 1e-6);
-      const Sequence s = joined(c.w, c.kin, c.plan);
+      const Sequence s = joined(c.kin, c.plan);
       const double fps = c.w.fps;
       // Planted ankles do not move between two planted frames.
       for (std::size_t i = 1; i < c.plan.planted.size(); ++i)
