@@ -11,6 +11,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "mogras/body/skeleton.hpp"
 #include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 
@@ -690,6 +691,24 @@ void keep_top(Eigen::Ref<Eigen::RowVectorXd> w, int k) {
   w /= sum;
 }
 
+/// Edges between every two joints of the kinematic tree.
+std::array<std::array<int, kNumJoints>, kNumJoints> tree_distances() {
+  const auto& parent = joint_parents();
+  std::array<std::array<int, kNumJoints>, kNumJoints> d{};
+  for (int a = 0; a < kNumJoints; ++a) {
+    // Depths of a's ancestors, then walk up from b to the first common one.
+    std::array<int, kNumJoints> up;
+    up.fill(-1);
+    for (int j = a, k = 0; j >= 0; j = parent[std::size_t(j)], ++k) up[std::size_t(j)] = k;
+    for (int b = 0; b < kNumJoints; ++b) {
+      int j = b, k = 0;
+      while (up[std::size_t(j)] < 0) j = parent[std::size_t(j)], ++k;
+      d[std::size_t(a)][std::size_t(b)] = k + up[std::size_t(j)];
+    }
+  }
+  return d;
+}
+
 /// Euclidean projection onto the probability simplex.
 void project_simplex(Eigen::VectorXd& w) {
   std::vector<double> u(w.data(), w.data() + w.size());
@@ -756,6 +775,7 @@ RowMatXd skinning_weights(const geometry::TriMesh& mesh, const RestPose& rest,
                "skin weights: falloff must be positive, max_influences at least 1");
   MOGRAS_CHECK(0 <= o.sole_rigid_low && o.sole_rigid_low < o.sole_rigid_high,
                "skin weights: need 0 <= sole_rigid_low < sole_rigid_high");
+  MOGRAS_CHECK(o.max_tree_distance >= -1, "skin weights: max_tree_distance must be >= -1");
   const auto bones = rest_bones(rest);
   const int V = int(mesh.num_vertices());
   RowMatXd w = RowMatXd::Zero(V, kNumJoints);
@@ -793,8 +813,17 @@ RowMatXd skinning_weights(const geometry::TriMesh& mesh, const RestPose& rest,
     }
     w.swap(next);
   }
+  const auto hops = tree_distances();
 #pragma omp parallel for schedule(static)
-  for (int v = 0; v < V; ++v) keep_top(w.row(v), o.max_influences);
+  for (int v = 0; v < V; ++v) {
+    keep_top(w.row(v), o.max_influences);
+    if (o.max_tree_distance < 0) continue;
+    Eigen::Index top = 0;
+    w.row(v).maxCoeff(&top);
+    for (int j = 0; j < kNumJoints; ++j)
+      if (hops[std::size_t(top)][std::size_t(j)] > o.max_tree_distance) w(v, j) = 0.0;
+    w.row(v) /= w.row(v).sum();
+  }
   // Rigid soles: move the knee weight of low foot vertices to the foot's own joints.
   for (int s = 0; s < 2; ++s) {
     const int knee = s == 0 ? kLeftKnee : kRightKnee, ankle = s == 0 ? kLeftAnkle : kRightAnkle,

@@ -68,6 +68,11 @@ struct SkinWeightOptions {
   /// knee weight (it goes to the ankle/foot, so a planted sole stays put while the shin turns
   /// over it); the knee weight ramps back linearly up to sole_rigid_high x ankle height.
   double sole_rigid_low = 0.35, sole_rigid_high = 0.9;
+  /// A vertex keeps weights only on joints at most this many kinematic-tree edges from its
+  /// heaviest joint (the rest is dropped and the row renormalised), so distance-based weights
+  /// cannot leak across a gap to another limb: without it a sole vertex carried 0.5 % of the
+  /// other leg's ankle and slid at ~3 cm/s while that foot swung. -1: no limit.
+  int max_tree_distance = 2;
 };
 
 /// (V x 55) skinning weights: non-negative, rows summing to one, at most max_influences

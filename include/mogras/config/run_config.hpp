@@ -160,7 +160,7 @@ struct RunConfig {
     std::int64_t max_floating_frames = 0;
     double float_height = 0.05;      ///< m
     double contact_height = 0.01;    ///< m
-    double max_skating = 0.04;       ///< m/s
+    double max_skating = 0.025;      ///< m/s
     double max_velocity_jump = 6.0;  ///< m/s
   } quality;
 

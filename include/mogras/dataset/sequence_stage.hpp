@@ -26,7 +26,7 @@ struct QualityLimits {
   double max_object_depth = 0.005;       ///< m, infill frames before the grasp
   double max_floor_penetration = 0.01;   ///< m, infill and grasp frames
   std::int32_t max_floating_frames = 0;  ///< infill frames with both feet off the floor
-  double max_skating = 0.04;             ///< m/s, planted sole vertices in the infill
+  double max_skating = 0.025;            ///< m/s, planted sole vertices in the infill
   double max_velocity_jump = 6.0;        ///< m/s, infill and both boundaries
 };
 

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "mogras/body/rest_pose.hpp"
+#include "mogras/body/skeleton.hpp"
 #include "mogras/body/skin.hpp"
 #include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
@@ -299,6 +300,52 @@ void model_SkinWeights_RigidSoles() {
   EXPECT_GT(ramp, 10);  // the knee weight returns by the ankle
 }
 
+void model_SkinWeights_NoLeakAcrossLimbs() {
+  // Every weight of a vertex is on a joint at most max_tree_distance tree edges from its
+  // heaviest one (edges counted here from the parents); so swinging the left leg leaves the
+  // right foot exactly where it was (before the rule a right sole vertex carried 0.5 % of the
+  // left ankle and slid while that foot swung).
+  const BodyModel& m = model();
+  const SkinWeightOptions o;
+  const auto& parent = joint_parents();
+  const auto depth = [&](int j) {
+    int d = 0;
+    for (; parent[std::size_t(j)] >= 0; j = parent[std::size_t(j)]) ++d;
+    return d;
+  };
+  const auto edges = [&](int a, int b) {
+    int n = 0;
+    while (a != b) {
+      if (depth(a) >= depth(b))
+        a = parent[std::size_t(a)];
+      else
+        b = parent[std::size_t(b)];
+      ++n;
+    }
+    return n;
+  };
+  for (Eigen::Index v = 0; v < m.num_vertices(); ++v) {
+    Eigen::Index top = 0;
+    m.weights.row(v).maxCoeff(&top);
+    for (int j = 0; j < kNumJoints; ++j)
+      if (m.weights(v, j) > 0) {
+        ASSERT_LE(edges(int(top), j), o.max_tree_distance) << v << " " << j;
+      }
+  }
+  BodyPose pose;
+  pose.body[kLeftHip - 1] = Vec3d(-0.6, 0.1, 0.2);
+  pose.body[kLeftKnee - 1] = Vec3d(0.8, 0, 0);
+  pose.body[kLeftAnkle - 1] = Vec3d(0.3, 0, 0);
+  const RowMatX3d posed = pose_vertices(m, pose);
+  int right_foot = 0;
+  for (Eigen::Index v = 0; v < m.num_vertices(); ++v) {
+    if (m.weights(v, kRightAnkle) + m.weights(v, kRightFoot) < 0.5) continue;
+    ++right_foot;
+    EXPECT_LT((posed.row(v) - m.v_template.row(v)).norm(), 1e-12) << v;
+  }
+  EXPECT_GT(right_foot, 100);
+}
+
 void model_SkinWeights_MirrorSymmetric() {
   const BodyModel& m = model();
   std::map<std::array<double, 3>, Eigen::Index> index;
@@ -429,6 +476,10 @@ TEST(Skin, BuiltinBodyModel) {
   {
     SCOPED_TRACE("SkinWeights.RigidSoles");
     model_SkinWeights_RigidSoles();
+  }
+  {
+    SCOPED_TRACE("SkinWeights.NoLeakAcrossLimbs");
+    model_SkinWeights_NoLeakAcrossLimbs();
   }
   {
     SCOPED_TRACE("SkinWeights.MirrorSymmetric");

@@ -107,11 +107,13 @@ static void check_PlantedSolesDoNotSlideAndTouchTheFloor() {
         "sole %.4f .. %.4f m\n",
         turn, st.max_speed, st.max_speed_foot, st.contact_pairs, st.min_lowest, st.max_lowest);
     EXPECT_GT(st.contact_pairs, 10000);
-    // The foot itself is fixed (below), and the built-in body's soles carry no knee weight
-    // (SkinWeightOptions::sole_rigid_low): no sole vertex follows the shin as it turns over
-    // the planted foot (before the rigid soles: up to 8.6 cm/s).
-    EXPECT_LT(st.max_speed_foot, 0.025);
-    EXPECT_LT(st.max_speed, 0.025);
+    // The foot itself is fixed (below), the built-in body's soles carry no knee weight
+    // (SkinWeightOptions::sole_rigid_low) and no weight of the other leg
+    // (SkinWeightOptions::max_tree_distance): a planted sole does not move at all (before the
+    // rigid soles up to 8.6 cm/s, following the shin; before the tree rule 2.4 cm/s, following
+    // the other foot's swing).
+    EXPECT_LT(st.max_speed_foot, 1e-6);
+    EXPECT_LT(st.max_speed, 1e-6);
     EXPECT_GT(st.min_lowest, -0.003);  // never below -1 cm; in fact within a few mm
     EXPECT_LT(st.max_lowest, 0.003);
     EXPECT_LT(info.max_planted_ik_error, 1e-9);
@@ -284,7 +286,7 @@ static void check_DeterministicAndShapeAware() {
   const Clip tall = make_walk(fixture().model, o);
   EXPECT_EQ(tall.betas, o.betas);
   const SkateStats st = skating(tall, 0.01);
-  EXPECT_LT(st.max_speed_foot, 0.03);
+  EXPECT_LT(st.max_speed, 1e-6);
   EXPECT_GT(st.min_lowest, -0.003);
   EXPECT_LT(st.max_lowest, 0.003);
   EXPECT_GT(pelvis_path(tall)[0].z(), pelvis_path(a)[0].z() + 0.05);
