@@ -364,6 +364,11 @@ std::vector<KeySpec> make_schema() {
       key_spec("sequences.hand_delay", &C::sequences, &C::Sequences::hand_delay,
                "Fraction of the infill before the fingers start closing into the grasp.", "",
                {0.0, 0.95}),
+      key_spec("sequences.arm_lead", &C::sequences, &C::Sequences::arm_lead,
+               "Fraction of the infill by which the arms (collars to wrists) reach the grasp "
+               "pose: below 1 the hand is raised before the body arrives, so it comes to the "
+               "object at the grasp's height instead of sweeping up through the receptacle.",
+               "", {0.05, 1.0}),
       key_spec("sequences.object_contact_band", &C::sequences, &C::Sequences::object_contact_band,
                "Per-frame contact labels: body vertices this close to the object surface.", "m",
                {0.0, 0.2}),

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include "mogras/body/skeleton.hpp"
 #include "mogras/core/option_check.hpp"
@@ -16,11 +17,12 @@
 // tried in order - the chosen one, then (other_candidates) every other candidate that meets
 // the hard limits, in the synthesis' ranking - and for each the boundary frames latest first:
 // motion::choose_boundary gives the latest qualifying frame; its infill is checked frame by
-// frame (all but the last, which is the grasp) against the scene - the collision subset's
-// deepest vertex, then all vertices: deepest (SDF) <= max_scene_depth and the fraction in
-// occupied voxels < max_inside_fraction - and against the object (deepest vertex <=
-// max_object_depth); a failure re-plans from the next earlier qualifying frame, at most
-// max_repairs times per candidate. The first infill that passes is used: forward_correction
+// frame against the scene - the collision subset's deepest vertex, then all vertices:
+// deepest (SDF) <= max_scene_depth and the fraction in occupied voxels < max_inside_fraction
+// (the walk's limits) - the grasp frame (the last) first, then the others, which are also
+// checked against the object (deepest vertex <= max_object_depth); a failure re-plans from
+// the next earlier qualifying frame, at most max_repairs times per candidate (none when the
+// grasp frame itself fails: the next candidate is tried). The first infill that passes is used: forward_correction
 // 2 when it belongs to another candidate (which becomes the grasp), else 1 when its boundary
 // lies before the walk's last double-support frame (the walk was trimmed), else 0. When none
 // passes, the sample is dropped with the first candidate's last reason.
@@ -74,11 +76,13 @@ struct FrameCheck {
   SequenceDrop fail = SequenceDrop::kept;
 };
 
-/// Scene (collision subset, then all vertices) and object checks of posed frames.
-FrameCheck check_frames(const std::vector<body::RowMatX3d>& frames, std::size_t count,
-                        const body::VertexGroups& groups, const scene::CollisionFields& fields,
-                        const eval::PlacedObject& object, const QualityLimits& lim) {
+/// Scene (collision subset, then all vertices) and, with check_object, object checks of posed
+/// frames.
+FrameCheck check_frames(std::span<const body::RowMatX3d> frames, const body::VertexGroups& groups,
+                        const scene::CollisionFields& fields, const eval::PlacedObject& object,
+                        const QualityLimits& lim, bool check_object) {
   FrameCheck c;
+  const std::size_t count = frames.size();
   const auto& grid = *object.sdf;
   const Vec3d lo = grid.origin();
   const Vec3d hi = lo + grid.voxel_size() * Vec3d(grid.dims()[0], grid.dims()[1], grid.dims()[2]);
@@ -100,7 +104,7 @@ FrameCheck check_frames(const std::vector<body::RowMatX3d>& frames, std::size_t 
       depth = std::max(depth, -fields.sdf.value(p));
       inside += fields.occupancy.occupied(p.cast<float>()) ? 1 : 0;
       const Vec3d q = object.rotation.transpose() * (p - object.translation);
-      if ((q.array() >= lo.array()).all() && (q.array() <= hi.array()).all())
+      if (check_object && (q.array() >= lo.array()).all() && (q.array() <= hi.array()).all())
         obj = std::max(obj, -object.signed_distance(p));
     }
     c.scene_depth = std::max(c.scene_depth, depth);
@@ -198,6 +202,7 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
       boundary = motion::choose_boundary(model, shaped, walk, kin, pose, opt.infill, latest);
       SequenceDrop fail = SequenceDrop::kept;
       FrameCheck check;
+      bool grasp_fails = false;  // the grasp pose itself: no re-planned infill can help
       if (boundary.frame < 0) {
         fail = SequenceDrop::backward;
       } else {
@@ -206,8 +211,17 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
           fail = SequenceDrop::infill_infeasible;
         } else {
           infill_posed = pose_frames(model, shaped, plan.frames, opt.threads);
-          check = check_frames(infill_posed.vertices, plan.frames.size() - 1, res.groups, fields,
-                               placed, opt.limits);
+          const std::span<const body::RowMatX3d> posed(infill_posed.vertices);
+          // The grasp frame first (scene only: it touches the object), then the infill.
+          check = check_frames(posed.last(1), res.groups, fields, placed, opt.limits, false);
+          grasp_fails = check.fail != SequenceDrop::kept;
+          if (!grasp_fails) {
+            const FrameCheck grasp_check = check;
+            check = check_frames(posed.first(posed.size() - 1), res.groups, fields, placed,
+                                 opt.limits, true);
+            check.scene_depth = std::max(check.scene_depth, grasp_check.scene_depth);
+            check.inside_fraction = std::max(check.inside_fraction, grasp_check.inside_fraction);
+          }
           fail = check.fail;
         }
       }
@@ -228,7 +242,7 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
       }
       const bool penetrating =
           fail == SequenceDrop::scene_penetration || fail == SequenceDrop::object_penetration;
-      if (!penetrating || repairs >= opt.max_repairs) break;
+      if (!penetrating || grasp_fails || repairs >= opt.max_repairs) break;
       ++repairs;
       latest = boundary.frame - 1;
     }

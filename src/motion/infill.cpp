@@ -280,6 +280,7 @@ void validate(const InfillOptions& o) {
   check.in_right_open("settle_fraction", o.settle_fraction, 0.0, 0.9);
   check.in_closed("foot_clearance", o.foot_clearance, 0.0, 0.3, "m");
   check.in_right_open("hand_delay", o.hand_delay, 0.0, 1.0);
+  check.in_left_open("arm_lead", o.arm_lead, 0.0, 1.0);
   check.in_closed("max_turn", o.max_turn, 0.0, kPi, "rad");
   check.in_closed("max_trim", o.max_trim, 0.0, 30.0, "s");
   check.in_closed("min_walk", o.min_walk, 0.0, 30.0, "s");
@@ -503,10 +504,15 @@ InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, 
       out.rotations.resize(kNumJoints);
       std::vector<Mat3d> R(kNumJoints);
       const double uh = std::clamp((u - o.hand_delay) / (1.0 - o.hand_delay), 0.0, 1.0);
+      const double ua = std::min(1.0, u / o.arm_lead);
       for (int j = 0; j < kNumJoints; ++j) {
         const auto uj = static_cast<std::size_t>(j);
         const bool hand = j >= body::kLeftHandJoints.begin;
-        const Vec3d d = hand ? Vec3d(h01(uh) * r[uj]) : Vec3d(h10(u) * T * w[uj] + h01(u) * r[uj]);
+        const bool arm = j >= body::kLeftCollar && j <= body::kRightWrist && j != body::kNeck &&
+                         j != body::kHead;
+        const Vec3d d = hand  ? Vec3d(h01(uh) * r[uj])
+                        : arm ? Vec3d(h10(ua) * o.arm_lead * T * w[uj] + h01(ua) * r[uj])
+                              : Vec3d(h10(u) * T * w[uj] + h01(u) * r[uj]);
         R[uj] = Rf[uj] * geometry::rodrigues(d);
       }
       const Mat3d W0 = R[0];

@@ -147,6 +147,7 @@ struct RunConfig {
     double max_trim = 1.5;              ///< s
     double max_travel = 0.8;            ///< m per step
     double hand_delay = 0.4;            ///< fraction of the infill
+    double arm_lead = 0.7;              ///< fraction of the infill
     double object_contact_band = 0.02;  ///< m
     double floor_contact_band = 0.02;   ///< m
   } sequences;

@@ -38,6 +38,7 @@ struct InfillOptions {
   double settle_fraction = 0.2;  ///< of the infill in the final stance (no step)
   double foot_clearance = 0.05;  ///< m, peak lift of a swinging ankle (less for short steps)
   double hand_delay = 0.4;       ///< fraction of the infill before the fingers start closing
+  double arm_lead = 0.7;  ///< fraction of the infill by which the arms have the grasp's pose
   // Boundary choice.
   double max_turn = radians(90.0);  ///< rad, heading change and path direction off the walk
   double max_trim = 1.5;            ///< s, how far before the walk's end the boundary may lie
