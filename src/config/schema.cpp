@@ -289,6 +289,12 @@ std::vector<KeySpec> make_schema() {
                "m", {0.0, 0.5}),
       key_spec("placement.attempts", &C::placement, &C::Placement::attempts,
                "Candidate surface points tried per placement.", "", {1.0, 1.0e5}),
+      key_spec("placement.objects_per_approach", &C::placement, &C::Placement::objects_per_approach,
+               "Objects placed, each with its own grasp and sequence, at the end of every kept "
+               "walk alignment (distinct objects of the library; each is its own approach row). "
+               "The approaches are taken walk-first: every alignment's first object, then every "
+               "alignment's second, until sequences.per_scene is reached.",
+               "", {1.0, 100.0}),
       // [grasp]
       key_spec("grasp.enabled", &C::grasp, &C::Grasp::enabled,
                "Synthesise a full-body grasp of the placed object at the end of every approach "

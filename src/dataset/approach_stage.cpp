@@ -1,5 +1,7 @@
 #include "mogras/dataset/approach_stage.hpp"
 
+#include <algorithm>
+
 #include "mogras/core/rng.hpp"
 #include "mogras/core/timer.hpp"
 #include "mogras/dataset/alignment_stage.hpp"
@@ -51,34 +53,48 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
   const auto target_reached = [&] {
     return opt.per_scene > 0 && r.alignment.sequences_kept >= opt.per_scene;
   };
-  for (std::size_t k = 0; k < most; ++k) {
-    for (std::size_t ri = 0; ri < nrec; ++ri) {
-      if (target_reached()) break;
-      if (k >= kept[ri].size()) continue;
-      const std::uint64_t rec = used.index[ri];
-      // The stages of one approach, in order, each in its own file (<stage>_stage.hpp/.cpp)
-      // taking the approach so far and its own options and adding its rows to the scene's
-      // result: placement, grasp, sequence (infill, contacts, quality filter). A coming stage
-      // (augmented pelvis positions) plugs in after the sequence (docs/approaches.md).
-      const motion::Alignment& a = *kept[ri][k];
-      ApproachRow row = approach_row(a, static_cast<std::int32_t>(rec));
-      place_approach_object(ps, used.receptacles[ri], rec, k, a.end_pelvis.head<2>(), res.objects,
-                            popt, seed, scene_key, row, r.alignment);
-      append_approach_frames(a.moved, row, r.approach_frames);
-      const auto approach = static_cast<std::int32_t>(r.approaches.size());
-      if (row.object >= 0 && opt.grasp) {
-        Stopwatch tg;
-        grasp::GraspResult g = synthesize_approach_grasp(a, row, fields, res, gopt);
-        grasp_seconds += tg.seconds();
-        const auto grasp_row = static_cast<std::int32_t>(r.grasps.size());
-        if (opt.sequences)
-          build_sequence(a, row, g, fields, res, opt.sequence, approach, grasp_row, r, st);
-        append_grasp_row(g, approach, r);
+  // Objects already placed at each kept alignment (by its earlier slots).
+  std::vector<std::vector<std::vector<int>>> used_objects(nrec);
+  for (std::size_t ri = 0; ri < nrec; ++ri) used_objects[ri].resize(kept[ri].size());
+  const auto slots = static_cast<std::uint64_t>(std::max<std::int64_t>(1, opt.objects_per_approach));
+  for (std::uint64_t slot = 0; slot < slots && !target_reached(); ++slot) {
+    for (std::size_t k = 0; k < most && !target_reached(); ++k) {
+      for (std::size_t ri = 0; ri < nrec && !target_reached(); ++ri) {
+        if (k >= kept[ri].size()) continue;
+        auto& placed = used_objects[ri][k];
+        if (slot > 0 && placed.size() < slot) continue;  // an earlier slot found no object
+        const std::uint64_t rec = used.index[ri];
+        // The stages of one approach, in order, each in its own file (<stage>_stage.hpp/.cpp)
+        // taking the approach so far and its own options and adding its rows to the scene's
+        // result: placement, grasp, sequence (infill, contacts, quality filter). A coming
+        // stage (augmented pelvis positions) plugs in after the sequence (docs/approaches.md).
+        const motion::Alignment& a = *kept[ri][k];
+        ApproachRow row = approach_row(a, static_cast<std::int32_t>(rec));
+        // A later slot adds a row only when another object fits (rows = placed + failed).
+        AlignmentCounts later;
+        place_approach_object(ps, used.receptacles[ri], rec, k, a.end_pelvis.head<2>(),
+                              res.objects, popt, seed, scene_key, row,
+                              slot == 0 ? r.alignment : later, slot, placed);
+        if (slot > 0) {
+          if (row.object < 0) continue;
+          ++r.alignment.objects_placed;
+        }
+        if (row.object >= 0) placed.push_back(row.object);
+        append_approach_frames(a.moved, row, r.approach_frames);
+        const auto approach = static_cast<std::int32_t>(r.approaches.size());
+        if (row.object >= 0 && opt.grasp) {
+          Stopwatch tg;
+          grasp::GraspResult g = synthesize_approach_grasp(a, row, fields, res, gopt);
+          grasp_seconds += tg.seconds();
+          const auto grasp_row = static_cast<std::int32_t>(r.grasps.size());
+          if (opt.sequences)
+            build_sequence(a, row, g, fields, res, opt.sequence, approach, grasp_row, r, st);
+          append_grasp_row(g, approach, r);
+        }
+        r.approaches.push_back(row);
+        ++r.alignment.accepted;
       }
-      r.approaches.push_back(row);
-      ++r.alignment.accepted;
     }
-    if (target_reached()) break;
   }
   r.times.grasp = grasp_seconds;
   r.times.infill = st.infill;

@@ -7,13 +7,17 @@
 namespace mogras::dataset {
 
 std::vector<int> objects_to_try(std::uint64_t seed, std::uint64_t scene_key,
-                                std::uint64_t receptacle, std::uint64_t k, int num_objects) {
+                                std::uint64_t receptacle, std::uint64_t k, int num_objects,
+                                std::uint64_t slot, std::span<const int> exclude) {
   if (num_objects <= 0) return {};
-  Rng choose({seed, scene_key, hash_string("object"), receptacle, k});
+  Rng choose = slot == 0 ? Rng({seed, scene_key, hash_string("object"), receptacle, k})
+                         : Rng({seed, scene_key, hash_string("object"), receptacle, k, slot});
   const int first = static_cast<int>(choose.uniform_int(0, num_objects - 1));
   std::vector<int> order;
-  for (int attempt = 0; attempt < std::min(kObjectsTried, num_objects); ++attempt)
-    order.push_back((first + attempt) % num_objects);
+  for (int i = 0; i < num_objects && static_cast<int>(order.size()) < kObjectsTried; ++i) {
+    const int oi = (first + i) % num_objects;
+    if (std::find(exclude.begin(), exclude.end(), oi) == exclude.end()) order.push_back(oi);
+  }
   return order;
 }
 
@@ -21,12 +25,14 @@ void place_approach_object(const object::PlacementScene& scene, const scene::Rec
                            std::uint64_t receptacle, std::uint64_t k, const Vec2d& end_pelvis,
                            const std::vector<object::Object>& objects,
                            const object::PlacementOptions& options, std::uint64_t seed,
-                           std::uint64_t scene_key, ApproachRow& row, AlignmentCounts& counts) {
-  const auto order =
-      objects_to_try(seed, scene_key, receptacle, k, static_cast<int>(objects.size()));
+                           std::uint64_t scene_key, ApproachRow& row, AlignmentCounts& counts,
+                           std::uint64_t slot, std::span<const int> exclude) {
+  const auto order = objects_to_try(seed, scene_key, receptacle, k,
+                                    static_cast<int>(objects.size()), slot, exclude);
   for (std::size_t attempt = 0; attempt < order.size(); ++attempt) {
     const int oi = order[attempt];
-    Rng place({seed, scene_key, hash_string("place"), receptacle, k, attempt});
+    Rng place = slot == 0 ? Rng({seed, scene_key, hash_string("place"), receptacle, k, attempt})
+                          : Rng({seed, scene_key, hash_string("place"), receptacle, k, attempt, slot});
     const auto p = object::place_object(scene, rc, objects[static_cast<std::size_t>(oi)],
                                         end_pelvis, place, options);
     if (!p.placed) continue;

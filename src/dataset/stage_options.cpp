@@ -180,6 +180,7 @@ ApproachOptions approach_options(const config::RunConfig& cfg) {
   o.max_receptacle_height = cfg.alignment.max_receptacle_height;
   o.clips_per_receptacle = cfg.clips.per_receptacle;
   o.max_per_receptacle = cfg.alignment.max_per_receptacle;
+  o.objects_per_approach = cfg.placement.objects_per_approach;
   o.grasp = cfg.grasp.enabled;
   o.alignment = alignment_options(cfg);
   o.placement = placement_options(cfg);

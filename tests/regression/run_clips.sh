@@ -18,7 +18,7 @@ py=/usr/bin/python3
 
 args=(--set clips.procedural=0 --set "clips.bvh=[\"$bvh\"]" --set grasp.solver=tao
       --set 'objects.builtin=["can", "apple", "cup"]' --set scenes.count=4
-      --set run.progress_interval=0)
+      --set run.progress_interval=0 --set placement.objects_per_approach=2)
 # shellcheck disable=SC2086
 OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" run "$src/input/demo.toml" "${args[@]}" \
   --set run.output="$work/np1.h5"

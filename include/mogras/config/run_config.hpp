@@ -84,7 +84,7 @@ struct RunConfig {
     double bvh_unit_scale = 0.0;       ///< m per BVH unit; 0 = detect
     double min_duration = 1.0;         ///< s
     double max_duration = 4.0;         ///< s
-    std::int64_t per_receptacle = 3;   ///< clips tried per receptacle
+    std::int64_t per_receptacle = 12;  ///< clips tried per receptacle
   } clips;
 
   struct Alignment {
@@ -99,10 +99,10 @@ struct RunConfig {
     double grid_spacing = 0.1;                  ///< m
     double heading_step = 0.17453292519943295;  ///< rad (10 degrees)
     std::int64_t max_alignments = 1;            ///< kept per (receptacle, clip)
-    std::int64_t max_per_receptacle = 2;        ///< kept per receptacle (0 = no limit)
+    std::int64_t max_per_receptacle = 0;        ///< kept per receptacle (0 = no limit)
     double min_separation = 0.3;                ///< m
     double max_receptacle_height = 1.5;         ///< m, receptacles above are not used
-    std::int64_t max_receptacles = 4;           ///< receptacles used per scene (0 = all)
+    std::int64_t max_receptacles = 0;           ///< receptacles used per scene (0 = all)
   } alignment;
 
   struct Objects {
@@ -117,6 +117,7 @@ struct RunConfig {
     double reach_radius = 0.8;    ///< m, from the end pelvis in the plane
     double edge_margin = 0.01;    ///< m, footprint to the surface edge
     std::int64_t attempts = 200;  ///< candidate points tried
+    std::int64_t objects_per_approach = 3;  ///< distinct objects (and grasps) per alignment
   } placement;
 
   struct Grasp {

@@ -7,6 +7,7 @@
 // id), hash_string("place"), receptacle, k, attempt}). The approach is kept without an object
 // (object = -1) when none fits. Rules of the whole approach stage: docs/approaches.md.
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "mogras/dataset/scene_record.hpp"
@@ -18,18 +19,22 @@ namespace mogras::dataset {
 
 inline constexpr int kObjectsTried = 4;
 
-/// Library indices of the objects tried, in order (empty for an empty library).
+/// Library indices of the objects tried for object slot `slot` of the k-th kept alignment of
+/// `receptacle`, in order (empty for an empty library); the objects in `exclude` (those of the
+/// alignment's earlier slots) are left out. Slot 0 draws exactly as before slots existed.
 std::vector<int> objects_to_try(std::uint64_t seed, std::uint64_t scene_key,
-                                std::uint64_t receptacle, std::uint64_t k, int num_objects);
+                                std::uint64_t receptacle, std::uint64_t k, int num_objects,
+                                std::uint64_t slot = 0, std::span<const int> exclude = {});
 
-/// Places an object for the k-th kept approach of `receptacle` (its index in the scene; `rc`
-/// is that receptacle) ending at `end_pelvis`: fills row.object and the object columns of
-/// `row` with the first object that fits, and counts counts.objects_placed or
-/// counts.placement_failures.
+/// Places an object (slot `slot`) for the k-th kept alignment of `receptacle` (its index in
+/// the scene; `rc` is that receptacle) ending at `end_pelvis`: fills row.object and the object
+/// columns of `row` with the first object that fits (none of `exclude`), and counts
+/// counts.objects_placed or counts.placement_failures.
 void place_approach_object(const object::PlacementScene& scene, const scene::Receptacle& rc,
                            std::uint64_t receptacle, std::uint64_t k, const Vec2d& end_pelvis,
                            const std::vector<object::Object>& objects,
                            const object::PlacementOptions& options, std::uint64_t seed,
-                           std::uint64_t scene_key, ApproachRow& row, AlignmentCounts& counts);
+                           std::uint64_t scene_key, ApproachRow& row, AlignmentCounts& counts,
+                           std::uint64_t slot = 0, std::span<const int> exclude = {});
 
 }  // namespace mogras::dataset

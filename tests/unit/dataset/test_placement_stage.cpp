@@ -30,6 +30,30 @@ TEST(PlacementStage, ObjectsTriedFromTheDrawnOneInLibraryOrder) {
   EXPECT_TRUE(objects_to_try(11, kScene, 3, 0, 0).empty());
 }
 
+TEST(PlacementStage, LaterObjectSlotsDrawTheirOwnOrderWithoutTheEarlierObjects) {
+  // Slot s > 0 of the same alignment: its own stream (keyed by the slot), the objects already
+  // placed at the alignment left out, still at most kObjectsTried, deterministic.
+  for (int n : {2, 5, 9}) {
+    for (std::uint64_t k : {0u, 2u}) {
+      const auto slot0 = objects_to_try(11, kScene, 3, k, n);
+      const std::vector<int> placed{slot0.front()};
+      const auto slot1 = objects_to_try(11, kScene, 3, k, n, 1, placed);
+      EXPECT_EQ(slot1, objects_to_try(11, kScene, 3, k, n, 1, placed));
+      EXPECT_EQ(slot1.size(), static_cast<std::size_t>(std::min(n - 1, kObjectsTried)));
+      for (int oi : slot1) {
+        EXPECT_NE(oi, placed.front());
+        EXPECT_GE(oi, 0);
+        EXPECT_LT(oi, n);
+      }
+      Rng choose({11, kScene, hash_string("object"), 3, k, 1});
+      const int first = static_cast<int>(choose.uniform_int(0, n - 1));
+      EXPECT_EQ(slot1.front(), first == placed.front() ? (first + 1) % n : first);
+    }
+  }
+  // Every object placed already: nothing left to try.
+  EXPECT_TRUE(objects_to_try(11, kScene, 3, 0, 2, 2, std::vector<int>{0, 1}).empty());
+}
+
 using test::add_box;
 
 /// A floor slab and a table 1.2 m x 0.3 m, too narrow for a 40 cm box but not for a can or a
