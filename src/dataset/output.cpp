@@ -612,7 +612,7 @@ void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
                         "infill to the grasp and the held grasp as one motion (docs/sequences.md); "
                         "kept samples have frames first_frame .. first_frame + num_frames - 1 of "
                         "/sequence_frames, dropped ones (kept = 0) their reason and no frames");
-    h5::write_attribute(t.group(), "version", std::int64_t{1});
+    h5::write_attribute(t.group(), "version", std::int64_t{2});
     t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
                 [](const R& r, auto& v) { v.push_back(r.scene_row); });
     t.column<I>("scene_index", h5::one_dim, "", "catalogue index of the scene",
@@ -697,6 +697,9 @@ void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
         &SequenceRow::infill_mean_skating);
     num("boundary_velocity_jump", "m/s", "largest joint velocity change at the boundary frame",
         &SequenceRow::boundary_velocity_jump);
+    num("walk_velocity_jump", "m/s",
+        "the walk's own largest joint velocity change (frames 1 .. boundary - 1)",
+        &SequenceRow::walk_velocity_jump);
     num("grasp_velocity_jump", "m/s", "largest joint velocity change at the first grasp frame",
         &SequenceRow::grasp_velocity_jump);
     num("max_velocity_jump", "m/s", "largest joint velocity change, infill and both ends",

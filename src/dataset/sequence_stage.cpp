@@ -32,8 +32,10 @@
 // distances within the contact band); metrics (eval::motion_quality): floor penetration,
 // floating, skating and jumps over the infill window [b, end of infill + 1] (the boundary and
 // the grasp's first frame included), walk skating over [0, b]; the velocity jump at b and at
-// the grasp's first frame. The filter then checks, in order: floor_penetration, foot_floating,
-// foot_skating, velocity_jump. Kept samples store their frames and contacts.
+// the grasp's first frame, and the walk's own largest jump over frames 1 .. b - 1. The filter
+// then checks, in order: floor_penetration, foot_floating, foot_skating, velocity_jump (the
+// largest jump above max_velocity_jump, or the jump at either end above the walk's own).
+// Kept samples store their frames and contacts.
 
 namespace mogras::dataset {
 
@@ -308,6 +310,10 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
   sr.infill_skating = infill_q.max_skating;
   sr.infill_mean_skating = infill_q.mean_skating;
   sr.boundary_velocity_jump = eval::velocity_jump(all.joints, b, walk.fps);
+  sr.walk_velocity_jump = b >= 2 ? eval::motion_quality(all.vertices, all.joints, res.groups, q, 0,
+                                                        b - 1)
+                                       .max_velocity_jump
+                                 : 0.0;
   sr.grasp_velocity_jump = eval::velocity_jump(all.joints, grasp_first, walk.fps);
   sr.max_velocity_jump =
       std::max({infill_q.max_velocity_jump, sr.boundary_velocity_jump, sr.grasp_velocity_jump});
@@ -321,7 +327,9 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
     drop = SequenceDrop::foot_floating;
   else if (sr.infill_skating > lim.max_skating)
     drop = SequenceDrop::foot_skating;
-  else if (sr.max_velocity_jump > lim.max_velocity_jump)
+  else if (sr.max_velocity_jump > lim.max_velocity_jump ||
+           sr.boundary_velocity_jump > sr.walk_velocity_jump ||
+           sr.grasp_velocity_jump > sr.walk_velocity_jump)
     drop = SequenceDrop::velocity_jump;
   if (drop != SequenceDrop::kept) {
     finish(drop);

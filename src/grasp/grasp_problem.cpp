@@ -257,6 +257,8 @@ GraspProblem::GraspProblem(const GraspBody& body, const GraspInputs& inputs,
       if (j == kPelvis) continue;
       lower_[k] = limits[j].lower[a];
       upper_[k] = limits[j].upper[a];
+      if (a == 0 && (j == kLeftKnee || j == kRightKnee))
+        lower_[k] = std::max(lower_[k], options_.min_knee_flexion);
     }
   }
 

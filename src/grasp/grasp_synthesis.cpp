@@ -116,6 +116,7 @@ void validate(const SynthesisOptions& o) {
   check.finite("grasp.body_margin", o.grasp.body_margin);
   check.finite("grasp.scene_margin", o.grasp.scene_margin);
   check.non_negative("grasp.support_radius", o.grasp.support_radius, "m");
+  check.in_closed("grasp.min_knee_flexion", o.grasp.min_knee_flexion, -kPi, kPi, "rad");
   for (double offset : o.grasp.pregrasp_offset) check.finite("grasp.pregrasp_offset", offset);
   // Solver stages.
   check.at_least("solve.lm.max_iterations", o.solve.lm.max_iterations, 1);

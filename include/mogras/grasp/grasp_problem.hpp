@@ -72,6 +72,10 @@ struct GraspOptions {
   double support_radius = 0.06;  ///< m, balance dead zone around the mid-feet point
   bool standing = true;          ///< soles on the floor (floor_contact rows)
   bool joint_limits = true;      ///< box bounds from body::smplx_joint_limits()
+  /// rad, with joint_limits: the knees' flexion (X) bound is raised to at least this. 0: no
+  /// hyperextension (the anatomical table allows 10 degrees), because the approach infill's legs
+  /// bend forward only and could not reach a hyperextended knee without a jump.
+  double min_knee_flexion = 0.0;
   /// m, palm centre to the object surface at the pre-grasp point, by GraspKind
   /// (power, tripod, pinch).
   std::array<double, 3> pregrasp_offset{0.005, 0.035, 0.04};
