@@ -183,6 +183,7 @@ void expect_same_metrics(const SequenceRow& a, const SequenceRow& b) {
                                          &SequenceRow::infill_mean_skating,
                                          &SequenceRow::boundary_velocity_jump,
                                          &SequenceRow::grasp_velocity_jump,
+                                         &SequenceRow::walk_velocity_jump,
                                          &SequenceRow::max_velocity_jump,
                                          &SequenceRow::max_acceleration_jump,
                                          &SequenceRow::ik_error};
@@ -464,7 +465,9 @@ void kept_sample_motion_contacts_and_metrics() {
   double walk_jump = 0;
   for (int i = 1; i < b; ++i) walk_jump = std::max(walk_jump, eval::velocity_jump(J, i, fps));
   EXPECT_GT(walk_jump, 0.0);
+  EXPECT_NEAR(sr.walk_velocity_jump, walk_jump, 1e-9);
   EXPECT_LE(sr.boundary_velocity_jump, walk_jump);
+  EXPECT_LE(sr.grasp_velocity_jump, walk_jump);
   EXPECT_LT(sr.grasp_velocity_jump, 1.5);
 
   // The metrics: motion_quality over the infill window [b, grasp_first] and the walk [0, b].
