@@ -30,3 +30,5 @@ target_link_libraries(bench_object PRIVATE mogras_object benchmark::benchmark mo
 add_executable(grasp_acceptance grasp_acceptance.cpp)
 target_link_libraries(grasp_acceptance PRIVATE mogras_grasp mogras_object mogras_scene mogras_io
                       OpenMP::OpenMP_CXX mogras_options)
+add_executable(infill_peer infill_peer.cpp)
+target_link_libraries(infill_peer PRIVATE mogras_dataset benchmark::benchmark mogras_options mogras_test_support)
