@@ -17,8 +17,16 @@
 //
 // Boundary (choose_boundary). Candidates are the walk frames f in [max(1, round(min_walk fps)),
 // last] with f >= last - round(max_trim fps), latest first; f qualifies when both feet are
-// planted (WalkKinematics::planted: ankle speed <= plant_speed and ankle height <= its lowest
-// in the walk + plant_height), the grasp pelvis is ahead (forward = (p_G - p_f).d_f >= 0), the
+// planted (WalkKinematics::planted: ankle speed <= plant_speed and ankle height <= its stance
+// height + plant_height, the stance height being the median height of the ankle's frames
+// slower than plant_speed - not the lowest, since captured heel strikes dip below it) - or,
+// when no frame of that window has both feet planted (captured walks), when one foot is
+// planted at most plant_height / 3 above its stance height and the other lands again at a
+// later walk frame L (landing_frame): the infill then carries that foot along the walk's own
+// ankle and toe trajectory until L, where its footprint becomes its start, and the other
+// foot's first step starts after L (the steps share the rest of the step time, and the
+// duration grows by busy = (L - f) / fps: T (1 - settle_fraction) >= busy + steps min_swing /
+// swing_fraction) -, the grasp pelvis is ahead (forward = (p_G - p_f).d_f >= 0), the
 // chord's direction is within max_turn of d_f (chords below 1 cm have no direction), the
 // heading change from d_f to G's heading is within max_turn, and the root curve's progress
 // along d_f is monotone: with T the infill duration, v_f.d_f >= 0 and T v_f.d_f <= 3 forward
@@ -265,7 +273,70 @@ GraspFeet grasp_feet(const body::BodyModel& model, const body::ShapedBody& shape
   return g;
 }
 
+/// The feet at a boundary frame: both planted, or one planted and the other swinging until it
+/// lands at walk frame `landing` (busy = (landing - frame) / fps seconds).
+struct Support {
+  bool ok = false;
+  int swinging = -1, landing = -1;
+  double busy = 0;
+};
+
+Support support_at(const WalkKinematics& kin, int f, double fps, bool single, double plant_height) {
+  Support s;
+  const auto& p = kin.planted[static_cast<std::size_t>(f)];
+  if (p[0] && p[1]) {
+    s.ok = true;
+    return s;
+  }
+  if (!single || p[0] == p[1]) return s;
+  s.swinging = p[0] ? 1 : 0;
+  // The planted foot flat at its stance height (not rolling onto its toes: it is held as it is
+  // until it steps), within a third of plant_height.
+  const int planted = 1 - s.swinging;
+  if (kin.joints[static_cast<std::size_t>(f)][static_cast<std::size_t>(kAnkle[planted])].z() >
+      kin.stance_height[static_cast<std::size_t>(planted)] + plant_height / 3.0)
+    return s;
+  s.landing = landing_frame(kin, f, s.swinging);
+  s.ok = s.landing >= 0;
+  s.busy = s.ok ? (s.landing - f) / fps : 0.0;
+  return s;
+}
+
+/// Whether the window [earliest, last] has a double-support frame.
+bool has_double_support(const WalkKinematics& kin, int earliest, int last) {
+  for (int f = earliest; f <= last; ++f)
+    if (kin.planted[static_cast<std::size_t>(f)][0] && kin.planted[static_cast<std::size_t>(f)][1])
+      return true;
+  return false;
+}
+
+/// The footprints the step plan starts from (a swinging foot's where it lands) and the foot
+/// that steps first (the planted one when the other is swinging, else the trailing one).
+std::pair<std::array<Footprint, 2>, int> start_footprints(const Clip& walk,
+                                                          const WalkKinematics& kin, int f,
+                                                          const Support& sup, const Vec2d& d) {
+  const auto uf = static_cast<std::size_t>(f);
+  auto C = footprints(frame_full_pose(walk.frames[uf]), kin.joints[uf], kin.ankle_world[uf]);
+  if (sup.swinging < 0) return {C, trailing_foot(kin.joints[uf], d)};
+  const auto ul = static_cast<std::size_t>(sup.landing);
+  const auto L = footprints(frame_full_pose(walk.frames[ul]), kin.joints[ul], kin.ankle_world[ul]);
+  C[static_cast<std::size_t>(sup.swinging)] = L[static_cast<std::size_t>(sup.swinging)];
+  return {C, 1 - sup.swinging};
+}
+
+int boundary_window_start(int last, double fps, const InfillOptions& o) {
+  return std::max({1, static_cast<int>(std::lround(o.min_walk * fps)),
+                   last - static_cast<int>(std::lround(o.max_trim * fps))});
+}
+
 }  // namespace
+
+int landing_frame(const WalkKinematics& kin, int frame, int side) {
+  const int n = static_cast<int>(kin.planted.size());
+  for (int f = frame + 1; f < n; ++f)
+    if (kin.planted[static_cast<std::size_t>(f)][static_cast<std::size_t>(side)]) return f;
+  return -1;
+}
 
 void validate(const InfillOptions& o) {
   const OptionCheck check("infill");
@@ -311,26 +382,48 @@ WalkKinematics walk_kinematics(const body::BodyModel& model, const body::ShapedB
   }
   for (int s = 0; s < 2; ++s) {
     const auto a = static_cast<std::size_t>(kAnkle[s]);
-    double lowest = INFINITY;
-    for (const auto& j : w.joints) lowest = std::min(lowest, j[a].z());
+    std::vector<double> speed(static_cast<std::size_t>(n));
     for (int f = 0; f < n; ++f) {
       const int f0 = std::max(0, f - 1), f1 = std::min(n - 1, f + 1);
       const auto u0 = static_cast<std::size_t>(f0), u1 = static_cast<std::size_t>(f1);
-      const double speed = f1 > f0 ? (w.joints[u1][a] - w.joints[u0][a]).norm() * walk.fps /
-                                         static_cast<double>(f1 - f0)
-                                   : 0.0;
+      speed[static_cast<std::size_t>(f)] = f1 > f0 ? (w.joints[u1][a] - w.joints[u0][a]).norm() *
+                                                         walk.fps / static_cast<double>(f1 - f0)
+                                                   : 0.0;
+    }
+    // Stance height: the median ankle height of the slow frames (the lowest frame when none is
+    // slow). Not the lowest: captured heel strikes dip a few cm below the stance height.
+    std::vector<double> slow;
+    double lowest = INFINITY;
+    for (int f = 0; f < n; ++f) {
+      const double z = w.joints[static_cast<std::size_t>(f)][a].z();
+      lowest = std::min(lowest, z);
+      if (speed[static_cast<std::size_t>(f)] <= o.plant_speed) slow.push_back(z);
+    }
+    double stance = lowest;
+    if (!slow.empty()) {
+      const auto mid = slow.begin() + static_cast<std::ptrdiff_t>(slow.size() / 2);
+      std::nth_element(slow.begin(), mid, slow.end());
+      stance = *mid;
+    }
+    w.stance_height[static_cast<std::size_t>(s)] = stance;
+    for (int f = 0; f < n; ++f) {
       const double z = w.joints[static_cast<std::size_t>(f)][a].z();
       w.planted[static_cast<std::size_t>(f)][static_cast<std::size_t>(s)] =
-          speed <= o.plant_speed && z <= lowest + o.plant_height;
+          speed[static_cast<std::size_t>(f)] <= o.plant_speed && z <= stance + o.plant_height;
     }
   }
   return w;
 }
 
-double infill_duration(double distance, int steps, double fps, const InfillOptions& o) {
+double infill_duration(double distance, int steps, double fps, const InfillOptions& o,
+                       double busy) {
   double T = std::max(o.min_duration, distance / o.speed);
-  if (steps > 0)
+  if (steps > 0 && busy <= 0)
     T = std::max(T, steps * o.min_swing / (o.swing_fraction * (1.0 - o.settle_fraction)));
+  else if (steps > 0)
+    T = std::max(T, (busy + steps * o.min_swing / o.swing_fraction) / (1.0 - o.settle_fraction));
+  else if (busy > 0)
+    T = std::max(T, busy / (1.0 - o.settle_fraction));
   const long m = std::max(1L, std::lround(T * fps));
   return static_cast<double>(m) / fps;
 }
@@ -345,18 +438,20 @@ BoundaryChoice choose_boundary(const body::BodyModel& model, const body::ShapedB
   BoundaryChoice out;
   const int last = walk.num_frames() - 1;
   const double fps = walk.fps;
-  const int earliest = std::max({1, static_cast<int>(std::lround(o.min_walk * fps)),
-                                 last - static_cast<int>(std::lround(o.max_trim * fps))});
+  const int earliest = boundary_window_start(last, fps, o);
   const GraspFeet gf = grasp_feet(model, shaped, grasp);
   const Vec3d pG = gf.joints[0];
   const Vec2d hG = pose_heading(grasp);
   const auto F = footprints(grasp, gf.joints, gf.ankle_world);
-  // The first failed rule of the latest double-support frame explains a failure.
+  // Single support only when the whole window has no double support (a procedural walk has).
+  const bool single = !has_double_support(kin, earliest, last);
+  // The first failed rule of the latest supported frame explains a failure.
   std::string first_reason;
   bool any_support = false;
   for (int f = latest >= 0 ? std::min(latest, last) : last; f >= earliest; --f) {
     const auto uf = static_cast<std::size_t>(f);
-    if (!(kin.planted[uf][0] && kin.planted[uf][1])) continue;
+    const Support sup = support_at(kin, f, fps, single, o.plant_height);
+    if (!sup.ok) continue;
     any_support = true;
     const Vec3d pf = kin.joints[uf][0];
     const Vec2d df = forward_direction(walk.frames[uf]);
@@ -381,10 +476,9 @@ BoundaryChoice choose_boundary(const body::BodyModel& model, const body::ShapedB
       continue;
     }
     const double vf = (pf - kin.joints[uf - 1][0]).head<2>().dot(df) * fps;
-    const auto C =
-        footprints(frame_full_pose(walk.frames[uf]), kin.joints[uf], kin.ankle_world[uf]);
-    const StepPlan plan = plan_steps(C, F, trailing_foot(kin.joints[uf], df), o);
-    const double T = infill_duration(chord, static_cast<int>(plan.steps.size()), fps, o);
+    const auto [C, first] = start_footprints(walk, kin, f, sup, df);
+    const StepPlan plan = plan_steps(C, F, first, o);
+    const double T = infill_duration(chord, static_cast<int>(plan.steps.size()), fps, o, sup.busy);
     if (T > o.max_duration + 1e-9) {
       fail("the infill would exceed max_duration");
       continue;
@@ -400,17 +494,17 @@ BoundaryChoice choose_boundary(const body::BodyModel& model, const body::ShapedB
     return out;
   }
   out.reason = any_support ? first_reason
-                           : "no double-support frame in the last max_trim seconds of the walk";
+                           : "no double- or single-support frame with a landing in the last "
+                             "max_trim seconds of the walk";
   return out;
 }
 
 int last_double_support(const WalkKinematics& kin, double fps, const InfillOptions& o) {
   const int last = static_cast<int>(kin.joints.size()) - 1;
-  const int earliest = std::max({1, static_cast<int>(std::lround(o.min_walk * fps)),
-                                 last - static_cast<int>(std::lround(o.max_trim * fps))});
+  const int earliest = boundary_window_start(last, fps, o);
+  const bool single = !has_double_support(kin, earliest, last);
   for (int f = last; f >= earliest; --f)
-    if (kin.planted[static_cast<std::size_t>(f)][0] && kin.planted[static_cast<std::size_t>(f)][1])
-      return f;
+    if (support_at(kin, f, fps, single, o.plant_height).ok) return f;
   return -1;
 }
 
@@ -437,11 +531,16 @@ InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, 
   const Vec3d pG = gf.joints[0];
 
   const auto F = footprints(grasp, gf.joints, gf.ankle_world);
-  const auto C = footprints(P0, kin.joints[ub], kin.ankle_world[ub]);
-  const StepPlan sp = plan_steps(C, F, trailing_foot(kin.joints[ub], df), o);
+  const int last = walk.num_frames() - 1;
+  Support sup = support_at(kin, boundary, fps,
+                           !has_double_support(kin, boundary_window_start(last, fps, o), last),
+                           o.plant_height);
+  if (!sup.ok) sup = Support{};  // treated as double support (the caller chose the frame)
+  const auto [C, first] = start_footprints(walk, kin, boundary, sup, df);
+  const StepPlan sp = plan_steps(C, F, first, o);
   const int N = static_cast<int>(sp.steps.size());
   plan.distance = (pG - pf).head<2>().norm();
-  const double T = infill_duration(plan.distance, N, fps, o);
+  const double T = infill_duration(plan.distance, N, fps, o, sup.busy);
   plan.duration = T;
   plan.steps = N;
   if (T > o.max_duration + 1e-9) {
@@ -453,7 +552,7 @@ InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, 
   // Step timing follows the pelvis: step k lands when the pelvis has covered the fraction of
   // its chord that the step's footprint covers of the foot's way (never before the previous
   // swing has ended plus a double support, all swings within T (1 - settle_fraction)).
-  const double tau = N > 0 ? T * (1.0 - o.settle_fraction) / N : 0.0;
+  const double tau = N > 0 ? (T * (1.0 - o.settle_fraction) - sup.busy) / N : 0.0;
   const double swing = o.swing_fraction * tau, gap = tau - swing;
   {
     const Vec2d chord = (pG - pf).head<2>();
@@ -469,7 +568,7 @@ InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, 
       return 0.5 * (lo + hi) * T;
     };
     const double end = T * (1.0 - o.settle_fraction);
-    double earliest = 0;
+    double earliest = sup.busy > 0 ? sup.busy + gap : 0.0;
     for (int k = 0; k < N; ++k) {
       auto& st = steps[static_cast<std::size_t>(k)];
       const double latest_end = end - (N - 1 - k) * tau;  // room for the remaining steps
@@ -522,7 +621,13 @@ InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, 
         const auto us = static_cast<std::size_t>(s);
         Footprint target = C[us];
         bool planted = true;
-        if (sp.slides[us]) {
+        if (s == sup.swinging && boundary + i < sup.landing) {
+          // Finishing the walk's swing along its own trajectory.
+          const auto uw = static_cast<std::size_t>(boundary + i);
+          target =
+              footprints(frame_full_pose(walk.frames[uw]), kin.joints[uw], kin.ankle_world[uw])[us];
+          planted = false;
+        } else if (sp.slides[us]) {
           target = blend(C[us], F[us], h01(u));
         } else {
           for (const Step& st : steps) {

@@ -38,13 +38,15 @@ struct InfillOptions {
   double settle_fraction = 0.2;  ///< of the infill in the final stance (no step)
   double foot_clearance = 0.05;  ///< m, peak lift of a swinging ankle (less for short steps)
   double hand_delay = 0.4;       ///< fraction of the infill before the fingers start closing
-  double arm_lead = 0.7;  ///< fraction of the infill by which the arms have the grasp's pose
+  double arm_lead = 0.7;         ///< fraction of the infill by which the arms have the grasp's pose
   // Boundary choice.
   double max_turn = radians(90.0);  ///< rad, heading change and path direction off the walk
   double max_trim = 1.5;            ///< s, how far before the walk's end the boundary may lie
   double min_walk = 0.5;            ///< s, walk kept before the boundary, at least
   double plant_speed = 0.25;        ///< m/s, ankle speed below which a walk foot is planted
-  double plant_height = 0.03;       ///< m, ankle height above its lowest in the walk, at most
+  /// m, ankle height above its stance height in the walk (the median height of its frames
+  /// slower than plant_speed), at most
+  double plant_height = 0.03;
 };
 
 /// Throws ConfigError naming the first bad option.
@@ -56,6 +58,7 @@ struct WalkKinematics {
   std::vector<std::vector<Vec3d>> joints;         ///< [frame][joint], 55 joints
   std::vector<std::array<Mat3d, 2>> ankle_world;  ///< [frame][side] world rotation of the ankle
   std::vector<std::array<bool, 2>> planted;       ///< [frame][side], by plant_speed/height
+  std::array<double, 2> stance_height{};          ///< m, [side]: median ankle height of slow frames
 };
 WalkKinematics walk_kinematics(const body::BodyModel& model, const body::ShapedBody& shaped,
                                const Clip& walk, const InfillOptions& options = {});
@@ -71,20 +74,31 @@ struct BoundaryChoice {
 
 /// The latest walk frame f, at most max_trim before the end and with at least min_walk
 /// before it, at which both feet are planted and from which the pelvis moves forward to the
-/// grasp: the grasp pelvis lies ahead ((p_G - p_f) . d_f >= 0, d_f the heading at f), the
-/// path's direction and the heading change are within max_turn, and the root curve's progress
-/// along d_f is monotone for the duration infill_duration gives. latest >= 0: only frames
-/// f <= latest (to re-plan from an earlier frame).
+/// grasp. When no frame of that window has both feet planted (captured walks at 30 fps have
+/// a double support of a frame or two, with both feet rolling), single-support frames
+/// qualify instead: one foot planted and the other landing again within the walk (the infill
+/// then finishes that swing along the walk's own trajectory). The rules at f: the grasp pelvis lies
+/// ahead ((p_G - p_f) . d_f >= 0, d_f the heading at f), the path's direction and the heading
+/// change are within max_turn, and the root curve's progress along d_f is monotone for the duration
+/// infill_duration gives. latest >= 0: only frames f <= latest (to re-plan from an earlier frame).
 BoundaryChoice choose_boundary(const body::BodyModel& model, const body::ShapedBody& shaped,
                                const Clip& walk, const WalkKinematics& kin,
                                const body::FullPose& grasp, const InfillOptions& options = {},
                                int latest = -1);
 
-/// The latest double-support frame within max_trim of the walk's end (-1: none).
+/// The latest frame within max_trim of the walk's end that choose_boundary's support rule
+/// admits (double support, or single support with a landing when the window has no double
+/// support; -1: none).
 int last_double_support(const WalkKinematics& kin, double fps, const InfillOptions& options);
 
-/// Duration of an infill over a pelvis chord (m) with `steps` foot steps, in whole frames.
-double infill_duration(double distance, int steps, double fps, const InfillOptions& options);
+/// Walk frame after `frame` at which foot `side` (0 left, 1 right), not planted at `frame`,
+/// is planted again (-1: not within the walk).
+int landing_frame(const WalkKinematics& kin, int frame, int side);
+
+/// Duration of an infill over a pelvis chord (m) with `steps` foot steps after `busy` seconds
+/// of a swing being finished, in whole frames.
+double infill_duration(double distance, int steps, double fps, const InfillOptions& options,
+                       double busy = 0.0);
 
 /// The infill frames and what was planned.
 struct InfillPlan {

@@ -184,11 +184,88 @@ TEST(Infill, BoundaryRules) {
   EXPECT_NE(c.b.reason.find("turn"), std::string::npos) << c.b.reason;
 }
 
+TEST(Infill, SingleSupportBoundaryFinishesTheWalksSwing) {
+  // A walk without double support (captured walks at 30 fps have a frame or two, with both
+  // feet rolling): the procedural walk with the trailing foot of every double-support frame
+  // marked unplanted. The boundary is then a single-support frame with the planted foot at
+  // its stance height; the infill carries the swinging foot along the walk's own trajectory
+  // until it lands, then steps as usual, forward only, without a jump beyond the walk's own,
+  // and ends in the grasp.
+  const Clip w = walk();
+  WalkKinematics kin = walk_kinematics(model(), shaped(), w);
+  for (int f = 0; f < w.num_frames(); ++f) {
+    auto& p = kin.planted[static_cast<std::size_t>(f)];
+    if (!(p[0] && p[1])) continue;
+    const Vec2d d = forward_direction(w.frames[static_cast<std::size_t>(f)]);
+    const auto& J = kin.joints[static_cast<std::size_t>(f)];
+    const bool left_behind =
+        J[body::kLeftAnkle].head<2>().dot(d) <= J[body::kRightAnkle].head<2>().dot(d);
+    p[left_behind ? 0 : 1] = false;
+  }
+  EXPECT_EQ(last_double_support(kin, w.fps, InfillOptions{}) >= 0,
+            true);  // single support admitted
+  const Vec2d d = forward_direction(w.frames.back());
+  const Vec2d xy = kin.joints.back()[0].head<2>() + 0.7 * d;
+  const body::FullPose grasp = reach_pose(xy, std::atan2(d.y(), d.x()) + radians(20.0));
+  // The latest boundary, then one well before its swing's landing.
+  int max_swing_frames = 0;
+  for (int latest : {-1, w.num_frames() - 12, w.num_frames() - 20}) {
+    SCOPED_TRACE(testing::Message() << "latest " << latest);
+    const BoundaryChoice b = choose_boundary(model(), shaped(), w, kin, grasp, {}, latest);
+    ASSERT_GE(b.frame, 0) << b.reason;
+    const auto& pb = kin.planted[static_cast<std::size_t>(b.frame)];
+    ASSERT_NE(pb[0], pb[1]);
+    const int swinging = pb[0] ? 1 : 0;
+    const int landing = landing_frame(kin, b.frame, swinging);
+    ASSERT_GT(landing, b.frame);
+    const int planted_side = 1 - swinging;
+    EXPECT_LE(kin.joints[static_cast<std::size_t>(b.frame)]
+                        [planted_side == 0 ? body::kLeftAnkle : body::kRightAnkle]
+                            .z(),
+              kin.stance_height[static_cast<std::size_t>(planted_side)] + 0.01 + 1e-12);
+    const InfillPlan plan = infill(model(), shaped(), w, kin, b.frame, grasp);
+    ASSERT_TRUE(plan.feasible) << plan.reason;
+    const Sequence s = joined(kin, plan);
+    const int ja = swinging == 0 ? body::kLeftAnkle : body::kRightAnkle;
+    // The swing is the walk's until the landing, then the foot is planted there.
+    for (int f = b.frame + 1; f <= landing; ++f) {
+      EXPECT_LT(
+          (s.joints[static_cast<std::size_t>(f)][ja] - kin.joints[static_cast<std::size_t>(f)][ja])
+              .norm(),
+          1e-6)
+          << "frame " << f;
+      EXPECT_EQ(plan.planted[static_cast<std::size_t>(f - b.frame - 1)]
+                            [static_cast<std::size_t>(swinging)],
+                f == landing);
+    }
+    EXPECT_GE(plan.min_progress_rate, -1e-9);
+    EXPECT_LT(plan.max_ik_error, 1e-6);
+    double walk_jump = 0;
+    for (int f = 1; f + 1 <= b.frame; ++f)
+      walk_jump = std::max(walk_jump, velocity_jump(s, f, w.fps));
+    EXPECT_LE(velocity_jump(s, b.frame, w.fps), walk_jump);
+    EXPECT_EQ(plan.frames.back().transl, grasp.transl);
+    // The other foot steps only after the landing.
+    for (int f = b.frame + 1; f < landing; ++f)
+      EXPECT_TRUE(plan.planted[static_cast<std::size_t>(f - b.frame - 1)]
+                              [static_cast<std::size_t>(planted_side)])
+          << f;
+
+    max_swing_frames = std::max(max_swing_frames, landing - b.frame);
+  }
+  EXPECT_GE(max_swing_frames, 3);  // some boundary had a swing of several frames to finish
+}
+
 TEST(Infill, DurationGrowsWithDistance) {
   InfillOptions o;
   EXPECT_NEAR(infill_duration(0.0, 0, 30.0, o), o.min_duration, 0.5 / 30.0);
   EXPECT_NEAR(infill_duration(3.0, 0, 30.0, o), 3.0 / o.speed, 0.5 / 30.0);
   EXPECT_LT(infill_duration(1.0, 1, 30.0, o), infill_duration(2.0, 1, 30.0, o));
+  // A swing still to finish (busy seconds) comes before the steps.
+  const double busy = 0.4;
+  EXPECT_GE(infill_duration(0.0, 2, 30.0, o, busy) * (1.0 - o.settle_fraction),
+            busy + 2 * o.min_swing / o.swing_fraction - 0.5 / 30.0);
+  EXPECT_GE(infill_duration(0.0, 0, 30.0, o, 2.0) * (1.0 - o.settle_fraction), 2.0 - 0.5 / 30.0);
 }
 
 TEST(Infill, BadOptionsAreRefused) {
