@@ -56,7 +56,8 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
   // Objects already placed at each kept alignment (by its earlier slots).
   std::vector<std::vector<std::vector<int>>> used_objects(nrec);
   for (std::size_t ri = 0; ri < nrec; ++ri) used_objects[ri].resize(kept[ri].size());
-  const auto slots = static_cast<std::uint64_t>(std::max<std::int64_t>(1, opt.objects_per_approach));
+  const auto slots =
+      static_cast<std::uint64_t>(std::max<std::int64_t>(1, opt.objects_per_approach));
   for (std::uint64_t slot = 0; slot < slots && !target_reached(); ++slot) {
     for (std::size_t k = 0; k < most && !target_reached(); ++k) {
       for (std::size_t ri = 0; ri < nrec && !target_reached(); ++ri) {
@@ -72,9 +73,9 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
         ApproachRow row = approach_row(a, static_cast<std::int32_t>(rec));
         // A later slot adds a row only when another object fits (rows = placed + failed).
         AlignmentCounts later;
-        place_approach_object(ps, used.receptacles[ri], rec, k, a.end_pelvis.head<2>(),
-                              res.objects, popt, seed, scene_key, row,
-                              slot == 0 ? r.alignment : later, slot, placed);
+        place_approach_object(ps, used.receptacles[ri], rec, k, a.end_pelvis.head<2>(), res.objects,
+                              popt, seed, scene_key, row, slot == 0 ? r.alignment : later, slot,
+                              placed);
         if (slot > 0) {
           if (row.object < 0) continue;
           ++r.alignment.objects_placed;

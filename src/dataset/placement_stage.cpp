@@ -31,8 +31,9 @@ void place_approach_object(const object::PlacementScene& scene, const scene::Rec
                                     static_cast<int>(objects.size()), slot, exclude);
   for (std::size_t attempt = 0; attempt < order.size(); ++attempt) {
     const int oi = order[attempt];
-    Rng place = slot == 0 ? Rng({seed, scene_key, hash_string("place"), receptacle, k, attempt})
-                          : Rng({seed, scene_key, hash_string("place"), receptacle, k, attempt, slot});
+    Rng place = slot == 0
+                    ? Rng({seed, scene_key, hash_string("place"), receptacle, k, attempt})
+                    : Rng({seed, scene_key, hash_string("place"), receptacle, k, attempt, slot});
     const auto p = object::place_object(scene, rc, objects[static_cast<std::size_t>(oi)],
                                         end_pelvis, place, options);
     if (!p.placed) continue;

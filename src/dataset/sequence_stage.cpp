@@ -22,20 +22,19 @@
 // (the walk's limits) - the grasp frame (the last) first, then the others, which are also
 // checked against the object (deepest vertex <= max_object_depth); a failure re-plans from
 // the next earlier qualifying frame, at most max_repairs times per candidate (none when the
-// grasp frame itself fails: the next candidate is tried). The first infill that passes is used: forward_correction
-// 2 when it belongs to another candidate (which becomes the grasp), else 1 when its boundary
-// lies before the walk's last double-support frame (the walk was trimmed), else 0. When none
-// passes, the sample is dropped with the first candidate's last reason.
-// The motion: walk frames 0..b (segment 0), infill frames 1..m-1 (segment 1), then
-// max(1, round(grasp_hold fps)) frames of the grasp pose (segment 2). Every frame is posed
-// (LBS, the clip's betas); contact labels per frame (eval::frame_contacts; exact object
-// distances within the contact band); metrics (eval::motion_quality): floor penetration,
-// floating, skating and jumps over the infill window [b, end of infill + 1] (the boundary and
-// the grasp's first frame included), walk skating over [0, b]; the velocity jump at b and at
-// the grasp's first frame, and the walk's own largest jump over frames 1 .. b - 1. The filter
-// then checks, in order: floor_penetration, foot_floating, foot_skating, velocity_jump (the
-// largest jump above max_velocity_jump, or the jump at either end above the walk's own).
-// Kept samples store their frames and contacts.
+// grasp frame itself fails: the next candidate is tried). The first infill that passes is used:
+// forward_correction 2 when it belongs to another candidate (which becomes the grasp), else 1 when
+// its boundary lies before the walk's last double-support frame (the walk was trimmed), else 0.
+// When none passes, the sample is dropped with the first candidate's last reason. The motion: walk
+// frames 0..b (segment 0), infill frames 1..m-1 (segment 1), then max(1, round(grasp_hold fps))
+// frames of the grasp pose (segment 2). Every frame is posed (LBS, the clip's betas); contact
+// labels per frame (eval::frame_contacts; exact object distances within the contact band); metrics
+// (eval::motion_quality): floor penetration, floating, skating and jumps over the infill window [b,
+// end of infill + 1] (the boundary and the grasp's first frame included), walk skating over [0, b];
+// the velocity jump at b and at the grasp's first frame, and the walk's own largest jump over
+// frames 1 .. b - 1. The filter then checks, in order: floor_penetration, foot_floating,
+// foot_skating, velocity_jump (the largest jump above max_velocity_jump, or the jump at either end
+// above the walk's own). Kept samples store their frames and contacts.
 
 namespace mogras::dataset {
 
@@ -310,10 +309,10 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
   sr.infill_skating = infill_q.max_skating;
   sr.infill_mean_skating = infill_q.mean_skating;
   sr.boundary_velocity_jump = eval::velocity_jump(all.joints, b, walk.fps);
-  sr.walk_velocity_jump = b >= 2 ? eval::motion_quality(all.vertices, all.joints, res.groups, q, 0,
-                                                        b - 1)
-                                       .max_velocity_jump
-                                 : 0.0;
+  sr.walk_velocity_jump =
+      b >= 2 ? eval::motion_quality(all.vertices, all.joints, res.groups, q, 0, b - 1)
+                   .max_velocity_jump
+             : 0.0;
   sr.grasp_velocity_jump = eval::velocity_jump(all.joints, grasp_first, walk.fps);
   sr.max_velocity_jump =
       std::max({infill_q.max_velocity_jump, sr.boundary_velocity_jump, sr.grasp_velocity_jump});

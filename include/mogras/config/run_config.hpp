@@ -114,9 +114,9 @@ struct RunConfig {
   } objects;
 
   struct Placement {
-    double reach_radius = 0.8;    ///< m, from the end pelvis in the plane
-    double edge_margin = 0.01;    ///< m, footprint to the surface edge
-    std::int64_t attempts = 200;  ///< candidate points tried
+    double reach_radius = 0.8;              ///< m, from the end pelvis in the plane
+    double edge_margin = 0.01;              ///< m, footprint to the surface edge
+    std::int64_t attempts = 200;            ///< candidate points tried
     std::int64_t objects_per_approach = 3;  ///< distinct objects (and grasps) per alignment
   } placement;
 

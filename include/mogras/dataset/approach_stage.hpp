@@ -23,15 +23,15 @@ namespace mogras::dataset {
 /// The options of the approach chain: the run-level rules of the chain and the options of
 /// each stage in it, translated once from the configuration (dataset::approach_options).
 struct ApproachOptions {
-  std::uint64_t seed = 0;                 ///< run.seed: the root of every stream
-  std::int64_t max_receptacles = 0;       ///< receptacles used per scene (0 = all)
-  double max_receptacle_height = 1.5;     ///< m, receptacles above are not used
-  std::int64_t clips_per_receptacle = 12; ///< clips drawn per receptacle
-  std::int64_t max_per_receptacle = 0;    ///< approaches kept per receptacle (0 = no limit)
-  std::int64_t objects_per_approach = 3;  ///< distinct objects placed per kept alignment
-  bool grasp = true;                      ///< synthesise a grasp for each placed object
-  bool sequences = true;                  ///< build the sequence of each grasp
-  std::int64_t per_scene = 0;             ///< stop at this many kept sequences (0: no target)
+  std::uint64_t seed = 0;                  ///< run.seed: the root of every stream
+  std::int64_t max_receptacles = 0;        ///< receptacles used per scene (0 = all)
+  double max_receptacle_height = 1.5;      ///< m, receptacles above are not used
+  std::int64_t clips_per_receptacle = 12;  ///< clips drawn per receptacle
+  std::int64_t max_per_receptacle = 0;     ///< approaches kept per receptacle (0 = no limit)
+  std::int64_t objects_per_approach = 3;   ///< distinct objects placed per kept alignment
+  bool grasp = true;                       ///< synthesise a grasp for each placed object
+  bool sequences = true;                   ///< build the sequence of each grasp
+  std::int64_t per_scene = 0;              ///< stop at this many kept sequences (0: no target)
   motion::AlignmentOptions alignment;
   object::PlacementOptions placement;
   grasp::SynthesisOptions synthesis;

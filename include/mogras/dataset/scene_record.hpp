@@ -164,7 +164,7 @@ struct SequenceRow {
   std::int32_t floating_frames = 0;
   double walk_skating = 0, infill_skating = 0, infill_mean_skating = 0;  ///< m/s
   double boundary_velocity_jump = 0, grasp_velocity_jump = 0;            ///< m/s
-  double walk_velocity_jump = 0;  ///< m/s, the walk's own largest, frames 1 .. b - 1
+  double walk_velocity_jump = 0;                 ///< m/s, the walk's own largest, frames 1 .. b - 1
   double max_velocity_jump = 0;                  ///< m/s over the infill and both boundaries
   double max_acceleration_jump = 0;              ///< m/s^2 over the infill
   double ik_error = 0;                           ///< m, planted ankles
