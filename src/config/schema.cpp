@@ -367,6 +367,11 @@ std::vector<KeySpec> make_schema() {
                "s", {0.0, 30.0}),
       key_spec("sequences.max_travel", &C::sequences, &C::Sequences::max_travel,
                "Longest travel of one foot in one infill step.", "m", {0.1, 2.0}),
+      key_spec("sequences.max_swing_speed", &C::sequences, &C::Sequences::max_swing_speed,
+               "Peak horizontal ankle speed of an infill swing: longer steps swing longer, as "
+               "far as the forward-only root and sequences.max_duration allow (the procedural "
+               "walks peak at 4.4-5.2 m/s).",
+               "m/s", {0.5, 20.0}),
       key_spec("sequences.hand_delay", &C::sequences, &C::Sequences::hand_delay,
                "Fraction of the infill before the fingers start closing into the grasp.", "",
                {0.0, 0.95}),

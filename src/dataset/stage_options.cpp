@@ -202,6 +202,7 @@ SequenceOptions sequence_options(const config::RunConfig& cfg) {
   o.infill.max_trim = s.max_trim;
   o.infill.max_travel = s.max_travel;
   o.infill.hand_delay = s.hand_delay;
+  o.infill.max_swing_speed = s.max_swing_speed;
   o.infill.arm_lead = s.arm_lead;
   o.contacts.object_band = s.object_contact_band;
   o.contacts.floor_band = s.floor_contact_band;

@@ -32,9 +32,11 @@
 // along d_f is monotone: with T the infill duration, v_f.d_f >= 0 and T v_f.d_f <= 3 forward
 // (the monotonicity condition of a cubic Hermite segment with a zero end slope).
 //
-// Duration: T = max(min_duration, chord / speed, steps min_swing / (swing_fraction (1 -
-// settle_fraction))), rounded to whole frames (m = max(1, round(T fps)) frames, T = m / fps);
-// infill frame i = 1..m is at time t_i = i / fps, u = i / m.
+// Duration: T = max(min_duration, chord / speed, steps s / (swing_fraction (1 -
+// settle_fraction))), s = max(min_swing, 1.5 d / (0.7 max_swing_speed)) for the longest step
+// travel d (the swing's peak horizontal ankle speed at most max_swing_speed), rounded to whole
+// frames (m = max(1, round(T fps)) frames, T = m / fps); infill frame i = 1..m is at time t_i = i /
+// fps, u = i / m.
 //
 // Root: p(u) = h00(u) p_f + h10(u) T v_f + h01(u) p_G, per coordinate (h the cubic Hermite
 // basis); transl = p - J_pelvis (SMPL-X rotates the root about the rest pelvis).
@@ -192,6 +194,7 @@ std::vector<Mat3d> local_rotations(const body::FullPose& p) {
 struct StepPlan {
   std::vector<Step> steps;
   std::array<bool, 2> slides{};  ///< feet that do not step (target slides C -> F)
+  double swing = 0;              ///< s, the longest step's shortest swing (max_swing_speed)
 };
 
 StepPlan plan_steps(const std::array<Footprint, 2>& C, const std::array<Footprint, 2>& F,
@@ -231,6 +234,7 @@ StepPlan plan_steps(const std::array<Footprint, 2>& C, const std::array<Footprin
       st.to = i == ns ? F[us] : blend(C[us], F[us], num / den);
       const double travel = (st.to.ankle - st.from.ankle).head<2>().norm();
       st.clearance = std::min(o.foot_clearance, std::max(0.015, 0.4 * travel));
+      plan.swing = std::max(plan.swing, 1.5 * travel / (0.7 * o.max_swing_speed));
       at[us] = st.to;
       plan.steps.push_back(st);
     }
@@ -347,6 +351,7 @@ void validate(const InfillOptions& o) {
                 ">= min_duration");
   check.in_closed("max_travel", o.max_travel, 0.1, 2.0, "m");
   check.in_closed("min_swing", o.min_swing, 0.05, 2.0, "s");
+  check.in_closed("max_swing_speed", o.max_swing_speed, 0.5, 20.0, "m/s");
   check.in_closed("swing_fraction", o.swing_fraction, 0.2, 1.0);
   check.in_right_open("settle_fraction", o.settle_fraction, 0.0, 0.9);
   check.in_closed("foot_clearance", o.foot_clearance, 0.0, 0.3, "m");
@@ -415,13 +420,14 @@ WalkKinematics walk_kinematics(const body::BodyModel& model, const body::ShapedB
   return w;
 }
 
-double infill_duration(double distance, int steps, double fps, const InfillOptions& o,
-                       double busy) {
+double infill_duration(double distance, int steps, double fps, const InfillOptions& o, double busy,
+                       double swing) {
+  const double sw = swing > 0 ? std::max(swing, o.min_swing) : o.min_swing;
   double T = std::max(o.min_duration, distance / o.speed);
   if (steps > 0 && busy <= 0)
-    T = std::max(T, steps * o.min_swing / (o.swing_fraction * (1.0 - o.settle_fraction)));
+    T = std::max(T, steps * sw / (o.swing_fraction * (1.0 - o.settle_fraction)));
   else if (steps > 0)
-    T = std::max(T, (busy + steps * o.min_swing / o.swing_fraction) / (1.0 - o.settle_fraction));
+    T = std::max(T, (busy + steps * sw / o.swing_fraction) / (1.0 - o.settle_fraction));
   else if (busy > 0)
     T = std::max(T, busy / (1.0 - o.settle_fraction));
   const long m = std::max(1L, std::lround(T * fps));
@@ -540,7 +546,17 @@ InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, 
   const StepPlan sp = plan_steps(C, F, first, o);
   const int N = static_cast<int>(sp.steps.size());
   plan.distance = (pG - pf).head<2>().norm();
-  const double T = infill_duration(plan.distance, N, fps, o, sup.busy);
+  // The swing-speed cap lengthens the infill only as far as the forward-only root and
+  // max_duration allow (the boundary was chosen with the shorter duration).
+  const double T0 = infill_duration(plan.distance, N, fps, o, sup.busy);
+  double T = T0;
+  {
+    const double Ts = infill_duration(plan.distance, N, fps, o, sup.busy, sp.swing);
+    const double ahead = (pG - pf).head<2>().dot(df), vdf = vf.head<2>().dot(df);
+    const double cap = std::min(o.max_duration, vdf > 1e-9 ? 3.0 * ahead / vdf : INFINITY);
+    const double cap_frames = std::floor(cap * fps + 1e-9) / fps;
+    if (Ts > T0) T = std::max(T0, std::min(Ts, cap_frames));
+  }
   plan.duration = T;
   plan.steps = N;
   if (T > o.max_duration + 1e-9) {
@@ -554,6 +570,7 @@ InfillPlan infill(const body::BodyModel& model, const body::ShapedBody& shaped, 
   // swing has ended plus a double support, all swings within T (1 - settle_fraction)).
   const double tau = N > 0 ? (T * (1.0 - o.settle_fraction) - sup.busy) / N : 0.0;
   const double swing = o.swing_fraction * tau, gap = tau - swing;
+  if (N > 0 && swing > 0) plan.swing_speed = sp.swing * o.max_swing_speed / swing;
   {
     const Vec2d chord = (pG - pf).head<2>();
     const double D = chord.norm();

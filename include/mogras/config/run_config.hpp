@@ -147,6 +147,7 @@ struct RunConfig {
     double max_turn = radians(90.0);    ///< rad
     double max_trim = 1.5;              ///< s
     double max_travel = 0.8;            ///< m per step
+    double max_swing_speed = 4.0;       ///< m/s, peak ankle speed of an infill swing
     double hand_delay = 0.4;            ///< fraction of the infill
     double arm_lead = 0.7;              ///< fraction of the infill
     double object_contact_band = 0.02;  ///< m

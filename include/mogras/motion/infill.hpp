@@ -29,11 +29,14 @@
 namespace mogras::motion {
 
 struct InfillOptions {
-  double speed = 0.6;            ///< m/s, mean pelvis speed: duration >= path length / speed
-  double min_duration = 0.8;     ///< s
-  double max_duration = 5.0;     ///< s; a longer infill is refused (InfillPlan::feasible)
-  double max_travel = 0.8;       ///< m, longest travel of one foot in one step
-  double min_swing = 0.25;       ///< s, shortest swing of a foot
+  double speed = 0.6;         ///< m/s, mean pelvis speed: duration >= path length / speed
+  double min_duration = 0.8;  ///< s
+  double max_duration = 5.0;  ///< s; a longer infill is refused (InfillPlan::feasible)
+  double max_travel = 0.8;    ///< m, longest travel of one foot in one step
+  double min_swing = 0.25;    ///< s, shortest swing of a foot
+  /// m/s, peak horizontal ankle speed of a swing, at most: a step of travel d swings at least
+  /// 1.5 d / (0.7 max_swing_speed) (the smoothstep's peak over the travelling 70 %)
+  double max_swing_speed = 4.0;
   double swing_fraction = 0.8;   ///< of a step's slot a foot swings (the rest is double support)
   double settle_fraction = 0.2;  ///< of the infill in the final stance (no step)
   double foot_clearance = 0.05;  ///< m, peak lift of a swinging ankle (less for short steps)
@@ -95,10 +98,11 @@ int last_double_support(const WalkKinematics& kin, double fps, const InfillOptio
 /// is planted again (-1: not within the walk).
 int landing_frame(const WalkKinematics& kin, int frame, int side);
 
-/// Duration of an infill over a pelvis chord (m) with `steps` foot steps after `busy` seconds
-/// of a swing being finished, in whole frames.
+/// Duration of an infill over a pelvis chord (m) with `steps` foot steps of at least `swing`
+/// seconds each (<= 0: min_swing) after `busy` seconds of a swing being finished, in whole
+/// frames.
 double infill_duration(double distance, int steps, double fps, const InfillOptions& options,
-                       double busy = 0.0);
+                       double busy = 0.0, double swing = 0.0);
 
 /// The infill frames and what was planned.
 struct InfillPlan {
@@ -112,6 +116,9 @@ struct InfillPlan {
   std::vector<std::array<bool, 2>> planted;  ///< [infill frame][side]
   double max_ik_error = 0;                   ///< m, largest ankle miss of a planted foot
   double min_progress_rate = 0;              ///< m/s, least pelvis speed along the boundary heading
+  /// m/s, planned peak horizontal ankle speed of the swings (1.5 d / (0.7 swing) for the longest
+  /// step; above max_swing_speed only where the forward-only root or max_duration cap the time)
+  double swing_speed = 0;
 };
 
 /// The infill from walk frame `boundary` to `grasp` (55 rotations) at the walk's fps.

@@ -153,6 +153,16 @@ TEST(Infill, EndsInTheGraspMovingForwardWithoutJumps) {
                                           .norm() *
                                       fps);
       EXPECT_LT(arrive, 1.0);  // the stated bound of the grasp-side velocity jump
+      // Swinging ankles no faster than max_swing_speed (a few percent for the frame sampling
+      // of the smoothstep's peak).
+      double peak = 0;
+      for (std::size_t f = static_cast<std::size_t>(c.plan.boundary) + 1; f < s.joints.size(); ++f)
+        for (int ja : {body::kLeftAnkle, body::kRightAnkle})
+          peak = std::max(peak, (s.joints[f][ja] - s.joints[f - 1][ja]).head<2>().norm() * fps);
+      EXPECT_LE(peak, c.plan.swing_speed * 1.02);
+      if (ahead.x() >= 0.6) {  // room to slow the swings down (T is rounded to whole frames)
+        EXPECT_LE(c.plan.swing_speed, InfillOptions{}.max_swing_speed * 1.03);  // whole frames
+      }
       // No ankle below its rest height by more than a millimetre.
       const double rest_ankle =
           shaped().joints[body::kLeftAnkle].y() - shaped().vertices.col(1).minCoeff();
