@@ -278,6 +278,12 @@ std::vector<KeySpec> make_schema() {
                "Meshes larger than objects.max_size: `reject` (an error naming the file and the "
                "size) or `rescale` (uniformly scaled down to max_size).",
                "", {}, {"reject", "rescale"}),
+      key_spec("objects.up_axis", &C::objects, &C::Objects::up_axis,
+               "The mesh axis that points up at rest, for every file in objects.files: `auto` "
+               "detects it (the most stable of the six axis-aligned rests; a warning names the "
+               "file when it is not +z), or one of +z, -z, +y, -y, +x, -x (z, y, x: the + axes). "
+               "The Stanford bunny is +y, YCB meshes are +z.",
+               "", {}, {"auto", "+z", "-z", "+y", "-y", "+x", "-x", "z", "y", "x"}),
       key_spec("objects.sdf_voxel_size", &C::objects, &C::Objects::sdf_voxel_size,
                "Resolution of each object's signed distance grid.", "m", {0.0005, 0.02}),
       // [placement]

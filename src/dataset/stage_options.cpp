@@ -125,6 +125,7 @@ object::LibraryOptions object_library_options(const config::RunConfig& cfg) {
   o.size_policy =
       b.oversize == "rescale" ? object::SizePolicy::rescale : object::SizePolicy::reject;
   o.object.sdf_voxel_size = b.sdf_voxel_size;
+  o.up_axis = b.up_axis;
   return o;
 }
 

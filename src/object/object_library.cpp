@@ -25,13 +25,19 @@
 //
 // Rules (load_object):
 // 1. The mesh is read in its own units times `unit_scale` (1: metres expected).
-// 2. Rest orientation: `up_axis` ("+z" default, or "-z", "+y", "-y", "+x", "-x") names the
-//    mesh axis that becomes +Z (a proper rotation; "+y" maps the mesh's +Y to +Z and its +Z to
-//    -Y). With `stable_rest`, the mesh then rests instead on the face of its convex hull on
-//    which it is most stable: the hull plane whose support polygon (the hull vertices within
-//    0.5 mm of the plane, their 2-D convex hull) contains the projection of the centre of mass
-//    (uniform density; the bounds centre for meshes that are not watertight) farthest from
-//    its edges; ties go to the plane closest to the up_axis orientation.
+// 2. Rest orientation: `up_axis` ("+z", "-z", "+y", "-y", "+x", "-x"; "z", "y", "x" for the +
+//    axes) names the mesh axis that becomes +Z (a proper rotation; "+y" maps the mesh's +Y to
+//    +Z and its +Z to -Y). "auto" (the default) detects it (detect_up_axis): for each of the six
+//    axis-aligned rests, the support polygon is the 2-D convex hull of the mesh's convex-hull
+//    vertices within max(0.5 mm, 2 % of the height) of the bottom, and its margin the signed
+//    distance of the projected centre of mass to the polygon's nearest edge (positive inside);
+//    the axis with the largest margin wins, but +z is kept unless another beats it by 25 % and
+//    1 mm (meshes are usually Z-up; a cube stays as it is), and a detected axis other than +z
+//    is logged as a warning naming the file. With `stable_rest`, the mesh then rests instead on the
+//    face of its convex hull on which it is most stable: the hull plane whose support polygon (the
+//    hull vertices within 0.5 mm of the plane, their 2-D convex hull) contains the projection of
+//    the centre of mass (uniform density; the bounds centre for meshes that are not watertight)
+//    farthest from its edges; ties go to the plane closest to the up_axis orientation.
 // 3. Size: `size_measure` of the oriented mesh (the bounding-box diagonal or its largest
 //    extent). Above `max_size`: policy reject -> InputError naming the file, the size and the
 //    limit, with a unit guess when size / 100 or size / 1000 fits (the mesh is likely in
@@ -83,7 +89,66 @@ std::string fmt(double v) {
 
 }  // namespace
 
-Mat3d up_axis_rotation(const std::string& up) {
+namespace {
+std::string canonical_up(const std::string& up) {
+  if (up == "z" || up == "y" || up == "x") return "+" + up;
+  return up;
+}
+}  // namespace
+
+std::string detect_up_axis(const geometry::TriMesh& mesh, std::array<double, 6>* margins) {
+  MOGRAS_CHECK(mesh.vertices.size() >= 4, "detect_up_axis needs at least 4 vertices");
+  std::vector<Kernel::Point_3> pts;
+  pts.reserve(mesh.vertices.size());
+  for (const auto& v : mesh.vertices) pts.emplace_back(v.x(), v.y(), v.z());
+  HullMesh hull;
+  CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
+  std::vector<Vec3d> hv;
+  for (const auto v : hull.vertices()) {
+    const auto& p = hull.point(v);
+    hv.emplace_back(p.x(), p.y(), p.z());
+  }
+  const Vec3d com = centre_of_mass(mesh);
+  static const char* kAxes[6] = {"+z", "+y", "-z", "-y", "+x", "-x"};
+  std::array<double, 6> m{};
+  for (int k = 0; k < 6; ++k) {
+    const Mat3d R = up_axis_rotation(kAxes[k]);
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto& p : hv) {
+      const double z = (R * p).z();
+      lo = std::min(lo, z);
+      hi = std::max(hi, z);
+    }
+    const double tol = std::max(5e-4, 0.02 * (hi - lo));
+    std::vector<Vec2> sp;
+    for (const auto& p : hv) {
+      const Vec3d q = R * p;
+      if (q.z() <= lo + tol) sp.emplace_back(q.x(), q.y());
+    }
+    const auto poly = hull2d(sp);
+    double s = -INFINITY;
+    if (poly.size() >= 3) {
+      const Vec3d c3 = R * com;
+      const Vec2 c(c3.x(), c3.y());
+      s = INFINITY;
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Vec2 e = poly[(i + 1) % poly.size()] - poly[i];
+        s = std::min(s, cross2(e, c - poly[i]) / e.norm());
+      }
+    }
+    m[static_cast<std::size_t>(k)] = s;
+  }
+  if (margins) *margins = m;
+  int best = 0;
+  for (int k = 1; k < 6; ++k)
+    if (m[static_cast<std::size_t>(k)] > m[static_cast<std::size_t>(best)]) best = k;
+  const double mz = m[0];
+  if (best != 0 && !(m[static_cast<std::size_t>(best)] > 1.25 * std::max(mz, 0.0) + 1e-3)) best = 0;
+  return kAxes[best];
+}
+
+Mat3d up_axis_rotation(const std::string& up_in) {
+  const std::string up = canonical_up(up_in);
   const double c = kPi / 2;
   if (up == "+z") return Mat3d::Identity();
   if (up == "-z") return Eigen::AngleAxisd(kPi, Vec3d::UnitX()).toRotationMatrix();
@@ -158,9 +223,10 @@ void validate(const LibraryOptions& o) {
   check.require(o.min_size < o.max_size, "max_size", o.max_size,
                 "> min_size = " + fmt(o.min_size) + " m");
   check.positive("unit_scale", o.unit_scale);
-  check.require(o.up_axis == "+z" || o.up_axis == "-z" || o.up_axis == "+y" || o.up_axis == "-y" ||
-                    o.up_axis == "+x" || o.up_axis == "-x",
-                "up_axis", o.up_axis, "one of +z, -z, +y, -y, +x, -x");
+  const std::string up = canonical_up(o.up_axis);
+  check.require(up == "auto" || up == "+z" || up == "-z" || up == "+y" || up == "-y" ||
+                    up == "+x" || up == "-x",
+                "up_axis", o.up_axis, "one of auto, +z, -z, +y, -y, +x, -x (z, y, x)");
   validate(o.object);
 }
 
@@ -169,7 +235,21 @@ Object load_object(const std::filesystem::path& path, const LibraryOptions& opt)
   geometry::TriMesh mesh = io::read_mesh(path);
   if (mesh.faces.empty()) throw InputError(path.string(), "faces", "an object mesh needs faces");
   const std::string file = path.string();
-  Mat3d R = opt.unit_scale * up_axis_rotation(opt.up_axis);
+  std::string up = opt.up_axis;
+  if (up == "auto") {
+    std::array<double, 6> margins{};
+    up = detect_up_axis(mesh, &margins);
+    if (up != "+z") {
+      const std::array<std::string, 6> axes{"+z", "+y", "-z", "-y", "+x", "-x"};
+      const auto k =
+          static_cast<std::size_t>(std::find(axes.begin(), axes.end(), up) - axes.begin());
+      log::warn("object ", file, ": up axis detected as ", up,
+                " (its rest is the most stable of the six axis-aligned ones: the centre of mass ",
+                fmt(1000 * margins[k]), " mm inside the support, against ", fmt(1000 * margins[0]),
+                " mm for +z); set objects.up_axis to override");
+    }
+  }
+  Mat3d R = opt.unit_scale * up_axis_rotation(up);
   if (opt.stable_rest) {
     geometry::TriMesh tmp = mesh;
     for (auto& v : tmp.vertices) v = (R * v.cast<double>()).cast<float>();

@@ -110,6 +110,7 @@ struct RunConfig {
     std::vector<std::string> files;              ///< PLY / OBJ meshes in metres
     double max_size = 0.3;                       ///< m, bounding-box diagonal
     std::string oversize = "reject";             ///< "reject" or "rescale"
+    std::string up_axis = "auto";                ///< mesh axis up at rest, or "auto"
     double sdf_voxel_size = 0.002;               ///< m
   } objects;
 

@@ -117,6 +117,54 @@ TEST(ObjectLibrary, UpAxisRotations) {
   EXPECT_THROW(up_axis_rotation("up"), ConfigError);
 }
 
+TEST(ObjectLibrary, UpAxisDetectedFromTheMostStableAxisAlignedRest) {
+  // The real files: the Stanford bunny is Y-up, the YCB mustard bottle Z-up.
+  MOGRAS_REQUIRE_REAL_FILE(bunny, "objects/bunny_binary.ply");
+  MOGRAS_REQUIRE_REAL_FILE(ascii, "objects/bunny_ascii.ply");
+  MOGRAS_REQUIRE_REAL_FILE(mustard, "objects/ycb_mustard_bottle.obj");
+  std::array<double, 6> margins{};
+  EXPECT_EQ(detect_up_axis(io::read_mesh(bunny), &margins), "+y");
+  EXPECT_GT(margins[1], 0.01);  // its base holds the centre of mass a centimetre inside
+  EXPECT_EQ(detect_up_axis(io::read_mesh(ascii)), "+y");
+  const geometry::TriMesh bottle = io::read_mesh(mustard);
+  EXPECT_EQ(detect_up_axis(bottle), "+z");
+  // The bottle turned so that its up is -X (then +Y): detected as such.
+  for (const char* up : {"-x", "+y"}) {
+    geometry::TriMesh turned = bottle;
+    const Mat3d R = up_axis_rotation(up).transpose();  // takes +Z to `up`
+    for (auto& v : turned.vertices) v = (R * v.cast<double>()).cast<float>();
+    EXPECT_EQ(detect_up_axis(turned), up);
+  }
+  // Loaded with "auto": upright, as with the explicit axis.
+  LibraryOptions opt;
+  opt.object.sdf_voxel_size = 0.005;
+  const Object a = load_object(bunny, opt);
+  opt.up_axis = "y";  // the short form of +y
+  const Object b = load_object(bunny, opt);
+  EXPECT_NEAR((a.bounds.size() - b.bounds.size()).norm(), 0, 1e-9);
+  EXPECT_NEAR(a.bounds.size().z(), 0.154, 0.002);
+  // A cube stays as it is; a 10 x 2 x 5 cm box rests on its 10 x 5 face.
+  const auto box = [](const Vec3d& hi) {
+    geometry::TriMesh m;
+    for (int c = 0; c < 8; ++c)
+      m.vertices.push_back(
+          Vec3d(c & 1 ? hi.x() : 0.0, c & 2 ? hi.y() : 0.0, c & 4 ? hi.z() : 0.0).cast<float>());
+    const std::array<std::array<std::uint32_t, 4>, 6> quads = {
+        {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}}};
+    for (const auto& f : quads) {
+      m.faces.push_back({f[0], f[1], f[2]});
+      m.faces.push_back({f[0], f[2], f[3]});
+    }
+    return m;
+  };
+  EXPECT_EQ(detect_up_axis(box(Vec3d(0.05, 0.05, 0.05))), "+z");
+  EXPECT_EQ(detect_up_axis(box(Vec3d(0.1, 0.02, 0.05)), &margins), "+y");
+  EXPECT_NEAR(margins[0], 0.01, 1e-9);   // on the 10 x 2 face: 1 cm
+  EXPECT_NEAR(margins[1], 0.025, 1e-9);  // on the 10 x 5 face: 2.5 cm
+  opt.up_axis = "sideways";
+  EXPECT_THROW(validate(opt), ConfigError);
+}
+
 TEST(ObjectLibrary, StableRestOnTheLargestFaceOfABox) {
   // 10 x 2 x 5 cm box standing on its 10 x 2 face: the most stable rest is the 10 x 5 face.
   geometry::TriMesh m;
