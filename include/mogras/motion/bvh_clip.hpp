@@ -1,6 +1,7 @@
 #pragma once
 // A BVH file as a walking clip: parsed by io::read_bvh, mapped onto the SMPL-X body joints by a
-// joint-name preset (cmu, static_root, smplx, auto) and options.joint_map, converted to a Z-up
+// joint-name preset (cmu, mixamo, humanik, upperleg, smplx; "auto" picks the best) or, when no
+// preset maps the legs, by the skeleton's topology, and options.joint_map, converted to a Z-up
 // world in metres (up axis and unit detected from the rest pose when not given), and
 // retargeted onto the body model frame by frame (motion/retarget.hpp), then resampled to
 // target_fps. Any skeleton, units and channel layout.
@@ -18,7 +19,10 @@
 namespace mogras::motion {
 
 struct BvhClipOptions {
-  /// Joint-name map preset: "cmu", "static_root", "smplx" or "auto" (docs/motion-bvh.md).
+  /// Joint map: a name preset "cmu", "mixamo" (alias "static_root"), "humanik", "upperleg",
+  /// "smplx"; "topology" (from the rest pose); or "auto": the name preset mapping the most
+  /// joints, the topology map when none maps the pelvis, hips, knees and ankles
+  /// (docs/motion-bvh.md).
   std::string preset = "auto";
   /// BVH joint name -> SMPL-X joint name; entries override the preset's. The value "" or
   /// "none" unmaps the BVH joint.
@@ -50,7 +54,10 @@ struct RetargetReport {
   int frames = 0;                    ///< source frames fitted
   bool dropped_first_frame = false;  ///< a leading reference pose was dropped
   int mapped_joints = 0;             ///< model joints with a BVH target (pelvis included)
-  std::string preset;                ///< used ("cmu", ...)
+  std::string preset;                ///< used ("cmu", ..., "topology")
+  /// One line: which map was used and why ("joint map: preset cmu (auto; ...), 19 joints
+  /// mapped"); logged as info, or as a warning (in `warnings`) for the topology map.
+  std::string map_choice;
   std::vector<std::pair<std::string, std::string>> joint_map;  ///< BVH -> SMPL-X, used
   double unit_scale = 0.0;                                     ///< used, m per BVH unit
   char up_axis = 'y';                                          ///< used
@@ -67,6 +74,14 @@ struct RetargetReport {
   std::vector<std::array<bool, 2>> planted;        ///< per source frame, [side]
   std::vector<std::string> warnings;
 };
+
+/// Phase 1 alone: the joint map bvh_to_clip would use (same errors, no fit).
+struct BvhJointMap {
+  std::string preset;                                          ///< as RetargetReport::preset
+  std::string map_choice;                                      ///< as RetargetReport::map_choice
+  std::vector<std::pair<std::string, std::string>> joint_map;  ///< BVH -> SMPL-X
+};
+BvhJointMap map_bvh_joints(const io::Bvh& bvh, const BvhClipOptions& options = {});
 
 /// Throws mogras::InputError naming the file and the place for a malformed BVH, and
 /// mogras::ConfigError for a bad option (unknown preset, map naming unknown joints).

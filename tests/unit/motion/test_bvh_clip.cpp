@@ -4,8 +4,11 @@
 // floor; bad options and skeletons give clear errors.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <sstream>
 
 #include "expect_error.hpp"
@@ -237,6 +240,9 @@ void check_cmu_detection(const std::filesystem::path& path) {
             << " m, body scale " << r.body_scale << ", floor shift " << r.floor_shift
             << " m, planted frames " << r.planted_frames << "/" << r.frames << "\n";
   EXPECT_EQ(r.preset, "cmu");
+  std::cout << r.map_choice << "\n";
+  EXPECT_EQ(r.map_choice.rfind("joint map: preset cmu (auto; ", 0), 0u) << r.map_choice;
+  for (const auto& w : r.warnings) EXPECT_EQ(w.find("joint map"), std::string::npos) << w;
   EXPECT_EQ(r.up_axis, 'y');
   EXPECT_NEAR(r.unit_scale, 0.0254 / 0.45, 1e-12);
   EXPECT_GT(r.stature_estimate, 1.4);
@@ -322,7 +328,8 @@ void check_static_root_skeleton_with_namespaced_names(const std::filesystem::pat
   ASSERT_EQ(bvh.joints.size(), 32u);
   RetargetReport r;
   const Clip clip = bvh_to_clip(bvh, fixture().model, fixture().groups, {}, &r);
-  EXPECT_EQ(r.preset, "static_root");
+  // The CMU names under a static root and a namespace: still the cmu preset.
+  EXPECT_EQ(r.preset, "cmu");
   ASSERT_FALSE(r.joint_map.empty());
   EXPECT_EQ(r.joint_map[0], std::make_pair(std::string("mocap:Hips"), std::string("pelvis")));
   EXPECT_NEAR(r.unit_scale, 0.0254 / 0.45, 1e-12);
@@ -405,8 +412,8 @@ TEST(BvhClip, BadOptionsAndSkeletons) {
     }
   };
   BvhClipOptions o;
-  o.preset = "mixamo";
-  expect_config(o, "\"mixamo\"");
+  o.preset = "motionbuilder";
+  expect_config(o, "\"motionbuilder\"");
   o = {};
   o.joint_map = {{"Tail", "pelvis"}};
   expect_config(o, "'Tail' is not a joint of");
@@ -425,19 +432,406 @@ TEST(BvhClip, BadOptionsAndSkeletons) {
   o.joint_map = {{"LeftLeg", "none"}};
   mogras::test::expect_input_error([&] { run(o); },
                                    {path.string(), "HIERARCHY", "'left_knee'", "joint_map"});
-  // Unrecognisable names.
-  std::string t = replace_all(read_text(path), "Hips", "Root");
-  const io::Bvh renamed = io::parse_bvh(t, "renamed.bvh");
-  try {
-    bvh_to_clip(renamed, fx.model, fx.groups, {});
-    ADD_FAILURE() << "no ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("renamed.bvh"), std::string::npos) << e.what();
-  }
+  // Unrecognisable names that are no humanoid either: NameKeysAndPresetsWithoutFitting.
   // Parse errors come through with the file name.
   const auto dir = mogras::test::scratch_dir();
   { std::ofstream(dir / "bad.bvh") << replace_all(read_text(path), "Frames: 278", "Frames: 3"); }
   mogras::test::expect_input_error(
       [&] { load_bvh_clip((dir / "bad.bvh").string(), fx.model, fx.groups); },
       {"bad.bvh", "Frames count mismatch"});
+}
+
+// ---- Joint maps for other skeletons: name conventions and the topology map ----
+
+namespace {
+
+// A humanoid in centimetres, Y up, facing +Z, T-pose (left at +X), pelvis 95 cm above the
+// soles; every joint has a role, and a convention names the roles. Roles: "root" (a static
+// root above the hips, when named), "hips", "spine0".."spine3" (those named), "neck0",
+// "neck1", "head", and per side (prefix l/r) "collar", "shoulder", "elbow", "wrist", "hip",
+// "knee", "ankle", "toe".
+using Names = std::map<std::string, std::string>;
+
+struct SkeletonJoint {
+  std::string role, name;
+  int parent = -1;
+  Vec3d offset = Vec3d::Zero();
+  Vec3d end = Vec3d::Zero();  // End Site offset (leaves only)
+};
+
+std::vector<SkeletonJoint> humanoid(const Names& names) {
+  std::vector<SkeletonJoint> js;
+  auto add = [&](const std::string& role, int parent, Vec3d offset, Vec3d end = Vec3d::Zero()) {
+    if (!names.count(role)) return parent;  // absent role: children attach to the parent
+    js.push_back({role, names.at(role), parent, offset, end});
+    return static_cast<int>(js.size()) - 1;
+  };
+  const int root = add("root", -1, Vec3d::Zero());
+  const int hips = add("hips", root, Vec3d(0, 95, 0));
+  int top = hips;
+  for (int k = 0; k < 4; ++k)
+    top = add("spine" + std::to_string(k), top, Vec3d(0, k == 0 ? 10 : 12, 0));
+  for (const char* s : {"l", "r"}) {
+    const double x = *s == 'l' ? 1 : -1;
+    int j = add(std::string(s) + "collar", top, Vec3d(4 * x, 10, 0));
+    j = add(std::string(s) + "shoulder", j, Vec3d(13 * x, 0, 0));
+    j = add(std::string(s) + "elbow", j, Vec3d(27 * x, 0, 0));
+    add(std::string(s) + "wrist", j, Vec3d(25 * x, 0, 0), Vec3d(18 * x, 0, 0));
+  }
+  int n = add("neck0", top, Vec3d(0, 14, 0));
+  n = add("neck1", n, Vec3d(0, 5, 0));
+  add("head", n, Vec3d(0, 8, 0), Vec3d(0, 18, 0));
+  for (const char* s : {"l", "r"}) {
+    const double x = *s == 'l' ? 1 : -1;
+    int j = add(std::string(s) + "hip", hips, Vec3d(9 * x, -5, 0));
+    j = add(std::string(s) + "knee", j, Vec3d(0, -42, 0));
+    j = add(std::string(s) + "ankle", j, Vec3d(0, -40, 0));
+    add(std::string(s) + "toe", j, Vec3d(0, -8, 13), Vec3d(0, 0, 5));
+  }
+  return js;
+}
+
+// BVH text of the skeleton: the hips walk forward 1.5 cm a frame while the left knee bends
+// from 0 to 60 degrees (the right leg stays straight). `turn` faces the skeleton -Z instead
+// (rest offsets and rotations turned 180 degrees about Y; left at -X).
+std::string humanoid_bvh(const std::vector<SkeletonJoint>& js, int frames, bool turn = false) {
+  const double t = turn ? -1 : 1;
+  auto vec = [&](const Vec3d& v) {
+    std::ostringstream os;
+    os << t * v.x() << " " << v.y() << " " << t * v.z();
+    return os.str();
+  };
+  std::ostringstream os;
+  os << "HIERARCHY\n";
+  std::vector<int> order;  // depth-first, as the channels are written
+  std::function<void(int, int)> write = [&](int j, int depth) {
+    const auto& J = js[static_cast<std::size_t>(j)];
+    const std::string ind(static_cast<std::size_t>(depth), '\t');
+    os << ind << (J.parent < 0 ? "ROOT " : "JOINT ") << J.name << "\n" << ind << "{\n";
+    os << ind << "\tOFFSET " << vec(J.offset) << "\n";
+    if (J.role == "root" || J.role == "hips")
+      os << ind << "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
+    else
+      os << ind << "\tCHANNELS 3 Zrotation Xrotation Yrotation\n";
+    order.push_back(j);
+    bool leaf = true;
+    for (std::size_t k = 0; k < js.size(); ++k)
+      if (js[k].parent == j) {
+        leaf = false;
+        write(static_cast<int>(k), depth + 1);
+      }
+    if (leaf)
+      os << ind << "\tEnd Site\n"
+         << ind << "\t{\n"
+         << ind << "\t\tOFFSET " << vec(J.end) << "\n"
+         << ind << "\t}\n";
+    os << ind << "}\n";
+  };
+  write(0, 0);
+  os << "MOTION\nFrames: " << frames << "\nFrame Time: 0.0333333\n";
+  for (int f = 0; f < frames; ++f) {
+    const double bend = 60.0 * f / (frames - 1);
+    for (int j : order) {
+      const auto& J = js[static_cast<std::size_t>(j)];
+      if (J.role == "hips")
+        os << "0 0 " << t * 1.5 * f << " 0 0 0 ";
+      else if (J.role == "root")
+        os << "0 0 0 0 0 0 ";
+      else if (J.role == "lknee")
+        os << "0 " << t * bend << " 0 ";  // +X: the shin swings back (-X when facing -Z)
+      else
+        os << "0 0 0 ";
+    }
+    os << "\n";
+  }
+  return os.str();
+}
+
+// role -> name for the sided roles of a convention, e.g. {"hip", "UpLeg"} -> lhip = LeftUpLeg.
+Names sided(const std::string& prefix, const std::map<std::string, std::string>& roles,
+            const std::string& left, const std::string& right, bool suffix) {
+  Names n;
+  for (const auto& [role, base] : roles) {
+    n["l" + role] = prefix + (suffix ? base + left : left + base);
+    n["r" + role] = prefix + (suffix ? base + right : right + base);
+  }
+  return n;
+}
+
+Names mixamo_names(const std::string& prefix) {
+  Names n = sided(prefix,
+                  {{"collar", "Shoulder"},
+                   {"shoulder", "Arm"},
+                   {"elbow", "ForeArm"},
+                   {"wrist", "Hand"},
+                   {"hip", "UpLeg"},
+                   {"knee", "Leg"},
+                   {"ankle", "Foot"},
+                   {"toe", "ToeBase"}},
+                  "Left", "Right", false);
+  for (const auto& [r, b] : Names{{"hips", "Hips"},
+                                  {"spine0", "Spine"},
+                                  {"spine1", "Spine1"},
+                                  {"spine2", "Spine2"},
+                                  {"neck0", "Neck"},
+                                  {"head", "Head"}})
+    n[r] = prefix + b;
+  return n;
+}
+
+Names humanik_names() {
+  Names n = mixamo_names("");
+  n["spine3"] = "Spine3";
+  n["neck1"] = "Neck1";
+  return n;
+}
+
+Names upperleg_names() {
+  Names n = sided("",
+                  {{"collar", "Shoulder"},
+                   {"shoulder", "UpperArm"},
+                   {"elbow", "LowerArm"},
+                   {"wrist", "Hand"},
+                   {"hip", "UpperLeg"},
+                   {"knee", "LowerLeg"},
+                   {"ankle", "Foot"},
+                   {"toe", "Toes"}},
+                  "_L", "_R", true);
+  for (const auto& [r, b] : Names{{"root", "joint_Root"},
+                                  {"hips", "Hips"},
+                                  {"spine0", "Spine"},
+                                  {"spine1", "Chest"},
+                                  {"neck0", "Neck"},
+                                  {"head", "Head"}})
+    n[r] = b;
+  return n;
+}
+
+// Names that say nothing: "n<k>" in role order.
+Names opaque_names() {
+  Names n;
+  int k = 0;
+  for (const char* r :
+       {"hips",   "spine0", "spine1",  "spine2",    "neck0",  "head",   "lcollar", "lshoulder",
+        "lelbow", "lwrist", "rcollar", "rshoulder", "relbow", "rwrist", "lhip",    "lknee",
+        "lankle", "ltoe",   "rhip",    "rknee",     "rankle", "rtoe"}) {
+    std::string name = "n";
+    name += std::to_string(k++);
+    n[r] = name;
+  }
+  return n;
+}
+
+// The SMPL-X joint each role stands for (spine roles depend on the convention: `spine`).
+std::map<std::string, std::string> expected_map(const Names& names, const Names& spine) {
+  const Names role_joint = {{"hips", "pelvis"},          {"head", "head"},
+                            {"lcollar", "left_collar"},  {"lshoulder", "left_shoulder"},
+                            {"lelbow", "left_elbow"},    {"lwrist", "left_wrist"},
+                            {"lhip", "left_hip"},        {"lknee", "left_knee"},
+                            {"lankle", "left_ankle"},    {"ltoe", "left_foot"},
+                            {"rcollar", "right_collar"}, {"rshoulder", "right_shoulder"},
+                            {"relbow", "right_elbow"},   {"rwrist", "right_wrist"},
+                            {"rhip", "right_hip"},       {"rknee", "right_knee"},
+                            {"rankle", "right_ankle"},   {"rtoe", "right_foot"}};
+  std::map<std::string, std::string> m;  // BVH name -> SMPL-X
+  for (const auto& [role, joint] : role_joint) m[names.at(role)] = joint;
+  for (const auto& [role, joint] : spine) m[names.at(role)] = joint;
+  return m;
+}
+
+std::map<std::string, std::string> as_map(
+    const std::vector<std::pair<std::string, std::string>>& pairs) {
+  return {pairs.begin(), pairs.end()};
+}
+
+io::Bvh humanoid_file(const Names& names, const std::string& source, int frames = 12,
+                      bool turn = false) {
+  return io::parse_bvh(humanoid_bvh(humanoid(names), frames, turn), source);
+}
+
+// Knee flexion (rad) of a fitted frame.
+double knee_angle(const ClipFrame& f, int knee) {
+  return frame_full_pose(f).rotations[static_cast<std::size_t>(knee)].norm();
+}
+
+// The fitted clip bends the left knee as the source does (0 -> 60 deg) and not the right one:
+// a map that swaps the sides or misplaces the knee fails.
+void expect_left_knee_bend(const Clip& clip) {
+  ASSERT_EQ(clip.num_frames(), 12);
+  const auto& first = clip.frames.front();
+  const auto& last = clip.frames.back();
+  std::cout << "knees: frame 0 " << degrees(knee_angle(first, body::kLeftKnee)) << " / "
+            << degrees(knee_angle(first, body::kRightKnee)) << " deg, last "
+            << degrees(knee_angle(last, body::kLeftKnee)) << " / "
+            << degrees(knee_angle(last, body::kRightKnee)) << " deg (left / right)\n";
+  EXPECT_LT(knee_angle(first, body::kLeftKnee), radians(10.0));
+  EXPECT_LT(knee_angle(first, body::kRightKnee), radians(10.0));
+  EXPECT_NEAR(knee_angle(last, body::kLeftKnee), radians(60.0), radians(10.0));
+  EXPECT_LT(knee_angle(last, body::kRightKnee), radians(10.0));
+  // The bend is a flexion: the left ankle ends behind the left knee.
+  const auto fx = frame_full_pose(last);
+  const auto j = posed_joints(fixture().model, fx);
+  const Vec2d fwd = forward_direction(last);
+  const Vec3d shin = j[body::kLeftAnkle] - j[body::kLeftKnee];
+  EXPECT_LT(Vec2d(shin.x(), shin.y()).dot(fwd), -0.1);
+}
+
+}  // namespace
+
+TEST(BvhClip, NameKeysAndPresetsWithoutFitting) {
+  // Mixamo with its prefix, with another namespace and without one; lower-case snake case.
+  const Names spine3 = {
+      {"spine0", "spine1"}, {"spine1", "spine2"}, {"spine2", "spine3"}, {"neck0", "neck"}};
+  for (const std::string prefix : {"mixamorig:", "Character1:", ""}) {
+    SCOPED_TRACE(prefix);
+    const Names n = mixamo_names(prefix);
+    const auto m = map_bvh_joints(humanoid_file(n, "mixamo.bvh"));
+    EXPECT_EQ(m.preset, "mixamo");
+    EXPECT_EQ(as_map(m.joint_map), expected_map(n, spine3));
+    EXPECT_EQ(m.map_choice.rfind("joint map: preset mixamo (auto; ", 0), 0u) << m.map_choice;
+  }
+  {
+    Names n;
+    for (const auto& [role, name] : mixamo_names("")) {
+      std::string s;  // LeftForeArm -> left_fore_arm
+      for (char c : name) {
+        if (std::isupper(static_cast<unsigned char>(c)) && !s.empty()) s += '_';
+        s += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      }
+      n[role] = s;
+    }
+    ASSERT_EQ(n.at("lelbow"), "left_fore_arm");
+    const auto m = map_bvh_joints(humanoid_file(n, "snake.bvh"));
+    EXPECT_EQ(m.preset, "mixamo");
+    EXPECT_EQ(as_map(m.joint_map), expected_map(n, spine3));
+  }
+  {
+    // HumanIK: four spine joints and two neck joints; the arms hang off Spine3, so the mixamo
+    // names (Spine2 as spine3) lose to the spread of the chain.
+    const Names n = humanik_names();
+    const auto m = map_bvh_joints(humanoid_file(n, "humanik.bvh"));
+    EXPECT_EQ(m.preset, "humanik");
+    EXPECT_EQ(as_map(m.joint_map), expected_map(n, {{"spine0", "spine1"},
+                                                    {"spine2", "spine2"},
+                                                    {"spine3", "spine3"},
+                                                    {"neck0", "neck"}}));
+  }
+  {
+    const Names n = upperleg_names();
+    const auto m = map_bvh_joints(humanoid_file(n, "upperleg.bvh"));
+    EXPECT_EQ(m.preset, "upperleg");
+    EXPECT_EQ(as_map(m.joint_map),
+              expected_map(n, {{"spine0", "spine1"}, {"spine1", "spine3"}, {"neck0", "neck"}}));
+    // Unity-like names are the same preset: LeftUpperLeg, LeftLowerArm, ...
+    Names u = n;
+    for (auto& [role, name] : u)
+      if (name.size() > 2 && (name.ends_with("_L") || name.ends_with("_R")))
+        name = (name.back() == 'L' ? "Left" : "Right") + name.substr(0, name.size() - 2);
+    ASSERT_EQ(u.at("lhip"), "LeftUpperLeg");
+    const auto mu = map_bvh_joints(humanoid_file(u, "unity.bvh"));
+    EXPECT_EQ(mu.preset, "upperleg");
+    EXPECT_EQ(as_map(mu.joint_map),
+              expected_map(u, {{"spine0", "spine1"}, {"spine1", "spine3"}, {"neck0", "neck"}}));
+  }
+  {
+    // Names that match no preset: the topology map, facing +Z (left +X) and facing -Z (left
+    // -X: taken from the toes, so the sides do not swap).
+    const Names n = opaque_names();
+    for (bool turn : {false, true}) {
+      SCOPED_TRACE(turn ? "facing -Z" : "facing +Z");
+      const auto m = map_bvh_joints(humanoid_file(n, "opaque.bvh", 12, turn));
+      EXPECT_EQ(m.preset, "topology");
+      EXPECT_EQ(as_map(m.joint_map), expected_map(n, {{"spine0", "spine1"},
+                                                      {"spine1", "spine2"},
+                                                      {"spine2", "spine3"},
+                                                      {"neck0", "neck"}}));
+      EXPECT_EQ(m.map_choice.rfind("joint map: topology (auto: ", 0), 0u) << m.map_choice;
+      EXPECT_NE(m.map_choice.find("legs 'n14' (left) and 'n18'"), std::string::npos)
+          << m.map_choice;
+      std::cout << m.map_choice << "\n";
+    }
+    // Set explicitly, the topology map also serves names a preset knows.
+    BvhClipOptions o;
+    o.preset = "topology";
+    const Names u = upperleg_names();
+    const auto m = map_bvh_joints(humanoid_file(u, "upperleg.bvh"), o);
+    EXPECT_EQ(m.preset, "topology");
+    EXPECT_EQ(as_map(m.joint_map),
+              expected_map(u, {{"spine0", "spine1"}, {"spine1", "spine3"}, {"neck0", "neck"}}));
+    EXPECT_NE(m.map_choice.find("pelvis 'Hips'"), std::string::npos) << m.map_choice;
+  }
+  {
+    // Not a humanoid: one chain.
+    const std::string chain =
+        "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition "
+        "Zrotation Xrotation Yrotation\n JOINT b\n {\n  OFFSET 0 -40 0\n  CHANNELS 3 Zrotation "
+        "Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 -40 0\n  }\n }\n}\nMOTION\nFrames: "
+        "1\nFrame Time: 0.1\n0 0 0 0 0 0 0 0 0\n";
+    mogras::test::expect_input_error([&] { map_bvh_joints(io::parse_bvh(chain, "chain.bvh")); },
+                                     {"chain.bvh", "HIERARCHY", "no joint-name preset maps",
+                                      "topology map", "no joint has two or more child joints"});
+  }
+}
+
+TEST(BvhClip, RenamedCmuSkeletonMapsByTopology) {
+  MOGRAS_REQUIRE_REAL_FILE(path, "motions/cmu_walk_example.bvh");
+  // The CMU walk with every name replaced by "j<index>": the topology map must find the joints
+  // the cmu preset maps by name.
+  const io::Bvh cmu = io::read_bvh(path);
+  const auto by_name = map_bvh_joints(cmu);
+  EXPECT_EQ(by_name.preset, "cmu");
+  EXPECT_EQ(by_name.joint_map.size(), 19u);
+  io::Bvh renamed = cmu;
+  std::map<std::string, std::string> to_new;
+  for (std::size_t j = 0; j < renamed.joints.size(); ++j) {
+    std::string name = "j";
+    name += std::to_string(j);
+    to_new[renamed.joints[j].name] = name;
+    renamed.joints[j].name = name;
+  }
+  renamed.source = "renamed.bvh";
+  const auto by_topology = map_bvh_joints(renamed);
+  std::cout << by_topology.map_choice << "\n";
+  EXPECT_EQ(by_topology.preset, "topology");
+  std::map<std::string, std::string> expected;
+  for (const auto& [b, m] : by_name.joint_map) expected[to_new.at(b)] = m;
+  EXPECT_EQ(as_map(by_topology.joint_map), expected);
+}
+
+TEST(BvhClip, OtherSkeletonsFitLikeTheSource) {
+  const auto& fx = fixture();
+  {
+    SCOPED_TRACE("mixamo");
+    RetargetReport r;
+    const Clip clip = bvh_to_clip(humanoid_file(mixamo_names("mixamorig:"), "mixamo.bvh"), fx.model,
+                                  fx.groups, {}, &r);
+    EXPECT_EQ(r.preset, "mixamo");
+    EXPECT_EQ(r.mapped_joints, 22);
+    EXPECT_EQ(r.up_axis, 'y');
+    EXPECT_DOUBLE_EQ(r.unit_scale, 0.01);
+    expect_left_knee_bend(clip);
+  }
+  {
+    SCOPED_TRACE("upperleg, from a file");
+    const auto dir = mogras::test::scratch_dir();
+    { std::ofstream(dir / "upperleg.bvh") << humanoid_bvh(humanoid(upperleg_names()), 12); }
+    RetargetReport r;
+    const Clip clip = load_bvh_clip((dir / "upperleg.bvh").string(), fx.model, fx.groups, {}, &r);
+    EXPECT_EQ(r.preset, "upperleg");
+    EXPECT_EQ(r.mapped_joints, 21);
+    EXPECT_EQ(r.map_choice.rfind("joint map: preset upperleg (auto; ", 0), 0u) << r.map_choice;
+    for (const auto& w : r.warnings) EXPECT_EQ(w.find("joint map"), std::string::npos) << w;
+    expect_left_knee_bend(clip);
+  }
+  {
+    SCOPED_TRACE("topology, facing -Z");
+    RetargetReport r;
+    const Clip clip = bvh_to_clip(humanoid_file(opaque_names(), "opaque.bvh", 12, true), fx.model,
+                                  fx.groups, {}, &r);
+    EXPECT_EQ(r.preset, "topology");
+    EXPECT_EQ(r.mapped_joints, 22);
+    ASSERT_FALSE(r.warnings.empty());
+    EXPECT_EQ(r.warnings[0], r.map_choice);  // the topology map is reported as a warning
+    expect_left_knee_bend(clip);
+  }
 }
