@@ -112,6 +112,12 @@ std::vector<KeySpec> make_schema() {
       key_spec("procedural.floor_resolution", &C::procedural, &C::Procedural::floor_resolution,
                "Spacing of the floor tessellation (floor vertices for floor refinement).", "m",
                {0.01, 1.0}),
+      key_spec("procedural.scan_like", &C::procedural, &C::Procedural::scan_like,
+               "Rooms with the defects of real ScanNet v2 scans (docs/scenes.md): a decimated "
+               "floor (8 cm grid, ~160 vertices per m^2), unscanned floor under furniture, at "
+               "the door and along a wall, 22 % of the vertices unlabelled in patches, "
+               "floor-labelled clutter and furniture bottoms up to 0.3 m, and partial scans "
+               "(a vertical cut). false: the clean rooms."),
       // [floor]
       key_spec("floor.enabled", &C::floor, &C::Floor::enabled,
                "Refine the floor (windowed piecewise-rigid ICP, paper section 3.2) before the "
@@ -193,10 +199,15 @@ std::vector<KeySpec> make_schema() {
                "Folder that BABEL's `feat_p` paths are relative to."),
       key_spec("clips.bvh", &C::clips, &C::Clips::bvh,
                "BVH files of any skeleton, retargeted onto the body model frame by frame."),
-      key_spec("clips.bvh_preset", &C::clips, &C::Clips::bvh_preset,
-               "Joint-name map of the BVH skeleton: `cmu`, `static_root` (a static root above the "
-               "hips), `smplx` (SMPL-X joint names) or `auto` (chosen from the joint names).",
-               "", {}, {"auto", "cmu", "static_root", "smplx"}),
+      key_spec(
+          "clips.bvh_preset", &C::clips, &C::Clips::bvh_preset,
+          "Joint map of the BVH skeleton: a name convention - `cmu`, `mixamo` (also "
+          "`static_root`), `humanik` (MotionBuilder), `upperleg` (`UpperLeg_L` style), "
+          "`smplx` - or `topology` (from the skeleton's shape and rest pose), or `auto` (the "
+          "best name preset, else the topology map; one line says which; "
+          "docs/motion-bvh.md).",
+          "", {},
+          {"auto", "cmu", "mixamo", "static_root", "humanik", "upperleg", "smplx", "topology"}),
       key_spec("clips.bvh_up_axis", &C::clips, &C::Clips::bvh_up_axis,
                "Up axis of the BVH files; `auto` detects it from the rest pose (with a warning).",
                "", {}, {"auto", "y", "z"}),

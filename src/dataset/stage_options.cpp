@@ -21,6 +21,7 @@ scene::ProceduralOptions procedural_options(const config::RunConfig& cfg) {
   o.wave_amplitude = {0.5 * p.warp_amplitude, 1.5 * p.warp_amplitude};
   o.step_probability = p.step_probability;
   o.noise_sigma = {0.75 * p.noise_sigma, 1.25 * p.noise_sigma};
+  o.scan_like = p.scan_like;
   return o;
 }
 

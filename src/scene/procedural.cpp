@@ -19,7 +19,8 @@ namespace {
 // Stream tags: layout, warp and noise are drawn from independent streams so that changing
 // one (e.g. the furniture rules) leaves the others unchanged.
 constexpr std::uint64_t kLayoutStream = 0x6c61796f7574ULL, kWarpStream = 0x77617270ULL,
-                        kNoiseStream = 0x6e6f697365ULL;
+                        kNoiseStream = 0x6e6f697365ULL, kScanStream = 0x7363616eULL,
+                        kScanLabelStream = 0x7363616c6162ULL;
 
 // ---------------------------------------------------------------------------------------
 // Tessellation counts: shared by the builder and estimated_vertex_count, so both agree.
@@ -547,7 +548,170 @@ void validate(const ProceduralOptions& o) {
   check.in_closed("clutter_probability", o.clutter_probability, 0.0, 1.0);
   check.in_closed("step_probability", o.step_probability, 0.0, 1.0);
   check.in_closed("ramp_probability", o.ramp_probability, 0.0, 1.0);
+  check.in_closed("scan_floor_spacing", o.scan_floor_spacing, 0.005, 1.0, "m");
+  check.in_closed("unlabelled_fraction", o.unlabelled_fraction, 0.0, 0.9);
+  range("floor_clutter", o.floor_clutter, 0.0);
+  check.in_closed("mislabel_probability", o.mislabel_probability, 0.0, 1.0);
+  check.in_closed("mislabel_height", o.mislabel_height, 0.0, 2.0, "m");
+  check.in_closed("door_hole_probability", o.door_hole_probability, 0.0, 1.0);
+  check.in_closed("edge_hole_probability", o.edge_hole_probability, 0.0, 1.0);
+  check.in_closed("partial_probability", o.partial_probability, 0.0, 1.0);
 }
+
+namespace {
+
+/// The defects of a scan-like room, from their own stream (the clean layout is unchanged).
+void draw_scan_defects(const ProceduralOptions& opt, RoomSpec& spec) {
+  Rng rng({spec.seed, static_cast<std::uint64_t>(spec.index), kScanStream});
+  ScanDefects& d = spec.scan;
+  d.enabled = true;
+  d.unlabelled_fraction = opt.unlabelled_fraction;
+  d.mislabel_height = opt.mislabel_height;
+  const double X = spec.size.x(), Y = spec.size.y();
+  // Unscanned floor under every piece standing on the floor (its footprint shrunk by 5 cm).
+  for (const auto& p : spec.primitives) {
+    if (p.base.z() > 1e-9 || p.bottom_face) continue;
+    const double c = std::abs(std::cos(p.yaw)), s = std::abs(std::sin(p.yaw));
+    const double hx =
+        p.kind == Primitive::Kind::box ? 0.5 * (c * p.size.x() + s * p.size.y()) : p.size.x();
+    const double hy =
+        p.kind == Primitive::Kind::box ? 0.5 * (s * p.size.x() + c * p.size.y()) : p.size.x();
+    if (hx > 0.05 && hy > 0.05)
+      d.floor_holes.push_back({p.base.x() - hx + 0.05, p.base.y() - hy + 0.05,
+                               p.base.x() + hx - 0.05, p.base.y() + hy - 0.05});
+  }
+  // At the door and along a wall at the scan's edge.
+  for (const auto& op : spec.openings) {
+    if (op.label != nyu40::door || !rng.bernoulli(opt.door_hole_probability)) continue;
+    const double depth = rng.uniform(0.2, 0.6);
+    const double a = op.u0, b = op.u1;
+    switch (op.wall) {
+      case 0:
+        d.floor_holes.push_back({a, 0, b, depth});
+        break;
+      case 1:
+        d.floor_holes.push_back({X - depth, a, X, b});
+        break;
+      case 2:
+        d.floor_holes.push_back({X - b, Y - depth, X - a, Y});
+        break;
+      default:
+        d.floor_holes.push_back({0, Y - b, depth, Y - a});
+        break;
+    }
+  }
+  if (rng.bernoulli(opt.edge_hole_probability)) {
+    const int w = static_cast<int>(rng.uniform_int(0, 3));
+    const double band = rng.uniform(0.1, 0.5);
+    const ScanDefects::Rect r[4] = {
+        {0, 0, X, band}, {X - band, 0, X, Y}, {0, Y - band, X, Y}, {0, 0, band, Y}};
+    d.floor_holes.push_back(r[w]);
+  }
+  // Floor-labelled clutter: cables and rugs (thin) and small things up to 0.3 m.
+  const int n = static_cast<int>(rng.uniform_int(
+      static_cast<std::int64_t>(opt.floor_clutter.lo),
+      static_cast<std::int64_t>(std::max(opt.floor_clutter.lo, opt.floor_clutter.hi))));
+  for (int i = 0; i < n; ++i) {
+    Primitive p;
+    p.kind = Primitive::Kind::box;
+    const bool thin = rng.bernoulli(0.5);
+    p.size = {rng.uniform(0.05, thin ? 1.0 : 0.4), rng.uniform(0.02, thin ? 0.6 : 0.4),
+              thin ? rng.uniform(0.005, 0.02) : rng.uniform(0.05, 0.3)};
+    p.base = {rng.uniform(0.3, X - 0.3), rng.uniform(0.3, Y - 0.3), 0.0};
+    p.yaw = rng.uniform(0.0, kPi);
+    p.bottom_face = false;
+    p.label = nyu40::floor;
+    p.instance = -1;
+    spec.primitives.push_back(p);
+  }
+  // Mislabelled furniture bottoms.
+  for (const auto& inst : spec.instances)
+    if (inst.nyu40 != nyu40::floor_mat && inst.nyu40 != nyu40::door &&
+        inst.nyu40 != nyu40::window && rng.bernoulli(opt.mislabel_probability))
+      d.mislabelled.push_back(inst.id);
+  // A partial scan: a vertical cut keeping 55-85 % of the room.
+  if (rng.bernoulli(opt.partial_probability)) {
+    d.cut_axis = static_cast<int>(rng.uniform_int(0, 1));
+    d.cut_high = rng.bernoulli(0.5);
+    const double keep = rng.uniform(0.55, 0.85), L = spec.size[d.cut_axis];
+    d.cut = d.cut_high ? keep * L : (1.0 - keep) * L;
+  }
+}
+
+/// Label noise and removed geometry of a scan-like room (coordinates before the warp: x, y are
+/// unchanged by it; z is taken before it).
+void apply_scan_defects(const RoomSpec& spec, Scene& s, std::vector<float> z0) {
+  const ScanDefects& d = spec.scan;
+  const std::size_t V = s.mesh.vertices.size();
+  for (std::size_t i = 0; i < V; ++i)
+    if (s.instance[i] >= 0 && z0[i] < d.mislabel_height &&
+        std::find(d.mislabelled.begin(), d.mislabelled.end(), s.instance[i]) != d.mislabelled.end())
+      s.labels[i] = nyu40::floor;
+  // Holes in the floor and the cut; then the vertices no face uses are dropped.
+  std::vector<Face> kept;
+  kept.reserve(s.mesh.faces.size());
+  for (const Face& f : s.mesh.faces) {
+    Vec3d c = Vec3d::Zero();
+    bool floor = true;
+    for (auto v : f) {
+      c += s.mesh.vertices[v].cast<double>();
+      floor = floor && z0[v] < 0.005 &&
+              (s.labels[v] == nyu40::floor || s.labels[v] == nyu40::floor_mat ||
+               s.labels[v] == nyu40::unlabeled);
+    }
+    c /= 3.0;
+    bool drop = false;
+    if (d.cut_axis >= 0) drop = d.cut_high ? c[d.cut_axis] > d.cut : c[d.cut_axis] < d.cut;
+    if (!drop && floor)
+      for (const auto& h : d.floor_holes)
+        if (c.x() > h.x0 && c.x() < h.x1 && c.y() > h.y0 && c.y() < h.y1) drop = true;
+    if (!drop) kept.push_back(f);
+  }
+  std::vector<std::int64_t> map(V, -1);
+  for (const Face& f : kept)
+    for (auto v : f) map[v] = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < V; ++i)
+    if (map[i] == 0) {
+      map[i] = static_cast<std::int64_t>(n);
+      s.mesh.vertices[n] = s.mesh.vertices[i];
+      if (!s.mesh.colors.empty()) s.mesh.colors[n] = s.mesh.colors[i];
+      s.labels[n] = s.labels[i];
+      s.instance[n] = s.instance[i];
+      z0[n] = z0[i];
+      ++n;
+    }
+  s.mesh.vertices.resize(n);
+  if (!s.mesh.colors.empty()) s.mesh.colors.resize(n);
+  s.labels.resize(n);
+  s.instance.resize(n);
+  z0.resize(n);
+  for (Face& f : kept)
+    for (auto& v : f) v = static_cast<std::uint32_t>(map[v]);
+  s.mesh.faces = std::move(kept);
+  // Unlabelled patches around random vertices until the fraction is reached.
+  const std::size_t Vn = s.mesh.vertices.size();
+  Rng rng({spec.seed, static_cast<std::uint64_t>(spec.index), kScanLabelStream});
+  std::size_t unlabelled = 0;
+  for (std::size_t i = 0; i < Vn; ++i) unlabelled += s.labels[i] == nyu40::unlabeled ? 1 : 0;
+  const double r2 = d.patch_radius * d.patch_radius;
+  for (int guard = 0; guard < 100000 && static_cast<double>(unlabelled) <
+                                            d.unlabelled_fraction * static_cast<double>(Vn);
+       ++guard) {
+    const auto c = s.mesh.vertices[static_cast<std::size_t>(
+        rng.uniform_int(0, static_cast<std::int64_t>(Vn) - 1))];
+    for (std::size_t i = 0; i < Vn; ++i) {
+      const Vec3f& p = s.mesh.vertices[i];
+      const float dx = p.x() - c.x(), dy = p.y() - c.y(), dz = z0[i] - c.z();
+      if (s.labels[i] != nyu40::unlabeled && dx * dx + dy * dy + dz * dz <= r2) {
+        s.labels[i] = nyu40::unlabeled;
+        ++unlabelled;
+      }
+    }
+  }
+}
+
+}  // namespace
 
 RoomSpec make_room_spec(const ProceduralOptions& opt, std::uint64_t seed, int index) {
   validate(opt);
@@ -559,7 +723,7 @@ RoomSpec make_room_spec(const ProceduralOptions& opt, std::uint64_t seed, int in
   spec.id = id;
   spec.seed = seed;
   spec.index = index;
-  spec.floor_spacing = opt.floor_spacing;
+  spec.floor_spacing = opt.scan_like ? opt.scan_floor_spacing : opt.floor_spacing;
   spec.wall_spacing = opt.wall_spacing;
   spec.furniture_spacing = opt.furniture_spacing;
 
@@ -745,6 +909,7 @@ RoomSpec make_room_spec(const ProceduralOptions& opt, std::uint64_t seed, int in
   }
 
   spec.warp = make_warp(opt, spec.size, seed, index);
+  if (opt.scan_like) draw_scan_defects(opt, spec);
   return spec;
 }
 
@@ -831,6 +996,11 @@ Scene build_scene(const RoomSpec& spec) {
   }
 
   // The floor warp and sensor noise, on every vertex.
+  std::vector<float> z0;
+  if (spec.scan.enabled) {
+    z0.reserve(nv);
+    for (const auto& v : s.mesh.vertices) z0.push_back(v.z());
+  }
   Rng noise({spec.seed, static_cast<std::uint64_t>(spec.index), kNoiseStream});
   const double sigma = spec.warp.noise_sigma;
   for (auto& v : s.mesh.vertices) {
@@ -839,6 +1009,7 @@ Scene build_scene(const RoomSpec& spec) {
     v.z() = static_cast<float>(z);
   }
 
+  if (spec.scan.enabled) apply_scan_defects(spec, s, z0);
   s.instances = spec.instances;
   s.floor_truth = spec.warp;
   s.mesh.validate(s.id);

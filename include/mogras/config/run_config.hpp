@@ -38,6 +38,7 @@ struct RunConfig {
     double step_probability = 0.3;   ///< probability that a room has a floor step or ramp
     double noise_sigma = 0.004;      ///< m, sensor noise on vertex z
     double floor_resolution = 0.05;  ///< m, floor tessellation spacing
+    bool scan_like = false;          ///< ScanNet-like defects (decimated floor, holes, labels)
   } procedural;
 
   struct Floor {
@@ -79,7 +80,7 @@ struct RunConfig {
     std::vector<std::string> babel;    ///< BABEL .json files: walk segments of AMASS clips
     std::string amass_root;            ///< folder that BABEL's feat_p paths are relative to
     std::vector<std::string> bvh;      ///< BVH files, retargeted onto the body model
-    std::string bvh_preset = "auto";   ///< "auto", "cmu" or "static_root"
+    std::string bvh_preset = "auto";   ///< "auto", a name preset or "topology"
     std::string bvh_up_axis = "auto";  ///< "auto", "y" or "z"
     double bvh_unit_scale = 0.0;       ///< m per BVH unit; 0 = detect
     double min_duration = 1.0;         ///< s

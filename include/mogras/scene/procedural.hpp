@@ -49,6 +49,16 @@ struct ProceduralOptions {
   double ramp_probability = 0.5;     ///< a step is a ramp (smooth) rather than sharp
   Range ramp_width{0.2, 1.0};        ///< m
   Range noise_sigma{0.003, 0.005};   ///< Gaussian noise on every vertex z, m
+  // Scan-like rooms (ScanNet v2 *_vh_clean_2 properties; off: the clean rooms, unchanged).
+  bool scan_like = false;
+  double scan_floor_spacing = 0.08;    ///< m: a decimated floor, ~160 vertices per m^2
+  double unlabelled_fraction = 0.22;   ///< vertices relabelled 0 (in patches), at least
+  Range floor_clutter{3, 8};           ///< floor-labelled boxes (cables, rugs, clutter) per room
+  double mislabel_probability = 0.3;   ///< per furniture piece: its bottom labelled floor
+  double mislabel_height = 0.3;        ///< m, up to which a mislabelled bottom is floor
+  double door_hole_probability = 0.7;  ///< unscanned floor at the door
+  double edge_hole_probability = 0.5;  ///< an unscanned band along one wall's floor
+  double partial_probability = 0.3;    ///< a room cut by a vertical plane (55-85 % kept)
 };
 
 /// A box or a cylinder, in world coordinates before the floor warp. Its local frame has the
@@ -81,6 +91,22 @@ struct FloorMat {
   int instance = -1;
 };
 
+/// A scan-like room's drawn defects (RoomSpec::scan), in room coordinates before the warp.
+struct ScanDefects {
+  bool enabled = false;
+  struct Rect {
+    double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  };
+  std::vector<Rect> floor_holes;   ///< floor faces with their centroid inside are removed
+  double unlabelled_fraction = 0;  ///< vertices relabelled 0, in patches of patch_radius
+  double patch_radius = 0.3;       ///< m
+  std::vector<int> mislabelled;    ///< instances whose bottom is labelled floor
+  double mislabel_height = 0.3;    ///< m
+  int cut_axis = -1;               ///< -1: complete; 0 / 1: faces with x / y beyond cut go
+  double cut = 0;                  ///< m
+  bool cut_high = true;            ///< remove the side above `cut` (else below)
+};
+
 struct RoomSpec {
   std::string id;  ///< "proc%04d_00"
   std::uint64_t seed = 0;
@@ -93,6 +119,7 @@ struct RoomSpec {
   std::vector<Primitive> primitives;
   std::vector<Instance> instances;  ///< raw label and NYU40 class of each object
   FloorWarp warp;                   ///< applied to every vertex; noise_sigma on every z
+  ScanDefects scan;                 ///< scan_like rooms: holes, cut, label noise
 };
 
 /// Throws ConfigError "procedural scenes option <key> = <value>: expected <what>" unless:
@@ -105,7 +132,8 @@ void validate(const ProceduralOptions& opt);
 
 /// Draws the room layout (no geometry). Throws ConfigError on invalid options (validate).
 RoomSpec make_room_spec(const ProceduralOptions& opt, std::uint64_t seed, int index);
-/// The number of vertices `build_scene(spec)` produces (exact), without building it.
+/// The number of vertices `build_scene(spec)` produces (exact; for a scan-like room the count
+/// before holes and the cut remove faces, an upper bound), without building it.
 std::size_t estimated_vertex_count(const RoomSpec& spec);
 /// Tessellates the room: labels, instances, colours, warp and noise applied,
 /// floor_truth = spec.warp, source "procedural".

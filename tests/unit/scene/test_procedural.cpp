@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <set>
@@ -421,4 +422,101 @@ TEST(Procedural, ValidatorBoundsAreExact) {
   accepts([](ProceduralOptions& o) { o.step_probability = 1.0; });
   rejects([](ProceduralOptions& o) { o.step_probability = 1.5; }, "step_probability");
   rejects([](ProceduralOptions& o) { o.door_probability = -0.1; }, "door_probability");
+}
+
+TEST(Procedural, ScanLikeRoomsHaveTheDefectsOfRealScans) {
+  // The properties of ScanNet v2 *_vh_clean_2 meshes (issue 13): a decimated floor of 100-300
+  // vertices per m^2, a fifth or more of the vertices unlabelled, floor-labelled vertices up to
+  // 0.3 m above the floor, unscanned floor, partial scans; the clean layout is the same room.
+  ProceduralOptions opt;
+  opt.scan_like = true;
+  const ProceduralOptions clean;
+  int cut_rooms = 0, rooms = 0;
+  double holed_total = 0, whole_total = 0;
+  for (int index = 0; index < 8; ++index) {
+    SCOPED_TRACE(testing::Message() << "room " << index);
+    const RoomSpec spec = make_room_spec(opt, 7, index);
+    const RoomSpec cspec = make_room_spec(clean, 7, index);
+    EXPECT_EQ(spec.size, cspec.size);  // the same layout: the defects draw from their own stream
+    ASSERT_TRUE(spec.scan.enabled);
+    EXPECT_FALSE(cspec.scan.enabled);
+    const Scene s = build_scene(spec);
+    const Scene again = build_scene(make_room_spec(opt, 7, index));
+    EXPECT_TRUE(same_bytes(s, again));
+    EXPECT_LE(s.num_vertices(), estimated_vertex_count(spec));
+    s.mesh.validate("scan-like");
+    // Every vertex is used by a face (the holes' vertices are dropped).
+    std::vector<char> used(s.num_vertices(), 0);
+    for (const auto& f : s.mesh.faces)
+      for (auto v : f) used[v] = 1;
+    EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0);
+    // Unlabelled fraction.
+    const auto unl = std::count(s.labels.begin(), s.labels.end(), nyu40::unlabeled);
+    EXPECT_GE(static_cast<double>(unl), 0.2 * static_cast<double>(s.num_vertices()));
+    // Floor-labelled vertices: on the floor at 100-300 per m^2 of scanned floor, and some
+    // well above it (clutter, mislabelled bottoms), none above 0.3 m (+ noise).
+    const FloorWarp& w = *s.floor_truth;
+    std::size_t on = 0, above = 0;
+    double highest = 0;
+    for (std::size_t i = 0; i < s.num_vertices(); ++i) {
+      if (s.labels[i] != nyu40::floor) continue;
+      const Vec3f& p = s.mesh.vertices[i];
+      const double h = p.z() - w.height(p.x(), p.y());
+      if (std::abs(h) < 0.02) ++on;
+      if (h > 0.04) ++above;
+      highest = std::max(highest, h);
+    }
+    const auto floor_area_of = [&w](const Scene& sc) {  // faces with every vertex on the floor
+      double area = 0;
+      for (std::size_t f = 0; f < sc.mesh.num_faces(); ++f) {
+        bool flat = true;
+        for (auto v : sc.mesh.faces[f]) {
+          const Vec3f& p = sc.mesh.vertices[v];
+          flat = flat && std::abs(p.z() - w.height(p.x(), p.y())) < 0.02;
+        }
+        if (flat) area += 0.5 * geometry::face_normal_scaled(sc.mesh, f).norm();
+      }
+      return area;
+    };
+    const double floor_area = floor_area_of(s);
+    const double room_area = spec.size.x() * spec.size.y();
+    // Unscanned floor: the same room without holes and cut has more floor.
+    RoomSpec whole = spec;
+    whole.scan.floor_holes.clear();
+    whole.scan.cut_axis = -1;
+    const double whole_area = floor_area_of(build_scene(whole));
+    EXPECT_LE(floor_area, whole_area);
+    holed_total += floor_area;
+    whole_total += whole_area;
+    const double density = static_cast<double>(on) / floor_area;
+    std::printf(
+        "scan-like room %d: %zu vertices, %.1f %% unlabelled, %.0f floor vertices per m^2 "
+        "over %.1f of %.1f m^2, %zu floor-labelled vertices above 4 cm (highest %.3f m), "
+        "cut %d\n",
+        index, s.num_vertices(),
+        100.0 * static_cast<double>(unl) / static_cast<double>(s.num_vertices()), density,
+        floor_area, room_area, above, highest, spec.scan.cut_axis);
+    EXPECT_GT(density, 80.0);
+    EXPECT_LT(density, 300.0);
+    EXPECT_GT(above, 0u);
+    EXPECT_LT(highest, 0.3 + 0.03);
+    // A cut room keeps only its side of the cut.
+    if (spec.scan.cut_axis >= 0) {
+      ++cut_rooms;
+      const int a = spec.scan.cut_axis;
+      for (const auto& f : s.mesh.faces) {
+        double c = 0;
+        for (auto v : f) c += s.mesh.vertices[v][a] / 3.0;
+        EXPECT_TRUE(spec.scan.cut_high ? c <= spec.scan.cut + 1e-6 : c >= spec.scan.cut - 1e-6);
+      }
+    }
+    ++rooms;
+  }
+  EXPECT_EQ(rooms, 8);
+  EXPECT_LT(holed_total, 0.95 * whole_total);  // unscanned floor: under furniture, door, edge
+  EXPECT_GT(cut_rooms, 0);
+  EXPECT_LT(cut_rooms, 8);
+  // The clean rooms are unchanged by the option's existence (no defects drawn).
+  const Scene c = build_scene(make_room_spec(clean, 7, 0));
+  EXPECT_EQ(std::count(c.labels.begin(), c.labels.end(), nyu40::unlabeled), 0);
 }
