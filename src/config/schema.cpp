@@ -129,9 +129,14 @@ std::vector<KeySpec> make_schema() {
                "Largest spacing of the window centres (windows overlap when stride < size).", "m",
                {0.05, 100.0}),
       key_spec("floor.min_floor_vertices", &C::floor, &C::Floor::min_floor_vertices,
-               "Floor vertices a window needs to be fitted; windows with fewer are interpolated "
-               "from their neighbours.",
+               "Floor vertices a window needs to be fitted; a window with fewer grows (up to "
+               "floor.max_window_growth), then it is interpolated from its neighbours.",
                "", {3.0, 1.0e9}),
+      key_spec("floor.max_window_growth", &C::floor, &C::Floor::max_window_growth,
+               "A window with fewer than floor.min_floor_vertices grows about its centre (x 1.25 "
+               "per step) up to this factor of floor.window_size: decimated scans carry flat "
+               "floor with 100-300 vertices per m^2 (1: fixed windows).",
+               "", {1.0, 10.0}),
       key_spec("floor.max_iterations", &C::floor, &C::Floor::max_iterations,
                "ICP iterations per window (each a 3x3 robust least-squares solve).", "",
                {1.0, 1000.0}),

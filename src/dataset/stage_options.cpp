@@ -39,6 +39,7 @@ scene::FloorRefineOptions floor_options(const config::RunConfig& cfg) {
   o.window_size = f.window_size;
   o.window_stride = f.window_stride;
   o.min_floor_vertices = static_cast<std::size_t>(f.min_floor_vertices);
+  o.max_window_growth = f.max_window_growth;
   o.max_iterations = static_cast<int>(f.max_iterations);
   o.tolerance = f.tolerance;
   const auto loss = scene::robust_loss_from_string(f.robust_loss);

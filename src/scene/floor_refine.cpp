@@ -188,37 +188,44 @@ void fit_windows(const FloorPoints& fp, const Grid& g, const FloorRefineOptions&
     for (std::size_t k = 0; k < nw; ++k) {
       const int i = static_cast<int>(k % g.nx), j = static_cast<int>(k / g.nx);
       const Vec2d c = g.center(i, j);
-      wb.x.clear();
-      wb.y.clear();
-      wb.z.clear();
-      wb.sample.clear();
-      ids.clear();
-      // The cells meeting the window (the cell index is monotone in x, so every point
-      // inside the window is in one of them).
-      const int a0 = cell_index(c.x() - g.half, g.x0, g.dx, g.nx),
-                a1 = cell_index(c.x() + g.half, g.x0, g.dx, g.nx),
-                b0 = cell_index(c.y() - g.half, g.y0, g.dy, g.ny),
-                b1 = cell_index(c.y() + g.half, g.y0, g.dy, g.ny);
-      for (int b = b0; b <= b1; ++b)
-        for (int a = a0; a <= a1; ++a) {
-          const std::size_t cc = static_cast<std::size_t>(b) * g.nx + a;
-          for (std::uint32_t s = start[cc]; s < start[cc + 1]; ++s) {
-            const std::uint32_t m = order[s];
-            const double x = fp.x[m] - c.x(), y = fp.y[m] - c.y();
-            if (std::abs(x) <= g.half && std::abs(y) <= g.half) {
-              wb.x.push_back(x);
-              wb.y.push_back(y);
-              wb.z.push_back(fp.z[m]);
-              ids.push_back(fp.id[m]);
+      const double hmax = g.half * opt.max_window_growth;
+      double h = g.half;
+      while (true) {
+        wb.x.clear();
+        wb.y.clear();
+        wb.z.clear();
+        wb.sample.clear();
+        ids.clear();
+        // The cells meeting the window (the cell index is monotone in x, so every point
+        // inside the window is in one of them).
+        const int a0 = cell_index(c.x() - h, g.x0, g.dx, g.nx),
+                  a1 = cell_index(c.x() + h, g.x0, g.dx, g.nx),
+                  b0 = cell_index(c.y() - h, g.y0, g.dy, g.ny),
+                  b1 = cell_index(c.y() + h, g.y0, g.dy, g.ny);
+        for (int b = b0; b <= b1; ++b)
+          for (int a = a0; a <= a1; ++a) {
+            const std::size_t cc = static_cast<std::size_t>(b) * g.nx + a;
+            for (std::uint32_t s = start[cc]; s < start[cc + 1]; ++s) {
+              const std::uint32_t m = order[s];
+              const double x = fp.x[m] - c.x(), y = fp.y[m] - c.y();
+              if (std::abs(x) <= h && std::abs(y) <= h) {
+                wb.x.push_back(x);
+                wb.y.push_back(y);
+                wb.z.push_back(fp.z[m]);
+                ids.push_back(fp.id[m]);
+              }
             }
           }
-        }
+        if (wb.x.size() >= opt.min_floor_vertices || h >= hmax) break;
+        h = std::min(1.25 * h, hmax);
+      }
       windows[k].floor_vertices = wb.x.size();
       if (wb.x.size() < opt.min_floor_vertices) continue;
       const std::uint64_t thr = sample_threshold(wb.x.size(), opt.scale_samples);
       for (std::size_t m = 0; m < ids.size(); ++m)
         if (sampled(ids[m], thr)) wb.sample.push_back(static_cast<std::uint32_t>(m));
       fits[k] = fit_window(wb, wp);
+      fits[k].half = h;
     }
   }
 }

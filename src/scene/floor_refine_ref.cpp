@@ -115,17 +115,28 @@ void fit_windows_ref(const FloorPoints& fp, const Grid& g, const FloorRefineOpti
     const Vec2d c = g.center(i, j);
     std::vector<Vec3d> pts;
     std::vector<std::uint32_t> ids;
-    for (std::size_t m = 0; m < nf; ++m)
-      if (std::abs(fp.x[m] - c.x()) <= g.half && std::abs(fp.y[m] - c.y()) <= g.half) {
-        pts.emplace_back(fp.x[m] - c.x(), fp.y[m] - c.y(), fp.z[m]);
-        ids.push_back(fp.id[m]);
+    double half = g.half;
+    // Grown by 1.25 per step up to max_window_growth while it holds too few floor vertices.
+    for (double h = g.half;; h = std::min(1.25 * h, g.half * opt.max_window_growth)) {
+      pts.clear();
+      ids.clear();
+      for (std::size_t m = 0; m < nf; ++m)
+        if (std::abs(fp.x[m] - c.x()) <= h && std::abs(fp.y[m] - c.y()) <= h) {
+          pts.emplace_back(fp.x[m] - c.x(), fp.y[m] - c.y(), fp.z[m]);
+          ids.push_back(fp.id[m]);
+        }
+      if (pts.size() >= opt.min_floor_vertices || h >= g.half * opt.max_window_growth) {
+        half = h;
+        break;
       }
+    }
     windows[k].floor_vertices = pts.size();
     if (pts.size() < opt.min_floor_vertices) continue;
     const std::uint64_t thr = sample_threshold(pts.size(), opt.scale_samples);
     std::vector<bool> smp(pts.size());
     for (std::size_t m = 0; m < pts.size(); ++m) smp[m] = sampled(ids[m], thr);
     fits[k] = fit_window_ref(pts, smp, wp);
+    fits[k].half = half;
   }
 }
 

@@ -65,6 +65,7 @@ void validate(const FloorRefineOptions& o) {
   check.at_least("coarse_samples", static_cast<double>(o.coarse_samples), 16);
   check.at_least("scale_samples", static_cast<double>(o.scale_samples), 16);
   check.at_least("min_floor_vertices", static_cast<double>(o.min_floor_vertices), 3);
+  check.in_closed("max_window_growth", o.max_window_growth, 1.0, 10.0);
   check.require(std::isfinite(o.max_tilt) && o.max_tilt > 0 && o.max_tilt < 1.5, "max_tilt",
                 o.max_tilt, "(0, 1.5) rad");
   check.in_right_open("min_spread", o.min_spread, 0.0, 0.5);
@@ -385,7 +386,7 @@ std::size_t fitted_twists(const Grid& g, const std::vector<FitResult>& fits, Flo
     FloorWindow& w = res.windows[k];
     const FitResult& f = fits[k];
     w.center = g.center(i, j);
-    w.half_size = g.half;
+    w.half_size = f.half > 0 ? f.half : g.half;
     w.iterations = f.iterations;
     w.converged = f.converged;
     w.rms_before = f.rms_before;

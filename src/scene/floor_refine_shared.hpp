@@ -58,6 +58,7 @@ struct FitResult {
   bool ok = false;  ///< solvable (non-degenerate) and within the tilt and spread limits
   double rms_before = 0, rms_after = 0, inlier_fraction = 0;
   std::uint64_t point_iterations = 0;
+  double half = 0;  ///< m, half side of the window as fitted (grown; 0: not fitted)
 };
 
 struct FitParams {

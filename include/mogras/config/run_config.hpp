@@ -46,6 +46,7 @@ struct RunConfig {
     double window_size = 0.5;     ///< m
     double window_stride = 0.35;  ///< m
     std::int64_t min_floor_vertices = 50;
+    double max_window_growth = 2.0;  ///< factor on window_size for sparse windows
     std::int64_t max_iterations = 20;
     double tolerance = 1e-6;            ///< m, rad
     std::string robust_loss = "tukey";  ///< "tukey" or "huber"

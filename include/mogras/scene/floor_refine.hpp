@@ -37,8 +37,12 @@ struct FloorRefineOptions {
   double window_size = 0.5;             ///< side of a square window, m (>= window_stride)
   double window_stride = 0.35;          ///< maximal spacing of window centres, m
   std::size_t min_floor_vertices = 50;  ///< per window, else the window is interpolated
-  int max_iterations = 20;              ///< ICP iterations per window
-  double tolerance = 1e-6;              ///< converged when every parameter change is below (m, rad)
+  /// A window with fewer than min_floor_vertices grows (its side x 1.25 per step, about its
+  /// centre) up to this factor of window_size before it is interpolated: decimated scans
+  /// carry flat floor with 100-300 vertices per m^2, 25-75 in a 0.5 m window.
+  double max_window_growth = 2.0;
+  int max_iterations = 20;  ///< ICP iterations per window
+  double tolerance = 1e-6;  ///< converged when every parameter change is below (m, rad)
   RobustLoss robust_loss = RobustLoss::tukey;
   double robust_scale = 4.685;      ///< loss constant, multiple of sigma (Huber: 1.345)
   double min_sigma = 1e-4;          ///< lower bound of the robust sigma, m (noiseless floors)
