@@ -80,6 +80,38 @@ Vec3d centre_of_mass(const geometry::TriMesh& m) {
   return 0.5 * (b.lo + b.hi);
 }
 
+/// The mesh's convex hull and its vertices.
+struct Hull {
+  HullMesh mesh;
+  std::vector<Vec3d> vertices;
+};
+Hull convex_hull(const geometry::TriMesh& mesh) {
+  std::vector<Kernel::Point_3> pts;
+  pts.reserve(mesh.vertices.size());
+  for (const auto& v : mesh.vertices) pts.emplace_back(v.x(), v.y(), v.z());
+  Hull h;
+  CGAL::convex_hull_3(pts.begin(), pts.end(), h.mesh);
+  for (const auto v : h.mesh.vertices()) {
+    const auto& p = h.mesh.point(v);
+    h.vertices.emplace_back(p.x(), p.y(), p.z());
+  }
+  return h;
+}
+
+/// Signed distance from c to the nearest edge of a counter-clockwise convex polygon (> 0
+/// inside).
+double support_margin(const std::vector<Vec2>& poly, const Vec2& c) {
+  double s = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vec2 e = poly[(i + 1) % poly.size()] - poly[i];
+    s = std::min(s, cross2(e, c - poly[i]) / e.norm());
+  }
+  return s;
+}
+
+/// The axis-aligned rests detect_up_axis compares, in the order of its margins.
+constexpr std::array<const char*, 6> kUpAxes = {"+z", "+y", "-z", "-y", "+x", "-x"};
+
 std::string fmt(double v) {
   std::ostringstream os;
   os.precision(4);
@@ -98,21 +130,11 @@ std::string canonical_up(const std::string& up) {
 
 std::string detect_up_axis(const geometry::TriMesh& mesh, std::array<double, 6>* margins) {
   MOGRAS_CHECK(mesh.vertices.size() >= 4, "detect_up_axis needs at least 4 vertices");
-  std::vector<Kernel::Point_3> pts;
-  pts.reserve(mesh.vertices.size());
-  for (const auto& v : mesh.vertices) pts.emplace_back(v.x(), v.y(), v.z());
-  HullMesh hull;
-  CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
-  std::vector<Vec3d> hv;
-  for (const auto v : hull.vertices()) {
-    const auto& p = hull.point(v);
-    hv.emplace_back(p.x(), p.y(), p.z());
-  }
+  const std::vector<Vec3d> hv = convex_hull(mesh).vertices;
   const Vec3d com = centre_of_mass(mesh);
-  static const char* kAxes[6] = {"+z", "+y", "-z", "-y", "+x", "-x"};
   std::array<double, 6> m{};
   for (int k = 0; k < 6; ++k) {
-    const Mat3d R = up_axis_rotation(kAxes[k]);
+    const Mat3d R = up_axis_rotation(kUpAxes[static_cast<std::size_t>(k)]);
     double lo = INFINITY, hi = -INFINITY;
     for (const auto& p : hv) {
       const double z = (R * p).z();
@@ -126,17 +148,9 @@ std::string detect_up_axis(const geometry::TriMesh& mesh, std::array<double, 6>*
       if (q.z() <= lo + tol) sp.emplace_back(q.x(), q.y());
     }
     const auto poly = hull2d(sp);
-    double s = -INFINITY;
-    if (poly.size() >= 3) {
-      const Vec3d c3 = R * com;
-      const Vec2 c(c3.x(), c3.y());
-      s = INFINITY;
-      for (std::size_t i = 0; i < poly.size(); ++i) {
-        const Vec2 e = poly[(i + 1) % poly.size()] - poly[i];
-        s = std::min(s, cross2(e, c - poly[i]) / e.norm());
-      }
-    }
-    m[static_cast<std::size_t>(k)] = s;
+    const Vec3d c3 = R * com;
+    m[static_cast<std::size_t>(k)] =
+        poly.size() >= 3 ? support_margin(poly, Vec2(c3.x(), c3.y())) : -INFINITY;
   }
   if (margins) *margins = m;
   int best = 0;
@@ -144,7 +158,7 @@ std::string detect_up_axis(const geometry::TriMesh& mesh, std::array<double, 6>*
     if (m[static_cast<std::size_t>(k)] > m[static_cast<std::size_t>(best)]) best = k;
   const double mz = m[0];
   if (best != 0 && !(m[static_cast<std::size_t>(best)] > 1.25 * std::max(mz, 0.0) + 1e-3)) best = 0;
-  return kAxes[best];
+  return kUpAxes[static_cast<std::size_t>(best)];
 }
 
 Mat3d up_axis_rotation(const std::string& up_in) {
@@ -162,16 +176,9 @@ Mat3d up_axis_rotation(const std::string& up_in) {
 
 Mat3d stable_rest_rotation(const geometry::TriMesh& mesh, double* stability) {
   MOGRAS_CHECK(mesh.vertices.size() >= 4, "stable_rest_rotation needs at least 4 vertices");
-  std::vector<Kernel::Point_3> pts;
-  pts.reserve(mesh.vertices.size());
-  for (const auto& v : mesh.vertices) pts.emplace_back(v.x(), v.y(), v.z());
-  HullMesh hull;
-  CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
-  std::vector<Vec3d> hv;
-  for (const auto v : hull.vertices()) {
-    const auto& p = hull.point(v);
-    hv.emplace_back(p.x(), p.y(), p.z());
-  }
+  const Hull h = convex_hull(mesh);
+  const HullMesh& hull = h.mesh;
+  const std::vector<Vec3d>& hv = h.vertices;
   const Vec3d com = centre_of_mass(mesh);
   constexpr double kPlaneTol = 5e-4;
   double best = -std::numeric_limits<double>::infinity(), best_down = -2;
@@ -199,12 +206,7 @@ Mat3d stable_rest_rotation(const geometry::TriMesh& mesh, double* stability) {
       if (std::abs(n.dot(p) - off) < kPlaneTol) sp.emplace_back(u.dot(p), w.dot(p));
     const auto poly = hull2d(sp);
     if (poly.size() < 3) continue;
-    const Vec2 c(u.dot(com), w.dot(com));
-    double s = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < poly.size(); ++i) {
-      const Vec2 e = poly[(i + 1) % poly.size()] - poly[i];
-      s = std::min(s, cross2(e, c - poly[i]) / e.norm());  // > 0 inside (counter-clockwise)
-    }
+    const double s = support_margin(poly, Vec2(u.dot(com), w.dot(com)));
     const double down = -n.z();
     if (s > best + 1e-9 || (std::abs(s - best) <= 1e-9 && down > best_down)) {
       best = s;
@@ -240,9 +242,8 @@ Object load_object(const std::filesystem::path& path, const LibraryOptions& opt)
     std::array<double, 6> margins{};
     up = detect_up_axis(mesh, &margins);
     if (up != "+z") {
-      const std::array<std::string, 6> axes{"+z", "+y", "-z", "-y", "+x", "-x"};
       const auto k =
-          static_cast<std::size_t>(std::find(axes.begin(), axes.end(), up) - axes.begin());
+          static_cast<std::size_t>(std::find(kUpAxes.begin(), kUpAxes.end(), up) - kUpAxes.begin());
       log::warn("object ", file, ": up axis detected as ", up,
                 " (its rest is the most stable of the six axis-aligned ones: the centre of mass ",
                 fmt(1000 * margins[k]), " mm inside the support, against ", fmt(1000 * margins[0]),
