@@ -63,7 +63,8 @@ PY
 
 # Sequences: the filter's counts per scene equal the drop reasons recorded, every grasp has one
 # sample, kept samples own consecutive frames with consistent contact offsets, and the run
-# summary counts what the file holds. Then the h5py example of docs/output-format.md runs.
+# summary counts what the file holds. Then the h5py example of docs/output-format.md runs and
+# the kept samples are checked against the stated bounds.
 $py - <<'PY'
 import h5py, re, sys
 import numpy as np
@@ -101,31 +102,6 @@ for i in np.flatnonzero(kept):
     w, m = s["walk_frames"][i], s["infill_frames"][i]
     if np.any(seg[:w] != 0) or np.any(seg[w:w + m] != 1) or np.any(seg[w + m:] != 2):
         bad.append(("segment", i))
-# Kept samples meet the stated bounds: both ends' velocity jumps within the walk's own, planted
-# soles within 2.5 cm/s, infill frames within the walk's scene limits; the grasp frames are the
-# /grasps pose; the pelvis never moves back along the boundary frame's heading.
-def heading(rv):
-    th = np.linalg.norm(rv)
-    k = rv / th if th > 0 else np.zeros(3)
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    R = np.eye(3) + np.sin(th) * K + (1 - np.cos(th)) * K @ K
-    h = R[:2, 2]
-    return h / np.linalg.norm(h)
-g = f["grasps"]
-for i in np.flatnonzero(kept):
-    if s["boundary_velocity_jump"][i] > s["walk_velocity_jump"][i] or \
-       s["grasp_velocity_jump"][i] > s["walk_velocity_jump"][i]: bad.append(("jump bound", i))
-    if s["infill_skating"][i] > 0.025: bad.append(("skating", i))
-    if s["scene_depth"][i] > 0.01 or s["inside_fraction"][i] >= 0.005: bad.append(("scene", i))
-    lo, w, m, n = s["first_frame"][i], s["walk_frames"][i], s["infill_frames"][i], s["num_frames"][i]
-    gr = s["grasp_row"][i]
-    for name in ("transl", "global_orient", "body_pose", "right_hand_pose", "left_hand_pose"):
-        want = g[name][gr]
-        got = fr[name][lo + w + m:lo + n]
-        if not np.all(got == want): bad.append(("grasp frames", i, name))
-    t = fr["transl"][lo + w - 1:lo + w + m + 1]
-    d = heading(fr["global_orient"][lo + w - 1])
-    if np.min(np.diff(t[:, :2], axis=0) @ d) < -1e-9: bad.append(("backward", i))
 line = [l for l in open("np2.log") if "sequences:" in l][-1]
 m = re.search(r"sequences: (\d+) of (\d+) kept", line)
 if not m or (int(m.group(1)), int(m.group(2))) != (int(kept.sum()), len(kept)):
@@ -136,6 +112,10 @@ PY
 sed -n '/<!-- sequence-example -->/,/^```$/p' "$doc" | sed '1,2d;$d' > sequence_example.py
 [ -s sequence_example.py ] || { echo "FAIL: no sequence example in $doc"; exit 1; }
 $py sequence_example.py np2.h5
+# Kept samples meet the stated bounds (tests/bench/sequence_acceptance.py: both ends' velocity
+# jumps within the walk's own, planted soles within 2.5 cm/s, every frame within the walk's
+# scene limits, grasp frames = /grasps, the pelvis never moving back).
+$py "$src/tests/bench/sequence_acceptance.py" np2.h5
 
 # The CLI answers --version and --help.
 "$mogras" --version | grep -q "mogras [0-9]"
