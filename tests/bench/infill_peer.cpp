@@ -39,6 +39,7 @@
 #include "mogras/motion/infill.hpp"
 
 #include "builtin_body.hpp"
+#include "reach_pose.hpp"
 
 using namespace mogras;
 
@@ -79,22 +80,8 @@ const body::ShapedBody& shaped() {
   return s;
 }
 
-/// test_infill.cpp's standing reach: rest pose turned to `heading`, pelvis at (xy, rest
-/// height), the right arm raised forward, the right fingers curled.
 body::FullPose reach_pose(const Vec2d& xy, double heading) {
-  body::FullPose p;
-  p.rotations.assign(body::kNumJoints, Vec3d::Zero());
-  const Mat3d C = geometry::rot_z(heading) * geometry::rot_z(kPi / 2) * geometry::rot_x(kPi / 2);
-  p.rotations[0] = geometry::axis_angle(C);
-  p.rotations[body::kLeftShoulder] = Vec3d(0, 0, -1.3);
-  p.rotations[body::kRightShoulder] = Vec3d(-0.9, 0, 0.6);
-  p.rotations[body::kRightElbow] = Vec3d(0, 0.4, 0);
-  for (int j = body::kRightHandJoints.begin; j < body::kRightHandJoints.end; ++j)
-    p.rotations[static_cast<std::size_t>(j)] = Vec3d(0, 0, -0.4);
-  const double floor_y = shaped().vertices.col(1).minCoeff();
-  const Vec3d J0 = shaped().joints[0];
-  p.transl = Vec3d(xy.x(), xy.y(), J0.y() - floor_y) - J0;
-  return p;
+  return test_support::reach_pose(shaped(), xy, heading);
 }
 
 struct Walk {
