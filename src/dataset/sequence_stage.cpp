@@ -309,10 +309,10 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
   sr.infill_skating = infill_q.max_skating;
   sr.infill_mean_skating = infill_q.mean_skating;
   sr.boundary_velocity_jump = eval::velocity_jump(all.joints, b, walk.fps);
-  sr.walk_velocity_jump =
-      b >= 2 ? eval::motion_quality(all.vertices, all.joints, res.groups, q, 0, b - 1)
-                   .max_velocity_jump
-             : 0.0;
+  sr.walk_velocity_jump = 0;  // the walk's own, frames 1 .. b - 1 (joints only)
+  for (int f = 1; f < b; ++f)
+    sr.walk_velocity_jump =
+        std::max(sr.walk_velocity_jump, eval::velocity_jump(all.joints, f, walk.fps));
   sr.grasp_velocity_jump = eval::velocity_jump(all.joints, grasp_first, walk.fps);
   sr.max_velocity_jump =
       std::max({infill_q.max_velocity_jump, sr.boundary_velocity_jump, sr.grasp_velocity_jump});
