@@ -137,6 +137,27 @@ std::vector<KeySpec> make_schema() {
                "per step) up to this factor of floor.window_size: decimated scans carry flat "
                "floor with 100-300 vertices per m^2 (1: fixed windows).",
                "", {1.0, 10.0}),
+      key_spec("floor.area_weights", &C::floor, &C::Floor::area_weights,
+               "Weight each floor vertex by a third of the horizontal area of its faces, so the "
+               "many small or vertical faces of clutter, furniture edges and wall junctions do "
+               "not outvote the few large triangles of a decimated floor (vertices without "
+               "horizontal area are not fitted). false: every floor vertex counts once."),
+      key_spec("floor.start_quantile", &C::floor, &C::Floor::start_quantile,
+               "Each window fit starts at this weighted quantile of its floor heights (0.5: "
+               "the median); floor-labelled clutter, rugs and furniture bottoms lie above the "
+               "floor, never below it.",
+               "", {0.01, 0.99}),
+      key_spec("floor.lower_scale", &C::floor, &C::Floor::lower_scale,
+               "Take the robust sigma of a window from its residuals below the plane (floor "
+               "noise only) instead of the MAD of all residuals (clutter above inflates it)."),
+      key_spec("floor.safeguard", &C::floor, &C::Floor::safeguard,
+               "Never worse than before: a window region whose floor level (its lowest "
+               "substantial surface) ends farther from z = 0 than it started has its window "
+               "interpolated, then left uncorrected, until no region is worse."),
+      key_spec("floor.safeguard_tolerance", &C::floor, &C::Floor::safeguard_tolerance,
+               "How much farther from z = 0 a region's floor level may end before the safeguard "
+               "acts.",
+               "m", {0.0, 1.0}),
       key_spec("floor.max_iterations", &C::floor, &C::Floor::max_iterations,
                "ICP iterations per window (each a 3x3 robust least-squares solve).", "",
                {1.0, 1000.0}),

@@ -40,6 +40,11 @@ scene::FloorRefineOptions floor_options(const config::RunConfig& cfg) {
   o.window_stride = f.window_stride;
   o.min_floor_vertices = static_cast<std::size_t>(f.min_floor_vertices);
   o.max_window_growth = f.max_window_growth;
+  o.area_weights = f.area_weights;
+  o.start_quantile = f.start_quantile;
+  o.lower_scale = f.lower_scale;
+  o.safeguard = f.safeguard;
+  o.safeguard_tolerance = f.safeguard_tolerance;
   o.max_iterations = static_cast<int>(f.max_iterations);
   o.tolerance = f.tolerance;
   const auto loss = scene::robust_loss_from_string(f.robust_loss);

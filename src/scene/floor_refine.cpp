@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "floor_refine_shared.hpp"
@@ -19,14 +20,22 @@ namespace {
 
 using namespace floor_detail;
 using geometry::rotation_to_z;
-using geometry::se3_apply;
 
 /// A window's floor points relative to the window centre.
 struct WindowBuffers {
-  std::vector<double> x, y, z;
+  std::vector<double> x, y, z, w;     ///< w: the fit weight (FloorPoints::w)
   std::vector<std::uint32_t> sample;  ///< positions (into x, y, z) sampled for the MAD
   std::vector<double> r;
+  std::vector<std::pair<double, double>> rw;  ///< (value, weight) of the samples
 };
+
+/// The weighted start quantile of the sampled heights.
+double start_height(WindowBuffers& wb, double q) {
+  wb.rw.resize(wb.sample.size());
+  for (std::size_t k = 0; k < wb.sample.size(); ++k)
+    wb.rw[k] = {wb.z[wb.sample[k]], wb.w[wb.sample[k]]};
+  return weighted_quantile(wb.rw, q);
+}
 
 FitResult fit_window(WindowBuffers& wb, const FitParams& fp) {
   FitResult out;
@@ -34,16 +43,16 @@ FitResult fit_window(WindowBuffers& wb, const FitParams& fp) {
   const double* X = wb.x.data();
   const double* Y = wb.y.data();
   const double* Z = wb.z.data();
+  const double* W = wb.w.data();
   {
     double s = 0;
     for (std::size_t i = 0; i < n; ++i) s += Z[i] * Z[i];
     out.rms_before = n ? std::sqrt(s / static_cast<double>(n)) : 0.0;
   }
-  // Start from the horizontal plane through the median height (robust to a large offset).
+  // Start from the horizontal plane through the start quantile of the heights (robust to a
+  // large offset and, below the median, to clutter above the floor).
   Plane pl;
-  wb.r.resize(wb.sample.size());
-  for (std::size_t k = 0; k < wb.sample.size(); ++k) wb.r[k] = Z[wb.sample[k]];
-  pl.dc = median_of(wb.r);
+  pl.dc = start_height(wb, fp.start_quantile);
   double cst = fp.scale * fp.min_sigma;
   double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
   for (int it = 0; it < fp.max_iterations; ++it) {
@@ -51,12 +60,21 @@ FitResult fit_window(WindowBuffers& wb, const FitParams& fp) {
     const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1),
                  r12 = R(1, 2), r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2), tz = -pl.dc;
     if (it < fp.scale_iterations) {
-      wb.r.resize(wb.sample.size());
-      for (std::size_t k = 0; k < wb.sample.size(); ++k) {
-        const std::uint32_t i = wb.sample[k];
-        wb.r[k] = r20 * X[i] + r21 * Y[i] + r22 * Z[i] + tz;
+      if (fp.lower_scale) {
+        wb.rw.resize(wb.sample.size());
+        for (std::size_t k = 0; k < wb.sample.size(); ++k) {
+          const std::uint32_t i = wb.sample[k];
+          wb.rw[k] = {r20 * X[i] + r21 * Y[i] + r22 * Z[i] + tz, W[i]};
+        }
+        cst = fp.scale * lower_sigma(wb.rw, fp.min_sigma);
+      } else {
+        wb.r.resize(wb.sample.size());
+        for (std::size_t k = 0; k < wb.sample.size(); ++k) {
+          const std::uint32_t i = wb.sample[k];
+          wb.r[k] = r20 * X[i] + r21 * Y[i] + r22 * Z[i] + tz;
+        }
+        cst = fp.scale * robust_sigma(wb.r, fp.min_sigma);
       }
-      cst = fp.scale * robust_sigma(wb.r, fp.min_sigma);
     }
     const double inv_c = 1.0 / cst;
     s1 = sx = sy = sxx = sxy = syy = 0;
@@ -68,7 +86,7 @@ FitResult fit_window(WindowBuffers& wb, const FitParams& fp) {
         const double uy = r10 * X[i] + r11 * Y[i] + r12 * Z[i];
         const double r = r20 * X[i] + r21 * Y[i] + r22 * Z[i] + tz;
         const double t = r * inv_c, q = 1.0 - t * t;
-        const double w = q > 0.0 ? q * q : 0.0;
+        const double w = q > 0.0 ? W[i] * q * q : 0.0;
         s1 += w;
         sx += w * ux;
         sy += w * uy;
@@ -86,7 +104,7 @@ FitResult fit_window(WindowBuffers& wb, const FitParams& fp) {
         const double uy = r10 * X[i] + r11 * Y[i] + r12 * Z[i];
         const double r = r20 * X[i] + r21 * Y[i] + r22 * Z[i] + tz;
         const double a = std::abs(r);
-        const double w = a <= cst ? 1.0 : cst / a;
+        const double w = W[i] * (a <= cst ? 1.0 : cst / a);
         s1 += w;
         sx += w * ux;
         sy += w * uy;
@@ -128,24 +146,6 @@ FitResult fit_window(WindowBuffers& wb, const FitParams& fp) {
   return out;
 }
 
-/// Cell of the window grid containing coordinate x (clamped to the grid).
-inline int cell_index(double x, double x0, double d, int n) {
-  const double t = std::floor((x - x0) / d);
-  return t < 0 ? 0 : (t > n - 1 ? n - 1 : static_cast<int>(t));
-}
-
-/// Grid coordinate of x (clamped) -> lower index and fraction for the bilinear weights.
-inline void grid_coord(double x, double x0, double d, int n, int& i0, double& f) {
-  if (n == 1) {
-    i0 = 0;
-    f = 0;
-    return;
-  }
-  const double g = std::clamp((x - x0) / d - 0.5, 0.0, static_cast<double>(n - 1));
-  i0 = std::min(static_cast<int>(g), n - 2);
-  f = g - i0;
-}
-
 // 1. Coarse fit.
 FitResult coarse_fit(const FloorPoints& fp, const std::vector<std::size_t>& subset, const Vec3d& c0,
                      std::uint64_t thr, const FitParams& cp) {
@@ -155,6 +155,7 @@ FitResult coarse_fit(const FloorPoints& fp, const std::vector<std::size_t>& subs
     wb.x.push_back(fp.x[k] - c0.x());
     wb.y.push_back(fp.y[k] - c0.y());
     wb.z.push_back(fp.z[k]);
+    wb.w.push_back(fp.w[k]);
   }
   return fit_window(wb, cp);
 }
@@ -174,50 +175,98 @@ void fit_windows(const FloorPoints& fp, const Grid& g, const FloorRefineOptions&
     cell[m] = static_cast<std::uint32_t>(cj) * static_cast<std::uint32_t>(g.nx) +
               static_cast<std::uint32_t>(ci);
   }
-  for (std::size_t m = 0; m < nf; ++m) ++start[cell[m] + 1];
+  // Only the weighted points take part in the fits.
+  for (std::size_t m = 0; m < nf; ++m)
+    if (fp.w[m] > 0) ++start[cell[m] + 1];
   for (std::size_t k = 0; k < nw; ++k) start[k + 1] += start[k];
   {
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t m = 0; m < nf; ++m) order[fill[cell[m]]++] = static_cast<std::uint32_t>(m);
+    for (std::size_t m = 0; m < nf; ++m)
+      if (fp.w[m] > 0) order[fill[cell[m]]++] = static_cast<std::uint32_t>(m);
   }
 #pragma omp parallel num_threads(threads)
   {
     WindowBuffers wb;
     std::vector<std::uint32_t> ids;
+    std::vector<double> steps;
+    std::vector<std::size_t> count;
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t k = 0; k < nw; ++k) {
       const int i = static_cast<int>(k % g.nx), j = static_cast<int>(k / g.nx);
       const Vec2d c = g.center(i, j);
+      // The growth sequence h_0 = half, h_{s+1} = min(1.25 h_s, hmax) (as the reference).
       const double hmax = g.half * opt.max_window_growth;
+      steps.assign(1, g.half);
+      while (steps.back() < hmax && steps.size() < 64)
+        steps.push_back(std::min(1.25 * steps.back(), hmax));
+      // Gather at the base size; a window short of floor is gathered once more at hmax and
+      // takes the first size of the sequence that holds enough (the Chebyshev distance of
+      // each point from the centre decides the sizes it is inside of).
       double h = g.half;
-      while (true) {
+      bool grown = false;
+      for (int pass = 0; pass < 2; ++pass) {
+        grown = pass == 1;
+        const double hg = pass == 0 ? g.half : hmax;
         wb.x.clear();
         wb.y.clear();
         wb.z.clear();
+        wb.w.clear();
         wb.sample.clear();
         ids.clear();
         // The cells meeting the window (the cell index is monotone in x, so every point
         // inside the window is in one of them).
-        const int a0 = cell_index(c.x() - h, g.x0, g.dx, g.nx),
-                  a1 = cell_index(c.x() + h, g.x0, g.dx, g.nx),
-                  b0 = cell_index(c.y() - h, g.y0, g.dy, g.ny),
-                  b1 = cell_index(c.y() + h, g.y0, g.dy, g.ny);
+        const int a0 = cell_index(c.x() - hg, g.x0, g.dx, g.nx),
+                  a1 = cell_index(c.x() + hg, g.x0, g.dx, g.nx),
+                  b0 = cell_index(c.y() - hg, g.y0, g.dy, g.ny),
+                  b1 = cell_index(c.y() + hg, g.y0, g.dy, g.ny);
         for (int b = b0; b <= b1; ++b)
           for (int a = a0; a <= a1; ++a) {
             const std::size_t cc = static_cast<std::size_t>(b) * g.nx + a;
             for (std::uint32_t s = start[cc]; s < start[cc + 1]; ++s) {
               const std::uint32_t m = order[s];
               const double x = fp.x[m] - c.x(), y = fp.y[m] - c.y();
-              if (std::abs(x) <= h && std::abs(y) <= h) {
+              if (std::abs(x) <= hg && std::abs(y) <= hg && fp.w[m] > 0) {
                 wb.x.push_back(x);
                 wb.y.push_back(y);
                 wb.z.push_back(fp.z[m]);
+                wb.w.push_back(fp.w[m]);
                 ids.push_back(fp.id[m]);
               }
             }
           }
-        if (wb.x.size() >= opt.min_floor_vertices || h >= hmax) break;
-        h = std::min(1.25 * h, hmax);
+        if (pass == 1 || wb.x.size() >= opt.min_floor_vertices || steps.size() == 1) break;
+      }
+      if (grown && wb.x.size() >= opt.min_floor_vertices) {
+        // Counts per size of the sequence; then keep the points inside the chosen size.
+        count.assign(steps.size(), 0);
+        for (std::size_t m = 0; m < wb.x.size(); ++m) {
+          const double d = std::max(std::abs(wb.x[m]), std::abs(wb.y[m]));
+          std::size_t s = 0;
+          while (d > steps[s]) ++s;  // d <= hmax = steps.back() after the second pass
+          ++count[s];
+        }
+        std::size_t sel = 0, acc = count[0];
+        while (acc < opt.min_floor_vertices && sel + 1 < steps.size()) acc += count[++sel];
+        h = steps[sel];
+        if (sel + 1 < steps.size()) {
+          std::size_t o = 0;
+          for (std::size_t m = 0; m < wb.x.size(); ++m)
+            if (std::abs(wb.x[m]) <= h && std::abs(wb.y[m]) <= h) {
+              wb.x[o] = wb.x[m];
+              wb.y[o] = wb.y[m];
+              wb.z[o] = wb.z[m];
+              wb.w[o] = wb.w[m];
+              ids[o] = ids[m];
+              ++o;
+            }
+          wb.x.resize(o);
+          wb.y.resize(o);
+          wb.z.resize(o);
+          wb.w.resize(o);
+          ids.resize(o);
+        }
+      } else if (grown) {
+        h = hmax;  // still short of floor at the largest size
       }
       windows[k].floor_vertices = wb.x.size();
       if (wb.x.size() < opt.min_floor_vertices) continue;
@@ -232,38 +281,14 @@ void fit_windows(const FloorPoints& fp, const Grid& g, const FloorRefineOptions&
 
 // 4. Vertex update: the four windows around each vertex, OpenMP over the vertices.
 void apply(std::vector<Vec3f>& V, const Blend& bl, int threads) {
-  const Grid& g = bl.grid;
-  const std::vector<Twist>& tw = bl.twists;
-  const std::vector<Vec3d>& planes = bl.planes;
   const Mat3d& Rc = bl.coarse_rotation;
   const Vec3d& tc = bl.coarse_translation;
-  const bool coarse = bl.coarse_applied, rigid = bl.rigid;
+  const bool coarse = bl.coarse_applied;
   const std::size_t nv = V.size();
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t v = 0; v < nv; ++v) {
     const Vec3d p = coarse ? Vec3d(Rc * V[v].cast<double>() + tc) : Vec3d(V[v].cast<double>());
-    int i0, j0;
-    double fx, fy;
-    grid_coord(p.x(), g.x0, g.dx, g.nx, i0, fx);
-    grid_coord(p.y(), g.y0, g.dy, g.ny, j0, fy);
-    const int i1 = std::min(i0 + 1, g.nx - 1), j1 = std::min(j0 + 1, g.ny - 1);
-    const std::size_t k00 = static_cast<std::size_t>(j0) * g.nx + i0,
-                      k10 = static_cast<std::size_t>(j0) * g.nx + i1,
-                      k01 = static_cast<std::size_t>(j1) * g.nx + i0,
-                      k11 = static_cast<std::size_t>(j1) * g.nx + i1;
-    const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
-    Vec3d q;
-    if (rigid) {
-      Twist t;
-      t.w = w00 * tw[k00].w + w10 * tw[k10].w + w01 * tw[k01].w + w11 * tw[k11].w;
-      t.v = w00 * tw[k00].v + w10 * tw[k10].v + w01 * tw[k01].v + w11 * tw[k11].v;
-      q = se3_apply(t, p);
-    } else {
-      const Vec3d pl =
-          w00 * planes[k00] + w10 * planes[k10] + w01 * planes[k01] + w11 * planes[k11];
-      q = Vec3d(p.x(), p.y(), p.z() - (pl.x() * p.x() + pl.y() * p.y() + pl.z()));
-    }
-    V[v] = q.cast<float>();
+    V[v] = blend_point(bl, p).cast<float>();
   }
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "floor_refine_shared.hpp"
@@ -29,8 +30,8 @@ double robust_weight(bool tukey, double r, double c) {
   return a <= c ? 1.0 : c / a;
 }
 
-FitResult fit_window_ref(const std::vector<Vec3d>& pts, const std::vector<bool>& is_sample,
-                         const FitParams& fp) {
+FitResult fit_window_ref(const std::vector<Vec3d>& pts, const std::vector<double>& wt,
+                         const std::vector<bool>& is_sample, const FitParams& fp) {
   FitResult out;
   const std::size_t n = pts.size();
   double s = 0;
@@ -38,10 +39,10 @@ FitResult fit_window_ref(const std::vector<Vec3d>& pts, const std::vector<bool>&
   out.rms_before = std::sqrt(s / static_cast<double>(n));
   Plane pl;
   {
-    std::vector<double> zs;
+    std::vector<std::pair<double, double>> zs;
     for (std::size_t i = 0; i < n; ++i)
-      if (is_sample[i]) zs.push_back(pts[i].z());
-    pl.dc = median_of(zs);
+      if (is_sample[i]) zs.emplace_back(pts[i].z(), wt[i]);
+    pl.dc = weighted_quantile(zs, fp.start_quantile);
   }
   double cst = fp.scale * fp.min_sigma;
   Mat3d A = Mat3d::Zero();
@@ -50,10 +51,16 @@ FitResult fit_window_ref(const std::vector<Vec3d>& pts, const std::vector<bool>&
     const Mat3d R = rotation_to_z(pl.n);
     const double tz = -pl.dc;
     if (it < fp.scale_iterations) {
-      std::vector<double> rs;
+      std::vector<std::pair<double, double>> rs;
       for (std::size_t i = 0; i < n; ++i)
-        if (is_sample[i]) rs.push_back((R * pts[i]).z() + tz);
-      cst = fp.scale * robust_sigma(rs, fp.min_sigma);
+        if (is_sample[i]) rs.emplace_back((R * pts[i]).z() + tz, wt[i]);
+      if (fp.lower_scale) {
+        cst = fp.scale * lower_sigma(rs, fp.min_sigma);
+      } else {
+        std::vector<double> r;
+        for (const auto& e : rs) r.push_back(e.first);
+        cst = fp.scale * robust_sigma(r, fp.min_sigma);
+      }
     }
     A.setZero();
     cov.setZero();
@@ -61,7 +68,7 @@ FitResult fit_window_ref(const std::vector<Vec3d>& pts, const std::vector<bool>&
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3d u = R * pts[i];
       const double r = u.z() + tz;
-      const double w = robust_weight(fp.tukey, r, cst);
+      const double w = wt[i] * robust_weight(fp.tukey, r, cst);
       const Vec3d J(1.0, u.y(), -u.x());
       A += w * J * J.transpose();
       b += w * r * J;
@@ -97,12 +104,14 @@ FitResult fit_window_ref(const std::vector<Vec3d>& pts, const std::vector<bool>&
 FitResult coarse_fit_ref(const FloorPoints& fp, const std::vector<std::size_t>& subset,
                          const Vec3d& c0, std::uint64_t thr, const FitParams& cp) {
   std::vector<Vec3d> pts;
+  std::vector<double> wt;
   std::vector<bool> smp;
   for (const std::size_t k : subset) {
     pts.push_back(Vec3d(fp.x[k], fp.y[k], fp.z[k]) - c0);
+    wt.push_back(fp.w[k]);
     smp.push_back(sampled(fp.id[k], thr));
   }
-  return fit_window_ref(pts, smp, cp);
+  return fit_window_ref(pts, wt, smp, cp);
 }
 
 // 2. Window fits: every window scans every floor vertex.
@@ -114,15 +123,18 @@ void fit_windows_ref(const FloorPoints& fp, const Grid& g, const FloorRefineOpti
     const int i = static_cast<int>(k % g.nx), j = static_cast<int>(k / g.nx);
     const Vec2d c = g.center(i, j);
     std::vector<Vec3d> pts;
+    std::vector<double> wt;
     std::vector<std::uint32_t> ids;
     double half = g.half;
     // Grown by 1.25 per step up to max_window_growth while it holds too few floor vertices.
     for (double h = g.half;; h = std::min(1.25 * h, g.half * opt.max_window_growth)) {
       pts.clear();
+      wt.clear();
       ids.clear();
       for (std::size_t m = 0; m < nf; ++m)
-        if (std::abs(fp.x[m] - c.x()) <= h && std::abs(fp.y[m] - c.y()) <= h) {
+        if (std::abs(fp.x[m] - c.x()) <= h && std::abs(fp.y[m] - c.y()) <= h && fp.w[m] > 0) {
           pts.emplace_back(fp.x[m] - c.x(), fp.y[m] - c.y(), fp.z[m]);
+          wt.push_back(fp.w[m]);
           ids.push_back(fp.id[m]);
         }
       if (pts.size() >= opt.min_floor_vertices || h >= g.half * opt.max_window_growth) {
@@ -135,7 +147,7 @@ void fit_windows_ref(const FloorPoints& fp, const Grid& g, const FloorRefineOpti
     const std::uint64_t thr = sample_threshold(pts.size(), opt.scale_samples);
     std::vector<bool> smp(pts.size());
     for (std::size_t m = 0; m < pts.size(); ++m) smp[m] = sampled(ids[m], thr);
-    fits[k] = fit_window_ref(pts, smp, wp);
+    fits[k] = fit_window_ref(pts, wt, smp, wp);
     fits[k].half = half;
   }
 }

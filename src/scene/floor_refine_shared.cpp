@@ -11,6 +11,8 @@
 #include <vector>
 
 #include <Eigen/LU>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 
 #include "mogras/core/error.hpp"
 #include "mogras/core/option_check.hpp"
@@ -70,6 +72,9 @@ void validate(const FloorRefineOptions& o) {
                 o.max_tilt, "(0, 1.5) rad");
   check.in_right_open("min_spread", o.min_spread, 0.0, 0.5);
   check.in_right_open("coarse_min_tilt", o.coarse_min_tilt, 0.0, 1.5, "rad");
+  check.require(std::isfinite(o.start_quantile) && o.start_quantile > 0 && o.start_quantile < 1,
+                "start_quantile", o.start_quantile, "a number in (0, 1)");
+  check.non_negative("safeguard_tolerance", o.safeguard_tolerance, "m");
   check.require(o.blend == FloorBlend::vertical || o.blend == FloorBlend::rigid, "blend",
                 to_string(o.blend), "\"vertical\" or \"rigid\"");
   check.at_least("threads", o.threads, 0);
@@ -130,6 +135,100 @@ double robust_sigma(std::vector<double>& r, double min_sigma) {
   return std::max(1.4826 * r[k], min_sigma);
 }
 
+double weighted_quantile(std::vector<std::pair<double, double>>& vw, double q) {
+  if (vw.empty()) return 0.0;
+  double total = 0;
+  for (const auto& e : vw) total += e.second;
+  const double target = q * total;
+  // Weighted quickselect: the smallest value v whose weight at or below it reaches target.
+  // The weights are multiples of 2^-32 (FloorPoints::w), so every partial sum is exact and
+  // the answer does not depend on the order of vw.
+  std::size_t lo = 0, hi = vw.size();
+  double below = 0;  // weight of the values left of lo (all smaller than those in [lo, hi))
+  while (hi - lo > 1) {
+    // Pivot: the median of three values.
+    double a = vw[lo].first, b = vw[lo + (hi - lo) / 2].first, c = vw[hi - 1].first;
+    if (a > b) std::swap(a, b);
+    if (b > c) std::swap(b, c);
+    if (a > b) std::swap(a, b);
+    const double pivot = b;
+    // Three-way partition of [lo, hi): < pivot, == pivot, > pivot.
+    std::size_t lt = lo, i = lo, gt = hi;
+    double wl = 0, we = 0;
+    while (i < gt) {
+      if (vw[i].first < pivot) {
+        wl += vw[i].second;
+        std::swap(vw[lt++], vw[i++]);
+      } else if (vw[i].first > pivot) {
+        std::swap(vw[i], vw[--gt]);
+      } else {
+        we += vw[i].second;
+        ++i;
+      }
+    }
+    if (lt > lo && below + wl >= target) {
+      hi = lt;
+    } else if (below + wl + we >= target) {
+      return pivot;
+    } else {
+      below += wl + we;
+      lo = gt;
+      if (lo >= hi) return vw[hi - 1].first;  // (rounding of q * total: the largest value)
+    }
+  }
+  return vw[lo].first;
+}
+
+double lower_sigma(std::vector<std::pair<double, double>>& rw, double min_sigma) {
+  thread_local std::vector<std::pair<double, double>> below;
+  below.clear();
+  for (const auto& e : rw)
+    if (e.first <= 0.0) below.emplace_back(-e.first, e.second);
+  if (below.size() < 8) {
+    std::vector<double> r(rw.size());
+    for (std::size_t k = 0; k < rw.size(); ++k) r[k] = rw[k].first;
+    return robust_sigma(r, min_sigma);
+  }
+  return std::max(1.4826 * weighted_quantile(below, 0.5), min_sigma);
+}
+
+double floor_level(const std::vector<std::pair<double, double>>& vw, double band) {
+  if (vw.empty()) return 0.0;
+  double zmin = vw[0].first, zmax = zmin;
+  for (const auto& e : vw) zmin = std::min(zmin, e.first), zmax = std::max(zmax, e.first);
+  // The weight of every +-band: bins of band / 3, summed over 7 bins (+-3) about each.
+  constexpr int kPerBand = 3;
+  const double bin = band / kPerBand;
+  const double span = (zmax - zmin) / bin;
+  if (!(span < 1e6)) return zmin;  // heights kilometres apart: nothing to measure
+  const int nb = static_cast<int>(span) + 1;
+  std::vector<double> w(static_cast<std::size_t>(nb), 0.0);
+  for (const auto& e : vw)
+    w[static_cast<std::size_t>(std::min(nb - 1, static_cast<int>((e.first - zmin) / bin)))] +=
+        e.second;
+  std::vector<double> mass(static_cast<std::size_t>(nb), 0.0);
+  double best = 0;
+  for (int i = 0; i < nb; ++i) {
+    double m = 0;
+    for (int d = std::max(0, i - kPerBand); d <= std::min(nb - 1, i + kPerBand); ++d)
+      m += w[static_cast<std::size_t>(d)];
+    mass[static_cast<std::size_t>(i)] = m;
+    best = std::max(best, m);
+  }
+  int i0 = 0;
+  while (i0 + 1 < nb && mass[static_cast<std::size_t>(i0)] < 0.25 * best) ++i0;
+  // The weighted mean within +-band of that bin's centre, re-centred three times.
+  double m = zmin + (i0 + 0.5) * bin;
+  for (int it = 0; it < 3; ++it) {
+    double sw = 0, swz = 0;
+    for (const auto& e : vw)
+      if (std::abs(e.first - m) <= band) sw += e.second, swz += e.second * e.first;
+    if (!(sw > 0)) break;
+    m = swz / sw;
+  }
+  return m;
+}
+
 Plane update_plane(const Plane& p, const Mat3d& R, const Vec3d& delta) {
   const double a = delta(1), b = delta(2), th = std::hypot(a, b);
   const double A = se3_coefficients(th).a;
@@ -143,6 +242,8 @@ Plane update_plane(const Plane& p, const Mat3d& R, const Vec3d& delta) {
 FitParams fit_params(const FloorRefineOptions& o, bool window, double extent) {
   FitParams p;
   p.tukey = o.robust_loss == RobustLoss::tukey;
+  p.start_quantile = o.start_quantile;
+  p.lower_scale = o.lower_scale;
   p.scale = o.robust_scale;
   p.min_sigma = o.min_sigma;
   p.tolerance = o.tolerance;
@@ -182,7 +283,7 @@ namespace {
 
 /// The floor vertices in index order: counts per fixed chunk, prefix sums, parallel copy.
 /// Throws InputError for a vertex with a non-finite coordinate.
-FloorPoints gather_floor(const Scene& scene, int threads) {
+FloorPoints gather_floor(const Scene& scene, int threads, bool area_weights) {
   FloorPoints fp;
   const std::size_t nv = scene.mesh.num_vertices();
   constexpr std::size_t kChunks = 64;
@@ -207,6 +308,7 @@ FloorPoints gather_floor(const Scene& scene, int threads) {
   fp.x.resize(count);
   fp.y.resize(count);
   fp.z.resize(count);
+  fp.w.assign(count, 1.0);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t c = 0; c < kChunks; ++c) {
     std::size_t k = offset[c];
@@ -219,6 +321,39 @@ FloorPoints gather_floor(const Scene& scene, int threads) {
         fp.z[k] = p.z();
         ++k;
       }
+  }
+  if (area_weights && !scene.mesh.faces.empty()) {
+    // One third of each face's horizontal projected area to each of its floor vertices
+    // (serial over the faces: a fixed summation order).
+    std::vector<std::uint32_t> slot(nv, std::numeric_limits<std::uint32_t>::max());
+    for (std::size_t k = 0; k < count; ++k) slot[fp.id[k]] = static_cast<std::uint32_t>(k);
+    std::fill(fp.w.begin(), fp.w.end(), 0.0);
+    const auto& V = scene.mesh.vertices;
+    for (const Face& f : scene.mesh.faces) {
+      if (f[0] >= nv || f[1] >= nv || f[2] >= nv) continue;  // the loaders reject these
+      const Vec3d a = V[f[0]].cast<double>(), b = V[f[1]].cast<double>(),
+                  c = V[f[2]].cast<double>();
+      const double area =
+          std::abs((b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x())) /
+          6.0;  // half the cross product, a third to each vertex
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t k = slot[f[e]];
+        if (k != std::numeric_limits<std::uint32_t>::max()) fp.w[k] += area;
+      }
+    }
+    double sum = 0;
+    std::size_t n = 0;
+    for (const double w : fp.w)
+      if (w > 0) sum += w, ++n;
+    if (n > 0) {
+      // Mean 1, then rounded to a multiple of 2^-32 (at most 2^20): every sum of them below
+      // 2^21 is then exact in double, whatever the order (weighted_quantile).
+      const double inv = static_cast<double>(n) / sum;
+      for (double& w : fp.w)
+        w = std::min(std::ldexp(std::round(std::ldexp(w * inv, 32)), -32), 1048576.0);
+    } else {
+      std::fill(fp.w.begin(), fp.w.end(), 1.0);  // a floor without horizontal area
+    }
   }
   return fp;
 }
@@ -258,49 +393,53 @@ Twist window_twist(const Plane& pl, const Vec2d& c, const Vec2d& anchor) {
   return se3_log(rotvec_to_z(n), Vec3d(anchor.x(), anchor.y(), 0.0) - R * q);
 }
 
-/// Harmonic fill of the twists of invalid windows (Gauss-Seidel, fixed order, started from
-/// the mean of the valid windows). Returns the number of filled windows.
-std::size_t fill_invalid(const Grid& g, const std::vector<char>& valid, std::vector<Twist>& tw) {
+/// Harmonic fill of the twists of the windows that are not fixed: the discrete Laplace
+/// equation (each equals the mean of its 4-neighbours) with the fixed windows as boundary
+/// values, solved directly (sparse Cholesky of the graph Laplacian; SPD because the window
+/// grid is connected and at least one window is fixed). Returns the number of filled windows.
+std::size_t fill_harmonic(const Grid& g, const std::vector<char>& fixed, std::vector<Twist>& tw) {
   const std::size_t nw = g.size();
-  Twist mean;
-  std::size_t nv = 0;
+  std::vector<int> unknown(nw, -1);
+  int nu = 0;
   for (std::size_t k = 0; k < nw; ++k)
-    if (valid[k]) {
-      mean.w += tw[k].w;
-      mean.v += tw[k].v;
-      ++nv;
-    }
-  if (nv == nw) return 0;
-  mean.w /= static_cast<double>(nv);
-  mean.v /= static_cast<double>(nv);
-  for (std::size_t k = 0; k < nw; ++k)
-    if (!valid[k]) tw[k] = mean;
-  for (int sweep = 0; sweep < 100000; ++sweep) {
-    double change = 0;
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i) {
-        const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
-        if (valid[k]) continue;
-        Twist s;
-        int cnt = 0;
-        const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
-        for (int e = 0; e < 4; ++e) {
-          const int a = i + di[e], b = j + dj[e];
-          if (a < 0 || b < 0 || a >= g.nx || b >= g.ny) continue;
-          const std::size_t kk = static_cast<std::size_t>(b) * g.nx + a;
-          s.w += tw[kk].w;
-          s.v += tw[kk].v;
-          ++cnt;
+    if (!fixed[k]) unknown[k] = nu++;
+  if (nu == 0) return 0;
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<std::size_t>(nu) * 5);
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nu, 6);
+  const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
+      const int r = unknown[k];
+      if (r < 0) continue;
+      int deg = 0;
+      for (int e = 0; e < 4; ++e) {
+        const int a = i + di[e], b = j + dj[e];
+        if (a < 0 || b < 0 || a >= g.nx || b >= g.ny) continue;
+        ++deg;
+        const std::size_t kk = static_cast<std::size_t>(b) * g.nx + a;
+        if (unknown[kk] >= 0) {
+          trip.emplace_back(r, unknown[kk], -1.0);
+        } else {
+          rhs.block<1, 3>(r, 0) += tw[kk].w.transpose();
+          rhs.block<1, 3>(r, 3) += tw[kk].v.transpose();
         }
-        s.w /= static_cast<double>(cnt);
-        s.v /= static_cast<double>(cnt);
-        change = std::max(change, (s.w - tw[k].w).cwiseAbs().maxCoeff());
-        change = std::max(change, (s.v - tw[k].v).cwiseAbs().maxCoeff());
-        tw[k] = s;
       }
-    if (change < 1e-14) break;
-  }
-  return nw - nv;
+      trip.emplace_back(r, r, static_cast<double>(deg));
+    }
+  Eigen::SparseMatrix<double> L(nu, nu);
+  L.setFromTriplets(trip.begin(), trip.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
+  MOGRAS_CHECK(solver.info() == Eigen::Success,
+               "floor refinement: the window interpolation system is singular");
+  const Eigen::MatrixXd x = solver.solve(rhs);
+  for (std::size_t k = 0; k < nw; ++k)
+    if (unknown[k] >= 0) {
+      tw[k].w = x.block<1, 3>(unknown[k], 0).transpose();
+      tw[k].v = x.block<1, 3>(unknown[k], 3).transpose();
+    }
+  return static_cast<std::size_t>(nu);
 }
 
 FloorStats stats_of(const std::vector<double>& z) {
@@ -373,6 +512,13 @@ bool coarse_alignment(FloorPoints& fp, const FloorRefineOptions& opt, const Phas
   return true;
 }
 
+/// Window states of the interpolation and the safeguard.
+constexpr std::uint8_t kFitted = 0, kInterpolated = 1, kUncorrected = 2;
+/// A window's region needs this many weighted floor vertices for the safeguard to judge it.
+constexpr std::size_t kMinRegionVertices = 10;
+/// m: the band of floor_level (the floor surface of a region and its noise).
+constexpr double kLevelBand = 0.015;
+
 /// Phase 3: the fitted windows' transforms as world twists (and their statistics in
 /// res.windows); `valid` marks the fitted windows. Returns their number.
 std::size_t fitted_twists(const Grid& g, const std::vector<FitResult>& fits, FloorRefineResult& res,
@@ -403,11 +549,12 @@ std::size_t fitted_twists(const Grid& g, const std::vector<FitResult>& fits, Flo
 }
 
 /// Phase 3, after the interpolation: every window's parameters from its twist.
-void window_parameters(const std::vector<Twist>& tw, const std::vector<char>& valid,
+void window_parameters(const std::vector<Twist>& tw, const std::vector<std::uint8_t>& state,
                        std::vector<FloorWindow>& windows) {
   for (std::size_t k = 0; k < windows.size(); ++k) {
     FloorWindow& w = windows[k];
-    w.interpolated = !valid[k];
+    w.interpolated = state[k] == kInterpolated;
+    w.uncorrected = state[k] == kUncorrected;
     w.rx = tw[k].w.x();
     w.ry = tw[k].w.y();
     // Vertical motion of the window centre on z = 0 (= -dc for fitted windows).
@@ -431,6 +578,150 @@ std::vector<Vec3d> window_planes(const std::vector<Twist>& tw) {
   return planes;
 }
 
+/// Phase 3: the harmonic fill of the windows without a fit and, with opt.safeguard, the
+/// never-worse rule (floor_refine.hpp): per window region (its square as fitted, or at the
+/// largest growth) with at least kMinRegionVertices weighted floor vertices, its floor_level
+/// before and after; a region farther from z = 0 after than before by more than
+/// safeguard_tolerance moves its window one state up (fitted -> interpolated ->
+/// uncorrected), or, when it is already uncorrected, every window whose blend reaches the
+/// region. States only grow, and a region whose windows are all uncorrected is unchanged, so
+/// this ends. Leaves the final twists and planes in `blend`; returns the window states.
+std::vector<std::uint8_t> interpolate_with_safeguard(const FloorPoints& fp, const Grid& g,
+                                                     const std::vector<FitResult>& fits,
+                                                     const std::vector<Twist>& fitted,
+                                                     const std::vector<char>& valid,
+                                                     const FloorRefineOptions& opt, int threads,
+                                                     Blend& blend, FloorRefineResult& res) {
+  const std::size_t nw = g.size(), nf = fp.id.size();
+  std::vector<std::uint8_t> state(nw);
+  for (std::size_t k = 0; k < nw; ++k) state[k] = valid[k] ? kFitted : kInterpolated;
+  std::size_t checked = 0;
+  // The weighted floor points of every window's region: its square as fitted (grown), or
+  // at the largest growth for windows without a fit (points bucketed by grid cell first).
+  std::vector<std::vector<std::uint32_t>> region(nw);
+  std::vector<double> region_half(nw);
+  std::vector<double> before(nw, std::numeric_limits<double>::quiet_NaN());
+  if (opt.safeguard) {
+    std::vector<std::uint32_t> start(nw + 1, 0), cell(nf), order(nf);
+    for (std::size_t m = 0; m < nf; ++m) {
+      cell[m] = static_cast<std::uint32_t>(cell_index(fp.y[m], g.y0, g.dy, g.ny)) *
+                    static_cast<std::uint32_t>(g.nx) +
+                static_cast<std::uint32_t>(cell_index(fp.x[m], g.x0, g.dx, g.nx));
+      ++start[cell[m] + 1];
+    }
+    for (std::size_t k = 0; k < nw; ++k) start[k + 1] += start[k];
+    {
+      std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+      for (std::size_t m = 0; m < nf; ++m) order[fill[cell[m]]++] = static_cast<std::uint32_t>(m);
+    }
+#pragma omp parallel num_threads(threads)
+    {
+      std::vector<std::pair<double, double>> vw;
+#pragma omp for schedule(dynamic, 16) reduction(+ : checked)
+      for (std::size_t k = 0; k < nw; ++k) {
+        const int i = static_cast<int>(k % g.nx), j = static_cast<int>(k / g.nx);
+        const Vec2d c = g.center(i, j);
+        // Fitted: the window as fitted; else grown like a window (x 1.25 per step, up to
+        // max_window_growth) until it holds kMinRegionVertices.
+        const bool fitted_window = fits[k].half > 0;
+        const double hmax = g.half * opt.max_window_growth;
+        double h = fitted_window ? fits[k].half : g.half;
+        std::vector<std::uint32_t>& rg = region[k];
+        while (true) {
+          rg.clear();
+          const int a0 = cell_index(c.x() - h, g.x0, g.dx, g.nx),
+                    a1 = cell_index(c.x() + h, g.x0, g.dx, g.nx),
+                    b0 = cell_index(c.y() - h, g.y0, g.dy, g.ny),
+                    b1 = cell_index(c.y() + h, g.y0, g.dy, g.ny);
+          for (int b = b0; b <= b1; ++b)
+            for (int a = a0; a <= a1; ++a) {
+              const std::size_t cc = static_cast<std::size_t>(b) * g.nx + a;
+              for (std::uint32_t s = start[cc]; s < start[cc + 1]; ++s) {
+                const std::uint32_t m = order[s];
+                if (fp.w[m] > 0 && std::abs(fp.x[m] - c.x()) <= h && std::abs(fp.y[m] - c.y()) <= h)
+                  rg.push_back(m);
+              }
+            }
+          if (fitted_window || rg.size() >= kMinRegionVertices || h >= hmax) break;
+          h = std::min(1.25 * h, hmax);
+        }
+        region_half[k] = h;
+        if (rg.size() < kMinRegionVertices) {
+          rg.clear();
+          continue;
+        }
+        vw.clear();
+        for (const std::uint32_t m : rg) vw.emplace_back(fp.z[m], fp.w[m]);
+        before[k] = floor_level(vw, kLevelBand);
+        ++checked;
+      }
+    }
+    res.checked_regions = checked;
+  }
+  std::vector<Twist>& tw = blend.twists;
+  std::vector<double> change(nw, 0.0);
+  for (;;) {
+    std::vector<char> fixed(nw);
+    tw.assign(nw, Twist{});
+    for (std::size_t k = 0; k < nw; ++k) {
+      fixed[k] = state[k] != kInterpolated;
+      if (state[k] == kFitted) tw[k] = fitted[k];
+    }
+    fill_harmonic(g, fixed, tw);
+    blend.planes = window_planes(tw);
+    if (!opt.safeguard) break;
+#pragma omp parallel num_threads(threads)
+    {
+      std::vector<std::pair<double, double>> vw;
+#pragma omp for schedule(dynamic, 16)
+      for (std::size_t k = 0; k < nw; ++k) {
+        if (std::isnan(before[k])) continue;
+        vw.clear();
+        for (const std::uint32_t m : region[k])
+          vw.emplace_back(blend_point(blend, Vec3d(fp.x[m], fp.y[m], fp.z[m])).z(), fp.w[m]);
+        change[k] = std::abs(floor_level(vw, kLevelBand)) - std::abs(before[k]);
+      }
+    }
+    std::vector<std::uint8_t> next = state;
+    bool worse = false;
+    for (std::size_t k = 0; k < nw; ++k) {
+      if (std::isnan(before[k]) || !(change[k] > opt.safeguard_tolerance)) continue;
+      worse = true;
+      if (state[k] != kUncorrected) {
+        next[k] = std::max<std::uint8_t>(next[k], state[k] + 1);
+        continue;
+      }
+      // Already uncorrected: every window whose blend reaches a point of the region.
+      const int i = static_cast<int>(k % g.nx), j = static_cast<int>(k / g.nx);
+      const Vec2d c = g.center(i, j);
+      const double h = region_half[k];
+      const int a0 = std::max(0, cell_index(c.x() - h, g.x0, g.dx, g.nx) - 1),
+                a1 = std::min(g.nx - 1, cell_index(c.x() + h, g.x0, g.dx, g.nx) + 1),
+                b0 = std::max(0, cell_index(c.y() - h, g.y0, g.dy, g.ny) - 1),
+                b1 = std::min(g.ny - 1, cell_index(c.y() + h, g.y0, g.dy, g.ny) + 1);
+      for (int b = b0; b <= b1; ++b)
+        for (int a = a0; a <= a1; ++a) {
+          const std::size_t kk = static_cast<std::size_t>(b) * g.nx + a;
+          if (state[kk] != kUncorrected) next[kk] = std::max<std::uint8_t>(next[kk], state[kk] + 1);
+        }
+    }
+    // A worse region whose windows are all uncorrected cannot occur (its points are then
+    // unchanged); stop rather than loop should rounding ever say otherwise.
+    if (!worse || next == state) break;
+    state.swap(next);
+    ++res.safeguard_rounds;
+  }
+  res.worst_region_change = checked > 0 ? -std::numeric_limits<double>::infinity() : 0.0;
+  for (std::size_t k = 0; k < nw; ++k) {
+    if (!std::isnan(before[k]))
+      res.worst_region_change = std::max(res.worst_region_change, change[k]);
+    res.interpolated_windows += state[k] == kInterpolated ? 1u : 0u;
+    res.safeguard_interpolated += valid[k] && state[k] == kInterpolated ? 1u : 0u;
+    res.safeguard_uncorrected += state[k] == kUncorrected ? 1u : 0u;
+  }
+  return state;
+}
+
 }  // namespace
 
 FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, const Phases& phases) {
@@ -441,7 +732,7 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, const Phas
   MOGRAS_CHECK(scene.labels.size() == nv, "scene " << scene.id << ": " << scene.labels.size()
                                                    << " labels for " << nv << " vertices");
   MOGRAS_CHECK(nv < std::numeric_limits<std::uint32_t>::max(), "scene too large");
-  FloorPoints fp = gather_floor(scene, phases.threads);
+  FloorPoints fp = gather_floor(scene, phases.threads, opt.area_weights);
   const std::size_t nf = fp.id.size();
   res.before = stats_of(fp.z);
   res.after = res.before;
@@ -473,23 +764,25 @@ FloorRefineResult refine(Scene& scene, const FloorRefineOptions& opt, const Phas
   phases.fit_windows(fp, g, opt, wp, phases.threads, res.windows, fits);
   res.seconds_windows = window_clock.seconds();
 
-  // 3. Window transforms as world twists; interpolation of the invalid windows.
+  // 3. Window transforms as world twists; interpolation of the invalid windows; the
+  // safeguard.
   Blend blend;
-  std::vector<char> valid;
-  if (fitted_twists(g, fits, res, blend.twists, valid) == 0)
-    return skip("no usable window: none of the " + std::to_string(nw) + " windows has " +
-                std::to_string(opt.min_floor_vertices) +
-                " floor vertices spread over it with a tilt below max_tilt");
-  res.interpolated_windows = fill_invalid(g, valid, blend.twists);
-  window_parameters(blend.twists, valid, res.windows);
-  blend.planes = window_planes(blend.twists);
-
-  // 4. Apply to every vertex.
   blend.grid = g;
   blend.coarse_rotation = res.coarse_rotation;
   blend.coarse_translation = res.coarse_translation;
   blend.coarse_applied = res.coarse_applied;
   blend.rigid = opt.blend == FloorBlend::rigid;
+  std::vector<Twist> fitted;
+  std::vector<char> valid;
+  if (fitted_twists(g, fits, res, fitted, valid) == 0)
+    return skip("no usable window: none of the " + std::to_string(nw) + " windows has " +
+                std::to_string(opt.min_floor_vertices) +
+                " floor vertices spread over it with a tilt below max_tilt");
+  std::vector<std::uint8_t> state =
+      interpolate_with_safeguard(fp, g, fits, fitted, valid, opt, phases.threads, blend, res);
+  window_parameters(blend.twists, state, res.windows);
+
+  // 4. Apply to every vertex.
   phases.apply(scene.mesh.vertices, blend, phases.threads);
   res.applied = true;
   res.after = floor_stats(scene);

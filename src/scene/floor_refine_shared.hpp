@@ -3,8 +3,11 @@
 // (floor_refine.cpp) and the reference (floor_refine_ref.cpp), and the driver that runs the
 // phases numbered in include/mogras/scene/floor_refine.hpp. Each implementation supplies its
 // own coarse fit, window fits and vertex update (Phases); everything else is shared.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "mogras/core/rng.hpp"
@@ -37,6 +40,23 @@ double median_of(std::vector<double>& r);
 /// Robust sigma of residuals: max(1.4826 MAD, min_sigma); `r` is reordered.
 double robust_sigma(std::vector<double>& r, double min_sigma);
 
+/// Weighted q-quantile of the values: the smallest value v with the sum of the weights of
+/// the values <= v at least q times the total weight (weighted quickselect, expected linear
+/// time). With weights that are multiples of 2^-32 (FloorPoints::w) the sums are exact and
+/// the result does not depend on the order of the input. `vw` is reordered; 0 when empty.
+double weighted_quantile(std::vector<std::pair<double, double>>& vw, double q);
+/// One-sided robust sigma of residuals relative to a plane (r = signed height above it):
+/// 1.4826 x the weighted median of |r| over the residuals r <= 0 (floor noise below the
+/// plane; floor-labelled clutter only lies above the floor). Falls back to robust_sigma of
+/// all residuals when fewer than 8 lie below. Never below min_sigma. Reorders `rw`.
+double lower_sigma(std::vector<std::pair<double, double>>& rw, double min_sigma);
+/// Floor level of weighted heights (the safeguard's measure of a region): the lowest
+/// substantial surface - heights binned by band / 3, the lowest bin whose +-3 bins (about
+/// +-band) hold at least a quarter of the largest such weight (the floor under clutter, not a
+/// few stray points below it) - refined to the weighted mean of the heights within +-band of
+/// it, re-centred three times. 0 when empty.
+double floor_level(const std::vector<std::pair<double, double>>& vw, double band);
+
 // ---------------------------------------------------------------------------------------
 // One window fit: the plane, its update and the acceptance checks.
 
@@ -63,6 +83,8 @@ struct FitResult {
 
 struct FitParams {
   bool tukey = true;
+  double start_quantile = 0.5;  ///< initial horizontal plane at this weighted height quantile
+  bool lower_scale = false;     ///< sigma from the residuals below the plane (lower_sigma)
   double scale = 4.685, min_sigma = 1e-4, tolerance = 1e-6;
   int max_iterations = 20;
   int scale_iterations = 3;
@@ -86,11 +108,21 @@ bool tilt_ok(const Plane& p, double max_tilt);
 // ---------------------------------------------------------------------------------------
 // Floor points, the window grid, window transforms.
 
-/// Floor vertices in double precision (after the coarse alignment when applied).
+/// Floor vertices in double precision (after the coarse alignment when applied), with their
+/// fit weights w: one third of the horizontal projection of the area of the faces around the
+/// vertex, normalised to a mean of 1 over the weighted vertices and rounded to a multiple of
+/// 2^-32 (area_weights; else all 1).
+/// Vertices with w = 0 (only vertical faces, or none) take no part in the fits.
 struct FloorPoints {
   std::vector<std::uint32_t> id;
-  std::vector<double> x, y, z;
+  std::vector<double> x, y, z, w;
 };
+
+/// Cell of a regular 1-D partition (origin x0, spacing d, n cells) containing x, clamped.
+inline int cell_index(double x, double x0, double d, int n) {
+  const double t = std::floor((x - x0) / d);
+  return t < 0 ? 0 : (t > n - 1 ? n - 1 : static_cast<int>(t));
+}
 
 /// The window grid over the floor's x-y extent.
 struct Grid {
@@ -112,6 +144,45 @@ struct Blend {
   bool coarse_applied = false;
   bool rigid = false;
 };
+
+/// Grid coordinate of x (clamped) -> lower window index and fraction for the bilinear
+/// weights.
+inline void grid_coord(double x, double x0, double d, int n, int& i0, double& f) {
+  if (n == 1) {
+    i0 = 0;
+    f = 0;
+    return;
+  }
+  const double g = std::clamp((x - x0) / d - 0.5, 0.0, static_cast<double>(n - 1));
+  i0 = std::min(static_cast<int>(g), n - 2);
+  f = g - i0;
+}
+
+/// The refined position of a point p (after the coarse alignment): the bilinear blend of the
+/// four windows around it, of their floor planes (vertical) or twists (rigid).
+inline Vec3d blend_point(const Blend& bl, const Vec3d& p) {
+  const Grid& g = bl.grid;
+  int i0, j0;
+  double fx, fy;
+  grid_coord(p.x(), g.x0, g.dx, g.nx, i0, fx);
+  grid_coord(p.y(), g.y0, g.dy, g.ny, j0, fy);
+  const int i1 = std::min(i0 + 1, g.nx - 1), j1 = std::min(j0 + 1, g.ny - 1);
+  const std::size_t k00 = static_cast<std::size_t>(j0) * g.nx + i0,
+                    k10 = static_cast<std::size_t>(j0) * g.nx + i1,
+                    k01 = static_cast<std::size_t>(j1) * g.nx + i0,
+                    k11 = static_cast<std::size_t>(j1) * g.nx + i1;
+  const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
+  if (bl.rigid) {
+    const std::vector<Twist>& tw = bl.twists;
+    Twist t;
+    t.w = w00 * tw[k00].w + w10 * tw[k10].w + w01 * tw[k01].w + w11 * tw[k11].w;
+    t.v = w00 * tw[k00].v + w10 * tw[k10].v + w01 * tw[k01].v + w11 * tw[k11].v;
+    return geometry::se3_apply(t, p);
+  }
+  const std::vector<Vec3d>& pl = bl.planes;
+  const Vec3d q = w00 * pl[k00] + w10 * pl[k10] + w01 * pl[k01] + w11 * pl[k11];
+  return Vec3d(p.x(), p.y(), p.z() - (q.x() * p.x() + q.y() * p.y() + q.z()));
+}
 
 // ---------------------------------------------------------------------------------------
 // The driver.

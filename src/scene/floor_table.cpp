@@ -75,6 +75,12 @@ std::string floor_report_json(const std::string& scene_id, const FloorRefineOpti
   j["options"] = {{"window_size", o.window_size},
                   {"window_stride", o.window_stride},
                   {"min_floor_vertices", o.min_floor_vertices},
+                  {"max_window_growth", o.max_window_growth},
+                  {"area_weights", o.area_weights},
+                  {"start_quantile", o.start_quantile},
+                  {"lower_scale", o.lower_scale},
+                  {"safeguard", o.safeguard},
+                  {"safeguard_tolerance", o.safeguard_tolerance},
                   {"max_iterations", o.max_iterations},
                   {"tolerance", o.tolerance},
                   {"robust_loss", to_string(o.robust_loss)},
@@ -98,7 +104,13 @@ std::string floor_report_json(const std::string& scene_id, const FloorRefineOpti
                   {r.coarse_translation.x(), r.coarse_translation.y(), r.coarse_translation.z()}}};
   j["grid"] = {r.grid_nx, r.grid_ny};
   j["interpolated_windows"] = r.interpolated_windows;
+  j["safeguard"] = {{"checked_regions", r.checked_regions},
+                    {"rounds", r.safeguard_rounds},
+                    {"interpolated_windows", r.safeguard_interpolated},
+                    {"uncorrected_windows", r.safeguard_uncorrected},
+                    {"worst_region_change", r.worst_region_change}};
   j["seconds"] = r.seconds;
+  j["seconds_windows"] = r.seconds_windows;
   nlohmann::json ws = nlohmann::json::array();
   for (const auto& w : r.windows)
     ws.push_back({{"center", {w.center.x(), w.center.y()}},
@@ -110,6 +122,7 @@ std::string floor_report_json(const std::string& scene_id, const FloorRefineOpti
                   {"iterations", w.iterations},
                   {"converged", w.converged},
                   {"interpolated", w.interpolated},
+                  {"uncorrected", w.uncorrected},
                   {"rms_before", w.rms_before},
                   {"rms_after", w.rms_after},
                   {"inlier_fraction", w.inlier_fraction}});

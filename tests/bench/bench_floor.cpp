@@ -30,9 +30,23 @@ const Scene& default_room() {
   return s;
 }
 
-void run(benchmark::State& state, const Scene& scene, const std::string& blend) {
+// A scan-like room (procedural.scan_like: 8 cm decimated floor, holes, clutter), as the
+// numpy peer's comparison (tests/bench/floor_table1.py) uses them.
+const Scene& scan_like_room() {
+  static const Scene s = [] {
+    ProceduralOptions po;
+    po.scan_like = true;
+    return build_scene(make_room_spec(po, 7, 5));
+  }();
+  return s;
+}
+
+void run(benchmark::State& state, const Scene& scene, const std::string& blend, int threads,
+         double window_size = 0.5) {
   FloorRefineOptions o;
-  o.threads = int(state.range(0));
+  o.window_size = window_size;
+  o.window_stride = 0.7 * window_size;
+  o.threads = threads;
   o.blend = *scene::floor_blend_from_string(blend);
   Scene s = scene;
   double total_s = 0, window_s = 0, visits = 0;
@@ -53,27 +67,38 @@ void run(benchmark::State& state, const Scene& scene, const std::string& blend) 
   state.counters["windows"] = double(windows);
   // ICP throughput: floor-vertex visits (over all windows and iterations) per second of the
   // window phase, per core.
-  state.counters["icp_visits_per_s_per_core"] = visits / window_s / double(state.range(0));
+  state.counters["icp_visits_per_s_per_core"] = visits / window_s / double(threads);
   state.counters["window_phase_ms"] = 1e3 * window_s / double(state.iterations());
   state.counters["visits_per_refine"] = visits / double(state.iterations());
 }
 
 void BM_RefineFloor300k(benchmark::State& state) {
-  run(state, large_room(), "vertical");
+  run(state, large_room(), "vertical", int(state.range(0)));
 }
 BENCHMARK(BM_RefineFloor300k)->Arg(1)->Arg(2)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 void BM_RefineFloor300kRigid(benchmark::State& state) {
-  run(state, large_room(), "rigid");
+  run(state, large_room(), "rigid", int(state.range(0)));
 }
 BENCHMARK(BM_RefineFloor300kRigid)->Arg(1)->Arg(2)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 void BM_RefineFloorDefaultRoom(benchmark::State& state) {
-  run(state, default_room(), "vertical");
+  run(state, default_room(), "vertical", int(state.range(0)));
 }
 BENCHMARK(BM_RefineFloorDefaultRoom)
     ->Arg(1)
     ->Arg(2)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+// Args: window size in cm (stride 0.7 of it), threads.
+void BM_RefineFloorScanLike(benchmark::State& state) {
+  run(state, scan_like_room(), "vertical", int(state.range(1)), 0.01 * double(state.range(0)));
+}
+BENCHMARK(BM_RefineFloorScanLike)
+    ->Args({25, 1})
+    ->Args({50, 1})
+    ->Args({100, 1})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 

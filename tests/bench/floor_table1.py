@@ -10,6 +10,8 @@ frame) and with the peer, and prints one markdown table per setting. Figures are
 over the scenes of per-scene values over the floor-labelled vertices (labels 2, 20):
 mean |z| and std of z (Table 1), and "true |z|": mean |z| after refinement over the true
 floor vertices (floor-labelled, within --truth-band of the warped floor before refinement);
+"true std z": the std of z over the same true floor vertices (Table 1 on the true floor);
+"ideal": every vertex at its true height (the exact correction, noise left);
 "clutter height error": mean |z after - true height above the floor| over the other
 floor-labelled vertices (rugs, clutter, furniture bottoms: they should keep their height).
 Time is the refinement alone, summed over the scenes (mogras: its printed ms; the peer:
@@ -68,7 +70,7 @@ def setting(args, env, src, name, W, S, extra):
     text = run(cmd, env)
     ms = {ln.split()[0]: float(ln.split()[-1]) for ln in text.splitlines()
           if ln.startswith("proc") and len(ln.split()) == 8}
-    rows = {"before": [], "mogras": [], "peer": []}
+    rows = {"before": [], "ideal": [], "mogras": [], "peer": []}
     t_peer = 0.0
     for sc in scenes_of(src):
         sid = sc.name
@@ -85,28 +87,33 @@ def setting(args, env, src, name, W, S, extra):
         t0 = time.perf_counter()
         p, _, _ = floor_peer.refine(xyz, lab, W, S, args.peer_min_vertices)
         t_peer += time.perf_counter() - t0
-        for key, v in (("before", xyz), ("mogras", m), ("peer", p)):
+        ideal = xyz.copy()
+        ideal[:, 2] = above  # the exact correction: every vertex at its true height
+        for key, v in (("before", xyz), ("ideal", ideal), ("mogras", m), ("peer", p)):
             rows[key].append((*stats(v[fl, 2]), float(np.abs(v[true, 2]).mean()),
                               float(np.abs(v[clutter, 2] - above[clutter]).mean())
-                              if clutter.any() else 0.0))
+                              if clutter.any() else 0.0, float(v[true, 2].std())))
     before_true = np.array([r[2] for r in rows["before"]])
-    times = {"before": math.nan, "mogras": sum(ms.values()), "peer": 1e3 * t_peer}
+    times = {"before": math.nan, "ideal": math.nan, "mogras": sum(ms.values()), "peer": 1e3 * t_peer}
     print(f"\n#### {name}: W = {W} m, S = {S} m{', ' + ', '.join(extra) if extra else ''} "
           f"({len(before_true)} rooms)\n")
-    print("| | mean \\|z\\| (m) | std z (m) | true \\|z\\| (m) | true \\|z\\| worst room (m) "
-          "| clutter height error (m) | rooms worse than before | time (ms) |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| | mean \\|z\\| (m) | std z (m) | true \\|z\\| (m) | true std z (m) "
+          "| true \\|z\\| worst room (m) | clutter height error (m) | rooms worse than before "
+          "| time (ms) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for key, r in rows.items():
         a = np.array(r)
-        worse = "" if key == "before" else str(int((a[:, 2] > before_true).sum()))
-        t = "" if key == "before" else f"{times[key]:.1f}"
+        worse = "" if key in ("before", "ideal") else str(int((a[:, 2] > before_true).sum()))
+        t = "" if key in ("before", "ideal") else f"{times[key]:.1f}"
         print(f"| {key} | {a[:, 0].mean():.5f} | {a[:, 1].mean():.5f} | {a[:, 2].mean():.5f} "
-              f"| {a[:, 2].max():.5f} | {a[:, 3].mean():.5f} | {worse} | {t} |")
+              f"| {a[:, 4].mean():.5f} | {a[:, 2].max():.5f} | {a[:, 3].mean():.5f} | {worse} "
+              f"| {t} |")
     mo, pe = np.array(rows["mogras"]).mean(0), np.array(rows["peer"]).mean(0)
     print(f"\nmogras vs peer: mean |z| {'better' if mo[0] < pe[0] else 'WORSE'} "
           f"({mo[0] / pe[0]:.3f}x), std {'better' if mo[1] < pe[1] else 'WORSE'} "
           f"({mo[1] / pe[1]:.3f}x), true |z| {'better' if mo[2] < pe[2] else 'WORSE'} "
-          f"({mo[2] / pe[2]:.3f}x), speed {times['peer'] / times['mogras']:.1f}x")
+          f"({mo[2] / pe[2]:.3f}x), true std {'better' if mo[4] < pe[4] else 'WORSE'} "
+          f"({mo[4] / pe[4]:.3f}x), speed {times['peer'] / times['mogras']:.1f}x")
 
 
 def main():

@@ -46,7 +46,12 @@ struct RunConfig {
     double window_size = 0.5;     ///< m
     double window_stride = 0.35;  ///< m
     std::int64_t min_floor_vertices = 50;
-    double max_window_growth = 2.0;  ///< factor on window_size for sparse windows
+    double max_window_growth = 4.0;      ///< factor on window_size for sparse windows
+    bool area_weights = true;            ///< vertices weighted by their horizontal face area
+    double start_quantile = 0.25;        ///< window fits start at this height quantile
+    bool lower_scale = true;             ///< robust sigma from the residuals below the plane
+    bool safeguard = true;               ///< no stride cell ends farther from z = 0 than before
+    double safeguard_tolerance = 0.005;  ///< m
     std::int64_t max_iterations = 20;
     double tolerance = 1e-6;            ///< m, rad
     std::string robust_loss = "tukey";  ///< "tukey" or "huber"

@@ -40,9 +40,28 @@ struct FloorRefineOptions {
   /// A window with fewer than min_floor_vertices grows (its side x 1.25 per step, about its
   /// centre) up to this factor of window_size before it is interpolated: decimated scans
   /// carry flat floor with 100-300 vertices per m^2, 25-75 in a 0.5 m window.
-  double max_window_growth = 2.0;
-  int max_iterations = 20;  ///< ICP iterations per window
-  double tolerance = 1e-6;  ///< converged when every parameter change is below (m, rad)
+  double max_window_growth = 4.0;
+  /// Weight each floor vertex by one third of the horizontal projection of the area of its
+  /// faces: decimated scans carry flat floor with few large triangles and clutter, furniture
+  /// edges and wall junctions with many small or vertical ones, so counting vertices lets
+  /// them outvote the floor. Vertices with no horizontal area take no part in the fits. A
+  /// mesh without faces is fitted with equal weights.
+  bool area_weights = true;
+  /// Floor-labelled clutter, rugs and furniture bottoms lie above the floor, never below it:
+  /// each window fit starts at this weighted quantile of its heights (0.5: the median) ...
+  double start_quantile = 0.25;
+  /// ... and takes its robust sigma from the residuals below the plane (floor noise only)
+  /// instead of the MAD of all of them.
+  bool lower_scale = true;
+  /// Never worse than before: a window region (its square as fitted) whose floor level (the
+  /// lowest substantial surface of its heights, >= 10 weighted vertices; docs/scenes.md)
+  /// ends farther from z = 0 than it started (by more than safeguard_tolerance) has its
+  /// window interpolated from its neighbours, then, if still worse, left uncorrected (and
+  /// then the windows around it), until no region is worse.
+  bool safeguard = true;
+  double safeguard_tolerance = 0.005;  ///< m
+  int max_iterations = 20;             ///< ICP iterations per window
+  double tolerance = 1e-6;             ///< converged when every parameter change is below (m, rad)
   RobustLoss robust_loss = RobustLoss::tukey;
   double robust_scale = 4.685;      ///< loss constant, multiple of sigma (Huber: 1.345)
   double min_sigma = 1e-4;          ///< lower bound of the robust sigma, m (noiseless floors)
@@ -70,6 +89,7 @@ struct FloorWindow {
   int iterations = 0;
   bool converged = false;
   bool interpolated = false;   ///< parameters from the neighbours (not enough floor, ...)
+  bool uncorrected = false;    ///< the safeguard left it without correction
   double rms_before = 0;       ///< RMS of the floor z in the window before (after coarse), m
   double rms_after = 0;        ///< RMS of the residuals after the fit, m (outliers included)
   double inlier_fraction = 0;  ///< fraction of window floor vertices with a non-zero weight
@@ -88,6 +108,11 @@ struct FloorRefineResult {
   std::vector<FloorWindow> windows;  ///< row-major: index = iy * grid_nx + ix
   int grid_nx = 0, grid_ny = 0;
   std::size_t interpolated_windows = 0;
+  std::size_t safeguard_interpolated = 0;  ///< fitted windows interpolated by the safeguard
+  std::size_t safeguard_uncorrected = 0;   ///< windows left uncorrected by the safeguard
+  int safeguard_rounds = 0;                ///< rounds that changed window states
+  std::size_t checked_regions = 0;         ///< window regions the safeguard could measure
+  double worst_region_change = 0;          ///< m, max over them of |level after| - |level before|
   FloorStats before, after;
   bool coarse_applied = false;
   Mat3d coarse_rotation = Mat3d::Identity();  ///< coarse step: p' = R p + t
@@ -104,7 +129,8 @@ struct FloorRefineResult {
 /// option is within its bounds: window_stride > 0, window_size >= window_stride,
 /// max_iterations >= 1, tolerance > 0, robust_scale > 0, min_sigma > 0, scale_iterations >= 1,
 /// coarse_samples >= 16, scale_samples >= 16, min_floor_vertices >= 3, max_tilt in (0, 1.5),
-/// min_spread in [0, 0.5), coarse_min_tilt in [0, 1.5), threads >= 0.
+/// min_spread in [0, 0.5), coarse_min_tilt in [0, 1.5), start_quantile in (0, 1),
+/// safeguard_tolerance >= 0, threads >= 0.
 void validate(const FloorRefineOptions& opt);
 
 /// Optimised: bucketed windows, OpenMP over windows and vertices. Moves every vertex of

@@ -456,8 +456,12 @@ TEST(FloorRefine, OutliersLabelledFloorDoNotTiltTheirWindows) {
     return s;
   };
   const std::size_t n_genuine = 81u * 61u;
+  // The outliers are loose points without faces: with area weights they would carry no
+  // weight at all. Here the robust loss alone has to reject them.
+  FloorRefineOptions vo;
+  vo.area_weights = false;
   Scene s = make();
-  const FloorRefineResult r = refine_floor(s, FloorRefineOptions{});
+  const FloorRefineResult r = refine_floor(s, vo);
   ASSERT_TRUE(r.applied);
   double worst = 0;
   for (std::size_t v = 0; v < n_genuine; ++v)
@@ -471,7 +475,8 @@ TEST(FloorRefine, OutliersLabelledFloorDoNotTiltTheirWindows) {
   EXPECT_LT(min_inliers, 0.8);  // the outliers were rejected, not fitted
   // Plain least squares (a huge loss constant) is pulled up by them: the test can fail.
   Scene t = make();
-  FloorRefineOptions ls;
+  FloorRefineOptions ls = vo;
+  ls.safeguard = false;  // (which would undo part of the damage)
   ls.robust_loss = RobustLoss::huber;
   ls.robust_scale = 1e6;
   ASSERT_TRUE(refine_floor(t, ls).applied);
@@ -497,7 +502,9 @@ TEST(FloorRefine, FloorWithAHoleIsInterpolated) {
         hidden.push_back(v);
       }
     }
-    const FloorRefineResult r = (*fn)(s, FloorRefineOptions{});
+    FloorRefineOptions o;
+    o.max_window_growth = 1.0;  // (grown windows would reach across the hole)
+    const FloorRefineResult r = (*fn)(s, o);
     ASSERT_TRUE(r.applied) << r.skip_reason;
     EXPECT_GE(r.interpolated_windows, 4u);
     std::size_t counted = 0;
@@ -510,6 +517,22 @@ TEST(FloorRefine, FloorWithAHoleIsInterpolated) {
       counted += w.interpolated ? 1u : 0u;
     }
     EXPECT_EQ(counted, r.interpolated_windows);
+    // The fill is harmonic: an interpolated window's rotation is the mean of its neighbours'.
+    for (int j = 0; j < r.grid_ny; ++j)
+      for (int i = 0; i < r.grid_nx; ++i) {
+        const FloorWindow& w = r.windows[std::size_t(j) * r.grid_nx + i];
+        if (!w.interpolated) continue;
+        double mx = 0, my = 0;
+        int n = 0;
+        for (const auto& [a, b] : {std::pair{i - 1, j}, {i + 1, j}, {i, j - 1}, {i, j + 1}}) {
+          if (a < 0 || b < 0 || a >= r.grid_nx || b >= r.grid_ny) continue;
+          mx += r.windows[std::size_t(b) * r.grid_nx + a].rx;
+          my += r.windows[std::size_t(b) * r.grid_nx + a].ry;
+          ++n;
+        }
+        EXPECT_NEAR(w.rx, mx / n, 1e-10) << i << " " << j;
+        EXPECT_NEAR(w.ry, my / n, 1e-10) << i << " " << j;
+      }
     double worst = 0;
     for (std::size_t v : hidden) worst = std::max(worst, std::abs(double(s.mesh.vertices[v].z())));
     EXPECT_LT(worst, 0.003);  // harmonic fill of a 1 cm wave over a 1.2 m hole
@@ -695,4 +718,117 @@ TEST(FloorRefine, DecimatedScanLikeFloorsGrowTheirWindows) {
     fixed_total += error(c);
   }
   EXPECT_LT(grown_total, 0.5 * fixed_total);
+}
+
+namespace {
+
+/// A scan-like room and its truth: the floor-labelled vertices on the true floor (within
+/// 1.5 cm of the warp) and the true height above the floor of every vertex.
+struct ScanTruth {
+  Scene scene;
+  std::vector<std::size_t> floor, clutter;
+  std::vector<double> above;
+};
+
+ScanTruth scan_truth(int index) {
+  ProceduralOptions po;
+  po.scan_like = true;
+  ScanTruth t{build_scene(make_room_spec(po, 7, index)), {}, {}, {}};
+  const FloorWarp& w = *t.scene.floor_truth;
+  t.above.resize(t.scene.num_vertices());
+  for (std::size_t v = 0; v < t.scene.num_vertices(); ++v) {
+    const auto& p = t.scene.mesh.vertices[v];
+    t.above[v] = p.z() - w.height(p.x(), p.y());
+    if (!is_floor(t.scene.labels[v])) continue;
+    (std::abs(t.above[v]) < 0.015 ? t.floor : t.clutter).push_back(v);
+  }
+  return t;
+}
+
+double mean_abs_z(const Scene& s, const std::vector<std::size_t>& ids) {
+  double e = 0;
+  for (auto v : ids) e += std::abs(s.mesh.vertices[v].z());
+  return e / static_cast<double>(ids.size());
+}
+
+}  // namespace
+
+TEST(FloorRefine, ScanLikeClutterAndFurnitureBottomsDoNotMoveTheFloor) {
+  // In scan-like rooms floor-labelled clutter (5-30 cm boxes, rugs) and furniture bottoms
+  // outnumber the decimated floor's vertices in many windows. With area weights, the fits
+  // started at the lower quartile and the one-sided sigma, the true floor ends within the
+  // noise (1.5-3 mm) and the clutter keeps its height; the vertex-counted median-start fit
+  // of before lifted the floor under clutter (proc0003: by 20 cm in places).
+  double now_total = 0, old_total = 0;
+  for (int i = 0; i < 4; ++i) {
+    const ScanTruth t = scan_truth(i);
+    ASSERT_GT(t.floor.size(), 1000u);
+    ASSERT_GT(t.clutter.size(), 200u);
+    Scene a = t.scene, b = t.scene;
+    const FloorRefineResult r = refine_floor(a, FloorRefineOptions{});
+    ASSERT_TRUE(r.applied) << r.skip_reason;
+    const double err = mean_abs_z(a, t.floor);
+    double clutter_err = 0;
+    for (auto v : t.clutter) clutter_err += std::abs(a.mesh.vertices[v].z() - t.above[v]);
+    clutter_err /= static_cast<double>(t.clutter.size());
+    EXPECT_LT(err, 0.006) << t.scene.id;
+    EXPECT_LT(clutter_err, 0.008) << t.scene.id;
+    now_total += err;
+    FloorRefineOptions old;
+    old.area_weights = false;
+    old.start_quantile = 0.5;
+    old.lower_scale = false;
+    ASSERT_TRUE(refine_floor(b, old).applied);
+    old_total += mean_abs_z(b, t.floor);
+  }
+  EXPECT_LT(now_total, 0.75 * old_total);
+}
+
+TEST(FloorRefine, SafeguardLeavesNoRegionWorseThanBefore) {
+  // Fixed 0.5 m windows on decimated floors: most windows are interpolated from a few, and
+  // without the safeguard some regions end farther from z = 0 than they started. With it,
+  // no window region does, by its own measure and by the true floor.
+  std::size_t acted = 0, worse_without = 0;
+  for (int i = 0; i < 3; ++i) {
+    const ScanTruth t = scan_truth(i);
+    FloorRefineOptions o;
+    o.max_window_growth = 1.0;
+    Scene a = t.scene, b = t.scene, c = t.scene;
+    const FloorRefineResult ra = refine_floor(a, o);
+    ASSERT_TRUE(ra.applied) << ra.skip_reason;
+    EXPECT_LE(ra.worst_region_change, o.safeguard_tolerance) << t.scene.id;
+    EXPECT_GT(ra.checked_regions, ra.windows.size() / 2) << t.scene.id;
+    acted += ra.safeguard_interpolated + ra.safeguard_uncorrected;
+    std::size_t flagged = 0;
+    for (const auto& w : ra.windows) flagged += w.uncorrected ? 1u : 0u;
+    EXPECT_EQ(flagged, ra.safeguard_uncorrected);
+    // The reference takes the same decisions.
+    const FloorRefineResult rc = refine_floor_ref(c, o);
+    ASSERT_EQ(rc.windows.size(), ra.windows.size());
+    for (std::size_t k = 0; k < ra.windows.size(); ++k) {
+      ASSERT_EQ(rc.windows[k].interpolated, ra.windows[k].interpolated) << k;
+      ASSERT_EQ(rc.windows[k].uncorrected, ra.windows[k].uncorrected) << k;
+      ASSERT_NEAR(rc.windows[k].tz, ra.windows[k].tz, 1e-9) << k;
+    }
+    o.safeguard = false;
+    const FloorRefineResult rb = refine_floor(b, o);
+    ASSERT_TRUE(rb.applied);
+    // The truth, per window region with enough true floor: mean |z| after vs before.
+    for (const auto& w : ra.windows) {
+      std::vector<std::size_t> ids;
+      for (auto v : t.floor) {
+        const auto& p = t.scene.mesh.vertices[v];
+        if (std::abs(p.x() - w.center.x()) <= w.half_size &&
+            std::abs(p.y() - w.center.y()) <= w.half_size)
+          ids.push_back(v);
+      }
+      if (ids.size() < 20) continue;
+      const double before = mean_abs_z(t.scene, ids);
+      EXPECT_LT(mean_abs_z(a, ids), before + 0.005)
+          << t.scene.id << " window at " << w.center.transpose();
+      worse_without += mean_abs_z(b, ids) > before + 0.005 ? 1u : 0u;
+    }
+  }
+  EXPECT_GT(acted, 0u);
+  EXPECT_GT(worse_without, 0u);  // the test can fail: without the safeguard regions get worse
 }
