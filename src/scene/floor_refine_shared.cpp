@@ -516,6 +516,10 @@ bool coarse_alignment(FloorPoints& fp, const FloorRefineOptions& opt, const Phas
 constexpr std::uint8_t kFitted = 0, kInterpolated = 1, kUncorrected = 2;
 /// A window's region needs this many weighted floor vertices for the safeguard to judge it.
 constexpr std::size_t kMinRegionVertices = 10;
+/// Dense stride cells are measured on a sample of about this many weighted floor vertices.
+constexpr std::size_t kCellSamples = 64;
+/// Mixed into vertex ids for those samples.
+constexpr std::uint32_t kRegionSalt = 0x27d4eb2fu;
 /// m: the band of floor_level (the floor surface of a region and its noise).
 constexpr double kLevelBand = 0.015;
 
@@ -602,17 +606,29 @@ std::vector<std::uint8_t> interpolate_with_safeguard(const FloorPoints& fp, cons
   std::vector<double> region_half(nw);
   std::vector<double> before(nw, std::numeric_limits<double>::quiet_NaN());
   if (opt.safeguard) {
-    std::vector<std::uint32_t> start(nw + 1, 0), cell(nf), order(nf);
+    // Weighted points bucketed by grid cell; a dense cell keeps a fixed hash-selected sample
+    // of about kCellSamples (order independent), so a region costs what its sample does.
+    std::vector<std::uint32_t> start(nw + 1, 0), cell(nf), count(nw, 0), order;
     for (std::size_t m = 0; m < nf; ++m) {
       cell[m] = static_cast<std::uint32_t>(cell_index(fp.y[m], g.y0, g.dy, g.ny)) *
                     static_cast<std::uint32_t>(g.nx) +
                 static_cast<std::uint32_t>(cell_index(fp.x[m], g.x0, g.dx, g.nx));
-      ++start[cell[m] + 1];
+      if (fp.w[m] > 0) ++count[cell[m]];
     }
+    std::vector<std::uint64_t> thr(nw);
+    for (std::size_t k = 0; k < nw; ++k) thr[k] = sample_threshold(count[k], kCellSamples);
+    std::vector<char> keep(nf, 0);
+    for (std::size_t m = 0; m < nf; ++m)
+      if (fp.w[m] > 0 && sampled(fp.id[m] ^ kRegionSalt, thr[cell[m]])) {
+        keep[m] = 1;
+        ++start[cell[m] + 1];
+      }
     for (std::size_t k = 0; k < nw; ++k) start[k + 1] += start[k];
+    order.resize(start[nw]);
     {
       std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-      for (std::size_t m = 0; m < nf; ++m) order[fill[cell[m]]++] = static_cast<std::uint32_t>(m);
+      for (std::size_t m = 0; m < nf; ++m)
+        if (keep[m]) order[fill[cell[m]]++] = static_cast<std::uint32_t>(m);
     }
 #pragma omp parallel num_threads(threads)
     {
