@@ -281,6 +281,24 @@ std::vector<KeySpec> make_schema() {
                "m", {0.0, 5.0}),
       key_spec("alignment.max_receptacles", &C::alignment, &C::Alignment::max_receptacles,
                "Receptacles used per scene, in output order (0 = all).", "", {0.0, 1.0e5}),
+      key_spec("alignment.floor_close_radius", &C::alignment, &C::Alignment::floor_close_radius,
+               "Free-space map: floor holes up to about twice this radius are closed "
+               "(morphological closing; 0 = off).",
+               "m", {0.0, 2.0}),
+      key_spec("alignment.unscanned_floor_radius", &C::alignment,
+               &C::Alignment::unscanned_floor_radius,
+               "Free-space map: unscanned floor within this distance of scanned floor is "
+               "walkable (holes at doors, along walls, at the scan's edge); larger unscanned "
+               "regions stay unwalkable beyond this rim (0 = off).",
+               "m", {0.0, 2.0}),
+      key_spec("alignment.unlabelled_floor", &C::alignment, &C::Alignment::unlabelled_floor,
+               "Free-space map: flat faces at floor level whose vertices are mostly floor or "
+               "unlabelled (0) are walkable floor (floor heights still come from floor-labelled "
+               "faces only)."),
+      key_spec("alignment.mesh_obstacles", &C::alignment, &C::Alignment::mesh_obstacles,
+               "Free-space map: every face that is not floor blocks the cells under its part "
+               "between ankle and head height, whatever its label (unlabelled furniture, "
+               "floor-labelled clutter), in addition to the occupied voxels."),
       // [objects]
       key_spec("objects.builtin", &C::objects, &C::Objects::builtin,
                "Built-in procedural objects in the library (names in docs/objects.md), or "

@@ -117,6 +117,10 @@ motion::AlignmentOptions alignment_options(const config::RunConfig& cfg) {
   o.max_per_receptacle = static_cast<int>(a.max_per_receptacle);
   o.min_separation = a.min_separation;
   o.seed = static_cast<std::uint64_t>(cfg.run.seed);
+  o.free_space.floor_close_radius = a.floor_close_radius;
+  o.free_space.unscanned_floor_radius = a.unscanned_floor_radius;
+  o.free_space.unlabelled_floor = a.unlabelled_floor;
+  o.free_space.mesh_obstacles = a.mesh_obstacles;
   return o;
 }
 

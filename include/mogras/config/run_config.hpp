@@ -105,6 +105,10 @@ struct RunConfig {
     double min_separation = 0.3;                ///< m
     double max_receptacle_height = 1.5;         ///< m, receptacles above are not used
     std::int64_t max_receptacles = 0;           ///< receptacles used per scene (0 = all)
+    double floor_close_radius = 0.1;            ///< m, free-space map hole closing
+    double unscanned_floor_radius = 0.2;        ///< m, walkable rim around the scanned floor
+    bool unlabelled_floor = true;               ///< unlabelled flat faces at z = 0 are floor
+    bool mesh_obstacles = true;                 ///< every non-floor face blocks, any label
   } alignment;
 
   struct Objects {

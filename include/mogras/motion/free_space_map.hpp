@@ -20,10 +20,23 @@ struct FreeSpaceOptions {
   double floor_max_abs_z = 0.1;     ///< m: floor faces farther from z = 0 are ignored
   double floor_min_normal_z = 0.5;  ///< |n_z| of a floor face (steeper faces are ignored)
   double floor_close_radius = 0.1;  ///< m: floor holes closed by dilation + erosion; 0 = off
+  /// Faces whose vertices are mostly floor, floor mat or unlabelled (0) and that pass the
+  /// floor tests are walkable floor (real scans leave a fifth of the floor unlabelled); only
+  /// floor-labelled faces give floor heights. Off: floor-labelled faces only.
+  bool unlabelled_floor = true;
+  /// m: cells without floor (unscanned) within this distance of floor are walkable, without a
+  /// height (holes at doors, along walls, at a scan's edge; a larger unscanned region stays
+  /// unwalkable beyond this rim); 0 = off.
+  double unscanned_floor_radius = 0.2;
+  /// Every face that is not a walkable floor face blocks the cells under its part between
+  /// min_height and max_height, whatever its label (unlabelled furniture, floor-labelled
+  /// clutter and furniture bottoms), in addition to the occupied voxels. Off: voxels only.
+  bool mesh_obstacles = true;
 };
 
 /// Throws ConfigError naming the first bad option: min_height finite and below max_height,
-/// floor_max_abs_z and floor_close_radius >= 0, floor_min_normal_z in [0, 1].
+/// floor_max_abs_z, floor_close_radius and unscanned_floor_radius >= 0 (finite),
+/// floor_min_normal_z in [0, 1].
 void validate(const FreeSpaceOptions& options);
 
 class FreeSpaceMap {
@@ -68,10 +81,13 @@ class FreeSpaceMap {
   const std::vector<float>& clearance_cells() const { return clearance_; }
   const std::vector<float>& floor_height_cells() const { return floor_height_; }
 
-  std::size_t floor_cells = 0;    ///< cells with floor after hole closing
-  std::size_t filled_cells = 0;   ///< of which filled by the closing
-  std::size_t blocked_cells = 0;  ///< blocked columns
-  std::size_t num_free = 0;       ///< free cells
+  std::size_t floor_cells = 0;         ///< cells with floor after hole closing
+  std::size_t filled_cells = 0;        ///< of which filled by the closing
+  std::size_t unlabelled_cells = 0;    ///< of which floor only from unlabelled faces
+  std::size_t unscanned_cells = 0;     ///< of which unscanned, within unscanned_floor_radius
+  std::size_t blocked_cells = 0;       ///< blocked columns
+  std::size_t mesh_blocked_cells = 0;  ///< of which blocked only by mesh_obstacles
+  std::size_t num_free = 0;            ///< free cells
   double build_seconds = 0;
 
   friend FreeSpaceMap build_free_space_map(const scene::Scene&, const scene::CollisionFields&,

@@ -296,6 +296,7 @@ TEST(FreeSpaceMap, ClosesSmallFloorHolesOnly) {
   const auto fields = scene::build_collision_fields(s, {});
   FreeSpaceOptions o;
   o.floor_close_radius = 0.15;
+  o.unscanned_floor_radius = 0;  // the closing alone
   const FreeSpaceMap m = build_free_space_map(s, fields, o);
   auto cell = [&](double x, double y, int& i, int& j) { m.cell_of(x, y, i, j); };
   int i, j;
@@ -313,6 +314,180 @@ TEST(FreeSpaceMap, ClosesSmallFloorHolesOnly) {
   o.min_height = 2.0;
   o.max_height = 1.0;
   EXPECT_THROW(build_free_space_map(s, fields, o), ConfigError);
+}
+
+// Unscanned floor (no floor face) next to scanned floor is walkable up to
+// unscanned_floor_radius from it, never beyond, never through a wall or furniture, and has no
+// floor height; a large unscanned region stays unwalkable. Brute force against the map without
+// the rim: the rim's path distance is at least the Euclidean distance between cell centres and
+// at most 8.3 % more.
+TEST(FreeSpaceMap, UnscannedFloorNearScannedFloorWithinTheLimit) {
+  Scene s;
+  s.id = "unscanned";
+  // Scanned floor x < 2.5 except a 0.3 m band along the wall y = 0; x > 2.5 is unscanned
+  // (1.5 m wide); a box (labelled) stands in the unscanned part next to the scanned floor.
+  add_floor(s, 4.0, 2.0, 0.05, {Rect{2.5, -1, 5, 3}, Rect{-1, -1, 5, 0.3}});
+  add_walls(s, 4.0, 2.0, 2.0);
+  add_box(s, {2.55, 1.0, 0}, {2.95, 1.4, 0.8}, nyu40::cabinet);
+  const auto fields = scene::build_collision_fields(s, {});
+  FreeSpaceOptions o;
+  o.unscanned_floor_radius = 0;
+  const FreeSpaceMap m0 = build_free_space_map(s, fields, o);
+  o.unscanned_floor_radius = 0.2;
+  const FreeSpaceMap m = build_free_space_map(s, fields, o);
+  EXPECT_EQ(m0.unscanned_cells, 0u);
+  EXPECT_GT(m.unscanned_cells, 0u);
+  const double h = m.cell_size(), R = o.unscanned_floor_radius;
+  std::vector<Vec2d> sources;  // scanned, unblocked floor cells
+  for (int j = 0; j < m0.ny(); ++j)
+    for (int i = 0; i < m0.nx(); ++i)
+      if (m0.has_floor(i, j) && !m0.blocked(i, j)) sources.push_back(m0.cell_center(i, j));
+  std::size_t rim = 0;
+  for (int j = 0; j < m.ny(); ++j)
+    for (int i = 0; i < m.nx(); ++i) {
+      EXPECT_EQ(m.blocked(i, j), m0.blocked(i, j));
+      if (m0.has_floor(i, j)) {
+        EXPECT_TRUE(m.has_floor(i, j));
+        continue;
+      }
+      const Vec2d c = m.cell_center(i, j);
+      double d = 1e9;
+      for (const Vec2d& q : sources) d = std::min(d, (c - q).norm());
+      // Inside the room, off the cabinet (with a cell of margin): reached in a straight line.
+      const bool open =
+          c.x() > h && c.x() < 4.0 - h && c.y() > h && c.y() < 2.0 - h &&
+          !(c.x() > 2.55 - h && c.x() < 2.95 + h && c.y() > 1.0 - h && c.y() < 1.4 + h);
+      if (d > R + 1e-9 || m.blocked(i, j) || c.x() < 0 || c.y() < 0 || c.x() > 4.0 || c.y() > 2.0) {
+        EXPECT_FALSE(m.free(i, j)) << "cell " << i << " " << j;
+      } else if (open && d * 1.0824 <= R) {
+        EXPECT_TRUE(m.free(i, j)) << "cell " << i << " " << j;
+      }
+      if (m.has_floor(i, j)) {
+        ++rim;
+        EXPECT_TRUE(std::isnan(m.floor_height(c.x(), c.y())));
+      }
+    }
+  EXPECT_EQ(rim, m.unscanned_cells);
+  // Known answers: 0.1 m into the unscanned part and into the band: walkable; 0.5 m in: not.
+  int i, j;
+  m.cell_of(2.6, 0.7, i, j);
+  EXPECT_TRUE(m.free(i, j));
+  EXPECT_FALSE(m0.free(i, j));
+  m.cell_of(1.0, 0.2, i, j);
+  EXPECT_TRUE(m.free(i, j));
+  m.cell_of(3.0, 0.7, i, j);
+  EXPECT_FALSE(m.free(i, j));
+  m.cell_of(3.5, 1.5, i, j);
+  EXPECT_FALSE(m.free(i, j));
+  // Outside the wall x = 0, 5 cm from scanned floor but behind the wall: not floor.
+  m.cell_of(-0.05, 1.0, i, j);
+  ASSERT_TRUE(m.in_map(i, j));
+  EXPECT_FALSE(m.has_floor(i, j));
+  // Floor heights are those of the map without the rim.
+  for (std::size_t k = 0; k < m.floor_height_cells().size(); ++k) {
+    const float a = m.floor_height_cells()[k], b = m0.floor_height_cells()[k];
+    EXPECT_TRUE((std::isnan(a) && std::isnan(b)) || a == b);
+  }
+  o.unscanned_floor_radius = -0.1;
+  EXPECT_THROW(build_free_space_map(s, fields, o), ConfigError);
+}
+
+// Obstacles block the map whatever their label: an unlabelled box, floor-labelled clutter
+// 0.3 m high (a mislabelled furniture bottom) and an unlabelled box over a floor hole, none of
+// them in the occupancy grid. Unlabelled floor is walkable but has no floor height.
+TEST(FreeSpaceMap, ObstaclesAndFloorWhateverTheLabel) {
+  Scene s;
+  s.id = "labels";
+  add_floor(s, 4.0, 2.0, 0.05, {Rect{2.8, 0.8, 3.3, 1.3}, Rect{0.5, 1.5, 1.0, 1.8}});
+  add_walls(s, 4.0, 2.0, 2.0);
+  add_box(s, {0.5, 0.5, 0}, {1.0, 1.0, 1.0}, nyu40::unlabeled);
+  add_box(s, {1.5, 0.5, 0}, {2.0, 1.0, 0.3}, nyu40::floor);
+  add_box(s, {2.85, 0.85, 0}, {3.25, 1.25, 0.9}, nyu40::unlabeled);  // over the hole
+  // An unlabelled floor patch in place of the floor-labelled faces.
+  for (double y = 1.5; y < 1.8 - 1e-9; y += 0.05)
+    for (double x = 0.5; x < 1.0 - 1e-9; x += 0.05)
+      add_quad(s, {x, y, 0.001}, {0.05, 0, 0}, {0, 0.05, 0}, nyu40::unlabeled);
+  const auto fields = scene::build_collision_fields(s, {});
+  for (const Vec3f& p :
+       {Vec3f(0.75f, 0.75f, 0.5f), Vec3f(1.75f, 0.75f, 0.2f), Vec3f(3.05f, 1.05f, 0.5f)})
+    EXPECT_FALSE(fields.occupancy.occupied(p));  // the labels hide them from the occupancy
+  FreeSpaceOptions o;
+  const FreeSpaceMap m = build_free_space_map(s, fields, o);
+  o.mesh_obstacles = false;
+  o.unlabelled_floor = false;
+  const FreeSpaceMap old = build_free_space_map(s, fields, o);
+  int i, j;
+  for (const Vec2d& p : {Vec2d(0.75, 0.75), Vec2d(0.55, 0.55), Vec2d(1.75, 0.75), Vec2d(1.95, 0.95),
+                         Vec2d(3.05, 1.05), Vec2d(2.9, 0.9)}) {
+    m.cell_of(p.x(), p.y(), i, j);
+    EXPECT_TRUE(m.blocked(i, j)) << p.transpose();
+    EXPECT_FALSE(m.free(i, j)) << p.transpose();
+    EXPECT_LT(m.clearance(p.x(), p.y()), 0.0f);
+  }
+  old.cell_of(0.75, 0.75, i, j);
+  EXPECT_TRUE(old.free(i, j));  // what the voxels alone let through
+  old.cell_of(1.75, 0.75, i, j);
+  EXPECT_TRUE(old.free(i, j));
+  EXPECT_GT(m.mesh_blocked_cells, 0u);
+  EXPECT_EQ(old.mesh_blocked_cells, 0u);
+  // Between the obstacles: free in both.
+  m.cell_of(1.25, 0.75, i, j);
+  EXPECT_TRUE(m.free(i, j));
+  // The unlabelled floor patch: walkable, no height; a hole without the option (and the rim).
+  m.cell_of(0.75, 1.65, i, j);
+  EXPECT_TRUE(m.free(i, j));
+  EXPECT_TRUE(std::isnan(m.floor_height(0.75, 1.65)));
+  EXPECT_GT(m.unlabelled_cells, 0u);
+  o.unscanned_floor_radius = 0;
+  const FreeSpaceMap none = build_free_space_map(s, fields, o);
+  none.cell_of(0.75, 1.65, i, j);
+  EXPECT_FALSE(none.has_floor(i, j));
+  EXPECT_NEAR(m.floor_height(0.3, 1.65), 0.0, 1e-6);  // floor-labelled: measured
+}
+
+// A walk through an obstacle is rejected by the path stage whatever the obstacle's label: the
+// straight 1.2 m walk ending 0.5 m in front of the table, with an unlabelled box, a
+// floor-labelled 0.3 m box, or an unlabelled box over a floor hole across its path.
+TEST(FreeSpaceMap, WalksThroughObstaclesAreRejected) {
+  const PreparedClip& pc = the_clip();
+  const Vec2d end(2.1, 1.75);
+  const double yaw = wrap_angle(0.0 - pc.end_heading);  // walking along +X, facing the table
+  struct Case {
+    const char* name;
+    scene::Label label;
+    double top;
+    bool hole;
+  };
+  AlignmentOptions opt;
+  for (const Case& k :
+       {Case{"none", nyu40::unlabeled, 0, false}, Case{"unlabelled", nyu40::unlabeled, 1.0, false},
+        Case{"floor-labelled", nyu40::floor, 0.3, false},
+        Case{"unlabelled over a hole", nyu40::unlabeled, 0.9, true}}) {
+    SCOPED_TRACE(k.name);
+    const Rect box{1.35, 1.55, 1.6, 1.95};
+    Scene s;
+    s.id = std::string("walk_") + k.name;
+    add_floor(s, kRoomX, kRoomY, 0.05, k.hole ? std::vector<Rect>{box} : std::vector<Rect>{});
+    add_walls(s, kRoomX, kRoomY, 2.4);
+    add_box(s, {kTable.x0, kTable.y0, 0}, {kTable.x1, kTable.y1, 0.75}, nyu40::table);
+    if (k.top > 0) add_box(s, {box.x0, box.y0, 0}, {box.x1, box.y1, k.top}, k.label);
+    const SceneData d = make_scene_data(std::move(s));
+    ASSERT_EQ(d.receptacles.size(), 1u);
+    const AlignmentScene as = prepare_scene(d.scene, d.fields, d.receptacles, opt);
+    const CandidateCheck c = check_candidate(as, 0, pc, yaw, end, opt, true);
+    if (k.top == 0) {
+      EXPECT_GE(c.diagnostics.min_path_clearance, opt.path_clearance);  // the way is clear
+      continue;
+    }
+    EXPECT_FALSE(c.valid);
+    EXPECT_EQ(c.reason, Rejection::path);
+    EXPECT_LT(c.diagnostics.min_path_clearance, 0.0);
+    AlignmentOptions voxels_only = opt;
+    voxels_only.free_space.mesh_obstacles = false;
+    const AlignmentScene av = prepare_scene(d.scene, d.fields, d.receptacles, voxels_only);
+    const CandidateCheck cv = check_candidate(av, 0, pc, yaw, end, voxels_only, true);
+    EXPECT_GE(cv.diagnostics.min_path_clearance, opt.path_clearance);  // voxels alone: through
+  }
 }
 
 // ---- footprint ----------------------------------------------------------------------------
