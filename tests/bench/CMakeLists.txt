@@ -32,3 +32,5 @@ target_link_libraries(grasp_acceptance PRIVATE mogras_grasp mogras_object mogras
                       OpenMP::OpenMP_CXX mogras_options)
 add_executable(infill_peer infill_peer.cpp)
 target_link_libraries(infill_peer PRIVATE mogras_dataset benchmark::benchmark mogras_options mogras_test_support)
+add_executable(free_space_report free_space_report.cpp)
+target_link_libraries(free_space_report PRIVATE mogras_dataset mogras_options mogras_test_support)

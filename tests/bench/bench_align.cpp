@@ -7,7 +7,8 @@
 //   to align the clip to one receptacle and the time per accepted alignment.
 // - BM_FullCheck: the complete check (every vertex of every frame, with diagnostics) of one
 //   accepted candidate, with and without part culling.
-// - BM_PrepareClip, BM_FreeSpaceMap: the per-clip and per-scene precomputation.
+// - BM_PrepareClip, BM_FreeSpaceMap: the per-clip and per-scene precomputation (the map with
+//   the default rules and, /1, with the rules before issue 13).
 #include <benchmark/benchmark.h>
 
 #include <time.h>
@@ -184,14 +185,22 @@ void BM_PrepareClip(benchmark::State& state) {
 }
 BENCHMARK(BM_PrepareClip)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Arg 0: the default rules; 1: the rules before issue 13 (labelled floor, voxel obstacles, no
+// unscanned rim).
 void BM_FreeSpaceMap(benchmark::State& state) {
   const Room& room = rooms()[0];
+  FreeSpaceOptions o;
+  if (state.range(0) == 1) {
+    o.unlabelled_floor = false;
+    o.mesh_obstacles = false;
+    o.unscanned_floor_radius = 0;
+  }
   for (auto _ : state) {
-    const FreeSpaceMap m = build_free_space_map(room.scene, room.fields, {});
+    const FreeSpaceMap m = build_free_space_map(room.scene, room.fields, o);
     benchmark::DoNotOptimize(m.num_free);
   }
 }
-BENCHMARK(BM_FreeSpaceMap)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FreeSpaceMap)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
