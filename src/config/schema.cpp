@@ -197,6 +197,21 @@ std::vector<KeySpec> make_schema() {
                "unreachable, as in the paper's penetration loss)."),
       key_spec("collision.signed_distance", &C::collision, &C::Collision::signed_distance,
                "Compute the exact Euclidean signed distance field from the occupancy."),
+      key_spec("collision.unlabelled_obstacles", &C::collision, &C::Collision::unlabelled_obstacles,
+               "Unlabelled vertices (label 0, a fifth of a ScanNet scan) count as solid, so an "
+               "unlabelled part of a chair or table is an obstacle; faces at floor level (below "
+               "collision.unlabelled_floor_band, |n_z| >= 0.5) stay walkable, faces above "
+               "collision.unlabelled_max_height are ignored. false: only labelled obstacles."),
+      key_spec("collision.unlabelled_floor_band", &C::collision,
+               &C::Collision::unlabelled_floor_band,
+               "Unlabelled near-horizontal faces with every vertex at most this high are floor "
+               "(patches, rugs, cables), not obstacles.",
+               "m", {0.0, 0.5}),
+      key_spec("collision.unlabelled_max_height", &C::collision,
+               &C::Collision::unlabelled_max_height,
+               "Unlabelled faces with every vertex above this height are not obstacles (an "
+               "unlabelled patch of ceiling would fill its whole column down to the floor).",
+               "m", {0.1, 100.0}),
       // [receptacles]
       key_spec("receptacles.labels", &C::receptacles, &C::Receptacles::labels,
                "NYU40 ids whose upward-facing surfaces can hold a small object (table 7, counter "

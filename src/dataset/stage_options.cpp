@@ -69,6 +69,9 @@ scene::CollisionOptions collision_options(const config::RunConfig& cfg) {
   o.padding = cfg.collision.padding;
   o.column_fill = cfg.collision.column_fill;
   o.signed_distance = cfg.collision.signed_distance;
+  o.unlabelled_obstacles = cfg.collision.unlabelled_obstacles;
+  o.unlabelled_floor_band = cfg.collision.unlabelled_floor_band;
+  o.unlabelled_max_height = cfg.collision.unlabelled_max_height;
   return o;
 }
 

@@ -13,12 +13,28 @@
 
 namespace mogras::scene {
 
-bool is_collision_face(const Scene& scene, std::size_t face) {
+bool is_collision_face(const Scene& scene, std::size_t face, const CollisionOptions& options) {
   const Face& f = scene.mesh.faces[face];
   const int n = int(is_collision_occupied(scene.labels[f[0]])) +
                 int(is_collision_occupied(scene.labels[f[1]])) +
                 int(is_collision_occupied(scene.labels[f[2]]));
-  return n >= 2;
+  if (n >= 2) return true;
+  if (!options.unlabelled_obstacles) return false;
+  const int u = int(scene.labels[f[0]] == nyu40::unlabeled) +
+                int(scene.labels[f[1]] == nyu40::unlabeled) +
+                int(scene.labels[f[2]] == nyu40::unlabeled);
+  if (n + u < 2) return false;
+  // Occupied only thanks to unlabelled vertices: not when it lies at floor level.
+  const Vec3d a = scene.mesh.vertices[f[0]].cast<double>(),
+              b = scene.mesh.vertices[f[1]].cast<double>(),
+              c = scene.mesh.vertices[f[2]].cast<double>();
+  const double top = options.unlabelled_max_height;
+  if (a.z() > top && b.z() > top && c.z() > top) return false;  // a ceiling patch
+  const double band = options.unlabelled_floor_band;
+  if (a.z() > band || b.z() > band || c.z() > band) return true;
+  const Vec3d nrm = (b - a).cross(c - a);
+  const double len = nrm.norm();
+  return len > 0 && std::abs(nrm.z()) < 0.5 * len;  // steep: a side at floor level
 }
 
 namespace {
@@ -45,6 +61,11 @@ void validate(const CollisionOptions& o) {
   const OptionCheck check("collision fields");
   check.positive("voxel_size", o.voxel_size, "m");
   check.non_negative("padding", o.padding, "m");
+  check.non_negative("unlabelled_floor_band", o.unlabelled_floor_band, "m");
+  check.require(
+      std::isfinite(o.unlabelled_max_height) && o.unlabelled_max_height > o.unlabelled_floor_band,
+      "unlabelled_max_height", o.unlabelled_max_height,
+      "a number of metres above unlabelled_floor_band");
 }
 
 CollisionFields build_collision_fields(const Scene& scene, const CollisionOptions& options) {
@@ -80,7 +101,7 @@ CollisionFields build_collision_fields(const Scene& scene, const CollisionOption
   std::vector<Face> faces;
   faces.reserve(scene.mesh.faces.size());
   for (std::size_t f = 0; f < scene.mesh.faces.size(); ++f)
-    if (is_collision_face(scene, f)) faces.push_back(scene.mesh.faces[f]);
+    if (is_collision_face(scene, f, options)) faces.push_back(scene.mesh.faces[f]);
   out.occupied_faces = faces.size();
   geometry::rasterize_triangles(scene.mesh.vertices, faces, out.occupancy);
   out.rasterize_seconds = sw.seconds();

@@ -66,10 +66,13 @@ struct RunConfig {
   } body;
 
   struct Collision {
-    double voxel_size = 0.02;     ///< m
-    double padding = 0.10;        ///< m around the scene's bounding box
-    bool column_fill = true;      ///< voxels below occupied voxels are occupied
-    bool signed_distance = true;  ///< compute the signed distance field
+    double voxel_size = 0.02;             ///< m
+    double padding = 0.10;                ///< m around the scene's bounding box
+    bool column_fill = true;              ///< voxels below occupied voxels are occupied
+    bool signed_distance = true;          ///< compute the signed distance field
+    bool unlabelled_obstacles = true;     ///< unlabelled faces above floor level are obstacles
+    double unlabelled_floor_band = 0.05;  ///< m: unlabelled faces below this are floor
+    double unlabelled_max_height = 2.0;   ///< m: unlabelled faces above this are ceiling
   } collision;
 
   struct Receptacles {

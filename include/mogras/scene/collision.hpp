@@ -17,6 +17,15 @@ struct CollisionOptions {
   bool column_fill = true;
   bool signed_distance = true;
   std::size_t max_voxels = 400'000'000;  ///< refuse larger grids (memory guard)
+  /// Unlabelled vertices (label 0) count as solid, so an unlabelled part of a chair or table
+  /// (a fifth of a ScanNet scan is unlabelled) is an obstacle; except a face at floor level
+  /// (every vertex at most unlabelled_floor_band above z = 0 and |n_z| >= 0.5): unlabelled
+  /// floor patches, rugs and cables stay walkable; and a face entirely above
+  /// unlabelled_max_height (an unlabelled patch of ceiling would otherwise fill its whole
+  /// column down to the floor). false: only labelled obstacles.
+  bool unlabelled_obstacles = true;
+  double unlabelled_floor_band = 0.05;  ///< m
+  double unlabelled_max_height = 2.0;   ///< m
 };
 
 struct CollisionFields {
@@ -37,17 +46,21 @@ struct CollisionFields {
 void validate(const CollisionOptions& options);
 
 /// The face rule (build_collision_fields). `scene.labels` must have one label per vertex.
-bool is_collision_face(const Scene& scene, std::size_t face);
+bool is_collision_face(const Scene& scene, std::size_t face, const CollisionOptions& options = {});
 
 /// Builds the fields. Throws mogras::InputError (naming the scene) for a mesh without faces,
 /// bad face indices, non-finite vertices or a label count that differs from the vertex count,
 /// and mogras::ConfigError for a non-positive voxel size, a negative padding or a grid above
 /// max_voxels.
 /// Rules:
-/// - Occupied faces: a face is occupied if at least two of its three vertices carry a label
-///   with is_collision_occupied (everything but floor, floor mat, ceiling and unlabeled), i.e.
-///   the majority label class of the face decides. Their triangles are rasterised exactly
-///   (geometry/rasterize.hpp): a voxel is occupied iff an occupied face meets it.
+/// - Occupied faces: a face is occupied if at least two of its three vertices are solid: a
+///   label with is_collision_occupied (everything but floor, floor mat, ceiling and unlabeled)
+///   or, with unlabelled_obstacles, unlabeled - i.e. the majority label class of the face
+///   decides - except, for a face occupied only thanks to unlabelled vertices, when it lies at
+///   floor level (all three vertices at z <= unlabelled_floor_band, |n_z| >= 0.5) or above
+///   head height (all three above unlabelled_max_height). Their triangles
+///   are rasterised exactly (geometry/rasterize.hpp): a voxel is occupied iff an occupied face
+///   meets it.
 /// - Grid: voxel size `voxel_size`, covering the bounding box of all scene vertices grown by
 ///   `padding` in x, y and at the top; the bottom is floor_z - padding, floor_z = the lowest
 ///   floor / floor-mat vertex (the lowest vertex when the scene has no floor label). Geometry

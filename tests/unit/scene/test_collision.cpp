@@ -76,6 +76,42 @@ TEST(CollisionFields, FaceRuleIsTwoOfThreeVertices) {
   EXPECT_FALSE(is_collision_face(s, nf - 1));  // lamp, floor, ceiling
 }
 
+TEST(CollisionFields, UnlabelledPartsAboveTheFloorAreObstacles) {
+  // Three faces, all vertices unlabelled: a table top at 0.7 m, a chair-leg side standing on
+  // the floor, a floor patch at z = 0.01; and one face with two unlabelled and one floor
+  // vertex at 0.4 m (a mislabelled table edge).
+  Scene s;
+  auto tri = [&](Vec3f a, Vec3f b, Vec3f c, Label la, Label lb, Label lc) {
+    const auto k = std::uint32_t(s.mesh.vertices.size());
+    s.mesh.vertices.insert(s.mesh.vertices.end(), {a, b, c});
+    s.labels.insert(s.labels.end(), {la, lb, lc});
+    s.instance.insert(s.instance.end(), {-1, -1, -1});
+    s.mesh.faces.push_back({k, k + 1, k + 2});
+  };
+  const Label u = nyu40::unlabeled, fl = nyu40::floor;
+  tri({0, 0, 0.7f}, {1, 0, 0.7f}, {0, 1, 0.7f}, u, u, u);     // table top
+  tri({0, 0, 0}, {0.1f, 0, 0}, {0, 0, 0.04f}, u, u, u);       // side at floor level
+  tri({0, 0, 0.01f}, {1, 0, 0.01f}, {0, 1, 0.01f}, u, u, u);  // floor patch
+  tri({0, 0, 0.4f}, {1, 0, 0.4f}, {0, 1, 0.4f}, u, u, fl);    // table edge
+  tri({0, 0, 0.4f}, {1, 0, 0.4f}, {0, 1, 0.4f}, u, fl, fl);   // mostly floor-labelled
+  CollisionOptions o;
+  EXPECT_TRUE(is_collision_face(s, 0, o));
+  EXPECT_TRUE(is_collision_face(s, 1, o));
+  EXPECT_FALSE(is_collision_face(s, 2, o));
+  EXPECT_TRUE(is_collision_face(s, 3, o));
+  EXPECT_FALSE(is_collision_face(s, 4, o));
+  o.unlabelled_floor_band = 0.005;  // the patch is now above the band
+  EXPECT_TRUE(is_collision_face(s, 2, o));
+  o.unlabelled_obstacles = false;  // labels only, as before
+  for (std::size_t f = 0; f < 6; ++f) EXPECT_FALSE(is_collision_face(s, f, o)) << f;
+  // In the grid: the table top is occupied (and the column below it), the floor patch is
+  // not, and no column under the ceiling patch is filled beside the table.
+  const CollisionFields cf = build_collision_fields(s, CollisionOptions{});
+  EXPECT_TRUE(occ_at(cf.occupancy, 0.2, 0.2, 0.7));
+  EXPECT_FALSE(occ_at(cf.occupancy, 0.8, 0.1, 0.01));
+  EXPECT_FALSE(occ_at(cf.occupancy, 0.8, 0.1, 1.5));
+}
+
 TEST(CollisionFields, GridCoversSceneWithPadding) {
   const Scene s = room();
   const CollisionFields f = build_collision_fields(s, opts());
