@@ -45,6 +45,7 @@ void validate(const CollisionOptions& o) {
   const OptionCheck check("collision fields");
   check.positive("voxel_size", o.voxel_size, "m");
   check.non_negative("padding", o.padding, "m");
+  validate(o.floor_surface);
 }
 
 CollisionFields build_collision_fields(const Scene& scene, const CollisionOptions& options) {
@@ -96,6 +97,12 @@ CollisionFields build_collision_fields(const Scene& scene, const CollisionOption
   sw.reset();
   if (options.signed_distance) out.sdf = geometry::signed_distance_field(out.occupancy);
   out.sdf_seconds = sw.seconds();
+  {
+    const Stopwatch fs;
+    out.floor_surface = build_floor_surface(scene, options.floor_surface);
+    out.floor_placement = options.floor_surface.placement;
+    out.floor_surface_seconds = fs.seconds();
+  }
   out.build_seconds = total.seconds();
   return out;
 }

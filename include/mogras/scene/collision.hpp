@@ -6,7 +6,9 @@
 #include <cstddef>
 
 #include "mogras/geometry/distance_field.hpp"
+#include "mogras/geometry/height_map.hpp"
 #include "mogras/geometry/voxel_grid.hpp"
+#include "mogras/scene/floor_surface.hpp"
 #include "mogras/scene/scene.hpp"
 
 namespace mogras::scene {
@@ -17,6 +19,7 @@ struct CollisionOptions {
   bool column_fill = true;
   bool signed_distance = true;
   std::size_t max_voxels = 400'000'000;  ///< refuse larger grids (memory guard)
+  FloorSurfaceOptions floor_surface;     ///< the floor height map (scene/floor_surface.hpp)
 };
 
 struct CollisionFields {
@@ -27,13 +30,25 @@ struct CollisionFields {
   std::size_t occupied_voxels = 0;  ///< occupied voxels of `occupancy`
   double occupied_fraction = 0.0;   ///< occupied_voxels / voxel count
   double floor_z = 0.0;             ///< m, see the grid rule at build_collision_fields
+  /// The local floor surface (build_floor_surface with options.floor_surface): the floor
+  /// height feet rest on; empty = the plane z = 0.
+  geometry::HeightMap floor_surface;
+  /// floor_surface.placement: grasps, alignment and the infill rest on floor_surface; false
+  /// (an ablation): on the plane z = 0, the metrics still on floor_surface.
+  bool floor_placement = true;
+  double floor_surface_seconds = 0.0;
+  /// The floor the body is placed on: floor_surface, or the plane (an empty map).
+  const geometry::HeightMap& placement_floor() const {
+    static const geometry::HeightMap plane;
+    return floor_placement ? floor_surface : plane;
+  }
   double rasterize_seconds = 0.0, column_fill_seconds = 0.0, sdf_seconds = 0.0;
   double build_seconds = 0.0;  ///< total wall time
 };
 
 /// Throws ConfigError "collision fields option <key> = <value>: expected <what>" unless
-/// voxel_size > 0 and padding >= 0 (both finite). The grid-size guard (max_voxels) depends on
-/// the scene and is checked by build_collision_fields.
+/// voxel_size > 0 and padding >= 0 (both finite), plus validate(floor_surface). The grid-size guard
+/// (max_voxels) depends on the scene and is checked by build_collision_fields.
 void validate(const CollisionOptions& options);
 
 /// The face rule (build_collision_fields). `scene.labels` must have one label per vertex.
@@ -57,6 +72,8 @@ bool is_collision_face(const Scene& scene, std::size_t face);
 /// - SDF (when signed_distance): geometry/distance_field.hpp of the final occupancy; positive
 ///   outside, negative inside, metres, half-voxel convention documented there. When off, `sdf`
 ///   is empty.
+/// - Floor surface: build_floor_surface(scene, floor_surface) (scene/floor_surface.hpp), the
+///   local floor height the feet rest on (grasp, alignment, infill, metrics).
 CollisionFields build_collision_fields(const Scene& scene, const CollisionOptions& options = {});
 
 }  // namespace mogras::scene

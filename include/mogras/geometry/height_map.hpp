@@ -1,0 +1,54 @@
+#pragma once
+// A height field z = h(x, y) on a regular 2-D grid of samples at cell centres: the local floor
+// surface of a scene (scene/floor_surface.hpp builds it from the floor-labelled faces). World
+// frame: +Z up, metres. Samples may be unknown (NaN); queries never return NaN: an unknown
+// sample (and any point outside the grid) takes the fallback height 0, the plane the refined
+// floor is aligned to, and known() tells whether a query used only known samples.
+// Details: docs/scenes.md, "Floor surface".
+#include <cstddef>
+#include <vector>
+
+#include "mogras/core/types.hpp"
+
+namespace mogras::geometry {
+
+class HeightMap {
+ public:
+  /// Empty map: the plane z = 0 everywhere (the behaviour before floor surfaces).
+  HeightMap() = default;
+  /// nx x ny samples (x fastest) at origin + cell (i + 1/2, j + 1/2); NaN = unknown. Throws
+  /// mogras::Error for a non-positive cell, negative dimensions or a size mismatch.
+  HeightMap(const Vec2d& origin, double cell, int nx, int ny, std::vector<float> samples);
+
+  bool empty() const { return samples_.empty(); }
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  double cell_size() const { return h_; }
+  const Vec2d& origin() const { return origin_; }
+  const std::vector<float>& samples() const { return samples_; }
+  /// Sample (i, j) (NaN when unknown or outside).
+  float sample(int i, int j) const;
+  Vec2d sample_point(int i, int j) const { return origin_ + h_ * Vec2d(i + 0.5, j + 0.5); }
+
+  /// Height at (x, y): bilinear in the four samples around the point (cell-centre lattice),
+  /// unknown or missing samples counting as 0. Continuous everywhere, exact at sample points.
+  double height(double x, double y) const;
+  /// Height and its gradient (dh/dx, dh/dy) of the bilinear patch (one-sided on patch edges).
+  double height(double x, double y, Vec2d& gradient) const;
+  /// True when every sample the bilinear query at (x, y) uses is known (false on an empty map).
+  bool known(double x, double y) const;
+
+  std::size_t known_samples = 0;  ///< samples that are not NaN
+
+ private:
+  // Lower-left lattice index and fractions of (x, y) (lattice of sample points).
+  void locate(double x, double y, int& i, int& j, double& u, double& v) const;
+  double value(int i, int j) const;  // sample or 0
+
+  Vec2d origin_ = Vec2d::Zero();
+  double h_ = 1.0, inv_h_ = 1.0;
+  int nx_ = 0, ny_ = 0;
+  std::vector<float> samples_;
+};
+
+}  // namespace mogras::geometry

@@ -1,0 +1,203 @@
+// The floor surface (scene/floor_surface.hpp) and its height map (geometry/height_map.hpp):
+// bilinear queries against known answers, and the map of constructed warped and stepped floors
+// (with a floor-labelled box, walls, a hole and steep or high floor faces) against a brute-force
+// maximum over every floor face.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "mogras/core/error.hpp"
+#include "mogras/core/rng.hpp"
+#include "mogras/geometry/height_map.hpp"
+#include "mogras/scene/collision.hpp"
+#include "mogras/scene/floor_surface.hpp"
+
+using namespace mogras;
+using namespace mogras::scene;
+
+namespace {
+
+void add_tri(Scene& s, const Vec3d& a, const Vec3d& b, const Vec3d& c, Label l) {
+  const auto n = static_cast<std::uint32_t>(s.mesh.vertices.size());
+  for (const Vec3d* p : {&a, &b, &c}) s.mesh.vertices.push_back(p->cast<float>());
+  s.labels.insert(s.labels.end(), {l, l, l});
+  s.mesh.faces.push_back({n, n + 1, n + 2});
+}
+
+double warp(double x, double y) {
+  return 0.008 * std::sin(2.1 * x) * std::cos(1.7 * y) - 0.003;
+}
+
+// A 3 x 2 m warped floor of 0.1 m quads (cut diagonally), a hole [1.2, 1.5] x [0.8, 1.1], a
+// floor-labelled 5 cm box on [2.0, 2.3] x [0.4, 0.7] (top and sides), a wall, a floor-labelled
+// ramp too steep (normal z 0.3) and a floor-labelled tray 0.2 m high (both ignored).
+Scene warped_room() {
+  Scene s;
+  s.id = "warped";
+  const double c = 0.1;
+  for (int j = 0; j < 20; ++j)
+    for (int i = 0; i < 30; ++i) {
+      const double x = i * c, y = j * c;
+      if (x >= 1.2 - 1e-9 && x < 1.5 - 1e-9 && y >= 0.8 - 1e-9 && y < 1.1 - 1e-9) continue;
+      const Vec3d a(x, y, warp(x, y)), b(x + c, y, warp(x + c, y)),
+          d(x + c, y + c, warp(x + c, y + c)), e(x, y + c, warp(x, y + c));
+      add_tri(s, a, b, d, nyu40::floor);
+      add_tri(s, a, d, e, nyu40::floor);
+    }
+  // The box: top at 0.05, four vertical sides.
+  const double x0 = 2.0, x1 = 2.3, y0 = 0.4, y1 = 0.7, t = 0.05;
+  add_tri(s, {x0, y0, t}, {x1, y0, t}, {x1, y1, t}, nyu40::floor);
+  add_tri(s, {x0, y0, t}, {x1, y1, t}, {x0, y1, t}, nyu40::floor);
+  add_tri(s, {x0, y0, 0}, {x1, y0, 0}, {x1, y0, t}, nyu40::floor);
+  add_tri(s, {x0, y1, 0}, {x1, y1, t}, {x1, y1, 0}, nyu40::floor);
+  // Wall (not floor), a steep floor-labelled ramp and a high floor-labelled tray.
+  add_tri(s, {0, 0, 0}, {3, 0, 0}, {3, 0, 2.5}, nyu40::wall);
+  add_tri(s, {0.2, 1.5, 0}, {0.5, 1.5, 0.0}, {0.5, 1.53, 0.095}, nyu40::floor);
+  add_tri(s, {0.6, 0.3, 0.2}, {0.9, 0.3, 0.2}, {0.9, 0.6, 0.2}, nyu40::floor);
+  return s;
+}
+
+}  // namespace
+
+TEST(HeightMap, BilinearKnownAnswers) {
+  // h = 0.01 + 0.02 x - 0.03 y at the samples: bilinear reproduces it exactly inside.
+  const int nx = 6, ny = 5;
+  const double h = 0.1;
+  const Vec2d o(-0.2, 0.3);
+  std::vector<float> s;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const Vec2d p = o + h * Vec2d(i + 0.5, j + 0.5);
+      s.push_back(float(0.01 + 0.02 * p.x() - 0.03 * p.y()));
+    }
+  const geometry::HeightMap m(o, h, nx, ny, s);
+  EXPECT_EQ(m.known_samples, std::size_t(nx * ny));
+  Rng rng(7);
+  for (int k = 0; k < 200; ++k) {
+    const double x = o.x() + h * (0.5 + rng.uniform() * (nx - 1));
+    const double y = o.y() + h * (0.5 + rng.uniform() * (ny - 1));
+    Vec2d g;
+    EXPECT_NEAR(m.height(x, y, g), 0.01 + 0.02 * x - 0.03 * y, 1e-7);
+    EXPECT_NEAR(g.x(), 0.02, 1e-5);
+    EXPECT_NEAR(g.y(), -0.03, 1e-5);
+    EXPECT_TRUE(m.known(x, y));
+  }
+  // Exact at a sample point; outside the grid the fallback 0 blends in.
+  const Vec2d p = m.sample_point(2, 3);
+  EXPECT_DOUBLE_EQ(m.height(p.x(), p.y()), double(m.sample(2, 3)));
+  EXPECT_EQ(m.height(10, 10), 0.0);
+  EXPECT_FALSE(m.known(o.x(), o.y()));  // the corner query reads samples outside
+  // An unknown sample counts as 0 and makes the queries next to it unknown.
+  s[std::size_t(2 + nx * 2)] = std::nanf("");
+  const geometry::HeightMap u(o, h, nx, ny, s);
+  const Vec2d q = u.sample_point(2, 2);
+  EXPECT_NEAR(u.height(q.x(), q.y()), 0.0, 1e-12);  // not the -5.5 mm it had
+  EXPECT_FALSE(u.known(q.x() + 0.01, q.y() + 0.01));
+  EXPECT_TRUE(u.known(u.sample_point(4, 3).x() + 0.01, u.sample_point(4, 3).y() + 0.01));
+  // Gradient against central differences inside a patch.
+  const double x = q.x() + 0.031, y = q.y() + 0.047, e = 1e-6;
+  Vec2d g;
+  u.height(x, y, g);
+  EXPECT_NEAR(g.x(), (u.height(x + e, y) - u.height(x - e, y)) / (2 * e), 1e-5);
+  EXPECT_NEAR(g.y(), (u.height(x, y + e) - u.height(x, y - e)) / (2 * e), 1e-5);
+  // The empty map is the plane.
+  const geometry::HeightMap plane;
+  EXPECT_EQ(plane.height(1, 2), 0.0);
+  EXPECT_FALSE(plane.known(1, 2));
+  EXPECT_THROW(geometry::HeightMap(o, 0.0, 1, 1, {0.f}), Error);
+  EXPECT_THROW(geometry::HeightMap(o, h, 2, 2, {0.f}), Error);
+}
+
+TEST(FloorSurface, MeasuredSamplesMatchBruteForce) {
+  const Scene s = warped_room();
+  FloorSurfaceOptions o;
+  o.fill_radius = 0;  // measured samples only
+  const geometry::HeightMap m = build_floor_surface(s, o);
+  ASSERT_FALSE(m.empty());
+  EXPECT_NEAR(m.cell_size(), 0.02, 1e-15);
+  int measured = 0, box = 0, hole = 0;
+  for (int j = 0; j < m.ny(); ++j)
+    for (int i = 0; i < m.nx(); ++i) {
+      const Vec2d p = m.sample_point(i, j);
+      const double ref = floor_surface_height_ref(s, p.x(), p.y(), o);
+      const float v = m.sample(i, j);
+      if (std::isnan(ref)) {
+        EXPECT_TRUE(std::isnan(v)) << i << " " << j;
+        if (p.x() > 1.2 && p.x() < 1.5 && p.y() > 0.8 && p.y() < 1.1) ++hole;
+        continue;
+      }
+      ASSERT_FALSE(std::isnan(v)) << i << " " << j;
+      EXPECT_NEAR(v, ref, 1e-6) << i << " " << j;
+      ++measured;
+      const bool on_box = p.x() > 2.0 && p.x() < 2.3 && p.y() > 0.4 && p.y() < 0.7;
+      if (on_box) {
+        EXPECT_NEAR(v, 0.05, 1e-6);  // the clutter's top, not the floor below it
+        ++box;
+      } else {
+        EXPECT_NEAR(v, warp(p.x(), p.y()), 0.0011);  // planar patches of a smooth warp
+      }
+    }
+  EXPECT_GT(measured, 13000);
+  EXPECT_EQ(box, 15 * 15);
+  EXPECT_EQ(hole, 15 * 15);
+  // Between samples: bilinear, continuous; the steep ramp and the high tray are ignored.
+  EXPECT_NEAR(m.height(0.35, 1.515), warp(0.35, 1.515), 0.002);
+  EXPECT_NEAR(m.height(0.8, 0.4), warp(0.8, 0.4), 0.002);
+}
+
+TEST(FloorSurface, HolesFilledWithinTheRadiusOnly) {
+  const Scene s = warped_room();
+  FloorSurfaceOptions o;
+  o.fill_radius = 0.1;  // 5 passes: the 0.3 m hole's centre (7 cells in) stays unknown
+  const geometry::HeightMap m = build_floor_surface(s, o);
+  int filled = 0, unknown = 0;
+  for (int j = 0; j < m.ny(); ++j)
+    for (int i = 0; i < m.nx(); ++i) {
+      const Vec2d p = m.sample_point(i, j);
+      if (!(p.x() > 1.2 && p.x() < 1.5 && p.y() > 0.8 && p.y() < 1.1)) continue;
+      const float v = m.sample(i, j);
+      const double edge = std::min({p.x() - 1.2, 1.5 - p.x(), p.y() - 0.8, 1.1 - p.y()});
+      if (edge < 0.1 - 1e-9) {
+        ASSERT_FALSE(std::isnan(v)) << p.transpose();
+        EXPECT_NEAR(v, warp(p.x(), p.y()), 0.004);  // the mean of measured neighbours
+        ++filled;
+      } else {
+        EXPECT_TRUE(std::isnan(v)) << p.transpose();
+        ++unknown;
+      }
+    }
+  EXPECT_EQ(filled + unknown, 15 * 15);
+  EXPECT_EQ(unknown, 5 * 5);
+  // The default radius fills the whole hole; disabled gives the plane.
+  const geometry::HeightMap full = build_floor_surface(s);
+  EXPECT_TRUE(full.known(1.35, 0.95));
+  FloorSurfaceOptions off;
+  off.enabled = false;
+  EXPECT_TRUE(build_floor_surface(s, off).empty());
+}
+
+TEST(FloorSurface, BuiltWithTheCollisionFieldsAndValidated) {
+  const Scene s = warped_room();
+  CollisionOptions co;
+  co.voxel_size = 0.05;
+  const CollisionFields f = build_collision_fields(s, co);
+  EXPECT_FALSE(f.floor_surface.empty());
+  EXPECT_EQ(&f.placement_floor(), &f.floor_surface);
+  co.floor_surface.placement = false;
+  const CollisionFields g = build_collision_fields(s, co);
+  EXPECT_FALSE(g.floor_surface.empty());
+  EXPECT_TRUE(g.placement_floor().empty());
+  FloorSurfaceOptions bad;
+  bad.cell_size = 0;
+  EXPECT_THROW(validate(bad), ConfigError);
+  bad = {};
+  bad.min_normal_z = 1.5;
+  EXPECT_THROW(validate(bad), ConfigError);
+  bad = {};
+  bad.fill_radius = -1;
+  EXPECT_THROW(validate(bad), ConfigError);
+  Scene wrong = s;
+  wrong.labels.pop_back();
+  EXPECT_THROW(build_floor_surface(wrong), InputError);
+}
