@@ -13,8 +13,8 @@
 // inside the object).
 // - object: every body vertex i with phi(v_i) <= object_band (inside counts as touching).
 //   Empty without an object.
-// - floor: every vertex of groups.feet_lower_legs (both sides) with z <= floor_band (below the
-//   floor counts as touching).
+// - floor: every vertex of groups.feet_lower_legs (both sides) with z - h(x, y) <= floor_band,
+//   h the local floor surface (0 without one; below the floor counts as touching).
 // Both lists ascending and duplicate-free.
 //
 // Object distances: the object's SDF grid, replaced by the exact mesh distance
@@ -75,13 +75,17 @@ void check_inputs(const body::RowMatX3d& vertices, const body::VertexGroups& gro
                  "frame_contacts: the object has no distance field");
 }
 
-/// Floor labels: both sides' feet_lower_legs vertices with z <= band, ascending, once each.
+/// Floor labels: both sides' feet_lower_legs vertices with z - h(x, y) <= band, ascending,
+/// once each (h = 0 without a surface).
 std::vector<std::uint32_t> floor_labels(const body::RowMatX3d& vertices,
-                                        const body::VertexGroups& groups, double band) {
+                                        const body::VertexGroups& groups, double band,
+                                        const geometry::HeightMap* floor) {
   std::vector<std::uint32_t> out;
   for (int side = 0; side < 2; ++side)
-    for (std::uint32_t i : groups.feet_lower_legs[side])
-      if (vertices(i, 2) <= band) out.push_back(i);
+    for (std::uint32_t i : groups.feet_lower_legs[side]) {
+      const double h = floor ? floor->height(vertices(i, 0), vertices(i, 1)) : 0.0;
+      if (vertices(i, 2) - h <= band) out.push_back(i);
+    }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
@@ -90,10 +94,11 @@ std::vector<std::uint32_t> floor_labels(const body::RowMatX3d& vertices,
 }  // namespace
 
 FrameContacts frame_contacts(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
-                             const PlacedObject* object, const FrameContactOptions& options) {
+                             const PlacedObject* object, const FrameContactOptions& options,
+                             const geometry::HeightMap* floor_surface) {
   check_inputs(vertices, groups, object);
   FrameContacts c;
-  c.floor = floor_labels(vertices, groups, options.floor_band);
+  c.floor = floor_labels(vertices, groups, options.floor_band, floor_surface);
   if (object == nullptr) return c;
 
   const geometry::DistanceField& sdf = *object->sdf;
@@ -120,10 +125,11 @@ FrameContacts frame_contacts(const body::RowMatX3d& vertices, const body::Vertex
 
 FrameContacts frame_contacts_reference(const body::RowMatX3d& vertices,
                                        const body::VertexGroups& groups, const PlacedObject* object,
-                                       const FrameContactOptions& options) {
+                                       const FrameContactOptions& options,
+                                       const geometry::HeightMap* floor_surface) {
   check_inputs(vertices, groups, object);
   FrameContacts c;
-  c.floor = floor_labels(vertices, groups, options.floor_band);
+  c.floor = floor_labels(vertices, groups, options.floor_band, floor_surface);
   if (object == nullptr) return c;
   for (Eigen::Index i = 0; i < vertices.rows(); ++i) {
     ++c.distance_evaluations;

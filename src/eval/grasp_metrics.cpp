@@ -20,7 +20,10 @@
 //   occupancy grid (scene::CollisionFields::occupancy: column-filled, so the space under a
 //   table top counts as occupied; points outside the grid are free). 0 without a grid.
 // - floor_penetration: fraction of the foot vertices (groups.feet_lower_legs of both sides,
-//   or groups.soles when MetricOptions::floor_group_soles) with z < 0.
+//   or groups.soles when MetricOptions::floor_group_soles) with z < 0 (the paper's plane
+//   metric). surface_penetration: fraction of the same vertices below the local floor surface,
+//   z < h(x, y) with h = floor_surface->height (geometry/height_map.hpp; 0 without a surface);
+//   surface_depth = max over them of h - z (0 when none is below).
 // - hand-object penetration: over the grasping hand's vertices (groups.hand[side]) with
 //   phi < 0: mean_depth = mean of -phi (0 when none is inside; the paper's "mean signed
 //   distance of hand vertices inside the object", reported positive), max_depth = max -phi.
@@ -30,8 +33,11 @@
 //   palm likewise over groups.palm[side].
 // - feet height: foot_height[s] = min z over groups.soles[s] (signed; < 0 below the floor);
 //   feet_height = max_s |foot_height[s]|, the worse foot's distance to the floor.
+//   foot_surface_height[s] = min over groups.soles[s] of z - h(x, y); feet_surface_height =
+//   max_s |foot_surface_height[s]|, the worse foot's distance to the local surface.
 // - contact labels: object_contact = body vertices with phi <= object_contact_band (2 cm);
-//   floor_contact = vertices of feet_lower_legs (both sides) with z <= floor_contact_band.
+//   floor_contact = vertices of feet_lower_legs (both sides) with z - h(x, y) <=
+//   floor_contact_band (z <= band without a surface).
 //   Both lists ascending.
 // Object distances: the object's SDF grid (object/object.hpp: exact at voxel centres, below
 // 0.1 mm interpolation error within 5 mm of smooth surfaces at a 2 mm voxel) unless an exact
@@ -62,9 +68,49 @@ void check_indices(const body::VertexList& list, std::size_t n) {
 
 }  // namespace
 
+FloorSurfaceMetrics floor_surface_metrics(const body::RowMatX3d& vertices,
+                                          const body::VertexGroups& groups,
+                                          const geometry::HeightMap* floor_surface,
+                                          bool soles_only) {
+  const std::size_t n = static_cast<std::size_t>(vertices.rows());
+  for (int side = 0; side < 2; ++side) {
+    check_indices(groups.feet_lower_legs[side], n);
+    check_indices(groups.soles[side], n);
+  }
+  const geometry::HeightMap plane;
+  const geometry::HeightMap& surface = floor_surface ? *floor_surface : plane;
+  const auto floor_at = [&surface, &vertices](std::uint32_t i) {
+    return surface.height(vertices(i, 0), vertices(i, 1));
+  };
+  FloorSurfaceMetrics m;
+  for (int side = 0; side < 2; ++side)
+    for (std::uint32_t i : soles_only ? groups.soles[side] : groups.feet_lower_legs[side]) {
+      ++m.foot_vertices;
+      const double below = floor_at(i) - vertices(i, 2);
+      if (below > 0.0) {
+        ++m.surface_below;
+        m.surface_depth = std::max(m.surface_depth, below);
+      }
+    }
+  m.surface_penetration = m.foot_vertices ? double(m.surface_below) / double(m.foot_vertices) : 0.0;
+  for (int side = 0; side < 2; ++side) {
+    double gap = std::numeric_limits<double>::infinity();
+    for (std::uint32_t i : groups.soles[side]) gap = std::min(gap, vertices(i, 2) - floor_at(i));
+    m.foot_surface_height[side] = gap;
+  }
+  m.feet_surface_height =
+      std::max(std::abs(m.foot_surface_height[0]), std::abs(m.foot_surface_height[1]));
+  return m;
+}
+
 GraspMetrics grasp_metrics(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
                            const PlacedObject& object, const geometry::VoxelGrid* occupancy,
-                           const MetricOptions& options) {
+                           const MetricOptions& options, const geometry::HeightMap* floor_surface) {
+  const geometry::HeightMap plane;
+  const geometry::HeightMap& surface = floor_surface ? *floor_surface : plane;
+  const auto floor_at = [&surface, &vertices](std::uint32_t i) {
+    return surface.height(vertices(i, 0), vertices(i, 1));
+  };
   const std::size_t n = static_cast<std::size_t>(vertices.rows());
   const int s = static_cast<int>(options.side);
   check_indices(groups.hand[s], n);
@@ -97,6 +143,15 @@ GraspMetrics grasp_metrics(const body::RowMatX3d& vertices, const body::VertexGr
     }
   }
   m.floor_penetration = m.foot_vertices ? double(m.feet_below) / double(m.foot_vertices) : 0.0;
+  {
+    const FloorSurfaceMetrics fs =
+        floor_surface_metrics(vertices, groups, floor_surface, options.floor_group_soles);
+    m.surface_penetration = fs.surface_penetration;
+    m.surface_below = fs.surface_below;
+    m.surface_depth = fs.surface_depth;
+    m.foot_surface_height = fs.foot_surface_height;
+    m.feet_surface_height = fs.feet_surface_height;
+  }
 
   double depth_sum = 0.0;
   for (std::uint32_t i : groups.hand[s])
@@ -130,7 +185,7 @@ GraspMetrics grasp_metrics(const body::RowMatX3d& vertices, const body::VertexGr
     if (phi[i] <= options.object_contact_band) m.object_contact.push_back(std::uint32_t(i));
   for (int side = 0; side < 2; ++side)
     for (std::uint32_t i : groups.feet_lower_legs[side])
-      if (vertices(i, 2) <= options.floor_contact_band) m.floor_contact.push_back(i);
+      if (vertices(i, 2) - floor_at(i) <= options.floor_contact_band) m.floor_contact.push_back(i);
   std::sort(m.floor_contact.begin(), m.floor_contact.end());
   m.floor_contact.erase(std::unique(m.floor_contact.begin(), m.floor_contact.end()),
                         m.floor_contact.end());

@@ -18,6 +18,12 @@
 // the window:
 // - floor_penetration: max over frames f in [first, last] and feet_lower_legs vertices of -z
 //   where z < 0 (0 and frame -1 when no vertex is below the floor).
+// - surface metrics, with h(x, y) the local floor surface (floor_surface; 0 without one):
+//   surface_depth = max over frames in the window and feet_lower_legs vertices of h - z where
+//   z < h (frame of the max in surface_depth_frame; 0 and -1 when none is below);
+//   surface_fraction = (vertex-frames with z < h) / (vertex-frames) over the window;
+//   sole_gap = max over frames of max(0, min over the two sides of min over that side's soles
+//   of z - h): the height of the lower (planted) foot above the surface.
 // - skating: a step f-1 -> f, f in (first, last], of a sole vertex that is planted
 //   (z <= contact_height) in both frames has the horizontal speed
 //   sqrt(dx^2 + dy^2) fps. max_skating is the largest, skating_frame its f, mean_skating the
@@ -81,7 +87,9 @@ void check_joint_counts(std::span<const std::vector<Vec3d>> joints) {
 MotionQuality motion_quality(std::span<const body::RowMatX3d> vertices,
                              std::span<const std::vector<Vec3d>> joints,
                              const body::VertexGroups& groups, const MotionQualityOptions& o,
-                             int first, int last) {
+                             int first, int last, const geometry::HeightMap* floor_surface) {
+  const geometry::HeightMap plane;
+  const geometry::HeightMap& surface = floor_surface ? *floor_surface : plane;
   const int n = static_cast<int>(vertices.size());
   MOGRAS_CHECK(joints.size() == vertices.size(),
                "motion_quality: " + std::to_string(vertices.size()) + " vertex frames but " +
@@ -102,6 +110,7 @@ MotionQuality motion_quality(std::span<const body::RowMatX3d> vertices,
 
   MotionQuality q;
   // Floor penetration and floating, per frame.
+  std::size_t foot_frames = 0, below_frames = 0;
   for (int f = first; f <= last; ++f) {
     const body::RowMatX3d& v = vertices[f];
     for (int s = 0; s < 2; ++s)
@@ -111,7 +120,25 @@ MotionQuality motion_quality(std::span<const body::RowMatX3d> vertices,
           q.floor_penetration = depth;
           q.floor_penetration_frame = f;
         }
+        const double below = surface.height(v(i, 0), v(i, 1)) - v(i, 2);
+        ++foot_frames;
+        if (below > 0) {
+          ++below_frames;
+          if (below > q.surface_depth) {
+            q.surface_depth = below;
+            q.surface_depth_frame = f;
+          }
+        }
       }
+    double gap = std::numeric_limits<double>::infinity();
+    for (int s = 0; s < 2; ++s)
+      for (std::uint32_t i : groups.soles[s])
+        gap = std::min(gap, v(i, 2) - surface.height(v(i, 0), v(i, 1)));
+    gap = std::max(gap, 0.0);
+    if (q.sole_gap_frame < 0 || gap > q.sole_gap) {
+      q.sole_gap = gap;
+      q.sole_gap_frame = f;
+    }
     double lowest_foot = std::numeric_limits<double>::infinity();
     for (int s = 0; s < 2; ++s) {
       double lowest = std::numeric_limits<double>::infinity();
@@ -126,6 +153,8 @@ MotionQuality motion_quality(std::span<const body::RowMatX3d> vertices,
       }
     }
   }
+
+  q.surface_fraction = foot_frames ? double(below_frames) / double(foot_frames) : 0.0;
 
   // Skating: steps f-1 -> f inside the window.
   double speed_sum = 0.0;

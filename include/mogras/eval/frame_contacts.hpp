@@ -11,6 +11,7 @@
 #include "mogras/body/vertex_groups.hpp"
 #include "mogras/eval/grasp_metrics.hpp"
 #include "mogras/geometry/distance_field.hpp"
+#include "mogras/geometry/height_map.hpp"
 
 namespace mogras::eval {
 
@@ -38,13 +39,17 @@ struct FrameContacts {
 /// object_inside_grid), so their distance exceeds the band and the culling never changes the
 /// result (frame_contacts_reference evaluates every vertex). Throws mogras::Error for a group
 /// index out of range of the vertices or an object without a distance field.
+/// Floor labels are measured from floor_surface (z - h(x, y) <= floor_band; null or empty: the
+/// plane z = 0).
 FrameContacts frame_contacts(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
-                             const PlacedObject* object, const FrameContactOptions& options = {});
+                             const PlacedObject* object, const FrameContactOptions& options = {},
+                             const geometry::HeightMap* floor_surface = nullptr);
 
 /// Reference for tests: no culling, every vertex evaluated.
 FrameContacts frame_contacts_reference(const body::RowMatX3d& vertices,
                                        const body::VertexGroups& groups, const PlacedObject* object,
-                                       const FrameContactOptions& options = {});
+                                       const FrameContactOptions& options = {},
+                                       const geometry::HeightMap* floor_surface = nullptr);
 
 /// The culling precondition of frame_contacts: every centre of the grid's outer voxel layer has
 /// a value >= 0 (the object does not reach the grid's faces). True for the object module's

@@ -12,6 +12,7 @@
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/vertex_groups.hpp"
 #include "mogras/geometry/distance_field.hpp"
+#include "mogras/geometry/height_map.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/geometry/voxel_grid.hpp"
 
@@ -41,23 +42,46 @@ struct GraspMetrics {
   std::size_t scene_inside = 0, body_vertices = 0;
   double floor_penetration = 0.0;  ///< fraction [0, 1] of foot vertices below z = 0
   std::size_t feet_below = 0, foot_vertices = 0;
-  double hand_mean_depth = 0.0;                ///< m (>= 0)
-  double hand_max_depth = 0.0;                 ///< m (>= 0)
-  std::size_t hand_inside = 0;                 ///< hand vertices with phi < 0
+  /// fraction [0, 1] of the same foot vertices below the local floor surface z < h(x, y)
+  double surface_penetration = 0.0;
+  std::size_t surface_below = 0;
+  double surface_depth = 0.0;    ///< m (>= 0): deepest of them below the surface, max (h - z)
+  double hand_mean_depth = 0.0;  ///< m (>= 0)
+  double hand_max_depth = 0.0;   ///< m (>= 0)
+  std::size_t hand_inside = 0;   ///< hand vertices with phi < 0
   std::array<double, 5> fingertip_distance{};  ///< m, by body::Finger
   std::array<bool, 5> fingertip_contact{};
   int fingertips_in_contact = 0;
   double palm_distance = 0.0;  ///< m
   bool palm_contact = false;
-  std::array<double, 2> foot_height{};  ///< m, [Side]
-  double feet_height = 0.0;             ///< m
+  std::array<double, 2> foot_height{};          ///< m, [Side]
+  double feet_height = 0.0;                     ///< m
+  std::array<double, 2> foot_surface_height{};  ///< m, [Side], min over the sole of z - h(x, y)
+  double feet_surface_height = 0.0;             ///< m, max_s |foot_surface_height[s]|
   std::vector<std::uint32_t> object_contact, floor_contact;
 };
 
 /// All metrics of one posed body. occupancy may be null (no scene: scene_penetration 0).
+/// floor_surface (the scene's local floor, scene/floor_surface.hpp) may be null or empty: the
+/// plane z = 0 (the surface metrics then equal the plane ones).
 GraspMetrics grasp_metrics(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
                            const PlacedObject& object, const geometry::VoxelGrid* occupancy,
-                           const MetricOptions& options = {});
+                           const MetricOptions& options = {},
+                           const geometry::HeightMap* floor_surface = nullptr);
+
+/// The floor-surface part of GraspMetrics (the same definitions): surface_penetration,
+/// surface_below, surface_depth over groups.feet_lower_legs (groups.soles with soles_only) of
+/// both sides, foot_surface_height and feet_surface_height over groups.soles.
+struct FloorSurfaceMetrics {
+  double surface_penetration = 0.0, surface_depth = 0.0;
+  std::size_t surface_below = 0, foot_vertices = 0;
+  std::array<double, 2> foot_surface_height{};
+  double feet_surface_height = 0.0;
+};
+FloorSurfaceMetrics floor_surface_metrics(const body::RowMatX3d& vertices,
+                                          const body::VertexGroups& groups,
+                                          const geometry::HeightMap* floor_surface,
+                                          bool soles_only = false);
 
 struct ContactScores {
   std::size_t true_positives = 0, predicted = 0, truth = 0;

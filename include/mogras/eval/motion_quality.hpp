@@ -11,6 +11,7 @@
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/vertex_groups.hpp"
 #include "mogras/core/types.hpp"
+#include "mogras/geometry/height_map.hpp"
 
 namespace mogras::eval {
 
@@ -27,6 +28,15 @@ void validate(const MotionQualityOptions& options);
 struct MotionQuality {
   double floor_penetration = 0;  ///< m (>= 0): deepest groups.feet_lower_legs vertex below z = 0
   int floor_penetration_frame = -1;
+  /// m (>= 0): deepest feet_lower_legs vertex below the local floor surface, max (h - z)
+  double surface_depth = 0;
+  int surface_depth_frame = -1;
+  /// [0, 1]: fraction of the feet_lower_legs vertex-frames of the window below the surface
+  double surface_fraction = 0;
+  /// m (>= 0): max over frames of the lower foot's gap above the surface, min over the two
+  /// sides of min over the sole of (z - h), clamped at 0 (the planted sole's height)
+  double sole_gap = 0;
+  int sole_gap_frame = -1;
   /// m/s: largest horizontal speed |dxy| fps of a sole vertex (groups.soles, both sides) that is
   /// at or below contact_height in both frames of the step
   double max_skating = 0;
@@ -50,13 +60,15 @@ struct MotionQuality {
 /// Metrics over the frames [first, last] of a motion (last = -1: the last frame); every
 /// difference stencil must lie inside [0, n) but is only counted when its centre frame f (as
 /// defined above) lies in [first, last]: steps f-1 -> f count for f in (first, last]. Frames
-/// are the posed vertices and joints of each frame (same count, same vertex count). Throws
+/// are the posed vertices and joints of each frame (same count, same vertex count).
+/// floor_surface (null or empty: the plane z = 0) is the local floor of the surface metrics.
+/// Throws
 /// mogras::Error for mismatched sizes or an out-of-range window.
 MotionQuality motion_quality(std::span<const body::RowMatX3d> vertices,
                              std::span<const std::vector<Vec3d>> joints,
                              const body::VertexGroups& groups,
-                             const MotionQualityOptions& options = {}, int first = 0,
-                             int last = -1);
+                             const MotionQualityOptions& options = {}, int first = 0, int last = -1,
+                             const geometry::HeightMap* floor_surface = nullptr);
 
 /// Velocity jump at one frame f: max over joints of |p(f+1) - 2 p(f) + p(f-1)| fps (0 when f
 /// is the first or last frame). Throws mogras::Error for f outside [0, n) or frames with

@@ -143,6 +143,29 @@ TEST(GraspMetrics, KnownCountsDepthsContactsAndFeet) {
   EXPECT_EQ(m.floor_contact, floor_expected);
   EXPECT_EQ(m.floor_contact.size(), 6u);
 
+  // On a floor surface 12 mm above the plane under the feet (a constant height map): the plane
+  // metrics stay, the surface ones count against it.
+  const float hf = 0.012f;
+  const double hv = double(hf);
+  const geometry::HeightMap floor(Vec2d(-3.1, -3.1), 0.02, 20, 10, std::vector<float>(200, hf));
+  const GraspMetrics mf = grasp_metrics(v, g, obj, &grid, {}, &floor);
+  EXPECT_DOUBLE_EQ(mf.floor_penetration, 3.0 / 20.0);
+  EXPECT_EQ(mf.surface_below, 4u);  // -0.004, 0.01, -0.001 and -0.02 lie below 12 mm
+  EXPECT_DOUBLE_EQ(mf.surface_penetration, 4.0 / 20.0);
+  EXPECT_NEAR(mf.surface_depth, hv + 0.02, 1e-9);
+  EXPECT_NEAR(mf.foot_surface_height[0], -0.004 - hv, 1e-9);
+  EXPECT_NEAR(mf.foot_surface_height[1], 0.015 - hv, 1e-9);
+  EXPECT_NEAR(mf.feet_surface_height, 0.004 + hv, 1e-9);
+  EXPECT_NEAR(mf.feet_height, 0.015, 1e-12);
+  EXPECT_EQ(mf.floor_contact.size(), 7u);  // z <= 12 mm + 2 cm
+  // Without a surface the surface metrics are the plane's.
+  EXPECT_EQ(m.surface_below, m.feet_below);
+  EXPECT_DOUBLE_EQ(m.surface_depth, 0.02);
+  EXPECT_DOUBLE_EQ(m.feet_surface_height, m.feet_height);
+  const FloorSurfaceMetrics fs = floor_surface_metrics(v, g, &floor, true);
+  EXPECT_EQ(fs.foot_vertices, 4u);
+  EXPECT_EQ(fs.surface_below, 2u);  // soles -0.004 and 0.01 (side 0); 0.015, 0.03 are above
+
   // Soles as the floor group; no scene grid.
   MetricOptions soles;
   soles.floor_group_soles = true;

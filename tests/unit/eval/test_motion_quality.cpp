@@ -205,6 +205,33 @@ TEST(MotionQuality, VelocityStepAtFrameK) {
   EXPECT_EQ(last.acceleration_jump_frame, -1);  // f + 2 = n is outside
 }
 
+// On a stepped floor surface: 5 mm under the left foot (x > 0), the plane under the right.
+// The left sole's first row (z = 3 mm) is below it, 2 mm deep; frame 2 is lifted by 1 cm.
+TEST(MotionQuality, FloorSurfaceDepthFractionAndSoleGap) {
+  const int nx = 30, ny = 25;
+  std::vector<float> h(std::size_t(nx * ny));
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      h[std::size_t(i + nx * j)] = -0.3 + 0.02 * (i + 0.5) > 0 ? 0.005f : 0.f;
+  const geometry::HeightMap floor(Vec2d(-0.3, -0.2), 0.02, nx, ny, h);
+  const Motion m = translated(4, [](int f) { return Vec3d(0, 0, f == 2 ? 0.01 : 0.0); });
+  const MotionQuality q =
+      motion_quality(m.vertices, m.joints, standing().groups, {}, 0, -1, &floor);
+  const double hv = double(0.005f);
+  EXPECT_NEAR(q.surface_depth, hv - 0.003, 1e-9);
+  EXPECT_EQ(q.surface_depth_frame, 0);
+  EXPECT_DOUBLE_EQ(q.surface_fraction, 9.0 / 176.0);  // 3 of 44 foot vertices in 3 of 4 frames
+  EXPECT_NEAR(q.sole_gap, 0.003 + 0.01 - hv, 1e-9);   // frame 2: the left sole is the lower one
+  EXPECT_EQ(q.sole_gap_frame, 2);
+  EXPECT_EQ(q.floor_penetration, 0.0);  // the plane metric: nothing below z = 0
+  // Without a surface: the plane (nothing below it, the right sole on it except in frame 2).
+  const MotionQuality p = quality(m);
+  EXPECT_EQ(p.surface_depth, 0.0);
+  EXPECT_EQ(p.surface_depth_frame, -1);
+  EXPECT_EQ(p.surface_fraction, 0.0);
+  EXPECT_NEAR(p.sole_gap, 0.01, 1e-12);
+}
+
 TEST(MotionQuality, FloatingAndFloorPenetration) {
   const int n = 10;
   // Frames 3-5 lifted by 6 cm (frame 4 by 6.1 cm), frame 7 by 4.5 cm (below float_height),
