@@ -30,8 +30,9 @@
 //  body_object       per collision vertex off the right hand: w h(body_margin - phi_o(v))
 //  body_scene        per collision vertex:            w h(scene_margin - phi_s(v)) (no rows
 //                    without a scene field)
-//  floor_contact     per sole sample (standing only): w v_z
-//  floor_penetration per collision vertex:            w h(-v_z)
+//  floor_contact     per sole sample (standing only): w (v_z - f(v_x, v_y))
+//  floor_penetration per collision vertex:            w h(f(v_x, v_y) - v_z)
+//  with f the local floor surface (inputs.floor_surface, bilinear; 0 without one)
 //  prior            per free rotation component:     w_j (theta - theta_prior), w_j by joint
 //                    class (global orientation, reaching arm, other arm, other body joints, hand)
 //  gaze             3 rows: w (d_head - u), d_head = the head joint's rotation applied to its
@@ -438,9 +439,14 @@ void GraspProblem::floor_contact_block(Eigen::VectorXd& r, bool jac) {
   const double w = options_.weights.floor_contact;
   int row = rows_[int(Block::floor_contact)].first;
   if (options_.standing) {
+    const geometry::HeightMap plane;
+    const geometry::HeightMap& floor = inputs_.floor_surface ? *inputs_.floor_surface : plane;
     for (int u : sole_u_) {
-      r[row] = w * posed(u).z();
-      if (jac && w != 0.0) vrows_.push_back({row, u, Vec3d(0, 0, w)});
+      const Vec3d p = posed(u);
+      Vec2d g;
+      const double f = floor.height(p.x(), p.y(), g);
+      r[row] = w * (p.z() - f);
+      if (jac && w != 0.0) vrows_.push_back({row, u, Vec3d(-w * g.x(), -w * g.y(), w)});
       ++row;
     }
   }
@@ -626,13 +632,19 @@ void GraspProblem::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Jacobi
         jac);
   }
   floor_contact_block(r, jac);
-  penetration_block(
-      Block::floor_penetration, collision_u_, 0.0,
-      [](const Vec3d& p, Vec3d& grad) {
-        grad = Vec3d::UnitZ();
-        return p.z();
-      },
-      r, jac);
+  {
+    const geometry::HeightMap plane;
+    const geometry::HeightMap& floor = inputs_.floor_surface ? *inputs_.floor_surface : plane;
+    penetration_block(
+        Block::floor_penetration, collision_u_, 0.0,
+        [&floor](const Vec3d& p, Vec3d& grad) {
+          Vec2d g;
+          const double f = floor.height(p.x(), p.y(), g);
+          grad = Vec3d(-g.x(), -g.y(), 1.0);
+          return p.z() - f;
+        },
+        r, jac);
+  }
   if (jacobian) {
     jacobian->begin(n);
     vertex_jacobian_rows();

@@ -41,16 +41,21 @@
 // table top between the samples. synthesize_grasp therefore solves with a copy of the body
 // whose collision list also holds hand_scene_samples right-hand vertices (with_hand_samples:
 // farthest-point sampling over the rest hand, starting from its lowest-index vertex).
+// Floor: the local floor surface h(x, y) (scene.floor_surface, scene/floor_surface.hpp; the
+// plane z = 0 without one) is the floor of the sole and floor rows, of the posture starts
+// (regrounded onto it), of the snap and of the limits.
 // Floor snap: after each solve, the body is lifted (transl.z) so that its lowest foot vertex
-// (feet_lower_legs) is 1e-6 m above z = 0 when it lies below by at most floor_snap_max (1 cm;
-// the sole rows settle a hinge width below the floor), before the limits are checked.
+// (feet_lower_legs), measured as z - h(x, y), is 1e-6 m above the surface when it lies below
+// by at most floor_snap_max (1 cm; the sole rows settle a hinge width below the floor),
+// before the limits are checked.
 // Solve: every start as a GraspProblem (grasp_problem.hpp), one batch: solve_grasps (two LM
 // stages: pre-grasp, then the full weights) with backend lm, or solve_batch (one stage) with
 // backend tao. The hand re-solve below is always LM (solve.lm, hand_iterations iterations).
 // Hard limits (check_hard_limits, from eval::grasp_metrics of the full posed body):
 //   scene penetration  > max_scene_penetration (fraction of vertices in occupied voxels)
-//   floor penetration  > max_floor_penetration (fraction of foot vertices below z = 0)
-//   feet height        > max_feet_height (the worse foot's lowest sole vertex, |z|)
+//   floor penetration  > max_floor_penetration (fraction of foot vertices below the surface)
+//                      or max_floor_depth (the deepest foot vertex below it, m)
+//   feet height        > max_feet_height (the worse foot's lowest sole vertex, |z - h|)
 //   hand contact       < min_fingertips fingertips, or no palm when require_palm (5 mm)
 //   hand-object depth  > max_hand_depth (deepest right-hand vertex inside the object)
 // Contact consistency (FLEX-style, contact_check): a candidate that passes the scene, floor
@@ -146,6 +151,7 @@ void validate(const SynthesisOptions& o) {
   check.in_closed("limits.max_floor_penetration", o.limits.max_floor_penetration, 0.0, 1.0,
                   "(fraction of foot vertices)");
   check.non_negative("limits.max_feet_height", o.limits.max_feet_height, "m");
+  check.non_negative("limits.max_floor_depth", o.limits.max_floor_depth, "m");
   check.in_closed("limits.min_fingertips", o.limits.min_fingertips, 0, 5);
   check.non_negative("limits.max_hand_depth", o.limits.max_hand_depth, "m");
   check.non_negative("contact_gap", o.contact_gap, "m");
@@ -179,20 +185,28 @@ void add_pitch(FullPose& p, int joint, double angle) {
   p.rotations[joint] = geometry::compose(p.rotations[joint], Vec3d(angle, 0, 0));
 }
 
-void reground(const GraspBody& gb, FullPose& p) {
+// Lowest z - h(x, y) over the rows of v (h = 0 without a surface).
+double lowest_above(const body::RowMatX3d& v, const geometry::HeightMap* floor) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < v.rows(); ++i)
+    lowest = std::min(lowest, v(i, 2) - (floor ? floor->height(v(i, 0), v(i, 1)) : 0.0));
+  return lowest;
+}
+
+void reground(const GraspBody& gb, FullPose& p, const geometry::HeightMap* floor) {
   body::Kinematics kin;
   body::forward_kinematics(*gb.model, gb.shaped, p, kin);
   body::VertexList soles = gb.groups.soles[0];
   soles.insert(soles.end(), gb.groups.soles[1].begin(), gb.groups.soles[1].end());
   body::RowMatX3d v;
   body::pose_vertices(*gb.model, gb.shaped, kin, soles, v);
-  p.transl.z() -= v.col(2).minCoeff();
+  p.transl.z() -= lowest_above(v, floor);
 }
 
 }  // namespace
 
 FullPose posture_pose(const GraspBody& gb, const FullPose& start, Posture posture,
-                      const SynthesisOptions& o) {
+                      const SynthesisOptions& o, const geometry::HeightMap* floor) {
   MOGRAS_CHECK(start.rotations.size() == std::size_t(body::kNumJoints),
                "posture_pose: the start pose must have 55 rotations");
   FullPose p = start;
@@ -211,15 +225,16 @@ FullPose posture_pose(const GraspBody& gb, const FullPose& start, Posture postur
     for (int j : {body::kSpine1, body::kSpine2, body::kSpine3}) add_pitch(p, j, o.crouch_spine / 3);
   }
   p = body::clamp_to_limits(p);
-  reground(gb, p);
+  reground(gb, p, floor);
   return p;
 }
 
 LimitCheck check_hard_limits(const eval::GraspMetrics& m, const HardLimits& l) {
   LimitCheck c;
   c.scene_penetration = m.scene_penetration;
-  c.floor_penetration = m.floor_penetration;
-  c.feet_height = m.feet_height;
+  c.floor_penetration = m.surface_penetration;
+  c.floor_depth = m.surface_depth;
+  c.feet_height = m.feet_surface_height;
   c.hand_depth = m.hand_max_depth;
   c.fingertips = m.fingertips_in_contact;
   c.palm = m.palm_contact;
@@ -238,6 +253,10 @@ LimitCheck check_hard_limits(const eval::GraspMetrics& m, const HardLimits& l) {
   if (c.floor_penetration > l.max_floor_penetration) {
     std::snprintf(buf, sizeof buf, "floor penetration %.3f%% > %.3f%%", 100 * c.floor_penetration,
                   100 * l.max_floor_penetration);
+    fail(buf, kLimitFloorPenetration);
+  } else if (c.floor_depth > l.max_floor_depth) {
+    std::snprintf(buf, sizeof buf, "foot %.1f mm below the floor > %.1f mm", 1e3 * c.floor_depth,
+                  1e3 * l.max_floor_depth);
     fail(buf, kLimitFloorPenetration);
   }
   if (c.feet_height > l.max_feet_height) {
@@ -360,7 +379,8 @@ Evaluated evaluate_pose(const GraspBody& gb, const FullPose& pose, const GraspTe
   body::RowMatX3d v;
   body::pose_vertices(*gb.model, gb.shaped, kin, v);
   Evaluated e;
-  e.metrics = eval::grasp_metrics(v, gb.groups, placed, scene.occupancy, o.metrics);
+  e.metrics =
+      eval::grasp_metrics(v, gb.groups, placed, scene.occupancy, o.metrics, scene.floor_surface);
   e.limits = check_hard_limits(e.metrics, o.limits);
   for (int f = 0; f < 5; ++f)
     if (tmpl.fingers[f]) e.gap = std::max(e.gap, e.metrics.fingertip_distance[f]);
@@ -370,7 +390,8 @@ Evaluated evaluate_pose(const GraspBody& gb, const FullPose& pose, const GraspTe
 
 // Lifts the body so that its lowest foot vertex is at z = 0 when it is below by at most
 // max_lift.
-void floor_snap(const GraspBody& gb, FullPose& pose, double max_lift) {
+void floor_snap(const GraspBody& gb, FullPose& pose, double max_lift,
+                const geometry::HeightMap* floor) {
   if (max_lift <= 0) return;
   body::VertexList feet = gb.groups.feet_lower_legs[0];
   feet.insert(feet.end(), gb.groups.feet_lower_legs[1].begin(), gb.groups.feet_lower_legs[1].end());
@@ -378,13 +399,14 @@ void floor_snap(const GraspBody& gb, FullPose& pose, double max_lift) {
   body::forward_kinematics(*gb.model, gb.shaped, pose, kin);
   body::RowMatX3d v;
   body::pose_vertices(*gb.model, gb.shaped, kin, feet, v);
-  const double lowest = v.col(2).minCoeff();
+  const double lowest = lowest_above(v, floor);
   if (lowest < 0.0 && lowest >= -max_lift) pose.transl.z() += -lowest + 1e-6;
 }
 
 bool body_limits_hold(const LimitCheck& c, const HardLimits& l) {
   return c.scene_penetration <= l.max_scene_penetration &&
-         c.floor_penetration <= l.max_floor_penetration && c.feet_height <= l.max_feet_height;
+         c.floor_penetration <= l.max_floor_penetration && c.floor_depth <= l.max_floor_depth &&
+         c.feet_height <= l.max_feet_height;
 }
 
 }  // namespace
@@ -407,7 +429,8 @@ GraspResult synthesize_grasp(const GraspBody& body_in, const FullPose& start,
 
   // Problems.
   std::array<FullPose, 3> postures;
-  for (int p = 0; p < 3; ++p) postures[p] = posture_pose(gb, start, Posture(p), o);
+  for (int p = 0; p < 3; ++p)
+    postures[p] = posture_pose(gb, start, Posture(p), o, scene.floor_surface);
   const Vec3d root = start.transl + gb.shaped.joints[body::kPelvis];
   const Vec3d a0 = horizontal_approach(root, object.centre);
   std::vector<GraspProblem> problems;
@@ -415,6 +438,7 @@ GraspResult synthesize_grasp(const GraspBody& body_in, const FullPose& start,
   for (const StartKind& s : starts) {
     const FullPose& pose = postures[int(s.posture)];
     GraspInputs in = default_grasp_inputs(gb, pose, object, scene.sdf, o.choice);
+    in.floor_surface = scene.floor_surface;
     in.approach =
         s.top_down ? Vec3d(0, 0, -1) : Eigen::AngleAxisd(s.yaw_offset, Vec3d::UnitZ()) * a0;
     in.root_target = start.transl;
@@ -469,7 +493,7 @@ GraspResult synthesize_grasp(const GraspBody& body_in, const FullPose& start,
     CandidateDiagnostics& c = cands[i];
     c.start = starts[i];
     c.kind = problems[i].inputs().grasp_template.kind;
-    floor_snap(gb, c.pose, o.floor_snap_max);
+    floor_snap(gb, c.pose, o.floor_snap_max, scene.floor_surface);
     Evaluated e = evaluate_pose(gb, c.pose, tmpl, placed, scene, o);
     c.gap_before = c.gap_after = e.gap;
     if (o.contact_check && e.gap > o.contact_gap && body_limits_hold(e.limits, o.limits)) {

@@ -14,6 +14,7 @@
 
 #include "mogras/body/jacobian.hpp"
 #include "mogras/geometry/distance_field.hpp"
+#include "mogras/geometry/height_map.hpp"
 #include "mogras/geometry/mesh.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/grasp/grasp_body.hpp"
@@ -108,6 +109,9 @@ struct GraspInputs {
   body::FullPose prior;  ///< pose prior; empty rotations: the start pose
   GraspObject object;
   const geometry::DistanceField* scene_sdf = nullptr;  ///< world frame; null: no scene rows
+  /// The scene's local floor surface (null or empty: the plane z = 0): the floor rows measure
+  /// z - h(x, y) instead of z.
+  const geometry::HeightMap* floor_surface = nullptr;
   GraspTemplate grasp_template = make_template(GraspKind::power);
   Vec3d approach = Vec3d::UnitX();    ///< unit; the palm normal's target
   Vec3d root_target = Vec3d::Zero();  ///< transl the root stays near (x, y used)

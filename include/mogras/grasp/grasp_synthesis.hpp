@@ -37,13 +37,17 @@ struct StartKind {
 struct SceneFieldsView {
   const geometry::DistanceField* sdf = nullptr;    ///< world frame
   const geometry::VoxelGrid* occupancy = nullptr;  ///< column-filled occupancy
+  /// The local floor surface (scene/floor_surface.hpp); null or empty: the plane z = 0.
+  const geometry::HeightMap* floor_surface = nullptr;
 };
 
 struct HardLimits {
   double max_scene_penetration = 0.01;  ///< fraction of body vertices
-  double max_floor_penetration = 1e-4;  ///< fraction of foot vertices
-  double max_feet_height = 0.02;        ///< m
-  int min_fingertips = 3;               ///< within metrics.contact_distance
+  /// fraction of foot vertices below the local floor surface
+  double max_floor_penetration = 1e-4;
+  double max_floor_depth = 0.005;  ///< m, deepest foot vertex below the local floor surface
+  double max_feet_height = 0.005;  ///< m, the worse sole's gap to the local floor surface
+  int min_fingertips = 3;          ///< within metrics.contact_distance
   bool require_palm = true;
   double max_hand_depth = 0.002;  ///< m, deepest hand vertex
 };
@@ -107,6 +111,7 @@ enum LimitBit : std::uint32_t {
 /// Hard-limit values of a candidate and the violations.
 struct LimitCheck {
   double scene_penetration = 0.0, floor_penetration = 0.0, feet_height = 0.0;
+  double floor_depth = 0.0;  ///< m
   double hand_depth = 0.0;
   int fingertips = 0;
   bool palm = false;
@@ -156,9 +161,11 @@ void choose_candidate(GraspResult& result, int index);
 std::vector<StartKind> grasp_starts(const GraspObject& object, const SynthesisOptions& options);
 
 /// The start pose in a posture: stand returns it unchanged; lean and crouch add their joint
-/// rotations, are clamped into the joint limits and re-grounded (lowest sole vertex at z = 0).
+/// rotations, are clamped into the joint limits and re-grounded (lowest sole vertex on the
+/// floor surface: min over soles of z - h(x, y) = 0; h = 0 without a surface).
 body::FullPose posture_pose(const GraspBody& body, const body::FullPose& start, Posture posture,
-                            const SynthesisOptions& options = {});
+                            const SynthesisOptions& options = {},
+                            const geometry::HeightMap* floor_surface = nullptr);
 
 /// A copy of `body` whose collision_vertices also hold `samples` right-hand vertices
 /// (farthest-point sampling at rest; sorted, unique).

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <random>
+#include <vector>
 
 #include "grasp_fixture.hpp"
 #include "mogras/body/jacobian.hpp"
@@ -117,6 +119,64 @@ TEST(GraspProblem, JacobianOfEveryBlockMatchesCentralDifferences) {
   // Contact residual = weight x SDF, about the distance to the far object.
   const auto [c0, c1] = far_problem.block_rows(Block::contact);
   EXPECT_GT(r.segment(c0, c1 - c0).minCoeff(), no_scene_options.weights.contact * 10.0);
+}
+
+// The floor rows on a floor surface (inputs.floor_surface): analytic Jacobians on a tilted
+// (affine, so bilinear-exact) surface against central differences, and on a constant surface
+// at height c the rows equal the plane's rows of the body lowered by c.
+TEST(GraspProblem, FloorRowsFollowTheFloorSurface) {
+  const BodyFixture& f = body_fixture();
+  const GraspBody& gb = f.grasp_body;
+  body::FullPose start = perturbed(standing_pose(), 7, 0.25);
+  start.transl.z() -= 0.02;  // soles and toes below the floor
+  const auto object = sample_field([](const Vec3d& q) { return q.z(); }, Vec3d::Constant(-0.5),
+                                   Vec3d::Constant(0.5), 0.05);
+  const GraspObject obj = make_grasp_object(box_corners(Vec3d::Constant(0.03)), object,
+                                            Mat3d::Identity(), Vec3d(0.4, 0.0, 0.9));
+  const auto map = [](const std::function<double(const Vec2d&)>& h) {
+    const int n = 80;
+    std::vector<float> s;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        s.push_back(float(h(Vec2d(-2, -2) + 0.05 * Vec2d(i + 0.5, j + 0.5))));
+    return geometry::HeightMap(Vec2d(-2, -2), 0.05, n, n, s);
+  };
+  const geometry::HeightMap tilted =
+      map([](const Vec2d& p) { return 0.01 + 0.05 * p.x() - 0.03 * p.y(); });
+  GraspInputs in = default_grasp_inputs(gb, start, obj, nullptr);
+  in.floor_surface = &tilted;
+  GraspOptions options;
+  GraspProblem problem(gb, in, options);
+  for (int trial = 0; trial < 2; ++trial) {
+    const Eigen::VectorXd x = problem.parameters().free_values(perturbed(start, 30 + trial, 0.05));
+    const auto errors = jacobian_errors(problem, x);
+    for (Block b : {Block::floor_contact, Block::floor_penetration}) {
+      SCOPED_TRACE(std::string(block_name(b)));
+      EXPECT_TRUE(errors[int(b)].nonzero);
+      EXPECT_LT(errors[int(b)].error, 1e-6);
+    }
+  }
+  const float c = 0.0125f;
+  const geometry::HeightMap flat = map([c](const Vec2d&) { return double(c); });
+  GraspInputs on_flat = in;
+  on_flat.floor_surface = &flat;
+  GraspInputs on_plane = in;
+  on_plane.floor_surface = nullptr;
+  body::FullPose lowered = start;
+  lowered.transl.z() -= double(c);
+  on_plane.start = lowered;
+  GraspProblem pf(gb, on_flat, options), pp(gb, on_plane, options);
+  Eigen::VectorXd rf, rp;
+  pf.evaluate(pf.parameters().free_values(start), rf, nullptr);
+  pp.evaluate(pp.parameters().free_values(lowered), rp, nullptr);
+  for (Block b : {Block::floor_contact, Block::floor_penetration}) {
+    const auto [f0, f1] = pf.block_rows(b);
+    const auto [p0, p1] = pp.block_rows(b);
+    ASSERT_EQ(f1 - f0, p1 - p0);
+    ASSERT_GT(f1 - f0, 0);
+    EXPECT_LT((rf.segment(f0, f1 - f0) - rp.segment(p0, p1 - p0)).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_GT(rf.segment(f0, f1 - f0).cwiseAbs().maxCoeff(), 1e-3);  // the rows are active
+  }
 }
 
 // Fit a pose to target joint positions generated from a known pose: the optimum has zero

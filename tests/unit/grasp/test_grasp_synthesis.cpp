@@ -117,8 +117,12 @@ TEST(GraspSynthesis, HardLimits) {
   EXPECT_EQ(check_hard_limits(m, l).violations, 0);
   EXPECT_EQ(check_hard_limits(m, l).reason, "");
   EXPECT_EQ(check_hard_limits(m, l).failed, 0u);
+  // The floor limits read the floor-surface metrics (the plane's are reported only).
+  m.feet_height = 0.04;
+  m.floor_penetration = 0.5;
+  EXPECT_EQ(check_hard_limits(m, l).violations, 0);
   m.scene_penetration = 0.02;
-  m.feet_height = 0.03;
+  m.feet_surface_height = 0.03;
   m.palm_contact = false;
   m.hand_max_depth = 0.0025;
   const LimitCheck c = check_hard_limits(m, l);
@@ -132,9 +136,18 @@ TEST(GraspSynthesis, HardLimits) {
   m = {};
   m.fingertips_in_contact = 2;
   m.palm_contact = true;
-  m.floor_penetration = 2e-4;
+  m.surface_penetration = 2e-4;
   EXPECT_EQ(check_hard_limits(m, l).violations, 2);
   EXPECT_EQ(check_hard_limits(m, l).failed, kLimitFloorPenetration | kLimitHandContact);
+  // One vertex below the surface is within the fraction, but 6 mm deep is not.
+  m.surface_penetration = 5e-5;
+  m.surface_depth = 0.006;
+  const LimitCheck d = check_hard_limits(m, l);
+  EXPECT_EQ(d.violations, 2);
+  EXPECT_EQ(d.failed, kLimitFloorPenetration | kLimitHandContact);
+  EXPECT_NE(d.reason.find("foot 6.0 mm below the floor"), std::string::npos);
+  m.surface_depth = 0.004;
+  EXPECT_EQ(check_hard_limits(m, l).failed, std::uint32_t(kLimitHandContact));
 }
 
 void expect_same(const GraspResult& a, const GraspResult& b) {
