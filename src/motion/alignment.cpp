@@ -39,10 +39,22 @@
 // - Path: every pelvis position of every frame, and points every `path_step` on the segments
 //   between consecutive frames, lies in a free-space-map cell (free_space_map.hpp) with
 //   clearance >= path_clearance ("inside the room and off furniture").
-// - Floor: for every frame, s_f = min over sole vertices of (z - floor height under it) with
-//   the floor height of the free-space map (0 where it has no measurement); |s_f| <=
-//   max_sole_deviation (one foot on the floor, none sunk into it).
-// - Penetration: a vertex is inside when its occupancy voxel is occupied
+// - Floor: h(x, y) = the scene's floor surface (CollisionFields::floor_surface,
+//   scene/floor_surface.hpp; 0 where unknown or without one). For every frame, per side s:
+//   b_s = min over that foot's sole points of z (the plane), a_s = min of z - h(x, y);
+//   p_f = min_s b_s, s_f = min_s a_s, the floor correction c_f = p_f - s_f + 1e-6 m
+//   (floor_offsets; the micrometre keeps the lowest sole point above the surface in rounding).
+//   The correction applied is c' = smooth_floor_offsets(c, round(floor_smoothing fps),
+//   max_floor_step / 2) (>= c: nothing sinks). Valid when |s_f| <= max_sole_deviation (one
+//   foot on the floor, none sunk into it) and every planted foot (b_s <= p_f + max_floor_step)
+//   ends within max_floor_step of its plane height after the correction:
+//   a_s + c'_f - b_s <= max_floor_step. A foot over a step of the
+//   surface (floor-labelled clutter) either lifts the other, planted foot off the floor or
+//   sinks: the candidate is rejected (Rejection::floor), not moved.
+// - Vertical placement: kept alignments get c'_f (floor_offsets, smoothed) added to the moved
+//   clip's transl.z per frame: the walk rests on the floor surface, not on the plane.
+// - Penetration (of every frame where it ends: the rigid motion plus the frame's smoothed floor
+//   correction c'_f in z): a vertex is inside when its occupancy voxel is occupied
 //   (VoxelGrid::occupied); its depth is max(0, -sdf). In every frame: max depth <=
 //   max_penetration and (inside vertices) / (all vertices) < max_inside_fraction.
 // - Staged rejection, cheapest first: reach/facing, path, floor, collision subset, all
@@ -233,6 +245,8 @@ void validate(const AlignmentOptions& o) {
   check.non_negative("max_penetration", o.max_penetration, "m");
   check.in_left_open("max_inside_fraction", o.max_inside_fraction, 0.0, 1.0);
   check.non_negative("max_sole_deviation", o.max_sole_deviation, "m");
+  check.non_negative("max_floor_step", o.max_floor_step, "m");
+  check.in_closed("floor_smoothing", o.floor_smoothing, 0.0, 1.0, "s");
   check.non_negative("path_clearance", o.path_clearance, "m");
   check.positive("path_step", o.path_step, "m");
   validate(o.free_space);
@@ -279,6 +293,11 @@ PreparedClip prepare_clip(const body::BodyModel& model, const body::VertexGroups
   pc.num_vertices = V;
   pc.num_subset = S;
   pc.num_soles = L;
+  for (std::uint32_t v : soles)
+    pc.sole_side.push_back(std::find(groups.soles[1].begin(), groups.soles[1].end(), v) !=
+                                   groups.soles[1].end()
+                               ? std::uint8_t(1)
+                               : std::uint8_t(0));
 
   // Parts: dominant joint per vertex, hands -> wrists, jaw and eyes -> head.
   const int J = model.num_joints();
@@ -452,6 +471,73 @@ Mat4d candidate_transform(const PreparedClip& clip, double yaw, const Vec2d& end
 
 namespace {
 
+// Sole heights of frame f of a clip under the rigid motion (c, s, tx, ty, tz) on the floor
+// surface (the floor rule at the top of this file).
+struct SoleHeights {
+  double b[2] = {0, 0}, a[2] = {0, 0};            // per side: min z, min z - h
+  double p = 0, s = 0;                            // min over the sides
+  double offset() const { return p - s + 1e-6; }  // 1e-6 m above, as the grasp's snap
+  // Largest a_s + c - b_s over the planted sides (b_s <= p + band) with the correction c; 0
+  // when none is above.
+  double step_gap(double c, double band) const {
+    double g = 0;
+    for (int k = 0; k < 2; ++k)
+      if (std::isfinite(b[k]) && b[k] <= p + band) g = std::max(g, a[k] + c - b[k]);
+    return g;
+  }
+};
+
+SoleHeights sole_heights(const PreparedClip& clip, const geometry::HeightMap& floor, double c,
+                         double s, double tx, double ty, double tz, int f) {
+  SoleHeights r;
+  const double inf = std::numeric_limits<double>::infinity();
+  r.b[0] = r.b[1] = r.a[0] = r.a[1] = inf;
+  const int L = clip.num_soles;
+  const std::size_t o = std::size_t(f) * L;
+  for (int k = 0; k < L; ++k) {
+    const double x = c * clip.fx[o + k] - s * clip.fy[o + k] + tx;
+    const double y = s * clip.fx[o + k] + c * clip.fy[o + k] + ty;
+    const double z = double(clip.fz[o + k]) + tz;
+    const int side = clip.sole_side[std::size_t(k)];
+    r.b[side] = std::min(r.b[side], z);
+    r.a[side] = std::min(r.a[side], z - floor.height(x, y));
+  }
+  r.p = std::min(r.b[0], r.b[1]);
+  r.s = std::min(r.a[0], r.a[1]);
+  return r;
+}
+
+}  // namespace
+
+std::vector<double> smooth_floor_offsets(std::span<const double> raw, int w, double slack) {
+  const int n = int(raw.size());
+  std::vector<double> out(raw.begin(), raw.end());
+  if (w <= 0 || n == 0) return out;
+  // Moving mean by a running sum over the clamped window.
+  std::vector<double> prefix(std::size_t(n) + 1, 0.0);
+  for (int f = 0; f < n; ++f) prefix[std::size_t(f) + 1] = prefix[std::size_t(f)] + raw[f];
+  for (int f = 0; f < n; ++f) {
+    const int lo = std::max(0, f - w), hi = std::min(n - 1, f + w);
+    const double mean = (prefix[std::size_t(hi) + 1] - prefix[std::size_t(lo)]) / (hi - lo + 1);
+    out[std::size_t(f)] = std::min(std::max(mean, raw[f]), raw[f] + slack);
+  }
+  return out;
+}
+
+std::vector<double> floor_offsets(const AlignmentScene& scene, const PreparedClip& clip,
+                                  const Mat4d& T, const AlignmentOptions& opt) {
+  MOGRAS_CHECK(scene.fields != nullptr, "alignment: scene not prepared");
+  const geometry::HeightMap& floor = scene.fields->placement_floor();
+  std::vector<double> raw(std::size_t(clip.num_frames), 0.0);
+  for (int f = 0; f < clip.num_frames; ++f)
+    raw[std::size_t(f)] =
+        sole_heights(clip, floor, T(0, 0), T(1, 0), T(0, 3), T(1, 3), T(2, 3), f).offset();
+  const int w = int(std::lround(opt.floor_smoothing * clip.clip.fps));
+  return smooth_floor_offsets(raw, w, 0.5 * opt.max_floor_step);
+}
+
+namespace {
+
 // The check with the footprint distance and target of end_xy already known.
 CandidateCheck check_impl(const AlignmentScene& scene, const PreparedClip& clip, double yaw,
                           const Vec2d& end_xy, double reach, const Vec3d& target,
@@ -503,20 +589,28 @@ CandidateCheck check_impl(const AlignmentScene& scene, const PreparedClip& clip,
     }
   }
 
-  // Stage 2: soles on the floor.
-  const int F = clip.num_frames, L = clip.num_soles;
+  // Stage 2: soles on the floor surface, with the smoothed floor correction of every frame.
+  const int F = clip.num_frames;
+  const geometry::HeightMap& floor = scene.fields->placement_floor();
+  std::vector<SoleHeights> sh(static_cast<std::size_t>(F));
+  std::vector<double> raw(static_cast<std::size_t>(F));
+  for (int f = 0; f < F; ++f) {
+    sh[std::size_t(f)] = sole_heights(clip, floor, xf.c, xf.s, xf.tx, xf.ty, xf.tz, f);
+    raw[std::size_t(f)] = sh[std::size_t(f)].offset();
+  }
+  const std::vector<double> offset = smooth_floor_offsets(
+      raw, int(std::lround(opt.floor_smoothing * clip.clip.fps)), 0.5 * opt.max_floor_step);
   for (int f = F - 1; f >= 0; --f) {
-    double s = std::numeric_limits<double>::infinity();
-    const std::size_t o = std::size_t(f) * L;
-    for (int k = 0; k < L; ++k) {
-      const double x = xf.c * clip.fx[o + k] - xf.s * clip.fy[o + k] + xf.tx;
-      const double y = xf.s * clip.fx[o + k] + xf.c * clip.fy[o + k] + xf.ty;
-      const float fh = map.floor_height(x, y);
-      s = std::min(s, double(clip.fz[o + k]) + xf.tz - (std::isnan(fh) ? 0.0 : double(fh)));
+    const SoleHeights& h = sh[std::size_t(f)];
+    dg.max_sole_deviation = std::max(dg.max_sole_deviation, std::abs(h.s));
+    if (std::abs(h.s) > opt.max_sole_deviation) {
+      fail(Rejection::floor, std::abs(h.s) / std::max(opt.max_sole_deviation, 1e-12));
+      if (!full) return r;
     }
-    dg.max_sole_deviation = std::max(dg.max_sole_deviation, std::abs(s));
-    if (std::abs(s) > opt.max_sole_deviation) {
-      fail(Rejection::floor, std::abs(s) / std::max(opt.max_sole_deviation, 1e-12));
+    const double step = h.step_gap(offset[std::size_t(f)], opt.max_floor_step);
+    dg.max_floor_step = std::max(dg.max_floor_step, step);
+    if (step > opt.max_floor_step) {
+      fail(Rejection::floor, step / std::max(opt.max_floor_step, 1e-12));
       if (!full) return r;
     }
   }
@@ -528,17 +622,26 @@ CandidateCheck check_impl(const AlignmentScene& scene, const PreparedClip& clip,
   const int limit = inside_limit(opt.max_inside_fraction, V);
   const int P = clip.num_parts;
   std::vector<std::uint8_t> cull;
+  // The motion of frame f: the rigid one with the frame's floor correction added to t_z (the
+  // frames are checked where they end up).
+  auto at_frame = [&](int f) {
+    Xf x = xf;
+    x.tz += offset[std::size_t(f)];
+    x.tzf = float(x.tz);
+    return x;
+  };
   // One frame of a group (subset or all), part by part, culled parts skipped.
   auto frame_check = [&](int f, const std::vector<int>& begin, int n, const std::vector<float>& X,
                          const std::vector<float>& Y, const std::vector<float>& Z, bool use_cull,
                          bool all_sdf) {
     const std::size_t o = std::size_t(f) * n;
+    const Xf xff = at_frame(f);
     GroupFrame g;
     for (int q = 0; q < P; ++q) {
       if (use_cull && cull[std::size_t(q)]) continue;
       const int b = begin[std::size_t(q)], e = begin[std::size_t(q) + 1];
       const GroupFrame gq =
-          check_group_frame(grid, sdf, xf, &X[o + b], &Y[o + b], &Z[o + b], e - b, !full,
+          check_group_frame(grid, sdf, xff, &X[o + b], &Y[o + b], &Z[o + b], e - b, !full,
                             opt.max_penetration, limit - g.inside, all_sdf);
       g.inside += gq.inside;
       g.max_depth = std::max(g.max_depth, gq.max_depth);
@@ -549,7 +652,7 @@ CandidateCheck check_impl(const AlignmentScene& scene, const PreparedClip& clip,
   };
   dg.min_clearance = std::numeric_limits<double>::infinity();
   for (int f = F - 1; f >= 0; --f) {
-    cull_parts(sdf, clip, xf, f, opt.part_culling && !full, cull);
+    cull_parts(sdf, clip, at_frame(f), f, opt.part_culling && !full, cull);
     const GroupFrame g =
         frame_check(f, clip.subset_part_begin, S, clip.sx, clip.sy, clip.sz, !full, full);
     dg.min_clearance = std::min(dg.min_clearance, g.min_sdf);
@@ -563,7 +666,7 @@ CandidateCheck check_impl(const AlignmentScene& scene, const PreparedClip& clip,
     }
   }
   for (int f = F - 1; f >= 0; --f) {
-    cull_parts(sdf, clip, xf, f, opt.part_culling, cull);
+    cull_parts(sdf, clip, at_frame(f), f, opt.part_culling, cull);
     const GroupFrame g = frame_check(f, clip.part_begin, V, clip.vx, clip.vy, clip.vz, true, false);
     dg.min_clearance = std::min(dg.min_clearance, g.min_sdf);
     dg.max_penetration = std::max(dg.max_penetration, g.max_depth);
@@ -813,10 +916,14 @@ PairAlignment align_clip(const AlignmentScene& scene, int receptacle, const Prep
     al.refined = p.cand.refined;
     al.candidate = p.order;
     al.diagnostics = r.diagnostics;
+    al.floor_offset = floor_offsets(scene, clip, al.transform, opt);
     if (opt.keep_moved_clip) {
       const Mat3d R = al.transform.block<3, 3>(0, 0);
       al.moved = moved_rigidly(clip.clip, clip.rest_pelvis, R, al.translation);
+      for (std::size_t f = 0; f < al.moved.frames.size(); ++f)
+        al.moved.frames[f].transl.z() += al.floor_offset[f];
     }
+    al.end_pelvis.z() += al.floor_offset.back();
     out.alignments.push_back(std::move(al));
   }
   st.kept = std::int64_t(out.alignments.size());

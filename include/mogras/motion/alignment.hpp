@@ -34,8 +34,13 @@ struct AlignmentOptions {
   double max_penetration = 0.01;            ///< m, deepest vertex per frame
   double max_inside_fraction = 0.005;       ///< per frame, strict (<)
   double max_sole_deviation = 0.02;         ///< m
-  double path_clearance = 0.05;             ///< m, free-space clearance of the pelvis
-  double path_step = 0.02;                  ///< m, path samples between frames
+  /// m: a planted foot may end at most this far above the floor surface after the per-frame
+  /// floor correction (a foot over a step of the surface, e.g. a floor-labelled box)
+  double max_floor_step = 0.005;
+  /// s: half-width of the smoothing of the per-frame floor correction (0: none)
+  double floor_smoothing = 0.1;
+  double path_clearance = 0.05;  ///< m, free-space clearance of the pelvis
+  double path_step = 0.02;       ///< m, path samples between frames
   FreeSpaceOptions free_space;
   // Search.
   double grid_spacing = 0.1;            ///< m (HUMANISE: 0.1)
@@ -105,12 +110,13 @@ struct PreparedClip {
   std::vector<int> part_begin, subset_part_begin;  ///< num_parts + 1 offsets each
   std::vector<std::uint32_t> vertex_order;         ///< model vertex at each stored position (V)
   std::vector<std::uint32_t> subset_order;         ///< model vertex of each stored subset point
-  std::vector<float> px, py, pz, pr;  ///< per frame and part (F x num_parts): bounding sphere
-  std::vector<float> vx, vy, vz;      ///< all vertices, F x V (part order)
-  std::vector<float> sx, sy, sz;      ///< collision subset, F x num_subset (part order)
-  std::vector<float> fx, fy, fz;      ///< soles (both feet), F x num_soles
-  std::vector<Vec3d> pelvis;          ///< per frame
-  std::vector<Vec2d> path;            ///< pelvis x-y samples (frames and in between)
+  std::vector<float> px, py, pz, pr;    ///< per frame and part (F x num_parts): bounding sphere
+  std::vector<float> vx, vy, vz;        ///< all vertices, F x V (part order)
+  std::vector<float> sx, sy, sz;        ///< collision subset, F x num_subset (part order)
+  std::vector<float> fx, fy, fz;        ///< soles (both feet), F x num_soles
+  std::vector<std::uint8_t> sole_side;  ///< per sole point: 0 left, 1 right (body::Side)
+  std::vector<Vec3d> pelvis;            ///< per frame
+  std::vector<Vec2d> path;              ///< pelvis x-y samples (frames and in between)
   Vec2d end_forward = Vec2d::UnitX();
   double end_heading = 0;  ///< atan2 of end_forward
   double z_offset = 0;     ///< t_z
@@ -159,7 +165,8 @@ struct AlignmentDiagnostics {
   double max_penetration = 0;     ///< m, over all vertices and frames
   double inside_fraction = 0;     ///< max over frames
   int worst_inside_frame = -1;    ///< frame of inside_fraction
-  double max_sole_deviation = 0;  ///< m, max over frames of |s_f|
+  double max_sole_deviation = 0;  ///< m, max over frames of |s_f| (to the floor surface)
+  double max_floor_step = 0;      ///< m, max over frames of a planted foot's step gap
   double min_clearance = 0;       ///< m, min SDF over the collision subset and every inside vertex
   double min_path_clearance = 0;  ///< m, min free-space clearance along the pelvis path
 };
@@ -192,14 +199,16 @@ struct Alignment {
   double yaw = 0;                       ///< rad about +Z
   Vec3d translation = Vec3d::Zero();    ///< t
   Mat4d transform = Mat4d::Identity();  ///< [R_z(yaw) t; 0 1]
-  Vec3d end_pelvis = Vec3d::Zero();     ///< world
+  Vec3d end_pelvis = Vec3d::Zero();     ///< world, the last frame's floor correction included
   Vec3d target = Vec3d::Zero();         ///< world, on the receptacle surface
   double reach = 0, facing_error = 0;   ///< m, rad
   double heading_offset = 0;            ///< rad, the candidate's offset from facing
   bool refined = false;                 ///< from the refinement stage
   std::int64_t candidate = -1;          ///< evaluation order index within its pair
   AlignmentDiagnostics diagnostics;
-  Clip moved;  ///< the moved clip (when options.keep_moved_clip)
+  /// m per frame: the floor correction added to the moved clip's transl.z (floor_offsets)
+  std::vector<double> floor_offset;
+  Clip moved;  ///< the moved clip (when options.keep_moved_clip), floor correction applied
 };
 
 struct PairAlignment {
@@ -207,6 +216,19 @@ struct PairAlignment {
   std::vector<Alignment> alignments;  ///< in selection order
   AlignmentStats stats;
 };
+
+/// Floor correction of a rigidly placed clip on the scene's placement floor h (an empty map:
+/// the plane, all 0). Per frame f: p_f = min over sole points of z (on the plane), s_f = min
+/// over sole points of z - h(x, y); raw c_f = p_f - s_f + 1e-6 m (the lowest sole keeps the
+/// height above the floor it had above the plane). Smoothed: smooth_floor_offsets(c, w,
+/// max_floor_step / 2) with w = round(floor_smoothing fps).
+std::vector<double> floor_offsets(const AlignmentScene& scene, const PreparedClip& clip,
+                                  const Mat4d& transform, const AlignmentOptions& options);
+/// Smoothing of a per-frame vertical correction: out_f = the mean of raw over frames
+/// [f - w, f + w] (clipped to the clip), clamped into [raw_f, raw_f + slack]: never below the
+/// raw value (nothing sinks into the floor), never more than slack above it (no planted foot
+/// floats more than slack), and the moving mean wherever that lies in between. w <= 0: raw.
+std::vector<double> smooth_floor_offsets(std::span<const double> raw, int w, double slack);
 
 /// Search for one (receptacle, clip).
 PairAlignment align_clip(const AlignmentScene& scene, int receptacle, const PreparedClip& clip,

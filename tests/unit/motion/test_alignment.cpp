@@ -659,6 +659,13 @@ static void procedural_room_alignments_pass_generic_checks() {
         EXPECT_LE(depth, opt.max_penetration + 1e-4);
         // The refined floor is within ~1 cm of z = 0; the search uses its measured heights.
         EXPECT_LE(std::abs(sole), opt.max_sole_deviation + 0.01) << "frame " << f;
+        // The feet rest on the floor surface (the plane's z = 0 sank them by up to ~1 cm).
+        double on = 1e9;
+        for (int s = 0; s < 2; ++s)
+          for (auto k : the_body().groups.soles[s])
+            on = std::min(on, v(k, 2) - d.fields.floor_surface.height(v(k, 0), v(k, 1)));
+        EXPECT_GE(on, -1e-6) << "frame " << f;
+        EXPECT_LE(on, opt.max_floor_step) << "frame " << f;
         // Pelvis: no occupied voxel in its column between 0.1 and 1.8 m, floor nearby.
         const Vec3d pelvis = body::pose_joints(model, pose)[0];
         const Vec3i c = occ.voxel_of(pelvis.cast<float>());
@@ -696,6 +703,88 @@ static void procedural_room_alignments_pass_generic_checks() {
   EXPECT_GT(found, 0);
 }
 
+// A floor-labelled slab 12 mm high over x < 2 (a rug, or a scan's floor clutter): within
+// max_sole_deviation of the plane, so the rigid placement on z = 0 accepted walks with both
+// feet 12 mm inside it. Now walks on either level rest on it (both feet of the sliding rest pose
+// planted, within max_floor_step above the surface, none below), and walks across the step
+// (one foot up, one down) are rejected by the floor stage.
+static void stepped_floor_walks_rest_on_the_surface() {
+  Scene s = room();
+  s.id = "test_room_stepped";
+  add_box(s, {0.0, 0.0, 0.0}, {2.0, kRoomY, 0.012}, nyu40::floor);
+  SceneData d = make_scene_data(std::move(s));
+  AlignmentOptions opt;
+  opt.max_alignments = 6;
+  opt.min_separation = 0.1;
+  const geometry::HeightMap& h = d.fields.floor_surface;
+  {
+    // The old placement on the plane (the ablation): accepted walks sink into the slab.
+    d.fields.floor_placement = false;
+    const AlignmentScene plane = prepare_scene(d.scene, d.fields, d.receptacles, opt);
+    const PairAlignment pp = align_clip(plane, 0, the_clip(), opt);
+    double deepest = 0;
+    for (const Alignment& al : pp.alignments) {
+      const body::RowMatX3d v = body::pose_vertices(the_body().model, frame_pose(al.moved, 0));
+      for (int side = 0; side < 2; ++side)
+        for (auto k : the_body().groups.soles[side])
+          deepest = std::max(deepest, h.height(v(k, 0), v(k, 1)) - v(k, 2));
+    }
+    EXPECT_GT(deepest, 0.011);
+    EXPECT_EQ(pp.stats.rejected[int(Rejection::floor)], 0);
+    d.fields.floor_placement = true;
+  }
+  const AlignmentScene as = prepare_scene(d.scene, d.fields, d.receptacles, opt);
+  const PairAlignment pa = align_clip(as, 0, the_clip(), opt);
+  ASSERT_FALSE(pa.alignments.empty());
+  EXPECT_GT(pa.stats.rejected[int(Rejection::floor)], 0);
+  ASSERT_FALSE(h.empty());
+  EXPECT_NEAR(h.height(1.0, 1.0), 0.012, 1e-6);
+  EXPECT_NEAR(h.height(3.0, 1.0), 0.0, 1e-6);
+  int lifted = 0;
+  for (const Alignment& al : pa.alignments) {
+    ASSERT_EQ(al.floor_offset.size(), std::size_t(al.moved.num_frames()));
+    for (int f = 0; f < al.moved.num_frames(); ++f) {
+      const body::RowMatX3d v = body::pose_vertices(the_body().model, frame_pose(al.moved, f));
+      for (int side = 0; side < 2; ++side) {
+        double gap = 1e9;
+        for (auto k : the_body().groups.soles[side])
+          gap = std::min(gap, v(k, 2) - h.height(v(k, 0), v(k, 1)));
+        EXPECT_GE(gap, -1e-6) << "frame " << f << " side " << side;
+        EXPECT_LE(gap, opt.max_floor_step) << "frame " << f << " side " << side;
+      }
+      lifted += al.floor_offset[std::size_t(f)] > 0.011 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(lifted, 0);  // some walks rest on the slab
+}
+
+// The smoothing of the floor correction: between the raw value and raw + slack, the moving mean
+// where that lies in between, unchanged with w = 0.
+TEST(Alignment, FloorOffsetSmoothing) {
+  std::vector<double> raw;
+  for (int f = 0; f < 40; ++f) raw.push_back(f < 20 ? 0.0 : 0.006);  // a 6 mm step up
+  raw[5] = -0.002;
+  const double slack = 0.0025;
+  const std::vector<double> out = smooth_floor_offsets(raw, 3, slack);
+  ASSERT_EQ(out.size(), raw.size());
+  for (int f = 0; f < 40; ++f) {
+    EXPECT_GE(out[std::size_t(f)], raw[std::size_t(f)]);
+    EXPECT_LE(out[std::size_t(f)], raw[std::size_t(f)] + slack + 1e-15);
+    double mean = 0;
+    int n = 0;
+    for (int g = std::max(0, f - 3); g <= std::min(39, f + 3); ++g, ++n)
+      mean += raw[std::size_t(g)];
+    mean /= n;
+    const double want = std::min(std::max(mean, raw[std::size_t(f)]), raw[std::size_t(f)] + slack);
+    EXPECT_NEAR(out[std::size_t(f)], want, 1e-15) << f;
+  }
+  EXPECT_NEAR(out[19], 0.0025, 1e-15);         // before the step: lifted by the slack only
+  EXPECT_NEAR(out[18], 2 * 0.006 / 7, 1e-15);  // the mean, below the slack
+  EXPECT_NEAR(out[22], 0.006, 1e-15);          // after it: the raw value (mean is lower)
+  EXPECT_EQ(smooth_floor_offsets(raw, 0, slack), raw);
+  EXPECT_TRUE(smooth_floor_offsets({}, 3, slack).empty());
+}
+
 // The checks sharing the built-in body are grouped in two tests: ctest runs every test in its
 // own process, and building the body takes ~2.5 s.
 TEST(Alignment, ClipPreparationSearchAndDeterminism) {
@@ -718,6 +807,10 @@ TEST(Alignment, ClipPreparationSearchAndDeterminism) {
   {
     SCOPED_TRACE("procedural room");
     procedural_room_alignments_pass_generic_checks();
+  }
+  {
+    SCOPED_TRACE("stepped floor");
+    stepped_floor_walks_rest_on_the_surface();
   }
   {
     SCOPED_TRACE("staged vs complete checks");
