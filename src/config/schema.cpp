@@ -176,6 +176,17 @@ std::vector<KeySpec> make_schema() {
                "unreachable, as in the paper's penetration loss)."),
       key_spec("collision.signed_distance", &C::collision, &C::Collision::signed_distance,
                "Compute the exact Euclidean signed distance field from the occupancy."),
+      key_spec("collision.floor_cell", &C::collision, &C::Collision::floor_cell,
+               "Sample spacing of the floor surface, the height map of the floor-labelled faces "
+               "that feet rest on (docs/scenes.md, \"Floor surface\").",
+               "m", {0.005, 0.5}),
+      key_spec("collision.floor_fill_radius", &C::collision, &C::Collision::floor_fill_radius,
+               "Holes of the floor surface are filled from measured samples up to this distance; "
+               "farther samples are unknown and read as the plane z = 0.",
+               "m", {0.0, 10.0}),
+      key_spec("collision.floor_placement", &C::collision, &C::Collision::floor_placement,
+               "Grasps, walks and infills rest on the floor surface; false places them on the "
+               "plane z = 0 as before (an ablation: the metrics still use the surface)."),
       // [receptacles]
       key_spec("receptacles.labels", &C::receptacles, &C::Receptacles::labels,
                "NYU40 ids whose upward-facing surfaces can hold a small object (table 7, counter "
@@ -253,8 +264,17 @@ std::vector<KeySpec> make_schema() {
                "Fraction of body vertices in occupied voxels that no frame may reach.", "1",
                {0.0001, 1.0}),
       key_spec("alignment.max_sole_deviation", &C::alignment, &C::Alignment::max_sole_deviation,
-               "Largest distance between the lowest sole vertex of a frame and the floor.", "m",
-               {0.0, 1.0}),
+               "Largest distance between the lowest sole vertex of a frame and the floor surface.",
+               "m", {0.0, 1.0}),
+      key_spec("alignment.max_floor_step", &C::alignment, &C::Alignment::max_floor_step,
+               "Largest height a planted foot may end above the floor surface after the walk's "
+               "per-frame floor correction (a foot over a step such as floor-labelled clutter "
+               "rejects the candidate).",
+               "m", {0.0, 1.0}),
+      key_spec("alignment.floor_smoothing", &C::alignment, &C::Alignment::floor_smoothing,
+               "Half-width of the smoothing of the walk's per-frame floor correction and of the "
+               "infill's settling on the floor surface (0: none).",
+               "s", {0.0, 1.0}),
       key_spec("alignment.path_clearance", &C::alignment, &C::Alignment::path_clearance,
                "Clearance of the pelvis path from furniture and the room's boundary on the "
                "free-space map.",
@@ -343,9 +363,12 @@ std::vector<KeySpec> make_schema() {
       key_spec("grasp.max_scene_penetration", &C::grasp, &C::Grasp::max_scene_penetration,
                "Hard limit: fraction of body vertices in occupied scene voxels.", "1", {0.0, 1.0}),
       key_spec("grasp.max_floor_penetration", &C::grasp, &C::Grasp::max_floor_penetration,
-               "Hard limit: fraction of foot vertices below the floor.", "1", {0.0, 1.0}),
+               "Hard limit: fraction of foot vertices below the floor surface.", "1", {0.0, 1.0}),
+      key_spec("grasp.max_floor_depth", &C::grasp, &C::Grasp::max_floor_depth,
+               "Hard limit: deepest foot vertex below the floor surface.", "m", {0.0, 1.0}),
       key_spec("grasp.max_feet_height", &C::grasp, &C::Grasp::max_feet_height,
-               "Hard limit: height of the lower foot above the floor.", "m", {0.0, 1.0}),
+               "Hard limit: the worse foot's lowest sole vertex, distance to the floor surface.",
+               "m", {0.0, 1.0}),
       key_spec("grasp.min_fingertips", &C::grasp, &C::Grasp::min_fingertips,
                "Hard limit: fingertips within 5 mm of the object (the palm must touch too).", "",
                {0.0, 5.0}),
@@ -422,7 +445,11 @@ std::vector<KeySpec> make_schema() {
                "Deepest body vertex inside the object in an infill frame before the grasp.", "m",
                {0.0, 0.5}),
       key_spec("quality.max_floor_penetration", &C::quality, &C::Quality::max_floor_penetration,
-               "Deepest foot or lower-leg vertex below the floor in the infill and grasp.", "m",
+               "Deepest foot or lower-leg vertex below the floor surface in any frame (walk, "
+               "infill, grasp).",
+               "m", {0.0, 1.0}),
+      key_spec("quality.max_sole_gap", &C::quality, &C::Quality::max_sole_gap,
+               "Largest height of the lower sole above the floor surface in any frame.", "m",
                {0.0, 1.0}),
       key_spec("quality.max_floating_frames", &C::quality, &C::Quality::max_floating_frames,
                "Infill frames in which both feet are higher than quality.float_height.", "",

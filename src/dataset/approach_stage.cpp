@@ -90,7 +90,7 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
           const auto grasp_row = static_cast<std::int32_t>(r.grasps.size());
           if (opt.sequences)
             build_sequence(a, row, g, fields, res, opt.sequence, approach, grasp_row, r, st);
-          append_grasp_row(g, approach, r);
+          append_grasp_row(g, fields, res, a.moved.betas, approach, r);
         }
         r.approaches.push_back(row);
         ++r.alignment.accepted;

@@ -21,6 +21,7 @@ grasp::GraspResult synthesize_approach_grasp(const motion::Alignment& a, const A
   grasp::SceneFieldsView view;
   view.sdf = &fields.sdf;
   view.occupancy = &fields.occupancy;
+  view.floor_surface = &fields.placement_floor();
   // Clips with their own betas get a grasp body of that shape.
   return a.moved.betas.empty()
              ? grasp::synthesize_grasp(res.grasp_body, start, go, view, opt)
@@ -29,7 +30,9 @@ grasp::GraspResult synthesize_approach_grasp(const motion::Alignment& a, const A
                    go, view, opt);
 }
 
-void append_grasp_row(const grasp::GraspResult& g, std::int32_t approach, SceneResult& r) {
+void append_grasp_row(const grasp::GraspResult& g, const scene::CollisionFields& fields,
+                      const RunResources& res, const std::vector<double>& betas,
+                      std::int32_t approach, SceneResult& r) {
   GraspRow gr;
   gr.approach = approach;
   gr.success = g.success ? 1 : 0;
@@ -48,6 +51,19 @@ void append_grasp_row(const grasp::GraspResult& g, std::int32_t approach, SceneR
   gr.fingertip_distance = m.fingertip_distance;
   gr.palm_distance = m.palm_distance;
   gr.feet_height = m.feet_height;
+  {
+    // The chosen pose against the scene's floor surface (also when placement is on the plane).
+    const body::ShapedBody shaped = body::shape_body(*res.body, betas);
+    body::Kinematics kin;
+    body::forward_kinematics(*res.body, shaped, g.pose, kin);
+    body::RowMatX3d v;
+    body::pose_vertices(*res.body, shaped, kin, v);
+    const eval::FloorSurfaceMetrics fm =
+        eval::floor_surface_metrics(v, res.groups, &fields.floor_surface);
+    gr.surface_penetration = fm.surface_penetration;
+    gr.surface_depth = fm.surface_depth;
+    gr.feet_surface_height = fm.feet_surface_height;
+  }
   gr.fingertips_in_contact = m.fingertips_in_contact;
   gr.palm_contact = m.palm_contact ? 1 : 0;
   gr.candidates = static_cast<std::int32_t>(g.candidates.size());

@@ -512,6 +512,15 @@ void write_grasps(OutputReport& rep, const parallel::Comm& comm, const h5::Group
                      [](const R& r, auto& v) { v.push_back(r.row->palm_distance); });
     t.column<double>("feet_height", h5::one_dim, "m", "height of the lower foot above the floor",
                      [](const R& r, auto& v) { v.push_back(r.row->feet_height); });
+    t.column<double>("surface_penetration", h5::one_dim, "1",
+                     "fraction of foot vertices below the local floor surface",
+                     [](const R& r, auto& v) { v.push_back(r.row->surface_penetration); });
+    t.column<double>("surface_depth", h5::one_dim, "m",
+                     "deepest foot vertex below the local floor surface",
+                     [](const R& r, auto& v) { v.push_back(r.row->surface_depth); });
+    t.column<double>("feet_surface_height", h5::one_dim, "m",
+                     "the worse foot's lowest sole vertex, distance to the floor surface",
+                     [](const R& r, auto& v) { v.push_back(r.row->feet_surface_height); });
     t.column<std::int32_t>("fingertips_in_contact", h5::one_dim, "",
                            "fingertips within 5 mm of the object",
                            [](const R& r, auto& v) { v.push_back(r.row->fingertips_in_contact); });
@@ -612,7 +621,7 @@ void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
                         "infill to the grasp and the held grasp as one motion (docs/sequences.md); "
                         "kept samples have frames first_frame .. first_frame + num_frames - 1 of "
                         "/sequence_frames, dropped ones (kept = 0) their reason and no frames");
-    h5::write_attribute(t.group(), "version", std::int64_t{2});
+    h5::write_attribute(t.group(), "version", std::int64_t{3});
     t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
                 [](const R& r, auto& v) { v.push_back(r.scene_row); });
     t.column<I>("scene_index", h5::one_dim, "", "catalogue index of the scene",
@@ -684,6 +693,14 @@ void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
         &SequenceRow::object_depth);
     num("floor_penetration", "m", "deepest foot or lower-leg vertex below the floor, infill",
         &SequenceRow::floor_penetration);
+    num("surface_depth", "m",
+        "deepest foot or lower-leg vertex below the floor surface, all frames",
+        &SequenceRow::surface_depth);
+    num("surface_fraction", "1",
+        "fraction of foot and lower-leg vertex-frames below the floor surface, all frames",
+        &SequenceRow::surface_fraction);
+    num("sole_gap", "m", "largest height of the lower sole above the floor surface, all frames",
+        &SequenceRow::sole_gap);
     num("floating", "m", "highest lower foot in an infill frame with both feet off the floor",
         &SequenceRow::floating);
     t.column<std::int32_t>("floating_frames", h5::one_dim, "",

@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -108,7 +109,25 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
     for (int d = 0; d < kNumSequenceDrops; ++d)
       sum.sequence_drops[static_cast<std::size_t>(d)] +=
           r.alignment.sequence_drops[static_cast<std::size_t>(d)];
+    for (const GraspRow& g : r.grasps) {
+      if (!g.success) continue;
+      sum.grasp_surface_fraction += g.surface_penetration;
+      sum.grasp_plane_fraction += g.floor_penetration;
+      sum.grasp_surface_depth = std::max(sum.grasp_surface_depth, g.surface_depth);
+    }
+    for (const SequenceRow& q : r.sequences) {
+      if (q.drop != 0) continue;
+      sum.sequence_surface_fraction += q.surface_fraction;
+      sum.sequence_surface_depth = std::max(sum.sequence_surface_depth, q.surface_depth);
+    }
   }
+  // For the summary line only (not in the output file): the last digits of the means may
+  // depend on the rank count (the order of the sums).
+  sum.grasp_surface_fraction = comm.allreduce(sum.grasp_surface_fraction, parallel::Op::sum);
+  sum.grasp_plane_fraction = comm.allreduce(sum.grasp_plane_fraction, parallel::Op::sum);
+  sum.grasp_surface_depth = comm.allreduce(sum.grasp_surface_depth, parallel::Op::max);
+  sum.sequence_surface_fraction = comm.allreduce(sum.sequence_surface_fraction, parallel::Op::sum);
+  sum.sequence_surface_depth = comm.allreduce(sum.sequence_surface_depth, parallel::Op::max);
   sum.sequences = comm.allreduce(sum.sequences, parallel::Op::sum);
   sum.sequences_kept = comm.allreduce(sum.sequences_kept, parallel::Op::sum);
   for (auto& d : sum.sequence_drops) d = comm.allreduce(d, parallel::Op::sum);
@@ -117,6 +136,11 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   sum.grasps = comm.allreduce(local_grasps, parallel::Op::sum);
   sum.grasp_successes = comm.allreduce(local_successes, parallel::Op::sum);
   sum.processed = sum.scenes - sum.skipped;
+  if (sum.grasp_successes > 0) {
+    sum.grasp_surface_fraction /= double(sum.grasp_successes);
+    sum.grasp_plane_fraction /= double(sum.grasp_successes);
+  }
+  if (sum.sequences_kept > 0) sum.sequence_surface_fraction /= double(sum.sequences_kept);
   sum.scene_seconds = comm.allreduce(busy, parallel::Op::sum);
   sum.max_rank_seconds = comm.allreduce(busy, parallel::Op::max);
   sum.min_rank_seconds = comm.allreduce(busy, parallel::Op::min);

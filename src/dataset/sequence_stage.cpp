@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <span>
 
 #include "mogras/body/skeleton.hpp"
@@ -32,9 +33,20 @@
 // (eval::motion_quality): floor penetration, floating, skating and jumps over the infill window [b,
 // end of infill + 1] (the boundary and the grasp's first frame included), walk skating over [0, b];
 // the velocity jump at b and at the grasp's first frame, and the walk's own largest jump over
-// frames 1 .. b - 1. The filter then checks, in order: floor_penetration, foot_floating,
+// frames 1 .. b - 1; on the local floor surface h (CollisionFields::floor_surface) over every
+// distinct frame [0, grasp frame]: the deepest foot vertex below it, the fraction of foot
+// vertex-frames below it and the largest gap of the lower sole above it. The filter then checks,
+// in order: floor_penetration (the deepest below the surface > max_floor_penetration),
+// foot_floating (floating infill frames > max_floating_frames, or the sole gap > max_sole_gap),
 // foot_skating, velocity_jump (the largest jump above max_velocity_jump, or the jump at either end
 // above the walk's own). Kept samples store their frames and contacts.
+// Floor: the walk rests on the surface already (alignment's per-frame floor correction). The
+// infill is planned from the corrected walk to the grasp (settled on the surface); its frames
+// 1 .. m-1 are then moved vertically by l_i = max over foot vertices (feet_lower_legs) of h - z,
+// plus 1e-6 m (the placement floor): the lowest foot vertex onto the surface, up or down. l (with l
+// = 0 at the boundary and the grasp frame, which do not move) is smoothed as the walk's correction,
+// motion::smooth_floor_offsets over +-round(floor_smoothing fps) frames with the slack
+// max_sole_gap / 2 (never below the raw value: nothing sinks), before the scene checks.
 
 namespace mogras::dataset {
 
@@ -124,6 +136,34 @@ FrameCheck check_frames(std::span<const body::RowMatX3d> frames, const body::Ver
   return c;
 }
 
+/// Settles the infill frames (all but the last, the grasp) on the floor surface (the rule at
+/// the top); the posed vertices and joints move with them.
+void lift_infill(std::vector<body::FullPose>& frames, Posed& posed,
+                 const body::VertexGroups& groups, const geometry::HeightMap& floor, double fps,
+                 double smoothing, double slack) {
+  const int m = static_cast<int>(frames.size());
+  if (m < 2 || floor.empty()) return;
+  std::vector<double> raw(static_cast<std::size_t>(m + 1), 0.0);  // [boundary, 1 .. m-1, grasp]
+  for (int i = 0; i + 1 < m; ++i) {
+    const body::RowMatX3d& v = posed.vertices[static_cast<std::size_t>(i)];
+    double lift = -std::numeric_limits<double>::infinity();
+    for (int s = 0; s < 2; ++s)
+      for (std::uint32_t k : groups.feet_lower_legs[s])
+        lift = std::max(lift, floor.height(v(k, 0), v(k, 1)) - v(k, 2));
+    raw[static_cast<std::size_t>(i + 1)] = lift + 1e-6;  // 1e-6 m above, as the grasp's snap
+  }
+  std::vector<double> l =
+      motion::smooth_floor_offsets(raw, static_cast<int>(std::lround(smoothing * fps)), slack);
+  for (int i = 0; i + 1 < m; ++i) {
+    const double d = l[static_cast<std::size_t>(i + 1)];
+    if (d == 0.0) continue;
+    const auto u = static_cast<std::size_t>(i);
+    frames[u].transl.z() += d;
+    posed.vertices[u].col(2).array() += d;
+    for (Vec3d& p : posed.joints[u]) p.z() += d;
+  }
+}
+
 }  // namespace
 
 void validate(const QualityLimits& l) {
@@ -132,6 +172,7 @@ void validate(const QualityLimits& l) {
   check.in_left_open("max_inside_fraction", l.max_inside_fraction, 0.0, 1.0);
   check.in_closed("max_object_depth", l.max_object_depth, 0.0, 0.5, "m");
   check.in_closed("max_floor_penetration", l.max_floor_penetration, 0.0, 1.0, "m");
+  check.in_closed("max_sole_gap", l.max_sole_gap, 0.0, 1.0, "m");
   check.in_closed("max_floating_frames", static_cast<double>(l.max_floating_frames), 0.0, 1.0e6);
   check.in_closed("max_skating", l.max_skating, 0.0, 10.0, "m/s");
   check.in_closed("max_velocity_jump", l.max_velocity_jump, 0.0, 100.0, "m/s");
@@ -143,6 +184,7 @@ void validate(const SequenceOptions& o) {
   validate(o.limits);
   const OptionCheck check("sequences");
   check.in_closed("grasp_hold", o.grasp_hold, 0.0, 10.0, "s");
+  check.in_closed("floor_smoothing", o.floor_smoothing, 0.0, 1.0, "s");
   check.in_closed("max_repairs", static_cast<double>(o.max_repairs), 0.0, 100.0);
   eval::validate(o.quality);
 }
@@ -212,6 +254,8 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
           fail = SequenceDrop::infill_infeasible;
         } else {
           infill_posed = pose_frames(model, shaped, plan.frames, opt.threads);
+          lift_infill(plan.frames, infill_posed, res.groups, fields.placement_floor(), walk.fps,
+                      opt.floor_smoothing, 0.5 * opt.limits.max_sole_gap);
           const std::span<const body::RowMatX3d> posed(infill_posed.vertices);
           // The grasp frame first (scene only: it touches the object), then the infill.
           check = check_frames(posed.last(1), res.groups, fields, placed, opt.limits, false);
@@ -302,6 +346,12 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
                                                             b, std::min(n - 1, grasp_first));
   const eval::MotionQuality walk_q =
       eval::motion_quality(all.vertices, all.joints, res.groups, q, 0, b);
+  const eval::MotionQuality all_q =
+      eval::motion_quality(all.vertices, all.joints, res.groups, q, 0, std::min(n - 1, grasp_first),
+                           &fields.floor_surface);
+  sr.surface_depth = all_q.surface_depth;
+  sr.surface_fraction = all_q.surface_fraction;
+  sr.sole_gap = all_q.sole_gap;
   sr.floor_penetration = infill_q.floor_penetration;
   sr.floating = infill_q.max_floating;
   sr.floating_frames = infill_q.floating_frames;
@@ -320,9 +370,9 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
 
   SequenceDrop drop = SequenceDrop::kept;
   const QualityLimits& lim = opt.limits;
-  if (sr.floor_penetration > lim.max_floor_penetration)
+  if (sr.surface_depth > lim.max_floor_penetration)
     drop = SequenceDrop::floor_penetration;
-  else if (sr.floating_frames > lim.max_floating_frames)
+  else if (sr.floating_frames > lim.max_floating_frames || sr.sole_gap > lim.max_sole_gap)
     drop = SequenceDrop::foot_floating;
   else if (sr.infill_skating > lim.max_skating)
     drop = SequenceDrop::foot_skating;
@@ -345,7 +395,8 @@ void build_sequence(const motion::Alignment& a, const ApproachRow& row, grasp::G
     if (i > grasp_first) {
       return;  // hold frames repeat the grasp frame
     }
-    contacts[u] = eval::frame_contacts(all.vertices[u], res.groups, &placed, opt.contacts);
+    contacts[u] = eval::frame_contacts(all.vertices[u], res.groups, &placed, opt.contacts,
+                                       &fields.floor_surface);
   });
   for (int i = 0; i < n; ++i) {
     const auto u = static_cast<std::size_t>(i);

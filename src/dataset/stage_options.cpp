@@ -64,6 +64,9 @@ scene::CollisionOptions collision_options(const config::RunConfig& cfg) {
   o.padding = cfg.collision.padding;
   o.column_fill = cfg.collision.column_fill;
   o.signed_distance = cfg.collision.signed_distance;
+  o.floor_surface.cell_size = cfg.collision.floor_cell;
+  o.floor_surface.fill_radius = cfg.collision.floor_fill_radius;
+  o.floor_surface.placement = cfg.collision.floor_placement;
   return o;
 }
 
@@ -108,6 +111,8 @@ motion::AlignmentOptions alignment_options(const config::RunConfig& cfg) {
   o.max_penetration = a.max_penetration;
   o.max_inside_fraction = a.max_inside_fraction;
   o.max_sole_deviation = a.max_sole_deviation;
+  o.max_floor_step = a.max_floor_step;
+  o.floor_smoothing = a.floor_smoothing;
   o.path_clearance = a.path_clearance;
   o.grid_spacing = a.grid_spacing;
   o.heading_step = a.heading_step;
@@ -171,6 +176,7 @@ grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg) {
   o.limits.max_scene_penetration = g.max_scene_penetration;
   o.limits.max_floor_penetration = g.max_floor_penetration;
   o.limits.max_feet_height = g.max_feet_height;
+  o.limits.max_floor_depth = g.max_floor_depth;
   o.limits.min_fingertips = static_cast<int>(g.min_fingertips);
   o.limits.max_hand_depth = g.max_hand_depth;
   return o;
@@ -210,6 +216,7 @@ SequenceOptions sequence_options(const config::RunConfig& cfg) {
   o.contacts.object_band = s.object_contact_band;
   o.contacts.floor_band = s.floor_contact_band;
   o.grasp_hold = s.grasp_hold;
+  o.floor_smoothing = cfg.alignment.floor_smoothing;
   o.max_repairs = static_cast<std::int32_t>(s.max_repairs);
   o.other_candidates = s.other_candidates;
   o.require_grasp_success = q.require_grasp_success;
@@ -217,6 +224,7 @@ SequenceOptions sequence_options(const config::RunConfig& cfg) {
   o.limits.max_inside_fraction = q.max_inside_fraction;
   o.limits.max_object_depth = q.max_object_depth;
   o.limits.max_floor_penetration = q.max_floor_penetration;
+  o.limits.max_sole_gap = q.max_sole_gap;
   o.limits.max_floating_frames = static_cast<std::int32_t>(q.max_floating_frames);
   o.limits.max_skating = q.max_skating;
   o.limits.max_velocity_jump = q.max_velocity_jump;

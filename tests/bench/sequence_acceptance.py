@@ -12,7 +12,11 @@ the stated bounds, independently of the filter where the file allows it:
   - the velocity jump at the boundary and at the grasp within the walk's own largest;
   - the pelvis never moves back along the boundary frame's heading (recomputed from the
     stored SMPL-X translations and global orientation);
-  - the grasp frames equal the /grasps pose exactly.
+  - the grasp frames equal the /grasps pose exactly;
+  - the feet on the local floor surface (issue 13; the file's own surface columns, which need
+    the posed body): no foot vertex more than 5 mm below it in any frame (surface_depth), the
+    lower sole at most 5 mm above it (sole_gap), and the grasp's feet likewise
+    (/grasps surface_depth, feet_surface_height).
 Exit status 1 when a kept sample breaks a bound.
 """
 import sys
@@ -49,10 +53,18 @@ def main(path):
                               ("grasp_velocity_jump", 1, "m/s"),
                               ("walk_velocity_jump", 1, "m/s"), ("max_velocity_jump", 1, "m/s"),
                               ("scene_depth", 100, "cm"), ("inside_fraction", 100, "%"),
-                              ("floor_penetration", 1000, "mm"), ("ik_error", 1000, "mm"),
+                              ("floor_penetration", 1000, "mm"),
+                              ("surface_depth", 1000, "mm"), ("surface_fraction", 100, "%"),
+                              ("sole_gap", 1000, "mm"), ("ik_error", 1000, "mm"),
                               ("infill_duration", 1, "s"), ("infill_distance", 1, "m"),
                               ("steps", 1, "")]:
         print(f"{name + ' (' + unit + ')':28s} {stats(s[name][:][kept] * scale)}")
+    gr = s["grasp_row"][:][kept]
+    print("grasps of kept samples: foot vertices below the plane z = 0 %.3f %%, below the "
+          "floor surface %.3f %% (deepest %.1f mm)" %
+          (100 * g["floor_penetration"][:][gr].mean() if len(gr) else 0,
+           100 * g["surface_penetration"][:][gr].mean() if len(gr) else 0,
+           1000 * g["surface_depth"][:][gr].max() if len(gr) else 0))
     fc = s["forward_correction"][:][kept]
     print("forward_correction 0/1/2:", [int((fc == v).sum()) for v in (0, 1, 2)])
     t = f["timing"]
@@ -72,6 +84,11 @@ def main(path):
         if max(s["boundary_velocity_jump"][i], s["grasp_velocity_jump"][i]) > \
                 s["walk_velocity_jump"][i]:
             bad.append(("jump", i))
+        if s["surface_depth"][i] > 0.005 or s["sole_gap"][i] > 0.005:
+            bad.append(("floor surface", i))
+        gi = s["grasp_row"][i]
+        if g["surface_depth"][gi] > 0.005 or g["feet_surface_height"][gi] > 0.005:
+            bad.append(("grasp floor surface", i))
         lo, w, m, n = (s["first_frame"][i], s["walk_frames"][i], s["infill_frames"][i],
                        s["num_frames"][i])
         for name in ("transl", "global_orient", "body_pose", "right_hand_pose",

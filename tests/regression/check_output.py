@@ -102,9 +102,17 @@ def check_grasps(f, s, n, ap):
     ok = g["success"][:] == 1
     check(np.all(g["scene_penetration"][:][ok] <= cfg["max_scene_penetration"] + 1e-12),
           "successful grasp above the scene penetration limit")
-    check(np.all(g["floor_penetration"][:][ok] <= cfg["max_floor_penetration"] + 1e-12),
+    # The floor limits hold on the local floor surface (the plane's columns are reported only),
+    # or on the plane with collision.floor_placement = false (the ablation).
+    on_surface = tomllib.loads(text(f.attrs["config"]))["collision"]["floor_placement"]
+    below, foot = (("surface_penetration", "feet_surface_height") if on_surface else
+                   ("floor_penetration", "feet_height"))
+    check(np.all(g[below][:][ok] <= cfg["max_floor_penetration"] + 1e-12),
           "successful grasp above the floor penetration limit")
-    check(np.all(g["feet_height"][:][ok] <= cfg["max_feet_height"] + 1e-12),
+    if on_surface:
+        check(np.all(g["surface_depth"][:][ok] <= cfg["max_floor_depth"] + 1e-12),
+              "successful grasp with a foot too deep below the floor surface")
+    check(np.all(g[foot][:][ok] <= cfg["max_feet_height"] + 1e-12),
           "successful grasp with a floating foot")
     check(np.all(g["hand_max_depth"][:][ok] <= cfg["max_hand_depth"] + 1e-12),
           "successful grasp with the hand too deep in the object")

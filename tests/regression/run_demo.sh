@@ -114,8 +114,13 @@ sed -n '/<!-- sequence-example -->/,/^```$/p' "$doc" | sed '1,2d;$d' > sequence_
 $py sequence_example.py np2.h5
 # Kept samples meet the stated bounds (tests/bench/sequence_acceptance.py: both ends' velocity
 # jumps within the walk's own, planted soles within 2.5 cm/s, every frame within the walk's
-# scene limits, grasp frames = /grasps, the pelvis never moving back).
+# scene limits, grasp frames = /grasps, the pelvis never moving back, the feet within 5 mm of
+# the local floor surface), in clean rooms and in scan-like ones (decimated warped floors, holes,
+# floor-labelled clutter).
 $py "$src/tests/bench/sequence_acceptance.py" np2.h5
+OMP_NUM_THREADS=2 "$mogras" -q run "$src/input/demo.toml" "${small[@]}" \
+  --set procedural.scan_like=true --set run.output="$work/scan.h5"
+$py "$src/tests/bench/sequence_acceptance.py" scan.h5
 
 # The CLI answers --version and --help.
 "$mogras" --version | grep -q "mogras [0-9]"

@@ -61,10 +61,13 @@ struct RunConfig {
   } body;
 
   struct Collision {
-    double voxel_size = 0.02;     ///< m
-    double padding = 0.10;        ///< m around the scene's bounding box
-    bool column_fill = true;      ///< voxels below occupied voxels are occupied
-    bool signed_distance = true;  ///< compute the signed distance field
+    double voxel_size = 0.02;        ///< m
+    double padding = 0.10;           ///< m around the scene's bounding box
+    bool column_fill = true;         ///< voxels below occupied voxels are occupied
+    bool signed_distance = true;     ///< compute the signed distance field
+    double floor_cell = 0.02;        ///< m, floor surface sample spacing
+    double floor_fill_radius = 0.3;  ///< m, floor surface holes filled up to this distance
+    bool floor_placement = true;     ///< bodies rest on the floor surface (false: the plane)
   } collision;
 
   struct Receptacles {
@@ -97,6 +100,8 @@ struct RunConfig {
     double max_penetration = 0.01;              ///< m
     double max_inside_fraction = 0.005;         ///< per frame
     double max_sole_deviation = 0.02;           ///< m
+    double max_floor_step = 0.005;              ///< m
+    double floor_smoothing = 0.1;               ///< s
     double path_clearance = 0.05;               ///< m
     double grid_spacing = 0.1;                  ///< m
     double heading_step = 0.17453292519943295;  ///< rad (10 degrees)
@@ -133,7 +138,8 @@ struct RunConfig {
     bool contact_check = true;               ///< hand re-solve when a fingertip is off the surface
     double max_scene_penetration = 0.01;     ///< fraction of body vertices
     double max_floor_penetration = 1e-4;     ///< fraction of foot vertices
-    double max_feet_height = 0.02;           ///< m
+    double max_floor_depth = 0.005;          ///< m
+    double max_feet_height = 0.005;          ///< m
     std::int64_t min_fingertips = 3;         ///< within 5 mm of the surface
     double max_hand_depth = 0.002;           ///< m
   } grasp;
@@ -159,10 +165,11 @@ struct RunConfig {
 
   struct Quality {
     bool require_grasp_success = true;
-    double max_scene_depth = 0.01;        ///< m
-    double max_inside_fraction = 0.005;   ///< per frame
-    double max_object_depth = 0.005;      ///< m
-    double max_floor_penetration = 0.01;  ///< m
+    double max_scene_depth = 0.01;         ///< m
+    double max_inside_fraction = 0.005;    ///< per frame
+    double max_object_depth = 0.005;       ///< m
+    double max_floor_penetration = 0.005;  ///< m
+    double max_sole_gap = 0.005;           ///< m
     std::int64_t max_floating_frames = 0;
     double float_height = 0.05;      ///< m
     double contact_height = 0.01;    ///< m

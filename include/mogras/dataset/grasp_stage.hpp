@@ -21,7 +21,10 @@ grasp::GraspResult synthesize_approach_grasp(const motion::Alignment& a, const A
                                              const grasp::SynthesisOptions& options);
 
 /// Appends the grasp `g` (its chosen candidate) of approach `approach` to r.grasps and
-/// r.grasp_contacts; counts r.alignment.grasps and r.alignment.grasp_successes.
-void append_grasp_row(const grasp::GraspResult& g, std::int32_t approach, SceneResult& r);
+/// r.grasp_contacts; counts r.alignment.grasps and r.alignment.grasp_successes. The surface
+/// columns are measured on fields.floor_surface with the body of shape `betas`.
+void append_grasp_row(const grasp::GraspResult& g, const scene::CollisionFields& fields,
+                      const RunResources& res, const std::vector<double>& betas,
+                      std::int32_t approach, SceneResult& r);
 
 }  // namespace mogras::dataset

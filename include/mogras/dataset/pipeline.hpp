@@ -19,6 +19,12 @@ struct RunSummary {
   /// Sequences built and kept, and the drops by dataset::SequenceDrop (index 0: kept).
   std::int64_t sequences = 0, sequences_kept = 0;
   std::array<std::int64_t, kNumSequenceDrops> sequence_drops{};
+  /// Feet on the local floor surface: mean over grasps (successful ones) of the fraction of
+  /// foot vertices below it and the deepest (m), and over kept sequences of the fraction of
+  /// foot vertex-frames below it and the deepest (m); next to the plane metric (mean fraction
+  /// of foot vertices below z = 0 over the same grasps).
+  double grasp_surface_fraction = 0, grasp_surface_depth = 0, grasp_plane_fraction = 0;
+  double sequence_surface_fraction = 0, sequence_surface_depth = 0;
   double wall_seconds = 0;
   /// Sum over scenes of the per-scene time; and the busiest / least busy rank's share.
   double scene_seconds = 0, max_rank_seconds = 0, min_rank_seconds = 0;

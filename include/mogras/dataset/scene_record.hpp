@@ -107,6 +107,9 @@ struct GraspRow {
   double hand_mean_depth = 0, hand_max_depth = 0;       ///< m
   std::array<double, 5> fingertip_distance{};           ///< m
   double palm_distance = 0, feet_height = 0;            ///< m
+  /// The chosen pose on the local floor surface (scene/floor_surface.hpp): the fraction of
+  /// foot vertices below it, the deepest (m) and the worse sole's gap |z - h| (m).
+  double surface_penetration = 0, surface_depth = 0, feet_surface_height = 0;
   std::int32_t fingertips_in_contact = 0;
   std::int8_t palm_contact = 0;
   std::int32_t candidates = 0, accepted_candidates = 0, iterations = 0;
@@ -132,8 +135,9 @@ enum class SequenceDrop : std::int8_t {
   infill_infeasible,   ///< the infill is longer than infill.max_duration
   scene_penetration,   ///< an infill frame deeper / more inside the scene than the walk allows
   object_penetration,  ///< an infill frame enters the object deeper than quality.max_object_depth
-  floor_penetration,   ///< a foot vertex deeper below the floor than quality.max_floor_penetration
-  foot_floating,       ///< both feet off the floor in some infill frame
+  floor_penetration,   ///< a foot vertex deeper below the floor surface than max_floor_penetration
+  foot_floating,       ///< both feet off the floor in an infill frame, or the lower sole above the
+                       ///< floor surface by more than quality.max_sole_gap in a frame
   foot_skating,        ///< a planted foot slides faster than quality.max_skating in the infill
   velocity_jump,       ///< a joint's velocity jumps more than quality.max_velocity_jump
 };
@@ -159,8 +163,12 @@ struct SequenceRow {
   // Quality metrics (docs/sequences.md).
   double scene_depth = 0, inside_fraction = 0;  ///< m, 1: worst infill frame
   double object_depth = 0;                      ///< m: deepest vertex in the object, infill
-  double floor_penetration = 0;                 ///< m: deepest foot vertex below z = 0, all
-  double floating = 0;                          ///< m: infill, both feet higher than this
+  double floor_penetration = 0;                 ///< m: deepest foot vertex below z = 0, infill
+  /// On the local floor surface, over every frame (walk, infill, grasp): the deepest foot
+  /// vertex below it (m), the fraction of foot vertex-frames below it, and the largest gap of
+  /// the lower sole above it (m).
+  double surface_depth = 0, surface_fraction = 0, sole_gap = 0;
+  double floating = 0;  ///< m: infill, both feet higher than this
   std::int32_t floating_frames = 0;
   double walk_skating = 0, infill_skating = 0, infill_mean_skating = 0;  ///< m/s
   double boundary_velocity_jump = 0, grasp_velocity_jump = 0;            ///< m/s

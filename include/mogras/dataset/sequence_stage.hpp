@@ -24,7 +24,8 @@ struct QualityLimits {
   double max_scene_depth = 0.01;         ///< m, infill frames (the walk's alignment limit)
   double max_inside_fraction = 0.005;    ///< infill frames, strict (the walk's limit)
   double max_object_depth = 0.005;       ///< m, infill frames before the grasp
-  double max_floor_penetration = 0.01;   ///< m, infill and grasp frames
+  double max_floor_penetration = 0.005;  ///< m below the floor surface, every frame
+  double max_sole_gap = 0.005;           ///< m, the lower sole above the floor surface
   std::int32_t max_floating_frames = 0;  ///< infill frames with both feet off the floor
   double max_skating = 0.025;            ///< m/s, planted sole vertices in the infill
   double max_velocity_jump = 6.0;        ///< m/s, infill and both boundaries
@@ -36,6 +37,7 @@ struct SequenceOptions {
   eval::MotionQualityOptions quality;  ///< fps is the clip's
   QualityLimits limits;
   double grasp_hold = 0.3;            ///< s the grasp pose is held at the end (>= 1 frame)
+  double floor_smoothing = 0.1;       ///< s, half-width of the infill's floor lift smoothing
   std::int32_t max_repairs = 2;       ///< re-planned infills after a penetrating one
   bool other_candidates = true;       ///< try other accepted grasp candidates (forward correction)
   bool require_grasp_success = true;  ///< drop a sample whose grasp fails a hard limit

@@ -50,6 +50,16 @@ void add_run_command(CLI::App& app, Context& ctx) {
                   s.scenes > 0 ? static_cast<double>(s.sequences_kept) / s.scenes : 0.0,
                   " per scene); dropped: ", drops.empty() ? "none" : drops);
       }
+      if (s.grasp_successes > 0 || s.sequences_kept > 0) {
+        std::snprintf(line, sizeof line,
+                      "feet on the floor surface: grasps %.3f%% of foot vertices below it "
+                      "(plane z = 0: %.3f%%), deepest %.1f mm; kept sequences %.3f%% of foot "
+                      "vertex-frames below it, deepest %.1f mm",
+                      100 * s.grasp_surface_fraction, 100 * s.grasp_plane_fraction,
+                      1e3 * s.grasp_surface_depth, 100 * s.sequence_surface_fraction,
+                      1e3 * s.sequence_surface_depth);
+        log::info(line);
+      }
       return 0;
     };
   });

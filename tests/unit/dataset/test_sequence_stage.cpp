@@ -347,7 +347,7 @@ void kept_sample_rows_and_segments() {
   // last frame is the grasp pose; it is stored as the first grasp frame (segment 2), segment 1
   // holds the infill frames before it.
   SceneResult gr;
-  append_grasp_row(k.run.g, kApproach, gr);
+  append_grasp_row(k.run.g, f.fields, f.res, f.a.moved.betas, kApproach, gr);
   ASSERT_EQ(gr.grasps.size(), 1u);
   const GraspRow& row = gr.grasps[0];
   const body::FullPose& cand = k.run.g.candidates[static_cast<std::size_t>(k.run.g.chosen)].pose;
