@@ -66,6 +66,7 @@ void validate(const CollisionOptions& o) {
       std::isfinite(o.unlabelled_max_height) && o.unlabelled_max_height > o.unlabelled_floor_band,
       "unlabelled_max_height", o.unlabelled_max_height,
       "a number of metres above unlabelled_floor_band");
+  validate(o.floor_surface);
 }
 
 CollisionFields build_collision_fields(const Scene& scene, const CollisionOptions& options) {
@@ -117,6 +118,12 @@ CollisionFields build_collision_fields(const Scene& scene, const CollisionOption
   sw.reset();
   if (options.signed_distance) out.sdf = geometry::signed_distance_field(out.occupancy);
   out.sdf_seconds = sw.seconds();
+  {
+    const Stopwatch fs;
+    out.floor_surface = build_floor_surface(scene, options.floor_surface);
+    out.floor_placement = options.floor_surface.placement;
+    out.floor_surface_seconds = fs.seconds();
+  }
   out.build_seconds = total.seconds();
   return out;
 }
