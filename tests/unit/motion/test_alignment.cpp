@@ -407,10 +407,18 @@ TEST(FreeSpaceMap, ObstaclesAndFloorWhateverTheLabel) {
   for (double y = 1.5; y < 1.8 - 1e-9; y += 0.05)
     for (double x = 0.5; x < 1.0 - 1e-9; x += 0.05)
       add_quad(s, {x, y, 0.001}, {0.05, 0, 0}, {0, 0.05, 0}, nyu40::unlabeled);
-  const auto fields = scene::build_collision_fields(s, {});
+  // The occupancy by labels only (collision.unlabelled_obstacles = false) does not see them;
+  // by default it sees the unlabelled boxes, not the floor-labelled one.
+  scene::CollisionOptions labels_only;
+  labels_only.unlabelled_obstacles = false;
+  const auto fields = scene::build_collision_fields(s, labels_only);
+  const auto fields_default = scene::build_collision_fields(s, {});
   for (const Vec3f& p :
        {Vec3f(0.75f, 0.75f, 0.5f), Vec3f(1.75f, 0.75f, 0.2f), Vec3f(3.05f, 1.05f, 0.5f)})
     EXPECT_FALSE(fields.occupancy.occupied(p));  // the labels hide them from the occupancy
+  EXPECT_TRUE(fields_default.occupancy.occupied(Vec3f(0.75f, 0.75f, 0.5f)));
+  EXPECT_TRUE(fields_default.occupancy.occupied(Vec3f(3.05f, 1.05f, 0.5f)));
+  EXPECT_FALSE(fields_default.occupancy.occupied(Vec3f(1.75f, 0.75f, 0.2f)));
   FreeSpaceOptions o;
   const FreeSpaceMap m = build_free_space_map(s, fields, o);
   o.mesh_obstacles = false;
@@ -486,7 +494,14 @@ TEST(FreeSpaceMap, WalksThroughObstaclesAreRejected) {
     voxels_only.free_space.mesh_obstacles = false;
     const AlignmentScene av = prepare_scene(d.scene, d.fields, d.receptacles, voxels_only);
     const CandidateCheck cv = check_candidate(av, 0, pc, yaw, end, voxels_only, true);
-    EXPECT_GE(cv.diagnostics.min_path_clearance, opt.path_clearance);  // voxels alone: through
+    if (k.label == nyu40::floor) {
+      // Floor-labelled clutter is not in the occupancy: the voxels alone let the walk through.
+      EXPECT_GE(cv.diagnostics.min_path_clearance, opt.path_clearance);
+    } else {
+      // Unlabelled obstacles are in the occupancy too (collision.unlabelled_obstacles).
+      EXPECT_FALSE(cv.valid);
+      EXPECT_LT(cv.diagnostics.min_path_clearance, 0.0);
+    }
   }
 }
 
