@@ -20,8 +20,9 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
   Stopwatch t;
   const auto& aopt = opt.alignment;
   const auto& popt = opt.placement;
-  const UsableReceptacles used = usable_receptacles(
-      receptacles, fields.occupancy, opt.max_receptacles, opt.max_receptacle_height, r.alignment);
+  const UsableReceptacles used =
+      usable_receptacles(receptacles, &scene.mesh, fields.occupancy, opt.max_receptacles,
+                         opt.max_receptacle_height, r.alignment);
   const std::size_t nrec = used.receptacles.size();
   if (nrec == 0 || res.prepared.empty()) return;
 

@@ -153,8 +153,8 @@ int main(int argc, char** argv) {
     const auto fields = scene::build_collision_fields(s, dataset::collision_options(cfg));
     const auto recs = scene::extract_receptacles(s, dataset::receptacle_options(cfg));
     dataset::AlignmentCounts counts;
-    const auto used = dataset::usable_receptacles(recs, fields.occupancy, aopt.max_receptacles,
-                                                  aopt.max_receptacle_height, counts);
+    const auto used = dataset::usable_receptacles(
+        recs, &s.mesh, fields.occupancy, aopt.max_receptacles, aopt.max_receptacle_height, counts);
     const motion::AlignmentScene as = motion::prepare_scene(s, fields, used.receptacles, opt);
     const motion::FreeSpaceMap& m = as.free_space;
     Layout L;

@@ -37,7 +37,7 @@ const std::vector<scene::Receptacle> kReceptacles = {
 
 TEST(ReceptacleFilter, HeightAndCoverWithoutACap) {
   AlignmentCounts c;
-  const auto u = usable_receptacles(kReceptacles, occupancy(), 0, 1.5, c);
+  const auto u = usable_receptacles(kReceptacles, nullptr, occupancy(), 0, 1.5, c);
   EXPECT_EQ(u.index, (std::vector<std::uint64_t>{0, 3, 5, 6}));
   ASSERT_EQ(u.receptacles.size(), u.index.size());
   for (std::size_t k = 0; k < u.index.size(); ++k)
@@ -49,18 +49,18 @@ TEST(ReceptacleFilter, HeightAndCoverWithoutACap) {
 TEST(ReceptacleFilter, CapStopsLookingAtTheRest) {
   // With at most 2 used, receptacles after the second usable one are neither used nor counted.
   AlignmentCounts c;
-  const auto two = usable_receptacles(kReceptacles, occupancy(), 2, 1.5, c);
+  const auto two = usable_receptacles(kReceptacles, nullptr, occupancy(), 2, 1.5, c);
   EXPECT_EQ(two.index, (std::vector<std::uint64_t>{0, 3}));
   EXPECT_EQ(c.high_receptacles, 1);
   EXPECT_EQ(c.covered_receptacles, 1);
   AlignmentCounts c1;
-  const auto one = usable_receptacles(kReceptacles, occupancy(), 1, 1.5, c1);
+  const auto one = usable_receptacles(kReceptacles, nullptr, occupancy(), 1, 1.5, c1);
   EXPECT_EQ(one.index, (std::vector<std::uint64_t>{0}));
   EXPECT_EQ(c1.high_receptacles, 0);
   EXPECT_EQ(c1.covered_receptacles, 0);
   // A cap above the number of usable receptacles is no cap.
   AlignmentCounts c9;
-  EXPECT_EQ(usable_receptacles(kReceptacles, occupancy(), 9, 1.5, c9).index.size(), 4u);
+  EXPECT_EQ(usable_receptacles(kReceptacles, nullptr, occupancy(), 9, 1.5, c9).index.size(), 4u);
 }
 
 TEST(ReceptacleFilter, CountsAddToTheScenesCounts) {
@@ -68,7 +68,7 @@ TEST(ReceptacleFilter, CountsAddToTheScenesCounts) {
   c.high_receptacles = 5;
   c.covered_receptacles = 7;
   c.pairs = 3;
-  (void)usable_receptacles(kReceptacles, occupancy(), 0, 1.0, c);  // 3 high now
+  (void)usable_receptacles(kReceptacles, nullptr, occupancy(), 0, 1.0, c);  // 3 high now
   EXPECT_EQ(c.high_receptacles, 5 + 3);
   EXPECT_EQ(c.covered_receptacles, 7 + 2);
   EXPECT_EQ(c.pairs, 3);
@@ -78,11 +78,40 @@ TEST(ReceptacleFilter, OutsideOccupiedCoversReceptaclesOutsideTheGrid) {
   auto g = occupancy();
   g.set_outside_occupied(true);
   AlignmentCounts c;
-  const auto u = usable_receptacles(kReceptacles, g, 0, 1.5, c);
+  const auto u = usable_receptacles(kReceptacles, nullptr, g, 0, 1.5, c);
   EXPECT_EQ(u.index, (std::vector<std::uint64_t>{0, 3, 5}));
   EXPECT_EQ(c.covered_receptacles, 3);
   AlignmentCounts none;
-  EXPECT_TRUE(usable_receptacles({}, g, 0, 1.5, none).index.empty());
+  EXPECT_TRUE(usable_receptacles({}, nullptr, g, 0, 1.5, none).index.empty());
+}
+
+TEST(ReceptacleFilter, TheCoveredShareOfTheAreaDecidesWithTheMesh) {
+  // A 0.8 x 0.4 m table top at 0.72 m (two faces of 0.16 m^2 each, cell-aligned), and an L
+  // of three faces; the occupancy of occupancy(): voxel (5, 5, 8) and the board (2, 2, 7).
+  geometry::TriMesh mesh;
+  mesh.vertices = {{0.0f, 0.0f, 0.72f}, {0.8f, 0.0f, 0.72f}, {0.8f, 0.4f, 0.72f},
+                   {0.0f, 0.4f, 0.72f}, {0.5f, 0.5f, 0.72f}, {0.6f, 0.5f, 0.72f},
+                   {0.6f, 0.6f, 0.72f}, {0.5f, 0.6f, 0.72f}};
+  mesh.faces = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}};
+  scene::Receptacle table = receptacle(0.4, 0.2, 0.72);
+  table.faces = {0, 1};
+  // The centroid probe (0.4, 0.2, 0.82) is free, and so are the face centroids.
+  EXPECT_EQ(covered_fraction(table, &mesh, occupancy()), 0.0);
+  // A small top right under the occupied voxel (5, 5, 8): all of it covered.
+  scene::Receptacle small = receptacle(0.55, 0.55, 0.72);
+  small.faces = {2, 3};
+  EXPECT_EQ(covered_fraction(small, &mesh, occupancy()), 1.0);
+  // Table and small top as one receptacle whose centroid probe is occupied: by area mostly
+  // free, so it is used (the single probe would have dropped it).
+  scene::Receptacle both = receptacle(0.55, 0.55, 0.72);
+  both.faces = {0, 1, 2, 3};
+  const double f = covered_fraction(both, &mesh, occupancy());
+  EXPECT_NEAR(f, 0.01 / 0.33, 1e-6);
+  EXPECT_EQ(covered_fraction(both, nullptr, occupancy()), 1.0);
+  AlignmentCounts c;
+  const auto u = usable_receptacles({both, small}, &mesh, occupancy(), 0, 1.5, c);
+  EXPECT_EQ(u.index, (std::vector<std::uint64_t>{0}));
+  EXPECT_EQ(c.covered_receptacles, 1);
 }
 
 }  // namespace
