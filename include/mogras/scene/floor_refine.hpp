@@ -3,7 +3,8 @@
 // vertices (labels 2, 20) against the plane z = 0, blended smoothly over the whole scene.
 // Phases: 1. optional coarse alignment (one robust plane fit of the whole floor, removed by an
 // exact rigid motion when tilted); 2. one 3-DOF robust ICP per window of a regular grid
-// (Tukey or Huber weights); 3. harmonic interpolation of the windows that cannot be fitted;
+// (Tukey or Huber weights, area-weighted, started at the lower surface); 3. harmonic
+// interpolation of the windows that cannot be fitted, and the never-worse safeguard;
 // 4. every vertex moved by the bilinear blend of the window transforms (floor heights, or the
 // twists in the Lie algebra).
 // refine_floor is the optimised implementation (src/scene/floor_refine.cpp), refine_floor_ref
