@@ -18,5 +18,6 @@ void add_config_command(CLI::App& app, Context& ctx);
 void add_synth_scenes_command(CLI::App& app, Context& ctx);
 void add_refine_floor_command(CLI::App& app, Context& ctx);
 void add_make_body_command(CLI::App& app, Context& ctx);
+void add_info_command(CLI::App& app, Context& ctx);
 
 }  // namespace mogras::app

@@ -4,5 +4,8 @@ mogras_module(mogras_dataset
           # the approach stage: the chain (approach_stage.cpp) and its stages, in order
           approach_stage.cpp receptacle_filter.cpp clip_draw.cpp alignment_stage.cpp
           placement_stage.cpp grasp_stage.cpp sequence_stage.cpp
+          # `mogras info`: summary and consistency checks of an output file
+          output_info.cpp
   DEPS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5 mogras_scene mogras_body
        mogras_motion mogras_object mogras_grasp mogras_eval OpenMP::OpenMP_CXX)
+target_link_libraries(mogras_dataset PRIVATE nlohmann_json::nlohmann_json)

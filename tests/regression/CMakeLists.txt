@@ -33,3 +33,8 @@ add_test(NAME e2e.config_errors_exit_2
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_config_errors)
 set_tests_properties(e2e.config_errors_exit_2 PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2
                      ENVIRONMENT "OMP_NUM_THREADS=1")
+add_test(NAME e2e.info_good_damaged_foreign
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_info.sh $<TARGET_FILE:mogras>
+                 ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_info)
+set_tests_properties(e2e.info_good_damaged_foreign PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2)
