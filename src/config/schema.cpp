@@ -391,6 +391,40 @@ std::vector<KeySpec> make_schema() {
                "The approaches are taken walk-first: every alignment's first object, then every "
                "alignment's second, until sequences.per_scene is reached.",
                "", {1.0, 100.0}),
+      // [splits]
+      key_spec("splits.enabled", &C::splits, &C::Splits::enabled,
+               "Split the dataset into train / val / test by scene, with disjoint object sets: "
+               "a scene's placements use only the objects of its split (docs/dataset.md, "
+               "\"Splits\"). false: every scene and object in train."),
+      key_spec("splits.train", &C::splits, &C::Splits::train,
+               "Weight of the train split among the scenes (normalised with splits.val and "
+               "splits.test; default the paper's 427 / 27 / 53 scenes).",
+               "", {0.0, 1.0e9}),
+      key_spec("splits.val", &C::splits, &C::Splits::val,
+               "Weight of the validation split among the scenes.", "", {0.0, 1.0e9}),
+      key_spec("splits.test", &C::splits, &C::Splits::test,
+               "Weight of the test split among the scenes.", "", {0.0, 1.0e9}),
+      key_spec("splits.object_train", &C::splits, &C::Splits::object_train,
+               "Weight of the train split among the objects of the library (normalised with "
+               "splits.object_val and splits.object_test; default the paper's 37 / 4 / 6 "
+               "objects).",
+               "", {0.0, 1.0e9}),
+      key_spec("splits.object_val", &C::splits, &C::Splits::object_val,
+               "Weight of the validation split among the objects.", "", {0.0, 1.0e9}),
+      key_spec("splits.object_test", &C::splits, &C::Splits::object_test,
+               "Weight of the test split among the objects.", "", {0.0, 1.0e9}),
+      key_spec("splits.seed", &C::splits, &C::Splits::seed,
+               "Seed of the assignment (a hash of seed and id orders the scenes and the objects, "
+               "cut by the weights); -1: run.seed.",
+               "", {-1.0, 9.0e18}),
+      key_spec("splits.train_list", &C::splits, &C::Splits::train_list,
+               "Optional file of the train split's scene ids (one per line, `#` comments; "
+               "ScanNet's scannetv2_train.txt). When any list is given the scenes are split by "
+               "the lists, and every scene of the run must be in exactly one."),
+      key_spec("splits.val_list", &C::splits, &C::Splits::val_list,
+               "Optional file of the validation split's scene ids."),
+      key_spec("splits.test_list", &C::splits, &C::Splits::test_list,
+               "Optional file of the test split's scene ids."),
       // [grasp]
       key_spec("grasp.enabled", &C::grasp, &C::Grasp::enabled,
                "Synthesise a full-body grasp of the placed object at the end of every approach "

@@ -27,6 +27,14 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
   if (nrec == 0 || res.prepared.empty()) return;
 
   const auto scene_key = hash_string(scene.id);
+  // Only the objects of the scene's split (splits.hpp): the object sets of the splits are
+  // disjoint. A library without split assignment (built outside build_run_resources) is used
+  // whole.
+  std::vector<int> candidates;
+  if (res.object_split.size() == res.objects.size() && !res.objects.empty())
+    candidates = res.split_objects[r.split];
+  else
+    for (std::size_t i = 0; i < res.objects.size(); ++i) candidates.push_back(static_cast<int>(i));
   const auto seed = opt.seed;
   const motion::AlignmentScene as = motion::prepare_scene(scene, fields, used.receptacles, aopt);
   const object::PlacementScene ps(scene, &fields);
@@ -76,7 +84,7 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
         AlignmentCounts later;
         place_approach_object(ps, used.receptacles[ri], rec, k, a.end_pelvis.head<2>(), res.objects,
                               popt, seed, scene_key, row, slot == 0 ? r.alignment : later, slot,
-                              placed);
+                              placed, &candidates);
         if (slot > 0) {
           if (row.object < 0) continue;
           ++r.alignment.objects_placed;

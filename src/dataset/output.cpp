@@ -91,6 +91,9 @@ void write_scenes(OutputReport& rep, const parallel::Comm& comm, const h5::Group
   t.strings("id", "scene id", [](const R& r) { return r.id; });
   t.strings("source", "folder the scene was read from, or 'procedural'",
             [](const R& r) { return r.source; });
+  t.column<std::uint8_t>("split", h5::one_dim, "",
+                         "split of the scene: 0 train, 1 val, 2 test (names in /splits)",
+                         [](const R& r, auto& v) { v.push_back(r.split); });
   t.column<I>("num_vertices", h5::one_dim, "", "mesh vertices",
               [](const R& r, auto& v) { v.push_back(r.summary.num_vertices); });
   t.column<I>("num_faces", h5::one_dim, "", "mesh triangles",
@@ -815,6 +818,28 @@ void write_libraries(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
                          [](const R& r, auto& v) { v.push_back(r.faces); });
   t.column<std::int8_t>("watertight", h5::one_dim, "", "1 if the mesh is closed and manifold",
                         [](const R& r, auto& v) { v.push_back(r.watertight); });
+  t.column<std::uint8_t>("split", h5::one_dim, "",
+                         "split whose scenes may use the object: 0 train, 1 val, 2 test, 255 none",
+                         [](const R& r, auto& v) { v.push_back(r.split); });
+}
+
+/// /splits: attributes only (the codes are the split columns of /scenes and /objects).
+void write_splits(const h5::Group& root, const RunInfo& info) {
+  const h5::Group g = root.create_group("splits");
+  h5::write_attribute(g, "description",
+                      "train / val / test by scene with disjoint object sets: the codes are "
+                      "/scenes/split and /objects/split (docs/dataset.md)");
+  std::string names;
+  for (const auto& n : split_names()) names += (names.empty() ? "" : ",") + n;
+  h5::write_attribute(g, "names", names);
+  h5::write_attribute(
+      g, "proportions",
+      std::vector<double>(info.splits.proportions.begin(), info.splits.proportions.end()));
+  h5::write_attribute(g, "object_proportions",
+                      std::vector<double>(info.splits.object_proportions.begin(),
+                                          info.splits.object_proportions.end()));
+  h5::write_attribute(g, "source", info.splits.source);
+  h5::write_attribute(g, "seed", info.splits.seed);
 }
 
 void write_skipped(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
@@ -944,6 +969,7 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
       write_grasps(report, comm, root, done, options);
       write_sequences(report, comm, root, done, options);
       write_libraries(report, comm, root, info, options);
+      write_splits(root, info);
       write_skipped(report, comm, root, skipped, options);
       write_timing(report, comm, root, all, options);
     }

@@ -16,6 +16,8 @@
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/dataset/scene_stage.hpp"
+#include "mogras/dataset/splits.hpp"
+#include "mogras/dataset/stage_options.hpp"
 #include "mogras/parallel/partition.hpp"
 #include "mogras/parallel/progress.hpp"
 
@@ -47,7 +49,7 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   if (exists && !cfg.run.overwrite)
     throw ConfigError(cfg.run.output + ": output file exists and run.overwrite = false");
 
-  const SceneCatalog cat = build_catalog_collective(cfg, comm);
+  SceneCatalog cat = build_catalog_collective(cfg, comm);
   const body::BodyModel body = load_run_body(cfg, comm);
   info.body_source = body.source;
   info.body_vertices = body.num_vertices();
@@ -72,6 +74,31 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
     info.objects.push_back(oi);
   }
   info.library_failures = resources.failures;
+  {
+    // Splits by scene, object sets disjoint (splits.hpp): the scenes' codes go with the
+    // catalogue, the objects' are those the resources restrict the placement to.
+    std::vector<std::string> scene_ids, object_ids;
+    for (const auto& s : cat.scenes) scene_ids.push_back(s.id);
+    for (const auto& o : resources.objects) object_ids.push_back(o.id);
+    const SplitOptions sopt = split_options(cfg);
+    const SplitAssignment split = assign_splits_collective(scene_ids, object_ids, sopt, comm);
+    MOGRAS_CHECK(split.object_split == resources.object_split,
+                 "object splits of the run and of its resources differ");
+    for (std::size_t i = 0; i < cat.scenes.size(); ++i) cat.scenes[i].split = split.scene_split[i];
+    for (std::size_t i = 0; i < info.objects.size(); ++i)
+      info.objects[i].split = split.object_split[i];
+    info.splits.source = split.source;
+    info.splits.proportions = split.proportions;
+    info.splits.object_proportions = split.object_proportions;
+    info.splits.seed = static_cast<std::int64_t>(sopt.seed);
+    if (comm.is_root()) {
+      for (const auto& m : split.warnings) log::warn(m);
+      if (sopt.enabled)
+        log::info("splits (", split.source, "): scenes ", split.scenes[0], " / ", split.scenes[1],
+                  " / ", split.scenes[2], ", objects ", split.objects[0], " / ", split.objects[1],
+                  " / ", split.objects[2], " (train / val / test)");
+    }
+  }
   info.catalogue_size = static_cast<std::int64_t>(cat.scenes.size());
   info.scene_source = cat.source;
   log::info("run: ", comm.size(), " ranks x ", info.threads, " threads; ", cat.scenes.size(), " ",

@@ -21,14 +21,32 @@ std::vector<int> objects_to_try(std::uint64_t seed, std::uint64_t scene_key,
   return order;
 }
 
+std::vector<int> objects_to_try(std::uint64_t seed, std::uint64_t scene_key,
+                                std::uint64_t receptacle, std::uint64_t k,
+                                std::span<const int> candidates, std::uint64_t slot,
+                                std::span<const int> exclude) {
+  // Positions in `candidates` of the excluded objects, then the draw over positions.
+  std::vector<int> excluded;
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    if (std::find(exclude.begin(), exclude.end(), candidates[i]) != exclude.end())
+      excluded.push_back(static_cast<int>(i));
+  auto order = objects_to_try(seed, scene_key, receptacle, k, static_cast<int>(candidates.size()),
+                              slot, excluded);
+  for (int& oi : order) oi = candidates[static_cast<std::size_t>(oi)];
+  return order;
+}
+
 void place_approach_object(const object::PlacementScene& scene, const scene::Receptacle& rc,
                            std::uint64_t receptacle, std::uint64_t k, const Vec2d& end_pelvis,
                            const std::vector<object::Object>& objects,
                            const object::PlacementOptions& options, std::uint64_t seed,
                            std::uint64_t scene_key, ApproachRow& row, AlignmentCounts& counts,
-                           std::uint64_t slot, std::span<const int> exclude) {
-  const auto order = objects_to_try(seed, scene_key, receptacle, k,
-                                    static_cast<int>(objects.size()), slot, exclude);
+                           std::uint64_t slot, std::span<const int> exclude,
+                           const std::vector<int>* candidates) {
+  const auto order = candidates ? objects_to_try(seed, scene_key, receptacle, k,
+                                                 std::span<const int>(*candidates), slot, exclude)
+                                : objects_to_try(seed, scene_key, receptacle, k,
+                                                 static_cast<int>(objects.size()), slot, exclude);
   for (std::size_t attempt = 0; attempt < order.size(); ++attempt) {
     const int oi = order[attempt];
     Rng place = slot == 0

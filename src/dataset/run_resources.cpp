@@ -168,6 +168,13 @@ RunResources build_run_resources(const config::RunConfig& cfg, const body::BodyM
     throw ConfigError(
         "no object could be loaded (objects.builtin and objects.files give none that loads; see "
         "the warnings above)");
+  {
+    std::vector<std::string> ids;
+    for (const auto& o : res.objects) ids.push_back(o.id);
+    res.object_split = assign_object_splits(ids, split_options(cfg));
+    for (std::size_t s = 0; s < kNumSplits; ++s)
+      res.split_objects[s] = split_objects(res.object_split, static_cast<std::uint8_t>(s));
+  }
   if (cfg.grasp.enabled) {
     res.grasp_body = grasp::make_grasp_body(body);
     res.exact.resize(res.objects.size());

@@ -102,6 +102,7 @@ void serialize(const SceneResult& r, std::vector<std::uint8_t>& out) {
   w.put(r.index);
   w.put(r.id);
   w.put(r.source);
+  w.put(r.split);
   w.put<std::uint8_t>(r.skipped ? 1 : 0);
   w.put(r.skip_stage);
   w.put(r.skip_reason);
@@ -130,6 +131,7 @@ std::vector<SceneResult> deserialize_results(std::span<const std::uint8_t> bytes
     r.index = rd.get<std::int64_t>();
     rd.get(r.id);
     rd.get(r.source);
+    r.split = rd.get<std::uint8_t>();
     r.skipped = rd.get<std::uint8_t>() != 0;
     rd.get(r.skip_stage);
     rd.get(r.skip_reason);

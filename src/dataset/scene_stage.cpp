@@ -84,6 +84,7 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
   r.index = static_cast<std::int64_t>(ref.index);
   r.id = ref.id;
   r.source = ref.location;
+  r.split = ref.split;
   r.times.rank = rank;
   r.times.threads = omp_get_max_threads();
   Stopwatch total;

@@ -170,6 +170,17 @@ object::PlacementOptions placement_options(const config::RunConfig& cfg) {
   return o;
 }
 
+SplitOptions split_options(const config::RunConfig& cfg) {
+  const auto& s = cfg.splits;
+  SplitOptions o;
+  o.enabled = s.enabled;
+  o.scene_weights = {s.train, s.val, s.test};
+  o.object_weights = {s.object_train, s.object_val, s.object_test};
+  o.seed = static_cast<std::uint64_t>(s.seed < 0 ? cfg.run.seed : s.seed);
+  o.lists = {s.train_list, s.val_list, s.test_list};
+  return o;
+}
+
 grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg) {
   const auto& g = cfg.grasp;
   grasp::SynthesisOptions o;
@@ -277,6 +288,7 @@ void validate_stage_options(const config::RunConfig& cfg) {
   }
   check_section("placement", placement_options(cfg));
   check_section("grasp", synthesis_options(cfg));
+  check_section("splits", split_options(cfg));
 }
 
 config::RunConfig load_run_config(const parallel::Comm& comm, const std::filesystem::path& path,

@@ -109,6 +109,34 @@ if not m or (int(m.group(1)), int(m.group(2))) != (int(kept.sum()), len(kept)):
 print("sequences:", int(kept.sum()), "of", len(kept), "kept;", "FAIL" if bad else "ok", bad[:5])
 sys.exit(1 if bad else 0)
 PY
+# Splits (docs/dataset.md): every scene in one split, with the counts of the paper's weights
+# (6 scenes: 5 / 0 / 1; 3 objects: 2 / 0 / 1), and every placed object of the split of its scene,
+# so the object sets used by the splits are disjoint. (np1 = np2 is checked above.)
+$py - <<'PY'
+import h5py, sys
+import numpy as np
+f = h5py.File("np2.h5")
+g = f["splits"].attrs
+names = g["names"].decode() if isinstance(g["names"], bytes) else g["names"]
+src = g["source"].decode() if isinstance(g["source"], bytes) else g["source"]
+ss, osp = f["scenes/split"][:], f["objects/split"][:]
+ap = f["approaches"]
+obj, row = ap["object"][:], ap["scene_row"][:]
+placed = obj >= 0
+bad = []
+if names != "train,val,test" or src != "proportions": bad.append(("attrs", names, src))
+if not np.allclose(g["proportions"], np.array([427, 27, 53]) / 507): bad.append(("proportions",))
+if list(np.bincount(ss, minlength=3)) != [5, 0, 1]: bad.append(("scene counts", list(ss)))
+if list(np.bincount(osp, minlength=3)) != [2, 0, 1]: bad.append(("object counts", list(osp)))
+if np.any(osp[obj[placed]] != ss[row[placed]]): bad.append(("object of another split",))
+used = [set(obj[placed & (ss[row] == s)].tolist()) for s in range(3)]
+if used[0] & used[2] or not used[0]: bad.append(("object sets", used))
+gs = f["grasps"]
+if np.any(osp[obj[gs["approach_row"][:]]] != ss[gs["scene_row"][:]]): bad.append(("grasps",))
+print("splits: scenes", list(np.bincount(ss, minlength=3)), "objects used per split", used,
+      "FAIL" if bad else "ok", bad)
+sys.exit(1 if bad else 0)
+PY
 sed -n '/<!-- sequence-example -->/,/^```$/p' "$doc" | sed '1,2d;$d' > sequence_example.py
 [ -s sequence_example.py ] || { echo "FAIL: no sequence example in $doc"; exit 1; }
 $py sequence_example.py np2.h5

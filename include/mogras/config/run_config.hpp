@@ -189,6 +189,14 @@ struct RunConfig {
     double max_velocity_jump = 6.0;  ///< m/s
   } quality;
 
+  struct Splits {
+    bool enabled = true;                      ///< train / val / test by scene, disjoint object sets
+    double train = 427, val = 27, test = 53;  ///< scene weights (the paper's)
+    double object_train = 37, object_val = 4, object_test = 6;  ///< object weights
+    std::int64_t seed = -1;                                     ///< -1: run.seed
+    std::string train_list, val_list, test_list;                ///< files of scene ids ("" = none)
+  } splits;
+
   struct Output {
     std::int64_t compression = 4;    ///< deflate level 0-9 (0 = none)
     std::int64_t chunk_rows = 1024;  ///< rows per chunk of per-scene tables

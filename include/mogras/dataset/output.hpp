@@ -14,6 +14,7 @@
 
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_record.hpp"
+#include "mogras/dataset/splits.hpp"
 #include "mogras/parallel/comm.hpp"
 
 namespace mogras::dataset {
@@ -33,6 +34,13 @@ struct ObjectInfo {
   double volume = 0;               ///< m^3
   std::int64_t vertices = 0, faces = 0;
   std::int8_t watertight = 0;
+  std::uint8_t split = kNoSplit;  ///< 0 train, 1 val, 2 test, kNoSplit in none
+};
+/// The run's splits (/splits; splits.hpp).
+struct SplitsInfo {
+  std::string source = "none";  ///< "proportions", "lists" or "none"
+  std::array<double, kNumSplits> proportions{1, 0, 0}, object_proportions{1, 0, 0};
+  std::int64_t seed = 0;
 };
 
 struct RunInfo {
@@ -47,6 +55,7 @@ struct RunInfo {
   std::vector<ClipInfo> clips;                   ///< identical on every rank; rank 0 writes them
   std::vector<ObjectInfo> objects;               ///< identical on every rank; rank 0 writes them
   std::vector<LibraryFailure> library_failures;  ///< clip / object sources not used
+  SplitsInfo splits;
 };
 
 struct OutputOptions {

@@ -5,6 +5,7 @@
 // resources (deterministic builds; objects are built by one rank each and broadcast).
 // Sources that cannot be read are recorded as failures and the run goes on without them
 // (docs/architecture.md, step 2 of the data flow).
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "mogras/body/lbs.hpp"
 #include "mogras/body/vertex_groups.hpp"
 #include "mogras/config/run_config.hpp"
+#include "mogras/dataset/splits.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/grasp/grasp_body.hpp"
 #include "mogras/motion/alignment.hpp"
@@ -34,6 +36,10 @@ struct RunResources {
   motion::ClipLibrary clips;
   std::vector<motion::PreparedClip> prepared;  ///< clips.clips posed once, same order
   std::vector<object::Object> objects;         ///< in configuration order
+  /// Split code of each object (splits.hpp) and, per split, the library indices of its
+  /// objects: the only ones the placement of a scene of that split may use.
+  std::vector<std::uint8_t> object_split;
+  std::array<std::vector<int>, kNumSplits> split_objects;
   /// Per object, exact mesh distances for the grasp metrics (null for an open mesh).
   std::vector<std::unique_ptr<const geometry::MeshPredicates>> exact;
   grasp::GraspBody grasp_body;  ///< mean shape; when grasp.enabled

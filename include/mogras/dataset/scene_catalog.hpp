@@ -12,10 +12,11 @@
 namespace mogras::dataset {
 
 struct SceneRef {
-  std::size_t index = 0;  ///< position in the catalogue (= row order of the output)
-  std::string id;         ///< "proc0003_00" or "scene0000_00"
-  std::string location;   ///< ScanNet scene folder, or "procedural"
-  double cost = 0.0;      ///< estimated work (vertex count), for partitioning
+  std::size_t index = 0;   ///< position in the catalogue (= row order of the output)
+  std::string id;          ///< "proc0003_00" or "scene0000_00"
+  std::string location;    ///< ScanNet scene folder, or "procedural"
+  double cost = 0.0;       ///< estimated work (vertex count), for partitioning
+  std::uint8_t split = 0;  ///< 0 train, 1 val, 2 test (set by the run, splits.hpp)
 };
 
 struct SceneCatalog {

@@ -215,6 +215,7 @@ struct StageTimes {
 struct SceneResult {
   std::int64_t index = 0;
   std::string id, source;
+  std::uint8_t split = 0;  ///< 0 train, 1 val, 2 test (splits.hpp)
   bool skipped = false;
   std::string skip_stage, skip_reason;
   SceneSummary summary;  ///< of the scene as loaded (before floor refinement)

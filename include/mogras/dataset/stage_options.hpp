@@ -10,6 +10,7 @@
 
 #include "mogras/config/run_config.hpp"
 #include "mogras/dataset/approach_stage.hpp"
+#include "mogras/dataset/splits.hpp"
 #include "mogras/grasp/grasp_synthesis.hpp"
 #include "mogras/motion/alignment.hpp"
 #include "mogras/motion/clip_library.hpp"
@@ -40,6 +41,8 @@ object::LibraryOptions object_library_options(const config::RunConfig& cfg);
 std::vector<std::string> object_entries(const config::RunConfig& cfg);
 /// [placement]
 object::PlacementOptions placement_options(const config::RunConfig& cfg);
+/// [splits]; the seed is run.seed when splits.seed is -1.
+SplitOptions split_options(const config::RunConfig& cfg);
 /// [grasp]
 grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg);
 /// [sequences] and [quality]

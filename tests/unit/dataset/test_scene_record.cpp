@@ -57,6 +57,7 @@ TEST(SceneResult, SerializationRoundTrip) {
   a.index = 3;
   a.id = "scene0003_00";
   a.source = "/data/scene0003_00";
+  a.split = 2;
   a.summary = dataset::summarize_scene(tiny_scene());
   a.collision.dims = {4, 5, 6};
   a.receptacles.push_back({2, 7, 0.75, 1.2, {1, 2, 3}, {0, 0, 0}, {2, 2, 1}});
@@ -104,6 +105,8 @@ TEST(SceneResult, SerializationRoundTrip) {
   EXPECT_TRUE(back[1].skipped);
   EXPECT_EQ(back[1].skip_reason, b.skip_reason);
   EXPECT_EQ(back[1].index, 9);
+  EXPECT_EQ(back[0].split, 2);
+  EXPECT_EQ(back[1].split, 0);
   // Truncated input is an error, not garbage.
   bytes.pop_back();
   EXPECT_THROW(dataset::deserialize_results(bytes), mogras::Error);
