@@ -12,7 +12,13 @@ py=/usr/bin/python3
 # shellcheck disable=SC2086
 OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" -q run "$src/input/demo.toml" \
   --set 'objects.builtin=["can", "apple", "box"]' --set clips.procedural=6 \
-  --set scenes.count=4 --set run.progress_interval=0 --set run.output="$work/good.h5"
+  --set scenes.count=4 --set run.progress_interval=0 --set splits.enabled=false \
+  --set run.output="$work/good.h5"
+# The same with the splits stage on (the default): its real /splits layout.
+# shellcheck disable=SC2086
+OMP_NUM_THREADS=2 $mpiexec -n 1 $preflags "$mogras" -q run "$src/input/demo.toml" \
+  --set 'objects.builtin=["can", "apple", "box"]' --set clips.procedural=6 \
+  --set scenes.count=4 --set run.progress_interval=0 --set run.output="$work/split_run.h5"
 
 # expect STATUS FILE [ARGS...]: runs `mogras info`, checks the exit status, keeps the output.
 expect() {
@@ -31,8 +37,24 @@ has() {  # has FILE TEXT: the text is in the file
 # A good file: exit 0, and the summary agrees with the file.
 expect 0 good.h5
 has good.h5.out "no problems found"
-has good.h5.out "no splits"
+has good.h5.out "splits (none)"  # splits.enabled = false: every scene in train
 has good.h5.out "schema version 2"
+# The run with real splits: exit 0, per-split scene counts as in the file.
+expect 0 split_run.h5
+has split_run.h5.out "no problems found"
+has split_run.h5.out "splits ("
+expect 0 split_run.h5 --json
+$py - split_run.h5 <<'PY'
+import h5py, json, sys
+import numpy as np
+j = json.load(open(sys.argv[1] + ".out"))
+f = h5py.File(sys.argv[1])
+split = f["scenes/split"][:]
+assert j["splits"]["source"] == "proportions" and len(j["splits"]["splits"]) == 3, j["splits"]
+for k, row in enumerate(j["splits"]["splits"]):
+    assert row["scenes"] == int((split == k).sum()), (k, row)
+print("info on a run with splits:", [r["scenes"] for r in j["splits"]["splits"]])
+PY
 expect 0 good.h5 --config
 has good.h5.out "[run]"
 expect 0 good.h5 --json
@@ -65,7 +87,8 @@ for k in floats:
     q = j["quality"][k]
     assert q["count"] == len(v) and np.isclose(q["median"], np.median(v)) and \
         q["min"] == v.min() and q["max"] == v.max(), (k, q)
-assert j["splits"] is None
+assert j["splits"]["source"] == "none", j["splits"]
+assert [r["scenes"] for r in j["splits"]["splits"]] == [len(f["scenes/id"]), 0, 0]
 print("info --json agrees with the file:", dict(kept=int(kept.sum()), of=len(kept)))
 PY
 
@@ -95,7 +118,12 @@ with copy("missing.h5") as f:        # a table gone
 with copy("index.h5") as f:          # an object row out of range
     o = f["sequences/object"][:]; o[0] = 99; f["sequences/object"][:] = o
 # Splits in the layout of the splits stage: /scenes/split, /objects/split, /splits.
+def drop_splits(f):
+    for name in ("splits", "scenes/split", "objects/split"):
+        if name in f:
+            del f[name]
 def add_splits(f, cross):
+    drop_splits(f)
     n = len(f["scenes/id"])
     split = (np.arange(n) % 3).astype(np.uint8)
     f["scenes/split"] = split
@@ -124,11 +152,15 @@ def add_splits(f, cross):
                          objects=int((osplit == k).sum())))
     return want
 import json
+with copy("nosplits.h5") as f:       # an output from before the splits stage
+    drop_splits(f)
 with copy("splits.h5") as f:
     json.dump(add_splits(f, False), open("splits.want", "w"))
 with copy("crossing.h5") as f:
     add_splits(f, True)
 PY
+expect 0 nosplits.h5
+has nosplits.h5.out "no splits"
 expect 1 truncated.h5
 has truncated.h5.out "/sequences: columns of unequal length"
 has truncated.h5.out "kept has"
