@@ -213,27 +213,14 @@ void fit_windows(const FloorPoints& fp, const Grid& g, const FloorRefineOptions&
         wb.w.clear();
         wb.sample.clear();
         ids.clear();
-        // The cells meeting the window (the cell index is monotone in x, so every point
-        // inside the window is in one of them).
-        const int a0 = cell_index(c.x() - hg, g.x0, g.dx, g.nx),
-                  a1 = cell_index(c.x() + hg, g.x0, g.dx, g.nx),
-                  b0 = cell_index(c.y() - hg, g.y0, g.dy, g.ny),
-                  b1 = cell_index(c.y() + hg, g.y0, g.dy, g.ny);
-        for (int b = b0; b <= b1; ++b)
-          for (int a = a0; a <= a1; ++a) {
-            const std::size_t cc = static_cast<std::size_t>(b) * g.nx + a;
-            for (std::uint32_t s = start[cc]; s < start[cc + 1]; ++s) {
-              const std::uint32_t m = order[s];
-              const double x = fp.x[m] - c.x(), y = fp.y[m] - c.y();
-              if (std::abs(x) <= hg && std::abs(y) <= hg && fp.w[m] > 0) {
-                wb.x.push_back(x);
-                wb.y.push_back(y);
-                wb.z.push_back(fp.z[m]);
-                wb.w.push_back(fp.w[m]);
-                ids.push_back(fp.id[m]);
-              }
-            }
-          }
+        // (Only weighted points are bucketed.)
+        for_points_in_square(fp, g, start, order, c, hg, [&](std::uint32_t m) {
+          wb.x.push_back(fp.x[m] - c.x());
+          wb.y.push_back(fp.y[m] - c.y());
+          wb.z.push_back(fp.z[m]);
+          wb.w.push_back(fp.w[m]);
+          ids.push_back(fp.id[m]);
+        });
         if (pass == 1 || wb.x.size() >= opt.min_floor_vertices || steps.size() == 1) break;
       }
       if (grown && wb.x.size() >= opt.min_floor_vertices) {

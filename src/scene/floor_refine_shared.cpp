@@ -645,19 +645,8 @@ std::vector<std::uint8_t> interpolate_with_safeguard(const FloorPoints& fp, cons
         std::vector<std::uint32_t>& rg = region[k];
         while (true) {
           rg.clear();
-          const int a0 = cell_index(c.x() - h, g.x0, g.dx, g.nx),
-                    a1 = cell_index(c.x() + h, g.x0, g.dx, g.nx),
-                    b0 = cell_index(c.y() - h, g.y0, g.dy, g.ny),
-                    b1 = cell_index(c.y() + h, g.y0, g.dy, g.ny);
-          for (int b = b0; b <= b1; ++b)
-            for (int a = a0; a <= a1; ++a) {
-              const std::size_t cc = static_cast<std::size_t>(b) * g.nx + a;
-              for (std::uint32_t s = start[cc]; s < start[cc + 1]; ++s) {
-                const std::uint32_t m = order[s];
-                if (fp.w[m] > 0 && std::abs(fp.x[m] - c.x()) <= h && std::abs(fp.y[m] - c.y()) <= h)
-                  rg.push_back(m);
-              }
-            }
+          for_points_in_square(fp, g, start, order, c, h,
+                               [&](std::uint32_t m) { rg.push_back(m); });
           if (fitted_window || rg.size() >= kMinRegionVertices || h >= hmax) break;
           h = std::min(1.25 * h, hmax);
         }

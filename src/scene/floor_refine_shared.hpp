@@ -145,6 +145,28 @@ struct Blend {
   bool rigid = false;
 };
 
+/// Calls f(m) for every floor point m, bucketed by grid cell (CSR: the points of cell cc are
+/// order[start[cc] .. start[cc + 1])), inside the closed square of half side h about c. The
+/// cell index is monotone in x and y, so every such point is in a cell meeting the square.
+template <class F>
+void for_points_in_square(const FloorPoints& fp, const Grid& g,
+                          const std::vector<std::uint32_t>& start,
+                          const std::vector<std::uint32_t>& order, const Vec2d& c, double h,
+                          F&& f) {
+  const int a0 = cell_index(c.x() - h, g.x0, g.dx, g.nx),
+            a1 = cell_index(c.x() + h, g.x0, g.dx, g.nx),
+            b0 = cell_index(c.y() - h, g.y0, g.dy, g.ny),
+            b1 = cell_index(c.y() + h, g.y0, g.dy, g.ny);
+  for (int b = b0; b <= b1; ++b)
+    for (int a = a0; a <= a1; ++a) {
+      const std::size_t cc = static_cast<std::size_t>(b) * g.nx + a;
+      for (std::uint32_t s = start[cc]; s < start[cc + 1]; ++s) {
+        const std::uint32_t m = order[s];
+        if (std::abs(fp.x[m] - c.x()) <= h && std::abs(fp.y[m] - c.y()) <= h) f(m);
+      }
+    }
+}
+
 /// Grid coordinate of x (clamped) -> lower window index and fraction for the bilinear
 /// weights.
 inline void grid_coord(double x, double x0, double d, int n, int& i0, double& f) {
