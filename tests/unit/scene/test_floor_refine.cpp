@@ -670,56 +670,6 @@ TEST(FloorRefine, Table1TargetsOnTwentyProceduralRooms) {
   EXPECT_GT(before.stdev / kScenes, 2 * after.stdev / kScenes);
 }
 
-TEST(FloorRefine, DecimatedScanLikeFloorsGrowTheirWindows) {
-  // Scan-like rooms (procedural.scan_like: an 8 cm floor grid, 25-75 floor vertices in a 0.5 m
-  // window, holes, floor-labelled clutter): windows with too few floor vertices grow up to
-  // max_window_growth instead of being interpolated. Measured on the true floor vertices
-  // against the known warp: never worse than before, within 12 mm, and better than without
-  // growth (which ended up to 46 mm off, worse than before refinement in one room).
-  ProceduralOptions po;
-  po.scan_like = true;
-  double grown_total = 0, fixed_total = 0;
-  for (int i = 0; i < 4; ++i) {
-    const Scene s0 = build_scene(make_room_spec(po, 7, i));
-    const FloorWarp& w = *s0.floor_truth;
-    std::vector<std::size_t> truth;
-    for (std::size_t v = 0; v < s0.num_vertices(); ++v) {
-      const auto& p = s0.mesh.vertices[v];
-      if (is_floor(s0.labels[v]) && std::abs(p.z() - w.height(p.x(), p.y())) < 0.015)
-        truth.push_back(v);
-    }
-    ASSERT_GT(truth.size(), 1000u);
-    const auto error = [&](const Scene& s) {
-      double e = 0;
-      for (auto v : truth) e += std::abs(s.mesh.vertices[v].z());
-      return e / static_cast<double>(truth.size());
-    };
-    Scene a = s0, b = s0, c = s0;
-    FloorRefineOptions o;
-    const FloorRefineResult ra = refine_floor(a, o);
-    ASSERT_TRUE(ra.applied) << ra.skip_reason;
-    std::size_t grown = 0;
-    for (const auto& win : ra.windows)
-      if (!win.interpolated && win.half_size > 0.5 * o.window_size + 1e-12) ++grown;
-    EXPECT_GT(grown, 0u) << s0.id;
-    EXPECT_LT(error(a), error(s0)) << s0.id;
-    EXPECT_LT(error(a), 0.012) << s0.id;
-    grown_total += error(a);
-    // The reference implementation grows the same windows.
-    const FloorRefineResult rb = refine_floor_ref(b, o);
-    ASSERT_EQ(ra.windows.size(), rb.windows.size());
-    for (std::size_t k = 0; k < ra.windows.size(); ++k) {
-      ASSERT_EQ(ra.windows[k].floor_vertices, rb.windows[k].floor_vertices) << k;
-      ASSERT_EQ(ra.windows[k].half_size, rb.windows[k].half_size) << k;
-      ASSERT_NEAR(ra.windows[k].tz, rb.windows[k].tz, 1e-12) << k;
-    }
-    o.max_window_growth = 1.0;  // fixed windows, as before
-    refine_floor(c, o);
-    fixed_total += error(c);
-  }
-  EXPECT_LT(grown_total, 0.5 * fixed_total);
-}
-
 namespace {
 
 /// A scan-like room and its truth: the floor-labelled vertices on the true floor (within
@@ -752,6 +702,44 @@ double mean_abs_z(const Scene& s, const std::vector<std::size_t>& ids) {
 }
 
 }  // namespace
+
+TEST(FloorRefine, DecimatedScanLikeFloorsGrowTheirWindows) {
+  // Scan-like rooms (procedural.scan_like: an 8 cm floor grid, 25-75 floor vertices in a 0.5 m
+  // window, holes, floor-labelled clutter): windows with too few floor vertices grow up to
+  // max_window_growth instead of being interpolated. Measured on the true floor vertices
+  // against the known warp: never worse than before, within 12 mm, and better than without
+  // growth (which ended up to 46 mm off, worse than before refinement in one room).
+  double grown_total = 0, fixed_total = 0;
+  for (int i = 0; i < 4; ++i) {
+    const ScanTruth t = scan_truth(i);
+    const Scene& s0 = t.scene;
+    ASSERT_GT(t.floor.size(), 1000u);
+    const auto error = [&](const Scene& s) { return mean_abs_z(s, t.floor); };
+    Scene a = s0, b = s0, c = s0;
+    FloorRefineOptions o;
+    const FloorRefineResult ra = refine_floor(a, o);
+    ASSERT_TRUE(ra.applied) << ra.skip_reason;
+    std::size_t grown = 0;
+    for (const auto& win : ra.windows)
+      if (!win.interpolated && win.half_size > 0.5 * o.window_size + 1e-12) ++grown;
+    EXPECT_GT(grown, 0u) << s0.id;
+    EXPECT_LT(error(a), error(s0)) << s0.id;
+    EXPECT_LT(error(a), 0.012) << s0.id;
+    grown_total += error(a);
+    // The reference implementation grows the same windows.
+    const FloorRefineResult rb = refine_floor_ref(b, o);
+    ASSERT_EQ(ra.windows.size(), rb.windows.size());
+    for (std::size_t k = 0; k < ra.windows.size(); ++k) {
+      ASSERT_EQ(ra.windows[k].floor_vertices, rb.windows[k].floor_vertices) << k;
+      ASSERT_EQ(ra.windows[k].half_size, rb.windows[k].half_size) << k;
+      ASSERT_NEAR(ra.windows[k].tz, rb.windows[k].tz, 1e-12) << k;
+    }
+    o.max_window_growth = 1.0;  // fixed windows, as before
+    refine_floor(c, o);
+    fixed_total += error(c);
+  }
+  EXPECT_LT(grown_total, 0.5 * fixed_total);
+}
 
 TEST(FloorRefine, ScanLikeClutterAndFurnitureBottomsDoNotMoveTheFloor) {
   // In scan-like rooms floor-labelled clutter (5-30 cm boxes, rugs) and furniture bottoms
