@@ -842,6 +842,56 @@ void write_splits(const h5::Group& root, const RunInfo& info) {
   h5::write_attribute(g, "seed", info.splits.seed);
 }
 
+/// /statistics: rows train, val, test, all (statistics.hpp), written by rank 0.
+void write_statistics(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
+                      const RunInfo& info, const OutputOptions& o) {
+  std::vector<const SplitStatistics*> rows;
+  if (comm.is_root())
+    for (const auto& r : info.statistics.rows) rows.push_back(&r);
+  TableWriter<SplitStatistics> t(comm, root.create_group("statistics"), rows, o, rep);
+  using R = SplitStatistics;
+  using I = std::int64_t;
+  h5::write_attribute(t.group(), "description",
+                      "the dataset per split (rows train, val, test, all): samples, frames, "
+                      "scenes, objects, drops by reason and quality figures of the kept "
+                      "samples, computed from the other tables (docs/dataset.md)");
+  h5::write_attribute(t.group(), "version", std::int64_t{1});
+  t.strings("split", "train, val, test, or all", [](const R& r) { return r.name; });
+  const auto count = [&](const char* name, const char* description, I R::*field) {
+    t.column<I>(name, h5::one_dim, "", description,
+                [field](const R& r, auto& v) { v.push_back(r.*field); });
+  };
+  count("scenes", "processed scenes (rows of /scenes)", &R::scenes);
+  count("scenes_with_samples", "scenes with at least one kept sample", &R::scenes_with_samples);
+  count("objects", "library objects of the split's object set (/objects/split)", &R::objects);
+  count("objects_used", "distinct objects of the kept samples", &R::objects_used);
+  count("attempted", "samples tried (rows of /sequences)", &R::attempted);
+  count("samples", "kept motion samples", &R::samples);
+  count("frames", "frames of the kept samples", &R::frames);
+  count("grasps", "grasps synthesised (rows of /grasps)", &R::grasps);
+  count("grasp_successes", "grasps meeting every hard limit", &R::grasp_successes);
+  t.column<double>("mean_frames", h5::one_dim, "", "frames per kept sample",
+                   [](const R& r, auto& v) { v.push_back(r.mean_frames); });
+  t.column<double>("mean_seconds", h5::one_dim, "s", "duration per kept sample",
+                   [](const R& r, auto& v) { v.push_back(r.mean_seconds); });
+  for (int d = 1; d < kNumSequenceDrops; ++d) {
+    const std::string name = sequence_drop_name(static_cast<SequenceDrop>(d));
+    t.column<I>("drop_" + name, h5::one_dim, "",
+                "samples dropped for " + name + " (/sequences/drop_reason)",
+                [d](const R& r, auto& v) { v.push_back(r.drops[static_cast<std::size_t>(d)]); });
+  }
+  for (std::size_t f = 0; f < static_cast<std::size_t>(kNumQualityFigures); ++f) {
+    const QualityFigure& q = quality_figures()[f];
+    const std::string c = q.column;
+    t.column<double>(c + "_mean", h5::one_dim, q.units,
+                     "mean over the kept samples of /sequences/" + c + " (" + q.description + ")",
+                     [f](const R& r, auto& v) { v.push_back(r.quality_mean[f]); });
+    t.column<double>(c + "_max", h5::one_dim, q.units,
+                     "max over the kept samples of /sequences/" + c,
+                     [f](const R& r, auto& v) { v.push_back(r.quality_max[f]); });
+  }
+}
+
 void write_skipped(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                    const std::vector<const SceneResult*>& rows, const OutputOptions& o) {
   TableWriter<SceneResult> t(comm, root.create_group("skipped"), rows, o, rep);
@@ -970,6 +1020,7 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
       write_sequences(report, comm, root, done, options);
       write_libraries(report, comm, root, info, options);
       write_splits(root, info);
+      write_statistics(report, comm, root, info, options);
       write_skipped(report, comm, root, skipped, options);
       write_timing(report, comm, root, all, options);
     }

@@ -100,6 +100,29 @@ class Reader {
         problem(*p);
   }
 
+  /// A 1-D float column (read as double), or nothing (a problem is recorded unless optional).
+  std::optional<std::vector<double>> doubles(const std::string& table, const std::string& col,
+                                             bool optional = false) {
+    const std::string path = table + "/" + col;
+    if (!root_.has_group(table)) return std::nullopt;
+    if (!root_.has_dataset(path)) {
+      if (!optional) problem("missing column /" + path);
+      return std::nullopt;
+    }
+    try {
+      const auto ds = root_.open_dataset(path);
+      if ((ds.dtype() != h5::DType::f64 && ds.dtype() != h5::DType::f32) || ds.rank() != 1) {
+        problem("/" + path + ": expected a 1-D float column, found " +
+                std::string(h5::dtype_name(ds.dtype())) + " of rank " + std::to_string(ds.rank()));
+        return std::nullopt;
+      }
+      return h5::read_all<double>(ds).values;
+    } catch (const h5::Error& e) {
+      problem("/" + path + ": unreadable: " + e.what());
+      return std::nullopt;
+    }
+  }
+
   const h5::Group& root() const { return root_; }
 
  private:
@@ -256,6 +279,139 @@ void read_splits(Reader& r, OutputInfo& info) {
   if (crossing > 0)
     r.problem(std::to_string(crossing) +
               " kept sequences use an object of another split; first: " + first_crossing);
+}
+
+/// The statistics recomputed from the tables, and the stored /statistics compared with them.
+void read_statistics(Reader& r, OutputInfo& info) {
+  const auto& root = r.root();
+  info.statistics_stored = root.has_group("statistics");
+  if (!root.has_group("scenes") || !root.has_group("sequences") || !root.has_group("grasps"))
+    return;
+  StatisticsInput in;
+  const auto scene_split = r.ints("scenes", "split", true);
+  const std::int64_t nscenes = r.rows("scenes");
+  in.scene_split.assign(static_cast<std::size_t>(nscenes), 0);  // no splits: all in train
+  if (scene_split && static_cast<std::int64_t>(scene_split->size()) == nscenes)
+    for (std::size_t i = 0; i < in.scene_split.size(); ++i)
+      in.scene_split[i] = static_cast<std::uint8_t>((*scene_split)[i]);
+  if (const auto os = r.ints("objects", "split", true)) {
+    for (auto v : *os) in.object_split.push_back(static_cast<std::uint8_t>(v));
+  } else {
+    in.object_split.assign(static_cast<std::size_t>(r.rows("objects")), 0);
+  }
+  const auto split_of = [&](std::int64_t row) -> std::uint8_t {
+    return row >= 0 && row < nscenes ? in.scene_split[static_cast<std::size_t>(row)] : kNoSplit;
+  };
+  const auto gs = r.ints("grasps", "scene_row", true);
+  const auto gok = r.ints("grasps", "success", true);
+  const auto srow = r.ints("sequences", "scene_row", true);
+  const auto obj = r.ints("sequences", "object", true);
+  const auto frames = r.ints("sequences", "num_frames", true);
+  const auto fps = r.doubles("sequences", "fps", true);
+  if (!gs || !gok || !srow || !obj || !frames || !fps) return;
+  const std::size_t n = srow->size();
+  if (gs->size() != gok->size() || obj->size() != n || frames->size() != n || fps->size() != n)
+    return;  // reported by the column length check
+  std::vector<std::string> reasons;
+  try {
+    if (root.has_dataset("sequences/drop_reason"))
+      reasons = h5::read_strings(root.open_dataset("sequences/drop_reason"));
+  } catch (const h5::Error&) {
+    return;  // reported by read_sequences
+  }
+  if (reasons.size() != n) return;
+  std::map<std::string, std::int8_t> code;
+  for (int d = 0; d < kNumSequenceDrops; ++d)
+    code[sequence_drop_name(static_cast<SequenceDrop>(d))] = static_cast<std::int8_t>(d);
+  std::array<std::vector<double>, kNumQualityFigures> q;
+  for (std::size_t f = 0; f < q.size(); ++f) {
+    auto v = r.doubles("sequences", quality_figures()[f].column, true);
+    if (!v || v->size() != n) return;
+    q[f] = std::move(*v);
+  }
+  for (std::size_t i = 0; i < gs->size(); ++i)
+    in.grasps.push_back({split_of((*gs)[i]), static_cast<std::int8_t>((*gok)[i] == 1)});
+  for (std::size_t i = 0; i < n; ++i) {
+    SampleRecord rec;
+    rec.scene_row = (*srow)[i];
+    rec.split = split_of(rec.scene_row);
+    rec.object = (*obj)[i];
+    const auto c = code.find(reasons[i]);
+    if (c == code.end()) {
+      r.problem("/sequences/drop_reason[" + std::to_string(i) + "] = \"" + reasons[i] +
+                "\": not a known reason");
+      return;
+    }
+    rec.drop = c->second;
+    rec.frames = (*frames)[i];
+    rec.fps = (*fps)[i];
+    for (std::size_t f = 0; f < q.size(); ++f) rec.quality[f] = q[f][i];
+    in.samples.push_back(rec);
+  }
+  info.statistics = compute_statistics(in);
+  if (!info.statistics_stored) return;
+
+  // The stored table against the recomputed one: counts exactly, means and maxima to 1e-9
+  // relative (they are summed in the same row order, so they normally agree to the bit).
+  const DatasetStatistics& s = *info.statistics;
+  const std::size_t nrows = s.rows.size();
+  std::vector<std::string> names;
+  try {
+    names = h5::read_strings(root.open_dataset("statistics/split"));
+  } catch (const std::exception& e) {
+    r.problem(std::string("/statistics/split: unreadable: ") + e.what());
+    return;
+  }
+  if (names.size() != nrows) {
+    r.problem("/statistics has " + std::to_string(names.size()) + " rows, expected " +
+              std::to_string(nrows) + " (train, val, test, all)");
+    return;
+  }
+  std::int64_t mismatches = 0;
+  std::string first;
+  const auto differ = [&](const std::string& what, std::size_t row, double stored, double want) {
+    const double tol = 1e-9 * std::max({1.0, std::abs(stored), std::abs(want)});
+    if (std::abs(stored - want) <= tol) return;
+    if (mismatches++ == 0)
+      first = "/statistics/" + what + "[" + s.rows[row].name + "] = " + fmt(stored) +
+              ", the tables give " + fmt(want);
+  };
+  for (std::size_t k = 0; k < nrows; ++k)
+    if (names[k] != s.rows[k].name) differ("split", k, 0, 1);
+  const auto ints = [&](const std::string& col, auto get) {
+    const auto v = r.ints("statistics", col);
+    if (!v || v->size() != nrows) return;
+    for (std::size_t k = 0; k < nrows; ++k)
+      differ(col, k, static_cast<double>((*v)[k]), static_cast<double>(get(s.rows[k])));
+  };
+  const auto reals = [&](const std::string& col, auto get) {
+    const auto v = r.doubles("statistics", col);
+    if (!v || v->size() != nrows) return;
+    for (std::size_t k = 0; k < nrows; ++k) differ(col, k, (*v)[k], get(s.rows[k]));
+  };
+  using R = SplitStatistics;
+  ints("scenes", [](const R& x) { return x.scenes; });
+  ints("scenes_with_samples", [](const R& x) { return x.scenes_with_samples; });
+  ints("objects", [](const R& x) { return x.objects; });
+  ints("objects_used", [](const R& x) { return x.objects_used; });
+  ints("attempted", [](const R& x) { return x.attempted; });
+  ints("samples", [](const R& x) { return x.samples; });
+  ints("frames", [](const R& x) { return x.frames; });
+  ints("grasps", [](const R& x) { return x.grasps; });
+  ints("grasp_successes", [](const R& x) { return x.grasp_successes; });
+  reals("mean_frames", [](const R& x) { return x.mean_frames; });
+  reals("mean_seconds", [](const R& x) { return x.mean_seconds; });
+  for (int d = 1; d < kNumSequenceDrops; ++d)
+    ints(std::string("drop_") + sequence_drop_name(static_cast<SequenceDrop>(d)),
+         [d](const R& x) { return x.drops[static_cast<std::size_t>(d)]; });
+  for (std::size_t f = 0; f < static_cast<std::size_t>(kNumQualityFigures); ++f) {
+    const std::string c = quality_figures()[f].column;
+    reals(c + "_mean", [f](const R& x) { return x.quality_mean[f]; });
+    reals(c + "_max", [f](const R& x) { return x.quality_max[f]; });
+  }
+  if (mismatches > 0)
+    r.problem(std::to_string(mismatches) +
+              " values of /statistics differ from the statistics of the tables; first: " + first);
 }
 
 void check_references(Reader& r) {
@@ -441,6 +597,7 @@ OutputInfo read_output_info(const std::filesystem::path& path) {
   check_references(r);
   read_sequences(r, info);
   read_splits(r, info);
+  read_statistics(r, info);
   return info;
 }
 
@@ -506,6 +663,12 @@ std::string format_output_info(const OutputInfo& info, bool full_config) {
       o << line;
     }
   }
+  if (info.statistics) {
+    o << "statistics per split (" << (info.statistics_stored ? "/statistics" : "not stored")
+      << ", recomputed from the tables):\n";
+    std::istringstream t(format_statistics(*info.statistics));
+    for (std::string l; std::getline(t, l);) o << "  " << l << "\n";
+  }
   if (info.problems.empty()) {
     o << "no problems found\n";
   } else {
@@ -559,6 +722,35 @@ std::string output_info_json(const OutputInfo& info) {
   } else {
     j["splits"] = nullptr;
   }
+  if (info.statistics) {
+    auto& st = j["statistics"] = nlohmann::ordered_json::array();
+    for (const auto& x : info.statistics->rows) {
+      nlohmann::ordered_json row = {{"split", x.name},
+                                    {"scenes", x.scenes},
+                                    {"scenes_with_samples", x.scenes_with_samples},
+                                    {"objects", x.objects},
+                                    {"objects_used", x.objects_used},
+                                    {"attempted", x.attempted},
+                                    {"samples", x.samples},
+                                    {"frames", x.frames},
+                                    {"mean_frames", x.mean_frames},
+                                    {"mean_seconds", x.mean_seconds},
+                                    {"grasps", x.grasps},
+                                    {"grasp_successes", x.grasp_successes}};
+      auto& drops = row["drops"] = nlohmann::ordered_json::object();
+      for (int d = 1; d < kNumSequenceDrops; ++d)
+        drops[sequence_drop_name(static_cast<SequenceDrop>(d))] =
+            x.drops[static_cast<std::size_t>(d)];
+      auto& qual = row["quality"] = nlohmann::ordered_json::object();
+      for (std::size_t f = 0; f < static_cast<std::size_t>(kNumQualityFigures); ++f)
+        qual[quality_figures()[f].column] = {
+            {"mean", x.quality_mean[f]}, {"max", x.quality_max[f]}, {"count", x.quality_count[f]}};
+      st.push_back(row);
+    }
+  } else {
+    j["statistics"] = nullptr;
+  }
+  j["statistics_stored"] = info.statistics_stored;
   j["problems"] = info.problems;
   return j.dump(2) + "\n";
 }

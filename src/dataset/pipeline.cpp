@@ -18,6 +18,7 @@
 #include "mogras/dataset/scene_stage.hpp"
 #include "mogras/dataset/splits.hpp"
 #include "mogras/dataset/stage_options.hpp"
+#include "mogras/dataset/statistics.hpp"
 #include "mogras/parallel/partition.hpp"
 #include "mogras/parallel/progress.hpp"
 
@@ -173,6 +174,12 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   sum.min_rank_seconds = comm.allreduce(busy, parallel::Op::min);
 
   auto block = redistribute_to_blocks(comm, std::move(computed), cat.scenes.size());
+  {
+    std::vector<std::uint8_t> object_split;
+    for (const auto& o : info.objects) object_split.push_back(o.split);
+    info.statistics = gather_statistics(comm, block, object_split);
+    sum.statistics = info.statistics;
+  }
   info.end_time = utc_now();
   info.wall_seconds = wall.seconds();
   OutputOptions out;

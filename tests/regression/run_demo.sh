@@ -109,8 +109,9 @@ if not m or (int(m.group(1)), int(m.group(2))) != (int(kept.sum()), len(kept)):
 print("sequences:", int(kept.sum()), "of", len(kept), "kept;", "FAIL" if bad else "ok", bad[:5])
 sys.exit(1 if bad else 0)
 PY
-# Splits (docs/dataset.md): every scene in one split, with the counts of the paper's weights
-# (6 scenes: 5 / 0 / 1; 3 objects: 2 / 0 / 1), and every placed object of the split of its scene,
+# Splits (docs/dataset.md): every scene in one split, with the counts of the demo's weights
+# 6 / 1 / 1 (6 scenes: 4 / 1 / 1) and of the paper's object weights 37 / 4 / 6 (3 objects:
+# 2 / 0 / 1), and every placed object of the split of its scene,
 # so the object sets used by the splits are disjoint. (np1 = np2 is checked above.)
 $py - <<'PY'
 import h5py, sys
@@ -125,8 +126,9 @@ obj, row = ap["object"][:], ap["scene_row"][:]
 placed = obj >= 0
 bad = []
 if names != "train,val,test" or src != "proportions": bad.append(("attrs", names, src))
-if not np.allclose(g["proportions"], np.array([427, 27, 53]) / 507): bad.append(("proportions",))
-if list(np.bincount(ss, minlength=3)) != [5, 0, 1]: bad.append(("scene counts", list(ss)))
+if not np.allclose(g["proportions"], np.array([6, 1, 1]) / 8): bad.append(("proportions",))
+if not np.allclose(g["object_proportions"], np.array([37, 4, 6]) / 47): bad.append(("objects",))
+if list(np.bincount(ss, minlength=3)) != [4, 1, 1]: bad.append(("scene counts", list(ss)))
 if list(np.bincount(osp, minlength=3)) != [2, 0, 1]: bad.append(("object counts", list(osp)))
 if np.any(osp[obj[placed]] != ss[row[placed]]): bad.append(("object of another split",))
 used = [set(obj[placed & (ss[row] == s)].tolist()) for s in range(3)]
@@ -135,6 +137,56 @@ gs = f["grasps"]
 if np.any(osp[obj[gs["approach_row"][:]]] != ss[gs["scene_row"][:]]): bad.append(("grasps",))
 print("splits: scenes", list(np.bincount(ss, minlength=3)), "objects used per split", used,
       "FAIL" if bad else "ok", bad)
+sys.exit(1 if bad else 0)
+PY
+# Statistics (docs/dataset.md): /statistics equals the counts and figures recomputed here from
+# the other tables with numpy, per split and for all; the run printed the same table.
+$py - <<'PY'
+import h5py, sys
+import numpy as np
+f = h5py.File("np2.h5")
+st, seq, gs = f["statistics"], f["sequences"], f["grasps"]
+dec = lambda a: [x.decode() if isinstance(x, bytes) else x for x in a]
+ss, osp = f["scenes/split"][:], f["objects/split"][:]
+split = ss[seq["scene_row"][:]]
+kept = seq["kept"][:] == 1
+reason = np.array(dec(seq["drop_reason"][:]))
+gsplit = ss[gs["scene_row"][:]]
+figures = ["scene_depth", "inside_fraction", "object_depth", "surface_depth", "surface_fraction",
+           "sole_gap", "walk_skating", "infill_skating", "max_velocity_jump",
+           "max_acceleration_jump", "ik_error"]
+bad = []
+assert dec(st["split"][:]) == ["train", "val", "test", "all"]
+for k, name in enumerate(["train", "val", "test", "all"]):
+    ins = split == k if k < 3 else np.ones(len(split), bool)
+    sel = ins & kept
+    want = {
+        "scenes": int((ss == k).sum()) if k < 3 else len(ss),
+        "objects": int((osp == k).sum()) if k < 3 else len(osp),
+        "attempted": int(ins.sum()), "samples": int(sel.sum()),
+        "frames": int(seq["num_frames"][:][sel].sum()),
+        "scenes_with_samples": len(set(seq["scene_row"][:][sel].tolist())),
+        "objects_used": len(set(seq["object"][:][sel & (seq["object"][:] >= 0)].tolist())),
+        "grasps": int((gsplit == k).sum()) if k < 3 else len(gsplit),
+        "grasp_successes": int(gs["success"][:][(gsplit == k) if k < 3 else slice(None)].sum()),
+    }
+    for d in ["grasp_limits", "scene_penetration", "velocity_jump", "foot_skating"]:
+        want["drop_" + d] = int((ins & (reason == d)).sum())
+    n = max(int(sel.sum()), 1)
+    want["mean_frames"] = seq["num_frames"][:][sel].sum() / n
+    want["mean_seconds"] = (seq["num_frames"][:][sel] / seq["fps"][:][sel]).sum() / n
+    for c in figures:
+        v = seq[c][:][sel]
+        want[c + "_mean"] = v.mean() if len(v) else 0.0
+        want[c + "_max"] = v.max() if len(v) else 0.0
+    for key, w in want.items():
+        got = st[key][k]
+        if not np.isclose(got, w, rtol=1e-12, atol=1e-15): bad.append((name, key, got, w))
+log = open("np2.log").read()
+if "statistics per split" not in log or " all " not in log: bad.append(("not printed",))
+print("statistics:", [int(x) for x in st["samples"][:]], "samples,",
+      [int(x) for x in st["frames"][:]], "frames (train, val, test, all)",
+      "FAIL" if bad else "ok", bad[:5])
 sys.exit(1 if bad else 0)
 PY
 sed -n '/<!-- sequence-example -->/,/^```$/p' "$doc" | sed '1,2d;$d' > sequence_example.py

@@ -39,6 +39,7 @@ expect 0 good.h5
 has good.h5.out "no problems found"
 has good.h5.out "splits (none)"  # splits.enabled = false: every scene in train
 has good.h5.out "schema version 2"
+has good.h5.out "statistics per split (/statistics, recomputed from the tables)"
 # The run with real splits: exit 0, per-split scene counts as in the file.
 expect 0 split_run.h5
 has split_run.h5.out "no problems found"
@@ -89,6 +90,13 @@ for k in floats:
         q["min"] == v.min() and q["max"] == v.max(), (k, q)
 assert j["splits"]["source"] == "none", j["splits"]
 assert [r["scenes"] for r in j["splits"]["splits"]] == [len(f["scenes/id"]), 0, 0]
+st = f["statistics"]
+assert j["statistics_stored"] and [r["split"] for r in j["statistics"]] == ["train", "val", "test", "all"]
+for k, r in enumerate(j["statistics"]):
+    for c in ("scenes", "samples", "frames", "attempted", "objects_used", "grasp_successes"):
+        assert r[c] == st[c][k], (k, c, r[c], st[c][k])
+    assert r["quality"]["ik_error"]["max"] == st["ik_error_max"][k]
+    assert r["drops"]["grasp_limits"] == st["drop_grasp_limits"][k]
 print("info --json agrees with the file:", dict(kept=int(kept.sum()), of=len(kept)))
 PY
 
@@ -115,11 +123,13 @@ with copy("contacts.h5") as f:       # frame contact offsets not ending at the c
     c = fr["num_floor_contacts"][:]; c[-1] += 5; fr["num_floor_contacts"][:] = c
 with copy("missing.h5") as f:        # a table gone
     del f["grasps"]
+with copy("statistics.h5") as f:     # a stored statistic that the tables do not give
+    n = f["statistics/samples"][:]; n[0] += 1; f["statistics/samples"][:] = n
 with copy("index.h5") as f:          # an object row out of range
     o = f["sequences/object"][:]; o[0] = 99; f["sequences/object"][:] = o
 # Splits in the layout of the splits stage: /scenes/split, /objects/split, /splits.
-def drop_splits(f):
-    for name in ("splits", "scenes/split", "objects/split"):
+def drop_splits(f):  # (and the statistics per split, which came with them)
+    for name in ("splits", "scenes/split", "objects/split", "statistics"):
         if name in f:
             del f[name]
 def add_splits(f, cross):
@@ -170,6 +180,8 @@ expect 1 contacts.h5
 has contacts.h5.out "/sequence_frames/first_contact + num_object_contacts + num_floor_contacts -> /sequence_contacts"
 expect 1 missing.h5
 has missing.h5.out "missing table /grasps"
+expect 1 statistics.h5
+has statistics.h5.out "1 values of /statistics differ from the statistics of the tables; first: /statistics/samples[train]"
 expect 1 index.h5
 has index.h5.out "/sequences/object -> /objects: 1 values outside"
 expect 1 crossing.h5

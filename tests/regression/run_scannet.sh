@@ -10,7 +10,9 @@ mogras=$1 mpiexec=$2 preflags=$3 src=$4 work=$5
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 py=/usr/bin/python3
 # The scene path is under test here; the approach stage is covered by run_demo.sh.
-common=(--set scenes.count=3 --set run.seed=11 --set alignment.enabled=false -q)
+# The same split weights for both configurations (the /scenes split columns are compared).
+common=(--set scenes.count=3 --set run.seed=11 --set alignment.enabled=false -q
+        --set splits.train=6 --set splits.val=1 --set splits.test=1)
 
 # shellcheck disable=SC2086
 $mpiexec -n 2 $preflags "$mogras" synth-scenes rooms --count 3 --seed 11

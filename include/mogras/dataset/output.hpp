@@ -15,6 +15,7 @@
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_record.hpp"
 #include "mogras/dataset/splits.hpp"
+#include "mogras/dataset/statistics.hpp"
 #include "mogras/parallel/comm.hpp"
 
 namespace mogras::dataset {
@@ -56,6 +57,7 @@ struct RunInfo {
   std::vector<ObjectInfo> objects;               ///< identical on every rank; rank 0 writes them
   std::vector<LibraryFailure> library_failures;  ///< clip / object sources not used
   SplitsInfo splits;
+  DatasetStatistics statistics;  ///< identical on every rank (gather_statistics)
 };
 
 struct OutputOptions {

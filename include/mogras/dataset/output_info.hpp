@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "mogras/core/error.hpp"
+#include "mogras/dataset/statistics.hpp"
 
 namespace mogras::dataset {
 
@@ -58,6 +59,10 @@ struct OutputInfo {
   bool has_splits = false;
   std::string split_source;
   std::vector<SplitSummary> splits;
+  /// The statistics per split recomputed from the tables (statistics.hpp), when they have the
+  /// columns needed; a stored /statistics table that differs from them is a problem.
+  std::optional<DatasetStatistics> statistics;
+  bool statistics_stored = false;     ///< the file has /statistics
   std::vector<std::string> problems;  ///< empty for a consistent file
 };
 

@@ -8,6 +8,7 @@
 
 #include "mogras/config/run_config.hpp"
 #include "mogras/dataset/scene_record.hpp"
+#include "mogras/dataset/statistics.hpp"
 #include "mogras/parallel/comm.hpp"
 
 namespace mogras::dataset {
@@ -29,6 +30,7 @@ struct RunSummary {
   /// Sum over scenes of the per-scene time; and the busiest / least busy rank's share.
   double scene_seconds = 0, max_rank_seconds = 0, min_rank_seconds = 0;
   std::string output;
+  DatasetStatistics statistics;  ///< as stored in /statistics
 };
 
 /// Collective over `comm`.

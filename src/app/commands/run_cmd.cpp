@@ -5,6 +5,7 @@
 #include "mogras/core/log.hpp"
 #include "mogras/dataset/pipeline.hpp"
 #include "mogras/dataset/stage_options.hpp"
+#include "mogras/dataset/statistics.hpp"
 
 namespace mogras::app {
 
@@ -59,6 +60,16 @@ void add_run_command(CLI::App& app, Context& ctx) {
                       1e3 * s.grasp_surface_depth, 100 * s.sequence_surface_fraction,
                       1e3 * s.sequence_surface_depth);
         log::info(line);
+      }
+      if (s.sequences > 0) {
+        log::info("statistics per split (docs/dataset.md, also in /statistics):");
+        const std::string table = dataset::format_statistics(s.statistics);
+        std::size_t a = 0;
+        while (a < table.size()) {
+          const std::size_t b = table.find('\n', a);
+          log::info("  ", table.substr(a, b - a));
+          a = b == std::string::npos ? table.size() : b + 1;
+        }
       }
       return 0;
     };
