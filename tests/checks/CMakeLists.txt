@@ -12,3 +12,8 @@ set_tests_properties(checks.layering checks.layering_selftest PROPERTIES LABELS 
 add_test(NAME checks.output_doc_selftest
          COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/test_check_output_doc.py)
 set_tests_properties(checks.output_doc_selftest PROPERTIES LABELS unit TIMEOUT 120)
+# The python examples of the docs pages for dataset users: run on the demo's output in
+# e2e.demo_np1_vs_np2; this is the runner's self-test.
+add_test(NAME checks.doc_examples_selftest
+         COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/test_run_doc_examples.py)
+set_tests_properties(checks.doc_examples_selftest PROPERTIES LABELS unit TIMEOUT 120)

@@ -189,6 +189,8 @@ print("statistics:", [int(x) for x in st["samples"][:]], "samples,",
       "FAIL" if bad else "ok", bad[:5])
 sys.exit(1 if bad else 0)
 PY
+# The page for dataset users: every python example of docs/dataset.md runs on this output.
+$py "$src/tests/checks/run_doc_examples.py" "$src/docs/dataset.md" output/demo.h5="$work/np2.h5"
 sed -n '/<!-- sequence-example -->/,/^```$/p' "$doc" | sed '1,2d;$d' > sequence_example.py
 [ -s sequence_example.py ] || { echo "FAIL: no sequence example in $doc"; exit 1; }
 $py sequence_example.py np2.h5
