@@ -109,6 +109,38 @@ TEST(HeightMap, BilinearKnownAnswers) {
   EXPECT_THROW(geometry::HeightMap(o, h, 2, 2, {0.f}), Error);
 }
 
+TEST(HeightMap, PaddedLookupEqualsTheSampleByReference) {
+  // The padded fast path against a reference from sample() alone: bit for bit, on a map with
+  // unknown samples, at points inside, on the border, just outside and far outside.
+  const int nx = 7, ny = 4;
+  const double h = 0.05;
+  const Vec2d o(1.3, -0.4);
+  Rng rng(11);
+  std::vector<float> s(std::size_t(nx * ny));
+  for (auto& v : s) v = rng.uniform() < 0.2 ? std::nanf("") : float(rng.uniform(-0.02, 0.03));
+  const geometry::HeightMap m(o, h, nx, ny, s);
+  const auto ref = [&](double x, double y) {
+    const double gx = (x - o.x()) * (1.0 / h) - 0.5, gy = (y - o.y()) * (1.0 / h) - 0.5;
+    const double fx = std::floor(gx), fy = std::floor(gy), u = gx - fx, v = gy - fy;
+    const auto val = [&](double i, double j) {
+      if (std::abs(i) > 1e6 || std::abs(j) > 1e6) return 0.0;
+      const float f = m.sample(int(i), int(j));
+      return std::isnan(f) ? 0.0 : double(f);
+    };
+    const double a = val(fx, fy), b = val(fx + 1, fy), c = val(fx, fy + 1), d = val(fx + 1, fy + 1);
+    return (a * (1 - u) + b * u) * (1 - v) + (c * (1 - u) + d * u) * v;
+  };
+  for (int k = 0; k < 5000; ++k) {
+    const double span = k % 3 == 0 ? 3.0 : 1.3;  // a third far outside the grid
+    const double x = o.x() + nx * h * rng.uniform(-span + 1, span);
+    const double y = o.y() + ny * h * rng.uniform(-span + 1, span);
+    Vec2d g;
+    ASSERT_EQ(m.height(x, y), ref(x, y)) << x << " " << y;
+    ASSERT_EQ(m.height(x, y, g), ref(x, y)) << x << " " << y;
+  }
+  EXPECT_EQ(m.height(1e30, -1e30), 0.0);
+}
+
 TEST(FloorSurface, MeasuredSamplesMatchBruteForce) {
   const Scene s = warped_room();
   FloorSurfaceOptions o;
