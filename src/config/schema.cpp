@@ -562,6 +562,15 @@ std::vector<KeySpec> make_schema() {
           "", {0.0, 9.0}),
       key_spec("output.chunk_rows", &C::output, &C::Output::chunk_rows,
                "Rows per HDF5 chunk of the per-scene tables.", "", {1.0, 1.0e7}),
+      key_spec("output.store_results", &C::output, &C::Output::store_results,
+               "Keep each finished scene's frames and contacts in a file next to the output "
+               "(<output>.store-<pid>/, removed at the end) instead of in memory until the "
+               "write, so a rank's memory does not grow with the run (about 13 MB per "
+               "procedural room)."),
+      key_spec("output.batch_mb", &C::output, &C::Output::batch_mb,
+               "Results per rank read back and written at a time for the frame and contact "
+               "tables.",
+               "MiB", {1.0, 1.0e6}),
   };
 }
 

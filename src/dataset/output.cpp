@@ -4,10 +4,12 @@
 
 #include <cstdio>
 #include <functional>
+#include <memory>
 
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
 #include "mogras/core/version.hpp"
+#include "mogras/dataset/scene_store.hpp"
 #include "mogras/grasp/grasp_problem.hpp"
 #include "mogras/io/h5/attribute.hpp"
 #include "mogras/io/h5/file.hpp"
@@ -73,6 +75,62 @@ class TableWriter {
   const std::vector<const Row*>& rows_;
   const OutputOptions& opt_;
   OutputReport& report_;
+};
+
+/// The columns of one of the large tables (frames, contacts), written in batches: every dataset
+/// is created with its final row count, then each batch writes this rank's rows at their rows
+/// of the file. Every rank must call write() the same number of times (with no rows if need be).
+template <class Row>
+class RowTableWriter {
+ public:
+  RowTableWriter(const parallel::Comm& comm, h5::Group group, std::int64_t total_rows,
+                 const OutputOptions& o, OutputReport& report)
+      : comm_(comm), group_(std::move(group)), total_(total_rows), opt_(o), report_(report) {}
+
+  template <class T>
+  void column(const std::string& name, std::int64_t ncols, const std::string& units,
+              const std::string& description,
+              const std::function<void(const Row&, std::vector<T>&)>& get) {
+    h5::DatasetOptions d;
+    d.deflate = opt_.deflate;
+    d.chunk_rows = opt_.chunk_rows;
+    d.units = units;
+    d.description = description;
+    datasets_.push_back(
+        std::make_unique<h5::Dataset>(h5::create_dataset<T>(group_, name, total_, ncols, d)));
+    const h5::Dataset* ds = datasets_.back().get();
+    const std::int64_t per_row = std::max<std::int64_t>(ncols, 1);
+    ++report_.datasets;
+    ++report_.collective;  // until a write of it is not
+    writers_.push_back([this, ds, get, per_row, name, reported = false](
+                           const std::vector<const Row*>& rows, std::int64_t offset) mutable {
+      std::vector<T> values;
+      values.reserve(rows.size() * static_cast<std::size_t>(per_row));
+      for (const Row* r : rows) get(*r, values);
+      const auto w = h5::write_rows(comm_, *ds, values, offset,
+                                    static_cast<std::int64_t>(rows.size()), per_row);
+      if (!w.collective() && !reported) {
+        reported = true;
+        --report_.collective;
+        report_.not_collective.push_back(group_.path() + "/" + name + ": " + w.describe());
+      }
+    });
+  }
+
+  /// Writes `rows` (this rank's, consecutive) starting at row `offset` of every column.
+  void write(const std::vector<const Row*>& rows, std::int64_t offset) {
+    for (auto& w : writers_) w(rows, offset);
+  }
+  const h5::Group& group() const { return group_; }
+
+ private:
+  const parallel::Comm& comm_;
+  h5::Group group_;
+  std::int64_t total_;
+  const OutputOptions& opt_;
+  OutputReport& report_;
+  std::vector<std::unique_ptr<h5::Dataset>> datasets_;
+  std::vector<std::function<void(const std::vector<const Row*>&, std::int64_t)>> writers_;
 };
 
 template <class T, std::size_t N>
@@ -343,21 +401,19 @@ void write_approaches(OutputReport& rep, const parallel::Comm& comm, const h5::G
   std::int64_t n_rec = 0, n_frames = 0;
   for (const auto* sc : scenes) {
     n_rec += static_cast<std::int64_t>(sc->receptacles.size());
-    n_frames += static_cast<std::int64_t>(sc->approach_frames.size());
+    n_frames += row_counts(*sc).approach_frames;
   }
   const std::int64_t first_scene = comm.exscan(static_cast<std::int64_t>(scenes.size()));
   std::int64_t rec_row = comm.exscan(n_rec);
   std::int64_t frame_row = comm.exscan(n_frames);
   std::vector<ApproachRef> refs;
-  std::vector<const ApproachFrame*> frames;
   for (std::size_t i = 0; i < scenes.size(); ++i) {
     const SceneResult& sc = *scenes[i];
     for (const auto& a : sc.approaches)
       refs.push_back({&sc, first_scene + static_cast<std::int64_t>(i), rec_row + a.receptacle,
                       frame_row + a.first_frame, &a});
-    for (const auto& f : sc.approach_frames) frames.push_back(&f);
     rec_row += static_cast<std::int64_t>(sc.receptacles.size());
-    frame_row += static_cast<std::int64_t>(sc.approach_frames.size());
+    frame_row += row_counts(sc).approach_frames;
   }
   std::vector<const ApproachRef*> rows;
   for (const auto& r : refs) rows.push_back(&r);
@@ -420,17 +476,6 @@ void write_approaches(OutputReport& rep, const parallel::Comm& comm, const h5::G
     t.column<I>("num_frames", h5::one_dim, "", "frames of the approach (30 fps)",
                 [](const R& r, auto& v) { v.push_back(r.row->num_frames); });
   }
-  TableWriter<ApproachFrame> t(comm, root.create_group("approach_frames"), frames, o, rep);
-  using F = ApproachFrame;
-  h5::write_attribute(t.group(), "description",
-                      "SMPL-X parameters of every approach frame (hands, jaw, eyes: zero); "
-                      "Z-up world of the scene");
-  t.column<double>("transl", 3, "m", "SMPL-X transl",
-                   [](const F& f, auto& v) { append(v, f.transl); });
-  t.column<double>("global_orient", 3, "rad", "SMPL-X global_orient (axis-angle)",
-                   [](const F& f, auto& v) { append(v, f.global_orient); });
-  t.column<double>("body_pose", 63, "rad", "SMPL-X body_pose, 21 joints x axis-angle",
-                   [](const F& f, auto& v) { append(v, f.body_pose); });
 }
 
 struct GraspRef {
@@ -444,21 +489,19 @@ void write_grasps(OutputReport& rep, const parallel::Comm& comm, const h5::Group
   std::int64_t n_app = 0, n_contacts = 0;
   for (const auto* sc : scenes) {
     n_app += static_cast<std::int64_t>(sc->approaches.size());
-    n_contacts += static_cast<std::int64_t>(sc->grasp_contacts.size());
+    n_contacts += row_counts(*sc).grasp_contacts;
   }
   const std::int64_t first_scene = comm.exscan(static_cast<std::int64_t>(scenes.size()));
   std::int64_t app_row = comm.exscan(n_app);
   std::int64_t contact_row = comm.exscan(n_contacts);
   std::vector<GraspRef> refs;
-  std::vector<const std::uint32_t*> contacts;
   for (std::size_t i = 0; i < scenes.size(); ++i) {
     const SceneResult& sc = *scenes[i];
     for (const auto& g : sc.grasps)
       refs.push_back({&sc, first_scene + static_cast<std::int64_t>(i), app_row + g.approach,
                       contact_row + g.first_contact, &g});
-    for (const auto& c : sc.grasp_contacts) contacts.push_back(&c);
     app_row += static_cast<std::int64_t>(sc.approaches.size());
-    contact_row += static_cast<std::int64_t>(sc.grasp_contacts.size());
+    contact_row += row_counts(sc).grasp_contacts;
   }
   std::vector<const GraspRef*> rows;
   for (const auto& r : refs) rows.push_back(&r);
@@ -559,10 +602,6 @@ void write_grasps(OutputReport& rep, const parallel::Comm& comm, const h5::Group
     t.column<I>("num_contacts", h5::one_dim, "", "body vertices within 2 cm of the object",
                 [](const R& r, auto& v) { v.push_back(r.row->num_contacts); });
   }
-  TableWriter<std::uint32_t> t(comm, root.create_group("grasp_contacts"), contacts, o, rep);
-  t.column<std::int32_t>(
-      "vertex", h5::one_dim, "", "body-model vertex within 2 cm of the object surface",
-      [](const std::uint32_t& c, auto& v) { v.push_back(static_cast<std::int32_t>(c)); });
 }
 
 struct SequenceRef {
@@ -578,40 +617,26 @@ struct SequenceFrameRef {
 
 void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                      const std::vector<const SceneResult*>& scenes, const OutputOptions& o) {
-  std::int64_t n_app = 0, n_grasp = 0, n_seq = 0, n_frames = 0, n_contacts = 0;
+  std::int64_t n_app = 0, n_grasp = 0, n_frames = 0;
   for (const auto* sc : scenes) {
     n_app += static_cast<std::int64_t>(sc->approaches.size());
     n_grasp += static_cast<std::int64_t>(sc->grasps.size());
-    n_seq += static_cast<std::int64_t>(sc->sequences.size());
-    n_frames += static_cast<std::int64_t>(sc->sequence_frames.size());
-    n_contacts += static_cast<std::int64_t>(sc->sequence_contacts.size());
+    n_frames += row_counts(*sc).sequence_frames;
   }
   const std::int64_t first_scene = comm.exscan(static_cast<std::int64_t>(scenes.size()));
   std::int64_t app_row = comm.exscan(n_app), grasp_row = comm.exscan(n_grasp);
-  std::int64_t seq_row = comm.exscan(n_seq), frame_row = comm.exscan(n_frames);
-  std::int64_t contact_row = comm.exscan(n_contacts);
+  std::int64_t frame_row = comm.exscan(n_frames);
   std::vector<SequenceRef> refs;
-  std::vector<SequenceFrameRef> frefs;
-  std::vector<const std::uint32_t*> contacts;
   for (std::size_t i = 0; i < scenes.size(); ++i) {
     const SceneResult& sc = *scenes[i];
-    for (const auto& q : sc.sequences) {
-      const std::int64_t row = seq_row + static_cast<std::int64_t>(&q - sc.sequences.data());
+    for (const auto& q : sc.sequences)
       refs.push_back({&sc, first_scene + static_cast<std::int64_t>(i), app_row + q.approach,
                       q.grasp >= 0 ? grasp_row + q.grasp : -1,
                       q.num_frames > 0 ? frame_row + q.first_frame : -1, &q,
                       &sc.approaches[static_cast<std::size_t>(q.approach)]});
-      for (std::int32_t f = 0; f < q.num_frames; ++f) {
-        const SequenceFrame& fr = sc.sequence_frames[static_cast<std::size_t>(q.first_frame + f)];
-        frefs.push_back({row, contact_row + fr.first_contact, &fr});
-      }
-    }
-    for (const auto& c : sc.sequence_contacts) contacts.push_back(&c);
     app_row += static_cast<std::int64_t>(sc.approaches.size());
     grasp_row += static_cast<std::int64_t>(sc.grasps.size());
-    seq_row += static_cast<std::int64_t>(sc.sequences.size());
-    frame_row += static_cast<std::int64_t>(sc.sequence_frames.size());
-    contact_row += static_cast<std::int64_t>(sc.sequence_contacts.size());
+    frame_row += row_counts(sc).sequence_frames;
   }
   std::vector<const SequenceRef*> rows;
   for (const auto& r : refs) rows.push_back(&r);
@@ -728,12 +753,58 @@ void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
         &SequenceRow::max_acceleration_jump);
     num("ik_error", "m", "largest miss of a planted ankle target", &SequenceRow::ik_error);
   }
-  std::vector<const SequenceFrameRef*> frows;
-  for (const auto& r : frefs) frows.push_back(&r);
+}
+
+/// The four large tables (/approach_frames, /grasp_contacts, /sequence_frames,
+/// /sequence_contacts), written in batches of at most OutputOptions::batch_bytes of results per
+/// rank: a stored result (scene_store.hpp) is read back for its batch only. Row offsets are the
+/// exclusive scans of the scenes' row counts, as the small tables that refer to them use.
+void write_row_tables(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
+                      const std::vector<const SceneResult*>& scenes, const OutputOptions& o) {
+  using I = std::int64_t;
+  RowCounts local;
+  I n_seq = 0;
+  for (const auto* sc : scenes) {
+    const RowCounts c = row_counts(*sc);
+    local.approach_frames += c.approach_frames;
+    local.grasp_contacts += c.grasp_contacts;
+    local.sequence_frames += c.sequence_frames;
+    local.sequence_contacts += c.sequence_contacts;
+    n_seq += static_cast<I>(sc->sequences.size());
+  }
+  RowCounts first;  // this rank's first row of each table
+  first.approach_frames = comm.exscan(local.approach_frames);
+  first.grasp_contacts = comm.exscan(local.grasp_contacts);
+  first.sequence_frames = comm.exscan(local.sequence_frames);
+  first.sequence_contacts = comm.exscan(local.sequence_contacts);
+  const I first_seq = comm.exscan(n_seq);
+  const auto total = [&comm](I n) { return comm.allreduce(n, parallel::Op::sum); };
+
+  RowTableWriter<ApproachFrame> af(comm, root.create_group("approach_frames"),
+                                   total(local.approach_frames), o, rep);
   {
-    TableWriter<SequenceFrameRef> t(comm, root.create_group("sequence_frames"), frows, o, rep);
+    auto& t = af;
+    using F = ApproachFrame;
+    h5::write_attribute(t.group(), "description",
+                        "SMPL-X parameters of every approach frame (hands, jaw, eyes: zero); "
+                        "Z-up world of the scene");
+    t.column<double>("transl", 3, "m", "SMPL-X transl",
+                     [](const F& f, auto& v) { append(v, f.transl); });
+    t.column<double>("global_orient", 3, "rad", "SMPL-X global_orient (axis-angle)",
+                     [](const F& f, auto& v) { append(v, f.global_orient); });
+    t.column<double>("body_pose", 63, "rad", "SMPL-X body_pose, 21 joints x axis-angle",
+                     [](const F& f, auto& v) { append(v, f.body_pose); });
+  }
+  RowTableWriter<std::uint32_t> gc(comm, root.create_group("grasp_contacts"),
+                                   total(local.grasp_contacts), o, rep);
+  gc.column<std::int32_t>(
+      "vertex", h5::one_dim, "", "body-model vertex within 2 cm of the object surface",
+      [](const std::uint32_t& c, auto& v) { v.push_back(static_cast<std::int32_t>(c)); });
+  RowTableWriter<SequenceFrameRef> sf(comm, root.create_group("sequence_frames"),
+                                      total(local.sequence_frames), o, rep);
+  {
+    auto& t = sf;
     using F = SequenceFrameRef;
-    using I = std::int64_t;
     h5::write_attribute(t.group(), "description",
                         "SMPL-X parameters of every frame of every kept sequence (jaw and eyes "
                         "zero; Z-up world of the scene) and its contact labels: rows "
@@ -763,10 +834,80 @@ void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
                            "the floor",
                            [](const F& f, auto& v) { v.push_back(f.frame->num_floor_contacts); });
   }
-  TableWriter<std::uint32_t> t(comm, root.create_group("sequence_contacts"), contacts, o, rep);
-  t.column<std::int32_t>(
+  RowTableWriter<std::uint32_t> sc_(comm, root.create_group("sequence_contacts"),
+                                    total(local.sequence_contacts), o, rep);
+  sc_.column<std::int32_t>(
       "vertex", h5::one_dim, "", "body-model vertex in contact (object, then floor, per frame)",
       [](const std::uint32_t& c, auto& v) { v.push_back(static_cast<std::int32_t>(c)); });
+
+  // Batches of consecutive scenes of at most batch_bytes (a scene alone may be larger).
+  std::vector<std::size_t> batch_begin{0};
+  {
+    std::int64_t bytes = 0;
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      const RowCounts c = row_counts(*scenes[i]);
+      const std::int64_t b =
+          c.approach_frames * static_cast<I>(sizeof(ApproachFrame)) +
+          (c.grasp_contacts + c.sequence_contacts) * static_cast<I>(sizeof(std::uint32_t)) +
+          c.sequence_frames * static_cast<I>(sizeof(SequenceFrame));
+      if (bytes > 0 && bytes + b > o.batch_bytes) {
+        batch_begin.push_back(i);
+        bytes = 0;
+      }
+      bytes += b;
+    }
+    batch_begin.push_back(scenes.size());
+  }
+  const auto my_batches = static_cast<I>(batch_begin.size() - 1);
+  const I batches = comm.allreduce(my_batches, parallel::Op::max);
+  RowCounts at = first;
+  I seq_row = first_seq;
+  for (I k = 0; k < batches; ++k) {
+    std::vector<SceneResult> loaded;  // the stored results of this batch, read back
+    std::vector<const SceneResult*> batch;
+    if (k < my_batches) {
+      const std::size_t lo = batch_begin[static_cast<std::size_t>(k)];
+      const std::size_t hi = batch_begin[static_cast<std::size_t>(k) + 1];
+      loaded.reserve(hi - lo);
+      for (std::size_t i = lo; i < hi; ++i) {
+        if (scenes[i]->stored.stripped) {
+          loaded.push_back(load_stored(*scenes[i]));
+          batch.push_back(&loaded.back());
+        } else {
+          batch.push_back(scenes[i]);
+        }
+      }
+    }
+    std::vector<const ApproachFrame*> afr;
+    std::vector<const std::uint32_t*> gcr, scr;
+    std::vector<SequenceFrameRef> frefs;
+    I contact_row = at.sequence_contacts;
+    for (const SceneResult* s : batch) {
+      for (const auto& f : s->approach_frames) afr.push_back(&f);
+      for (const auto& c : s->grasp_contacts) gcr.push_back(&c);
+      for (std::size_t q = 0; q < s->sequences.size(); ++q) {
+        const SequenceRow& row = s->sequences[q];
+        for (std::int32_t f = 0; f < row.num_frames; ++f) {
+          const SequenceFrame& fr =
+              s->sequence_frames[static_cast<std::size_t>(row.first_frame + f)];
+          frefs.push_back({seq_row + static_cast<I>(q), contact_row + fr.first_contact, &fr});
+        }
+      }
+      for (const auto& c : s->sequence_contacts) scr.push_back(&c);
+      seq_row += static_cast<I>(s->sequences.size());
+      contact_row += static_cast<I>(s->sequence_contacts.size());
+    }
+    std::vector<const SequenceFrameRef*> sfr;
+    for (const auto& r : frefs) sfr.push_back(&r);
+    af.write(afr, at.approach_frames);
+    gc.write(gcr, at.grasp_contacts);
+    sf.write(sfr, at.sequence_frames);
+    sc_.write(scr, at.sequence_contacts);
+    at.approach_frames += static_cast<I>(afr.size());
+    at.grasp_contacts += static_cast<I>(gcr.size());
+    at.sequence_frames += static_cast<I>(sfr.size());
+    at.sequence_contacts += static_cast<I>(scr.size());
+  }
 }
 
 /// Library tables: identical on every rank, written by rank 0 alone (other ranks add 0 rows).
@@ -1018,6 +1159,7 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
       write_approaches(report, comm, root, done, options);
       write_grasps(report, comm, root, done, options);
       write_sequences(report, comm, root, done, options);
+      write_row_tables(report, comm, root, done, options);
       write_libraries(report, comm, root, info, options);
       write_splits(root, info);
       write_statistics(report, comm, root, info, options);

@@ -1,11 +1,13 @@
 #include "mogras/dataset/pipeline.hpp"
 
 #include <omp.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <memory>
 
 #include "mogras/core/error.hpp"
 #include "mogras/core/log.hpp"
@@ -16,6 +18,7 @@
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/dataset/scene_stage.hpp"
+#include "mogras/dataset/scene_store.hpp"
 #include "mogras/dataset/splits.hpp"
 #include "mogras/dataset/stage_options.hpp"
 #include "mogras/dataset/statistics.hpp"
@@ -115,13 +118,49 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
 
   parallel::ProgressReporter progress(comm, static_cast<std::int64_t>(cat.scenes.size()), "scenes",
                                       cfg.run.progress_interval);
+  // Finished results wait for the writer in a scene store next to the output (their frames
+  // and contacts on disk, the rest in memory; scene_store.hpp).
+  std::filesystem::path store_dir;
+  std::unique_ptr<SceneStore> store;
+  if (cfg.output.store_results) {
+    std::string dir, error;
+    if (comm.is_root()) {
+      try {
+        const std::filesystem::path out(cfg.run.output);
+        if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+        dir = out.string() + ".store-" + std::to_string(::getpid());
+        std::filesystem::remove_all(dir);
+        std::filesystem::create_directory(dir);
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+    }
+    comm.broadcast(error);
+    if (!error.empty())
+      throw Error(cfg.run.output + ": cannot create the scene store next to it: " + error);
+    comm.broadcast(dir);
+    store_dir = dir;
+    store = std::make_unique<SceneStore>(store_dir, comm.rank());
+  }
+  // The store's folder goes when the run ends, however it ends (rank 0 created it).
+  struct RemoveDir {
+    const std::filesystem::path& dir;
+    bool root;
+    ~RemoveDir() {
+      std::error_code ec;
+      if (root && !dir.empty()) std::filesystem::remove_all(dir, ec);
+    }
+  } remove_store{store_dir, comm.is_root()};
+
   std::vector<SceneResult> computed;
   double busy = 0;
   for (std::size_t i : mine) {
     computed.push_back(process_scene(cat.scenes[i], cfg, comm.rank(), &resources));
     busy += computed.back().times.total;
+    if (store) store->put(computed.back());
     progress.completed();
   }
+  if (store) store->flush();
   progress.finish();
 
   RunSummary sum;
@@ -185,7 +224,9 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   OutputOptions out;
   out.deflate = static_cast<int>(cfg.output.compression);
   out.chunk_rows = cfg.output.chunk_rows;
+  out.batch_bytes = cfg.output.batch_mb << 20;
   const auto report = write_run_output(cfg.run.output, comm, block, info, out);
+  comm.barrier();  // every rank has read back its stored results before the store goes
   for (const auto& w : report.not_collective) log::warn("HDF5 write was not collective: ", w);
   log::debug(report.collective, " of ", report.datasets, " datasets written collectively");
   sum.wall_seconds = wall.seconds();

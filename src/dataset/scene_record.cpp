@@ -97,6 +97,26 @@ SceneSummary summarize_scene(const scene::Scene& s) {
   return out;
 }
 
+RowCounts row_counts(const SceneResult& r) {
+  if (r.stored.stripped) return r.stored.counts;
+  return {static_cast<std::int64_t>(r.approach_frames.size()),
+          static_cast<std::int64_t>(r.grasp_contacts.size()),
+          static_cast<std::int64_t>(r.sequence_frames.size()),
+          static_cast<std::int64_t>(r.sequence_contacts.size())};
+}
+
+void strip_rows(SceneResult& r, std::string file, std::int64_t offset, std::int64_t bytes) {
+  r.stored.counts = row_counts(r);
+  r.stored.stripped = true;
+  r.stored.file = std::move(file);
+  r.stored.offset = offset;
+  r.stored.bytes = bytes;
+  std::vector<ApproachFrame>().swap(r.approach_frames);
+  std::vector<std::uint32_t>().swap(r.grasp_contacts);
+  std::vector<SequenceFrame>().swap(r.sequence_frames);
+  std::vector<std::uint32_t>().swap(r.sequence_contacts);
+}
+
 void serialize(const SceneResult& r, std::vector<std::uint8_t>& out) {
   ByteWriter w;
   w.put(r.index);
@@ -120,6 +140,11 @@ void serialize(const SceneResult& r, std::vector<std::uint8_t>& out) {
   w.put(r.sequence_frames);
   w.put(r.sequence_contacts);
   w.put(r.times);
+  w.put<std::uint8_t>(r.stored.stripped ? 1 : 0);
+  w.put(r.stored.counts);
+  w.put(r.stored.file);
+  w.put(r.stored.offset);
+  w.put(r.stored.bytes);
   out.insert(out.end(), w.bytes().begin(), w.bytes().end());
 }
 
@@ -149,6 +174,11 @@ std::vector<SceneResult> deserialize_results(std::span<const std::uint8_t> bytes
     rd.get(r.sequence_frames);
     rd.get(r.sequence_contacts);
     r.times = rd.get<StageTimes>();
+    r.stored.stripped = rd.get<std::uint8_t>() != 0;
+    r.stored.counts = rd.get<RowCounts>();
+    rd.get(r.stored.file);
+    r.stored.offset = rd.get<std::int64_t>();
+    r.stored.bytes = rd.get<std::int64_t>();
     out.push_back(std::move(r));
   }
   return out;

@@ -9,6 +9,7 @@
 
 #include "mogras/dataset/output.hpp"
 #include "mogras/dataset/redistribute.hpp"
+#include "mogras/dataset/scene_store.hpp"
 #include "mogras/io/h5/attribute.hpp"
 #include "mogras/io/h5/dataset.hpp"
 #include "mogras/io/h5/file.hpp"
@@ -219,4 +220,134 @@ TEST(RunOutput, UnwritableFolderFailsOnEveryRank) {
   if (comm.is_root()) {
     EXPECT_EQ(file_bytes(path), "previous result");
   }
+}
+
+namespace {
+
+/// fake(i) with approach frames, grasp contacts, sequences with frames and contacts, sized by i.
+dataset::SceneResult fake_with_rows(std::size_t i, int rank) {
+  dataset::SceneResult r = fake(i, rank);
+  if (r.skipped) return r;
+  const auto d = static_cast<double>(i);
+  for (std::size_t a = 0; a < 1 + i % 3; ++a) {
+    dataset::ApproachRow ap;
+    ap.first_frame = static_cast<std::int32_t>(r.approach_frames.size());
+    ap.num_frames = static_cast<std::int32_t>(2 + (i + a) % 4);
+    for (std::int32_t f = 0; f < ap.num_frames; ++f) {
+      dataset::ApproachFrame fr;
+      fr.transl = {d, static_cast<double>(a), static_cast<double>(f)};
+      fr.body_pose[5] = d + 0.5;
+      r.approach_frames.push_back(fr);
+    }
+    r.approaches.push_back(ap);
+    dataset::GraspRow g;
+    g.approach = static_cast<std::int32_t>(a);
+    g.first_contact = static_cast<std::int32_t>(r.grasp_contacts.size());
+    g.num_contacts = static_cast<std::int32_t>(i % 5);
+    for (std::int32_t c = 0; c < g.num_contacts; ++c)
+      r.grasp_contacts.push_back(static_cast<std::uint32_t>(1000 * i + c));
+    r.grasps.push_back(g);
+    dataset::SequenceRow q;
+    q.approach = static_cast<std::int32_t>(a);
+    q.grasp = static_cast<std::int32_t>(a);
+    q.drop = static_cast<std::int8_t>((i + a) % 3 == 0 ? 3 : 0);
+    if (q.drop == 0) {
+      q.first_frame = static_cast<std::int32_t>(r.sequence_frames.size());
+      q.num_frames = static_cast<std::int32_t>(3 + (i * 7 + a) % 5);
+      for (std::int32_t f = 0; f < q.num_frames; ++f) {
+        dataset::SequenceFrame fr;
+        fr.segment = static_cast<std::int8_t>(f % 3);
+        fr.transl = {d, static_cast<double>(a), static_cast<double>(f)};
+        fr.right_hand_pose[44] = -d;
+        fr.first_contact = static_cast<std::int32_t>(r.sequence_contacts.size());
+        fr.num_object_contacts = static_cast<std::int32_t>((i + f) % 3);
+        fr.num_floor_contacts = static_cast<std::int32_t>(f % 2);
+        for (std::int32_t c = 0; c < fr.num_object_contacts + fr.num_floor_contacts; ++c)
+          r.sequence_contacts.push_back(static_cast<std::uint32_t>(100000 * i + 100 * f + c));
+        r.sequence_frames.push_back(fr);
+      }
+    }
+    r.sequences.push_back(q);
+  }
+  return r;
+}
+
+template <class T>
+std::vector<T> column(const std::filesystem::path& p, const std::string& name) {
+  auto f = h5::File::open_read(p);
+  return h5::read_all<T>(f.root().open_dataset(name)).values;
+}
+
+}  // namespace
+
+TEST(RunOutput, StoredResultsWrittenInBatchesEqualInMemory) {
+  // Results kept in memory and written at once, against the same results stored in a scene
+  // store (frames and contacts read back) and written in batches of a few hundred bytes, so
+  // the ranks write different numbers of batches: every dataset equal, the rows of the frame
+  // and contact tables pointing where the tables say.
+  auto comm = parallel::Comm::world();
+  const std::size_t n = 17;
+  std::vector<double> cost(n);
+  for (std::size_t i = 0; i < n; ++i) cost[i] = static_cast<double>((i * 3) % 5 + 1);
+  const auto owner = parallel::partition_longest_first(cost, comm.size());
+  const auto dir = test::mpi_scratch_dir(comm);
+  std::vector<dataset::SceneResult> plain, stored;
+  {
+    dataset::SceneStore store(dir, comm.rank());
+    for (auto i : parallel::owned_items(owner, comm.rank())) {
+      plain.push_back(fake_with_rows(i, comm.rank()));
+      stored.push_back(fake_with_rows(i, comm.rank()));
+      store.put(stored.back());
+      ASSERT_TRUE(stored.back().stored.stripped);
+      EXPECT_TRUE(stored.back().sequence_frames.empty());
+      const auto back = dataset::load_stored(stored.back());
+      EXPECT_EQ(back.sequence_contacts, plain.back().sequence_contacts);
+      EXPECT_EQ(back.approach_frames.size(), plain.back().approach_frames.size());
+    }
+    store.flush();
+    comm.barrier();
+    dataset::RunInfo info;
+    dataset::OutputOptions o;
+    o.chunk_rows = 8;
+    dataset::write_run_output(dir / "plain.h5", comm,
+                              dataset::redistribute_to_blocks(comm, plain, n), info, o);
+    o.batch_bytes = 600 + 400 * comm.rank();
+    const auto rep = dataset::write_run_output(
+        dir / "stored.h5", comm, dataset::redistribute_to_blocks(comm, stored, n), info, o);
+    EXPECT_EQ(rep.collective, rep.datasets);
+    comm.barrier();  // every rank has read its stored results before the store goes
+  }
+  bool ok = true;
+  if (comm.is_root()) {
+    const auto a = dir / "plain.h5", b = dir / "stored.h5";
+    for (const char* c : {"approach_frames/transl", "approach_frames/body_pose",
+                          "sequence_frames/transl", "sequence_frames/right_hand_pose"})
+      ok = ok && column<double>(a, c) == column<double>(b, c);
+    for (const char* c : {"grasp_contacts/vertex", "sequence_contacts/vertex",
+                          "sequence_frames/num_object_contacts"})
+      ok = ok && column<std::int32_t>(a, c) == column<std::int32_t>(b, c);
+    for (const char* c :
+         {"sequence_frames/sequence_row", "sequence_frames/first_contact", "sequences/first_frame",
+          "approaches/first_frame", "grasps/first_contact"})
+      ok = ok && column<std::int64_t>(a, c) == column<std::int64_t>(b, c);
+    // The references: frame rows of a sequence point back at it, contact rows hold its values.
+    const auto first = column<std::int64_t>(b, "sequences/first_frame");
+    const auto count = column<std::int64_t>(b, "sequences/num_frames");
+    const auto back = column<std::int64_t>(b, "sequence_frames/sequence_row");
+    const auto fc = column<std::int64_t>(b, "sequence_frames/first_contact");
+    const auto t = column<double>(b, "sequence_frames/transl");
+    const auto vertex = column<std::int32_t>(b, "sequence_contacts/vertex");
+    const auto scene = column<std::int64_t>(b, "sequences/scene_index");
+    std::int64_t frames = 0;
+    for (std::size_t q = 0; q < first.size(); ++q)
+      for (std::int64_t f = 0; f < count[q]; ++f, ++frames) {
+        const auto row = static_cast<std::size_t>(first[q] + f);
+        ok = ok && back[row] == static_cast<std::int64_t>(q);
+        ok = ok && t[3 * row] == static_cast<double>(scene[q]) && t[3 * row + 2] == double(f);
+        if (row + 1 < fc.size() && fc[row + 1] > fc[row])
+          ok = ok && vertex[static_cast<std::size_t>(fc[row])] == 100000 * scene[q] + 100 * f;
+      }
+    ok = ok && frames == static_cast<std::int64_t>(back.size()) && frames > 20;
+  }
+  ASSERT_ALL_RANKS(comm, ok) << "stored and in-memory outputs differ";
 }

@@ -200,6 +200,8 @@ struct RunConfig {
   struct Output {
     std::int64_t compression = 4;    ///< deflate level 0-9 (0 = none)
     std::int64_t chunk_rows = 1024;  ///< rows per chunk of per-scene tables
+    bool store_results = true;       ///< frames and contacts wait in a file, not in memory
+    std::int64_t batch_mb = 256;     ///< MiB of results per rank and write batch
   } output;
 
   /// The effective configuration (every key, after overrides) as canonical TOML text.

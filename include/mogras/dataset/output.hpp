@@ -63,6 +63,9 @@ struct RunInfo {
 struct OutputOptions {
   int deflate = 4;
   std::int64_t chunk_rows = 1024;
+  /// The frame and contact tables are written in batches of about this many bytes of results
+  /// per rank (results stored by scene_store.hpp are read back a batch at a time).
+  std::int64_t batch_bytes = std::int64_t{256} << 20;
   /// Fault injection, for tests only (of this writer, and of checkpoint/restart later): when
   /// set, called on every rank (at the same point, so it may call collectives) with the
   /// temporary file's path at each step of the write:

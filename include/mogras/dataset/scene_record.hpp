@@ -211,6 +211,21 @@ struct StageTimes {
   std::int32_t rank = 0, threads = 1;
 };
 
+/// Rows of a scene's four large tables: its approach frames, grasp contacts, sequence frames
+/// and sequence contacts (most of a result's bytes).
+struct RowCounts {
+  std::int64_t approach_frames = 0, grasp_contacts = 0, sequence_frames = 0, sequence_contacts = 0;
+};
+
+/// Where the large rows of a result went when they were moved out of memory (scene_store.hpp):
+/// the whole serialised result at `offset`, `bytes` long, in `file`.
+struct StoredRows {
+  bool stripped = false;  ///< the four large vectors are empty; `counts` holds their sizes
+  RowCounts counts;
+  std::string file;
+  std::int64_t offset = 0, bytes = 0;
+};
+
 /// The outcome of one scene: processed (summary, collision, receptacles) or skipped (reason).
 struct SceneResult {
   std::int64_t index = 0;
@@ -232,7 +247,14 @@ struct SceneResult {
   std::vector<SequenceFrame> sequence_frames;    ///< every kept sequence's frames, in order
   std::vector<std::uint32_t> sequence_contacts;  ///< per frame: object, then floor contacts
   StageTimes times;
+  StoredRows stored;  ///< set by strip_rows
 };
+
+/// The sizes of the four large vectors (their recorded sizes once stripped).
+RowCounts row_counts(const SceneResult& r);
+/// Frees the four large vectors of `r` after recording their sizes and where the whole result
+/// was stored (the writer reads it back from there).
+void strip_rows(SceneResult& r, std::string file, std::int64_t offset, std::int64_t bytes);
 
 void serialize(const SceneResult& r, std::vector<std::uint8_t>& out);
 /// Reads consecutive results from `bytes` (the concatenation of serialize() outputs).
