@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -229,6 +230,54 @@ TEST(H5Parallel, WriteRowsWithGapsKeepsFillValue) {
       }();
     comm.barrier();
   }
+}
+
+TEST(H5Parallel, ShapedRowsRoundTrip) {
+  // Rows of shape 3 x 4 x 5 (rank-4 dataset), deflated, from ranks with uneven row counts: the
+  // file holds every rank's rows in rank order, with the shape HDF5 reports.
+  const auto comm = Comm::world();
+  const auto path = scratch_file(comm, "shaped.h5");
+  const std::vector<std::int64_t> shape = {3, 4, 5};
+  const std::int64_t per_row = 60;
+  {
+    auto file = h5::File::create_parallel(path, comm);
+    h5::DatasetOptions opt;
+    opt.deflate = 4;
+    opt.description = "rank-4 test values";
+    const auto local = local_values<std::uint8_t>(comm.rank(), per_row);
+    {
+      const auto w = h5::write_distributed_shaped(comm, file.root(), "cubes", local, shape, opt);
+      EXPECT_EQ(w.global_rows, total_rows(comm.size()));
+      EXPECT_EQ(w.row_offset, offset_of(comm.rank()));
+      expect_collective(w.report, "cubes");
+    }
+    // Whole rows only, agreed on by every rank.
+    std::vector<float> ragged(comm.is_root() ? 7 : 60, 1.0f);
+    EXPECT_THROW(h5::write_distributed_shaped(comm, file.root(), "ragged", ragged, shape),
+                 h5::Error);
+    file.close();
+  }
+  comm.barrier();
+  if (comm.is_root())
+    [&] {
+      auto file = h5::File::open_read(path);
+      const auto ds = file.root().open_dataset("cubes");
+      ASSERT_EQ(ds.rank(), 4);
+      EXPECT_EQ(ds.dims(), (std::vector<std::int64_t>{total_rows(comm.size()), 3, 4, 5}));
+      EXPECT_EQ(ds.columns(), per_row);
+      EXPECT_EQ(ds.deflate_level(), 4);
+      const auto a = h5::read_all<std::uint8_t>(ds);
+      std::vector<std::uint8_t> expect;
+      for (int r = 0; r < comm.size(); ++r) {
+        const auto v = local_values<std::uint8_t>(r, per_row);
+        expect.insert(expect.end(), v.begin(), v.end());
+      }
+      EXPECT_EQ(a.values, expect);
+      // A middle block of rows.
+      const auto rows = h5::read_rows<std::uint8_t>(ds, 5, 3);
+      EXPECT_TRUE(std::equal(rows.begin(), rows.end(), expect.begin() + 5 * per_row));
+    }();
+  comm.barrier();
 }
 
 TEST(H5Parallel, EmptyDatasetOnEveryRank) {

@@ -49,29 +49,42 @@ std::int64_t Dataset::columns() const {
   return c;
 }
 
-Dataset create_dataset(const Group& parent, const std::string& name, DType type, std::int64_t rows,
-                       std::int64_t cols, const DatasetOptions& options, std::size_t string_size) {
+namespace {
+
+Dataset create_impl(const Group& parent, const std::string& name, DType type, std::int64_t rows,
+                    const std::vector<std::int64_t>& row_shape, const DatasetOptions& options,
+                    std::size_t string_size) {
   const std::string full = parent.child_path(name);
   const std::string& file = parent.file().name;
   auto bad = [&](const std::string& why) {
     detail::fail_plain("create dataset (" + why + ")", full, file);
   };
-  if (rows < 0 || cols < 0)
-    bad("negative shape " + std::to_string(rows) + " x " + std::to_string(cols));
+  std::string shape_text = std::to_string(rows);
+  bool negative = rows < 0;
+  for (const std::int64_t d : row_shape) {
+    shape_text += " x " + std::to_string(d);
+    negative = negative || d < 0;
+  }
+  if (negative) bad("negative shape " + shape_text);
   if (options.deflate < 0 || options.deflate > 9)
     bad("deflate level " + std::to_string(options.deflate) + " is not in 0..9");
   if (options.chunk_rows < 0) bad("negative chunk_rows");
   if (type == DType::string && string_size == 0) bad("string size 0");
-  if (type == DType::string && cols != one_dim) bad("string datasets are 1-D");
+  if (type == DType::string && !row_shape.empty()) bad("string datasets are 1-D");
   if (type == DType::string && options.fill_value) bad("string datasets take no fill value");
   if (options.deflate > 0 && H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0)
     bad("the deflate filter is not available in this HDF5");
 
-  const int rank = cols == one_dim ? 1 : 2;
-  const hsize_t dims[2] = {static_cast<hsize_t>(rows), static_cast<hsize_t>(cols)};
-  const hsize_t maxdims[2] = {H5S_UNLIMITED, static_cast<hsize_t>(cols)};
+  const int rank = 1 + static_cast<int>(row_shape.size());
+  std::vector<hsize_t> dims{static_cast<hsize_t>(rows)}, maxdims{H5S_UNLIMITED};
+  std::size_t per_row = 1;
+  for (const std::int64_t d : row_shape) {
+    dims.push_back(static_cast<hsize_t>(d));
+    maxdims.push_back(static_cast<hsize_t>(d));
+    per_row *= static_cast<std::size_t>(d);
+  }
   const std::size_t elem = type == DType::string ? string_size : dtype_size(type);
-  const std::size_t row_bytes = elem * static_cast<std::size_t>(rank == 1 ? 1 : cols);
+  const std::size_t row_bytes = elem * per_row;
   std::int64_t chunk = options.chunk_rows;
   if (chunk == 0)
     chunk = static_cast<std::int64_t>(
@@ -80,13 +93,14 @@ Dataset create_dataset(const Group& parent, const std::string& name, DType type,
   if (static_cast<double>(chunk) * static_cast<double>(row_bytes) >= 4294967296.0)
     bad("a chunk of " + std::to_string(chunk) + " rows of " + std::to_string(row_bytes) +
         " bytes exceeds HDF5's 4 GiB chunk limit");
-  const hsize_t chunk_dims[2] = {static_cast<hsize_t>(chunk), static_cast<hsize_t>(cols)};
+  std::vector<hsize_t> chunk_dims = dims;
+  chunk_dims[0] = static_cast<hsize_t>(chunk);
 
-  Handle space(Kind::dataspace,
-               check_id(H5Screate_simple(rank, dims, maxdims), "create dataspace", full, file));
+  Handle space(Kind::dataspace, check_id(H5Screate_simple(rank, dims.data(), maxdims.data()),
+                                         "create dataspace", full, file));
   Handle dcpl(Kind::plist,
               check_id(H5Pcreate(H5P_DATASET_CREATE), "create creation list", full, file));
-  check(H5Pset_chunk(dcpl.id(), rank, chunk_dims), "set chunk shape", full, file);
+  check(H5Pset_chunk(dcpl.id(), rank, chunk_dims.data()), "set chunk shape", full, file);
   if (options.deflate > 0) {
     if (options.shuffle) check(H5Pset_shuffle(dcpl.id()), "set shuffle filter", full, file);
     check(H5Pset_deflate(dcpl.id(), static_cast<unsigned>(options.deflate)), "set deflate filter",
@@ -108,6 +122,21 @@ Dataset create_dataset(const Group& parent, const std::string& name, DType type,
   Dataset ds(Handle(Kind::dataset, check_id(d, "create dataset", full, file)), parent.file(), full);
   describe(ds, options.units, options.description);
   return ds;
+}
+
+}  // namespace
+
+Dataset create_dataset(const Group& parent, const std::string& name, DType type, std::int64_t rows,
+                       std::int64_t cols, const DatasetOptions& options, std::size_t string_size) {
+  std::vector<std::int64_t> row_shape;
+  if (cols != one_dim) row_shape.push_back(cols);
+  return create_impl(parent, name, type, rows, row_shape, options, string_size);
+}
+
+Dataset create_dataset_shaped(const Group& parent, const std::string& name, DType type,
+                              std::int64_t rows, const std::vector<std::int64_t>& row_shape,
+                              const DatasetOptions& options) {
+  return create_impl(parent, name, type, rows, row_shape, options, 0);
 }
 
 }  // namespace mogras::io::h5

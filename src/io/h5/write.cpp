@@ -59,8 +59,8 @@ void agree(const parallel::Comm& comm, const std::string& reason, const std::str
 
 std::string check_rows(const Dataset& ds, std::int64_t row_offset, std::int64_t nrows) {
   if (!ds.file().writable) return "the file is open read-only";
-  if (ds.rank() < 1 || ds.rank() > 2)
-    return "dataset of rank " + std::to_string(ds.rank()) + ", rows are written to rank 1 or 2";
+  if (ds.rank() < 1)
+    return "dataset of rank " + std::to_string(ds.rank()) + ", rows are written to rank >= 1";
   if (row_offset < 0 || nrows < 0)
     return "negative row offset " + std::to_string(row_offset) + " or count " +
            std::to_string(nrows);
@@ -74,13 +74,16 @@ std::string check_rows(const Dataset& ds, std::int64_t row_offset, std::int64_t 
 WriteReport write_block(const Dataset& ds, hid_t memtype, const void* data, std::int64_t row_offset,
                         std::int64_t nrows) {
   const int rank = ds.rank();
-  const hsize_t start[2] = {static_cast<hsize_t>(row_offset), 0};
-  const hsize_t count[2] = {static_cast<hsize_t>(nrows), static_cast<hsize_t>(ds.columns())};
+  std::vector<hsize_t> start(static_cast<std::size_t>(rank), 0);
+  std::vector<hsize_t> count(ds.dims().begin(), ds.dims().end());
+  start[0] = static_cast<hsize_t>(row_offset);
+  count[0] = static_cast<hsize_t>(nrows);
   Handle fspace = owned(Kind::dataspace, H5Dget_space(ds.id()), "get dataspace of dataset", ds);
   Handle mspace =
-      owned(Kind::dataspace, H5Screate_simple(rank, count, nullptr), "create dataspace", ds);
+      owned(Kind::dataspace, H5Screate_simple(rank, count.data(), nullptr), "create dataspace", ds);
   if (nrows > 0) {
-    check(H5Sselect_hyperslab(fspace.id(), H5S_SELECT_SET, start, nullptr, count, nullptr),
+    check(H5Sselect_hyperslab(fspace.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                              nullptr),
           "select rows of dataset", ds);
   } else {
     check(H5Sselect_none(fspace.id()), "select no rows of dataset", ds);
@@ -191,6 +194,30 @@ DistributedWrite write_distributed_raw(const parallel::Comm& comm, const Group& 
   const std::int64_t total = comm.allreduce(nrows, parallel::Op::sum);
   const std::int64_t offset = comm.exscan(nrows);
   Dataset ds = create_dataset(parent, name, type, total, ncols, options);
+  WriteReport r = write_rows_raw(comm, ds, type, data, n, offset, nrows, per_row);
+  return {std::move(ds), r, offset, total};
+}
+
+DistributedWrite write_distributed_shaped_raw(const parallel::Comm& comm, const Group& parent,
+                                              const std::string& name, DType type, const void* data,
+                                              std::size_t n,
+                                              const std::vector<std::int64_t>& row_shape,
+                                              const DatasetOptions& options) {
+  const std::string full = parent.child_path(name);
+  check_comm(comm, parent.file(), "write dataset", full);
+  std::int64_t per_row = 1;
+  std::string reason;
+  for (const std::int64_t d : row_shape) {
+    if (d <= 0) reason = "row shape extent " + std::to_string(d) + " is not positive";
+    per_row *= std::max<std::int64_t>(d, 1);
+  }
+  if (reason.empty() && n % static_cast<std::size_t>(per_row) != 0)
+    reason = std::to_string(n) + " values are not whole rows of " + std::to_string(per_row);
+  agree(comm, reason, "write dataset", full, parent.file().name);
+  const auto nrows = static_cast<std::int64_t>(n) / per_row;
+  const std::int64_t total = comm.allreduce(nrows, parallel::Op::sum);
+  const std::int64_t offset = comm.exscan(nrows);
+  Dataset ds = create_dataset_shaped(parent, name, type, total, row_shape, options);
   WriteReport r = write_rows_raw(comm, ds, type, data, n, offset, nrows, per_row);
   return {std::move(ds), r, offset, total};
 }

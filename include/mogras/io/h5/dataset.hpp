@@ -1,5 +1,6 @@
 #pragma once
-// Chunked datasets of rank 1 (rows) or 2 (rows x columns) of a numeric type or fixed-length
+// Chunked datasets of rank 1 (rows), 2 (rows x columns) or more (rows of a fixed shape,
+// create_dataset_shaped) of a numeric type or fixed-length
 // UTF-8 strings, optionally deflate-compressed. Rows are extendible (maximum H5S_UNLIMITED) so
 // that empty datasets and chunks larger than the data are allowed. In a parallel file the
 // creation is collective: every rank passes the same arguments. Writes: write.hpp; reads:
@@ -73,6 +74,14 @@ Dataset create_dataset(const Group& parent, const std::string& name, std::int64_
                        std::int64_t cols, const DatasetOptions& options = {}) {
   return create_dataset(parent, name, dtype_of<T>(), rows, cols, options);
 }
+
+/// A numeric dataset of `rows` rows, each of shape `row_shape` (rank 1 + row_shape.size();
+/// e.g. {H, W} for rows of H x W images, row-major). Chunks hold whole rows; rows are
+/// extendible as above. Written with write_rows (columns = the product of row_shape) or
+/// write_distributed_shaped (write.hpp).
+Dataset create_dataset_shaped(const Group& parent, const std::string& name, DType type,
+                              std::int64_t rows, const std::vector<std::int64_t>& row_shape,
+                              const DatasetOptions& options = {});
 
 /// A 1-D dataset of fixed-length UTF-8 strings of `string_size` bytes (null-padded).
 inline Dataset create_string_dataset(const Group& parent, const std::string& name,

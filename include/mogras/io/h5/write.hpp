@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <vector>
 
 #include "mogras/io/h5/dataset.hpp"
 
@@ -94,6 +95,27 @@ DistributedWrite write_distributed(const parallel::Comm& comm, const Group& pare
   using T = std::remove_cv_t<std::ranges::range_value_t<R>>;
   return detail::write_distributed_raw(comm, parent, name, dtype_of<T>(), std::ranges::data(local),
                                        std::ranges::size(local), ncols, options);
+}
+
+namespace detail {
+DistributedWrite write_distributed_shaped_raw(const parallel::Comm& comm, const Group& parent,
+                                              const std::string& name, DType type, const void* data,
+                                              std::size_t n,
+                                              const std::vector<std::int64_t>& row_shape,
+                                              const DatasetOptions& options);
+}  // namespace detail
+
+/// The same for rows of shape `row_shape` (create_dataset_shaped): a dataset of rank
+/// 1 + row_shape.size(); local.size() must be a multiple of the product of row_shape.
+template <NumericRange R>
+DistributedWrite write_distributed_shaped(const parallel::Comm& comm, const Group& parent,
+                                          const std::string& name, const R& local,
+                                          const std::vector<std::int64_t>& row_shape,
+                                          const DatasetOptions& options = {}) {
+  using T = std::remove_cv_t<std::ranges::range_value_t<R>>;
+  return detail::write_distributed_shaped_raw(comm, parent, name, dtype_of<T>(),
+                                              std::ranges::data(local), std::ranges::size(local),
+                                              row_shape, options);
 }
 
 /// The same for per-row strings (e.g. ids): a 1-D fixed-length string dataset whose string
