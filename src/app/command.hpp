@@ -19,5 +19,6 @@ void add_synth_scenes_command(CLI::App& app, Context& ctx);
 void add_refine_floor_command(CLI::App& app, Context& ctx);
 void add_make_body_command(CLI::App& app, Context& ctx);
 void add_info_command(CLI::App& app, Context& ctx);
+void add_export_command(CLI::App& app, Context& ctx);
 
 }  // namespace mogras::app

@@ -22,7 +22,7 @@ import h5py
 GENERIC_DATASET_ATTRS = {"description", "units"}
 GENERIC_GROUP_ATTRS = {"description"}
 DTYPES = {"int64": "i8", "int32": "i4", "int8": "i1", "uint8": "u1", "float64": "f8",
-          "double": "f8",
+          "double": "f8", "float32": "f4",
           "string": "str"}
 
 

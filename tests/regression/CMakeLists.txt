@@ -38,3 +38,8 @@ add_test(NAME e2e.info_good_damaged_foreign
                  ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_info)
 set_tests_properties(e2e.info_good_damaged_foreign PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2)
+add_test(NAME e2e.export_gnet
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_export.sh $<TARGET_FILE:mogras>
+                 ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_export)
+set_tests_properties(e2e.export_gnet PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2)
