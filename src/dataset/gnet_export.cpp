@@ -591,7 +591,9 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
                       std::to_string(in.body_vertices));
   const body::VertexGroups groups = body::make_vertex_groups(model);
 
+  sum.setup_seconds = wall.seconds();
   LocalResult local;
+  double frame_seconds = 0;
   std::string error;
   try {
     std::int64_t frame_lo = 0, frame_hi = 0;
@@ -621,8 +623,11 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
                                           in.scene_id[row] + " obstacles");
       local.scene_seconds += t.seconds();
       ++local.scenes;
-      for (std::size_t q : by_scene[row])
+      for (std::size_t q : by_scene[row]) {
+        Stopwatch ft;
         process_sequence(in, q, fb, rs, obstacles, model, groups, opt, local);
+        frame_seconds += ft.seconds();
+      }
     }
   } catch (const std::exception& e) {
     error = e.what();
@@ -657,6 +662,7 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
         comm.allreduce(local.rejected[static_cast<std::size_t>(k)], parallel::Op::sum);
   sum.scenes = comm.allreduce(local.scenes, parallel::Op::sum);
   sum.scene_seconds = comm.allreduce(local.scene_seconds, parallel::Op::max);
+  sum.frame_seconds = comm.allreduce(frame_seconds, parallel::Op::max);
   const std::int64_t total = sum.frames[0] + sum.frames[1] + sum.frames[2];
   if (total == 0)
     throw ExportError(file + ": no frame of the " + std::to_string(sum.candidate_sequences) +
@@ -669,6 +675,7 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
   for (auto& f : local.frames) f.crop += crop_offset;
 
   // Write (collective), under a temporary name.
+  Stopwatch write_time;
   std::int64_t pid = comm.is_root() ? static_cast<std::int64_t>(::getpid()) : 0;
   comm.broadcast(pid);
   const std::string tmp = output.string() + ".tmp-" + std::to_string(pid);
@@ -922,6 +929,7 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
   comm.barrier();
   if (comm.is_root()) std::filesystem::rename(tmp, output);
   comm.barrier();
+  sum.write_seconds = write_time.seconds();
   sum.seconds = wall.seconds();
   return sum;
 }

@@ -136,7 +136,10 @@ struct ExportSummary {
   /// held, scene, distinct; a frame counts under the first it fails).
   std::int64_t frames_seen = 0;
   std::array<std::int64_t, 4> rejected{0, 0, 0, 0};
-  double seconds = 0, scene_seconds = 0;  ///< wall; rebuilding scenes (max over ranks)
+  /// Wall seconds: all; reading the input, the catalogue and the body model; rebuilding the
+  /// scenes, and selecting the frames and cutting the crops (both the maximum over ranks);
+  /// writing the file.
+  double seconds = 0, setup_seconds = 0, scene_seconds = 0, frame_seconds = 0, write_seconds = 0;
 };
 
 /// Reads `input` (a `mogras run` output), writes `output` (collective over `comm`; under a

@@ -78,7 +78,9 @@ void add_export_command(CLI::App& app, Context& ctx) {
         << " kept sequences, " << s.scenes << " scenes rebuilt; of " << s.frames_seen
         << " frames rejected: contact " << s.rejected[0] << ", not held " << s.rejected[1]
         << ", scene " << s.rejected[2] << ", repeated pose " << s.rejected[3] << "; " << s.seconds
-        << " s (scenes " << s.scene_seconds << " s) -> " << o->output;
+        << " s (set-up " << s.setup_seconds << " s, scenes " << s.scene_seconds
+        << " s, frames and crops " << s.frame_seconds << " s, write " << s.write_seconds
+        << " s) -> " << o->output;
       log::info(m.str());
       return 0;
     };
