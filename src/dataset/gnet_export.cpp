@@ -162,7 +162,6 @@ VoxelCrop voxel_crop(const geometry::VoxelGrid& grid, const Vec3d& p, const Crop
 namespace {
 
 constexpr std::int64_t kExportVersion = 1;
-const char* const kSplitNames[3] = {"train", "val", "test"};
 
 /// The columns of the input this export reads, whole (small) tables only.
 struct Input {
