@@ -554,6 +554,43 @@ std::vector<KeySpec> make_schema() {
                "Largest change of a joint's velocity from one frame to the next in the infill "
                "and at both of its ends.",
                "m/s", {0.0, 100.0}),
+      // [augmentation]
+      key_spec("augmentation.enabled", &C::augmentation, &C::Augmentation::enabled,
+               "Augmented grasp pelvis positions (the paper's appendix A) for every sample with a "
+               "successful grasp: /augmentation and /augmentation_points (docs/dataset.md, "
+               "\"Augmented grasp positions\")."),
+      key_spec("augmentation.samples", &C::augmentation, &C::Augmentation::samples,
+               "Points drawn uniformly in the ball around the object's centre.", "", {1.0, 1.0e6}),
+      key_spec("augmentation.radius", &C::augmentation, &C::Augmentation::radius,
+               "Radius of the ball around the object's centre.", "m", {0.05, 5.0}),
+      key_spec("augmentation.keep", &C::augmentation, &C::Augmentation::keep,
+               "Spread-out survivors kept per sample (farthest-point sampling from the grasp "
+               "pelvis).",
+               "", {1.0, 1000.0}),
+      key_spec("augmentation.height_band", &C::augmentation, &C::Augmentation::height_band,
+               "A point is kept when its height is within this of the grasp pose's pelvis "
+               "height.",
+               "m", {0.0, 2.0}),
+      key_spec("augmentation.min_floor_height", &C::augmentation,
+               &C::Augmentation::min_floor_height,
+               "Lowest height of a point above the local floor surface.", "m", {0.0, 5.0}),
+      key_spec("augmentation.max_floor_height", &C::augmentation,
+               &C::Augmentation::max_floor_height,
+               "Highest height of a point above the local floor surface.", "m", {0.0, 5.0}),
+      key_spec("augmentation.require_floor", &C::augmentation, &C::Augmentation::require_floor,
+               "Drop points over no measured floor (outside the room, where the voxel grid "
+               "reads free)."),
+      key_spec("augmentation.cuboid_x", &C::augmentation, &C::Augmentation::cuboid_x,
+               "Size in x of the standing-room cuboid centred on a point.", "m", {0.01, 3.0}),
+      key_spec("augmentation.cuboid_y", &C::augmentation, &C::Augmentation::cuboid_y,
+               "Size in y of the standing-room cuboid centred on a point.", "m", {0.01, 3.0}),
+      key_spec("augmentation.floor_clearance", &C::augmentation, &C::Augmentation::floor_clearance,
+               "The cuboid's bottom above the local floor surface.", "m", {0.0, 1.0}),
+      key_spec("augmentation.head_room", &C::augmentation, &C::Augmentation::head_room,
+               "The cuboid's top above the point (the pelvis).", "m", {0.01, 3.0}),
+      key_spec("augmentation.verify", &C::augmentation, &C::Augmentation::verify,
+               "Synthesise a grasp from every kept point (standing there, facing the object) "
+               "and record whether it meets the hard limits: one grasp synthesis per point."),
       // [output]
       key_spec(
           "output.compression", &C::output, &C::Output::compression,

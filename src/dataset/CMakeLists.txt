@@ -3,7 +3,7 @@ mogras_module(mogras_dataset
           output.cpp pipeline.cpp body_stage.cpp run_resources.cpp splits.cpp
           # the approach stage: the chain (approach_stage.cpp) and its stages, in order
           approach_stage.cpp receptacle_filter.cpp clip_draw.cpp alignment_stage.cpp
-          placement_stage.cpp grasp_stage.cpp sequence_stage.cpp
+          placement_stage.cpp grasp_stage.cpp sequence_stage.cpp augmentation_stage.cpp
           # `mogras info`: summary and consistency checks of an output file
           output_info.cpp
   DEPS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5 mogras_scene mogras_body

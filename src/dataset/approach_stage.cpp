@@ -5,6 +5,7 @@
 #include "mogras/core/rng.hpp"
 #include "mogras/core/timer.hpp"
 #include "mogras/dataset/alignment_stage.hpp"
+#include "mogras/dataset/augmentation_stage.hpp"
 #include "mogras/dataset/clip_draw.hpp"
 #include "mogras/dataset/grasp_stage.hpp"
 #include "mogras/dataset/placement_stage.hpp"
@@ -76,8 +77,8 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
         const std::uint64_t rec = used.index[ri];
         // The stages of one approach, in order, each in its own file (<stage>_stage.hpp/.cpp)
         // taking the approach so far and its own options and adding its rows to the scene's
-        // result: placement, grasp, sequence (infill, contacts, quality filter). A coming
-        // stage (augmented pelvis positions) plugs in after the sequence (docs/approaches.md).
+        // result: placement, grasp, sequence (infill, contacts, quality filter), augmented
+        // pelvis positions of a successful grasp (docs/approaches.md).
         const motion::Alignment& a = *kept[ri][k];
         ApproachRow row = approach_row(a, static_cast<std::int32_t>(rec));
         // A later slot adds a row only when another object fits (rows = placed + failed).
@@ -100,6 +101,11 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
           if (opt.sequences)
             build_sequence(a, row, g, fields, res, opt.sequence, approach, grasp_row, r, st);
           append_grasp_row(g, fields, res, a.moved.betas, approach, r);
+          if (opt.augmentation.enabled && g.success)
+            augment_sample(a, row, g, as.footprints[ri], fields, res, opt.augmentation, gopt, seed,
+                           scene_key, approach, grasp_row,
+                           opt.sequences ? static_cast<std::int32_t>(r.sequences.size()) - 1 : -1,
+                           r);
         }
         r.approaches.push_back(row);
         ++r.alignment.accepted;
@@ -109,7 +115,7 @@ void run_approach_stage(const scene::Scene& scene, const scene::CollisionFields&
   r.times.grasp = grasp_seconds;
   r.times.infill = st.infill;
   r.times.contacts = st.contacts;
-  r.times.placement = tp.seconds() - grasp_seconds - st.infill - st.contacts;
+  r.times.placement = tp.seconds() - grasp_seconds - st.infill - st.contacts - r.times.augmentation;
 }
 
 }  // namespace mogras::dataset

@@ -12,8 +12,16 @@ grasp::GraspResult synthesize_approach_grasp(const motion::Alignment& a, const A
                                              const scene::CollisionFields& fields,
                                              const RunResources& res,
                                              const grasp::SynthesisOptions& opt) {
+  return synthesize_grasp_from(motion::frame_full_pose(a.moved.frames.back()), a.moved.betas, row,
+                               fields, res, opt);
+}
+
+grasp::GraspResult synthesize_grasp_from(const body::FullPose& start,
+                                         const std::vector<double>& betas, const ApproachRow& row,
+                                         const scene::CollisionFields& fields,
+                                         const RunResources& res,
+                                         const grasp::SynthesisOptions& opt) {
   const object::Object& obj = res.objects[static_cast<std::size_t>(row.object)];
-  const body::FullPose start = motion::frame_full_pose(a.moved.frames.back());
   const Mat3d R = Eigen::AngleAxisd(row.object_yaw, Vec3d::UnitZ()).toRotationMatrix();
   const Vec3d t(row.object_position[0], row.object_position[1], row.object_position[2]);
   grasp::GraspObject go = grasp::make_grasp_object(obj.mesh, obj.sdf, R, t);
@@ -23,11 +31,10 @@ grasp::GraspResult synthesize_approach_grasp(const motion::Alignment& a, const A
   view.occupancy = &fields.occupancy;
   view.floor_surface = &fields.placement_floor();
   // Clips with their own betas get a grasp body of that shape.
-  return a.moved.betas.empty()
-             ? grasp::synthesize_grasp(res.grasp_body, start, go, view, opt)
-             : grasp::synthesize_grasp(
-                   grasp::make_grasp_body(*res.body, res.grasp_body.groups, a.moved.betas), start,
-                   go, view, opt);
+  return betas.empty() ? grasp::synthesize_grasp(res.grasp_body, start, go, view, opt)
+                       : grasp::synthesize_grasp(
+                             grasp::make_grasp_body(*res.body, res.grasp_body.groups, betas), start,
+                             go, view, opt);
 }
 
 void append_grasp_row(const grasp::GraspResult& g, const scene::CollisionFields& fields,

@@ -472,8 +472,10 @@ void write_grasps(OutputReport& rep, const parallel::Comm& comm, const h5::Group
                         "are rows first_contact .. first_contact + num_contacts - 1 of "
                         "/grasp_contacts");
     std::string blocks;
-    for (int b = 0; b < kGraspBlocks; ++b)
-      blocks += (b ? "," : "") + std::string(grasp::block_name(static_cast<grasp::Block>(b)));
+    for (int b = 0; b < kGraspBlocks; ++b) {
+      if (b > 0) blocks += ',';
+      blocks += grasp::block_name(static_cast<grasp::Block>(b));
+    }
     h5::write_attribute(t.group(), "block_names", blocks);
     t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
                 [](const R& r, auto& v) { v.push_back(r.scene_row); });
@@ -769,6 +771,114 @@ void write_sequences(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
       [](const std::uint32_t& c, auto& v) { v.push_back(static_cast<std::int32_t>(c)); });
 }
 
+struct AugmentationRef {
+  const SceneResult* scene;
+  std::int64_t scene_row, approach_row, grasp_row, sequence_row, point_row;
+  const AugmentationRow* row;
+};
+
+void write_augmentations(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
+                         const std::vector<const SceneResult*>& scenes, const OutputOptions& o) {
+  std::int64_t n_app = 0, n_grasp = 0, n_seq = 0, n_points = 0;
+  for (const auto* sc : scenes) {
+    n_app += static_cast<std::int64_t>(sc->approaches.size());
+    n_grasp += static_cast<std::int64_t>(sc->grasps.size());
+    n_seq += static_cast<std::int64_t>(sc->sequences.size());
+    n_points += static_cast<std::int64_t>(sc->augmentation_points.size());
+  }
+  const std::int64_t first_scene = comm.exscan(static_cast<std::int64_t>(scenes.size()));
+  std::int64_t app_row = comm.exscan(n_app), grasp_row = comm.exscan(n_grasp);
+  std::int64_t seq_row = comm.exscan(n_seq), point_row = comm.exscan(n_points);
+  std::vector<AugmentationRef> refs;
+  std::vector<const AugmentationPoint*> points;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const SceneResult& sc = *scenes[i];
+    for (const auto& a : sc.augmentations)
+      refs.push_back({&sc, first_scene + static_cast<std::int64_t>(i), app_row + a.approach,
+                      grasp_row + a.grasp, a.sequence >= 0 ? seq_row + a.sequence : -1,
+                      point_row + a.first_point, &a});
+    for (const auto& p : sc.augmentation_points) points.push_back(&p);
+    app_row += static_cast<std::int64_t>(sc.approaches.size());
+    grasp_row += static_cast<std::int64_t>(sc.grasps.size());
+    seq_row += static_cast<std::int64_t>(sc.sequences.size());
+    point_row += static_cast<std::int64_t>(sc.augmentation_points.size());
+  }
+  std::vector<const AugmentationRef*> rows;
+  for (const auto& r : refs) rows.push_back(&r);
+  {
+    TableWriter<AugmentationRef> t(comm, root.create_group("augmentation"), rows, o, rep);
+    using R = AugmentationRef;
+    using I = std::int64_t;
+    h5::write_attribute(t.group(), "description",
+                        "augmented grasp pelvis positions (the paper's appendix A), one row per "
+                        "sample with a successful grasp: the points left after each filter and "
+                        "the kept ones, rows first_point .. first_point + num_points - 1 of "
+                        "/augmentation_points (docs/dataset.md)");
+    h5::write_attribute(t.group(), "version", std::int64_t{1});
+    t.column<I>("scene_row", h5::one_dim, "", "row of the scene in /scenes",
+                [](const R& r, auto& v) { v.push_back(r.scene_row); });
+    t.column<I>("approach_row", h5::one_dim, "", "row of the approach in /approaches",
+                [](const R& r, auto& v) { v.push_back(r.approach_row); });
+    t.column<I>("grasp_row", h5::one_dim, "", "row of the grasp in /grasps",
+                [](const R& r, auto& v) { v.push_back(r.grasp_row); });
+    t.column<I>("sequence_row", h5::one_dim, "",
+                "row of the sample in /sequences (-1: sequences.enabled = false)",
+                [](const R& r, auto& v) { v.push_back(r.sequence_row); });
+    t.column<double>("object_centre", 3, "m",
+                     "centre of the ball: the object's bounding-box centre",
+                     [](const R& r, auto& v) { append(v, r.row->object_centre); });
+    t.column<double>("pelvis", 3, "m", "pelvis joint of the grasp pose",
+                     [](const R& r, auto& v) { append(v, r.row->pelvis); });
+    const auto count = [&t](const std::string& name, const std::string& doc,
+                            std::int64_t AugmentationRow::*m) {
+      t.column<I>(name, h5::one_dim, "", doc, [m](const R& r, auto& v) { v.push_back(r.row->*m); });
+    };
+    count("sampled", "points drawn in the ball (augmentation.samples)", &AugmentationRow::sampled);
+    count("not_above_receptacle", "of those, not over the receptacle's footprint",
+          &AugmentationRow::not_above_receptacle);
+    count("near_floor", "of those, at a height above the floor in range, over measured floor",
+          &AugmentationRow::near_floor);
+    count("in_band", "of those, within augmentation.height_band of the grasp pelvis height",
+          &AugmentationRow::in_band);
+    count("collision_free", "of those, with a free standing-room cuboid",
+          &AugmentationRow::collision_free);
+    count("kept", "of those, chosen by farthest-point sampling (num_points)",
+          &AugmentationRow::kept);
+    t.column<std::int8_t>("verified", h5::one_dim, "",
+                          "1 when a grasp was synthesised from every kept point "
+                          "(augmentation.verify)",
+                          [](const R& r, auto& v) { v.push_back(r.row->verified); });
+    t.column<std::int32_t>("verified_successes", h5::one_dim, "",
+                           "kept points whose grasp meets every hard limit (0 unless verified)",
+                           [](const R& r, auto& v) { v.push_back(r.row->verified_successes); });
+    t.column<I>("first_point", h5::one_dim, "", "first row in /augmentation_points",
+                [](const R& r, auto& v) { v.push_back(r.point_row); });
+    t.column<I>("num_points", h5::one_dim, "", "rows in /augmentation_points",
+                [](const R& r, auto& v) { v.push_back(r.row->num_points); });
+  }
+  TableWriter<AugmentationPoint> t(comm, root.create_group("augmentation_points"), points, o, rep);
+  using P = AugmentationPoint;
+  h5::write_attribute(t.group(), "description",
+                      "the kept augmented pelvis positions of every /augmentation row, in the "
+                      "order farthest-point sampling chose them");
+  h5::write_attribute(t.group(), "version", std::int64_t{1});
+  t.column<double>("position", 3, "m", "pelvis position",
+                   [](const P& p, auto& v) { append(v, p.position); });
+  t.column<double>("yaw", h5::one_dim, "rad",
+                   "facing direction about +Z from +X: towards the object's centre",
+                   [](const P& p, auto& v) { v.push_back(p.yaw); });
+  t.column<std::int64_t>("sample", h5::one_dim, "", "index of the point among those drawn",
+                         [](const P& p, auto& v) { v.push_back(p.sample); });
+  t.column<std::int8_t>("grasp_success", h5::one_dim, "",
+                        "the grasp synthesised from here meets every hard limit (-1: not "
+                        "verified)",
+                        [](const P& p, auto& v) { v.push_back(p.success); });
+  t.column<std::int32_t>("failed_limits", h5::one_dim, "",
+                         "hard limits that grasp violates, bit flags as /grasps failed_limits "
+                         "(-1: not verified)",
+                         [](const P& p, auto& v) { v.push_back(p.failed_limits); });
+}
+
 /// Library tables: identical on every rank, written by rank 0 alone (other ranks add 0 rows).
 void write_libraries(OutputReport& rep, const parallel::Comm& comm, const h5::Group& root,
                      const RunInfo& info, const OutputOptions& o) {
@@ -891,6 +1001,9 @@ void write_timing(OutputReport& rep, const parallel::Comm& comm, const h5::Group
   t.column<double>("contacts", h5::one_dim, "s",
                    "sequence stage: posing every frame, contacts, metrics, filter",
                    [](const R& r, auto& v) { v.push_back(r.times.contacts); });
+  t.column<double>("augmentation", h5::one_dim, "s",
+                   "augmented grasp positions, with their verifying grasps",
+                   [](const R& r, auto& v) { v.push_back(r.times.augmentation); });
   t.column<double>("total", h5::one_dim, "s", "whole scene",
                    [](const R& r, auto& v) { v.push_back(r.times.total); });
 }
@@ -968,6 +1081,7 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
       write_approaches(report, comm, root, done, options);
       write_grasps(report, comm, root, done, options);
       write_sequences(report, comm, root, done, options);
+      write_augmentations(report, comm, root, done, options);
       write_libraries(report, comm, root, info, options);
       write_splits(root, info);
       write_skipped(report, comm, root, skipped, options);

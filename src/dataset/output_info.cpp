@@ -291,6 +291,11 @@ void check_references(Reader& r) {
   r.index("sequences", "clip", "clips");
   r.index("sequences", "object", "objects");
   r.index("sequence_frames", "sequence_row", "sequences");
+  r.csr("augmentation", "first_point", "num_points", "augmentation_points");
+  r.index("augmentation", "scene_row", "scenes");
+  r.index("augmentation", "approach_row", "approaches");
+  r.index("augmentation", "grasp_row", "grasps");
+  r.index("augmentation", "sequence_row", "sequences", -1);
 }
 
 }  // namespace

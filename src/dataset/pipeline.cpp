@@ -136,6 +136,14 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
     for (int d = 0; d < kNumSequenceDrops; ++d)
       sum.sequence_drops[static_cast<std::size_t>(d)] +=
           r.alignment.sequence_drops[static_cast<std::size_t>(d)];
+    for (const AugmentationRow& a : r.augmentations) {
+      ++sum.augmentations;
+      sum.augmented_points += a.num_points;
+      sum.augmentation_collision_free += a.collision_free;
+      sum.verified_points += a.verified ? a.num_points : 0;
+      sum.verified_successes += a.verified_successes;
+    }
+    sum.augmentation_seconds += r.times.augmentation;
     for (const GraspRow& g : r.grasps) {
       if (!g.success) continue;
       sum.grasp_surface_fraction += g.surface_penetration;
@@ -158,6 +166,10 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   sum.sequences = comm.allreduce(sum.sequences, parallel::Op::sum);
   sum.sequences_kept = comm.allreduce(sum.sequences_kept, parallel::Op::sum);
   for (auto& d : sum.sequence_drops) d = comm.allreduce(d, parallel::Op::sum);
+  for (auto* n : {&sum.augmentations, &sum.augmented_points, &sum.augmentation_collision_free,
+                  &sum.verified_points, &sum.verified_successes})
+    *n = comm.allreduce(*n, parallel::Op::sum);
+  sum.augmentation_seconds = comm.allreduce(sum.augmentation_seconds, parallel::Op::sum);
   sum.skipped = comm.allreduce(local_skipped, parallel::Op::sum);
   sum.approaches = comm.allreduce(local_approaches, parallel::Op::sum);
   sum.grasps = comm.allreduce(local_grasps, parallel::Op::sum);

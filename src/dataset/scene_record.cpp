@@ -119,6 +119,8 @@ void serialize(const SceneResult& r, std::vector<std::uint8_t>& out) {
   w.put(r.sequences);
   w.put(r.sequence_frames);
   w.put(r.sequence_contacts);
+  w.put(r.augmentations);
+  w.put(r.augmentation_points);
   w.put(r.times);
   out.insert(out.end(), w.bytes().begin(), w.bytes().end());
 }
@@ -148,6 +150,8 @@ std::vector<SceneResult> deserialize_results(std::span<const std::uint8_t> bytes
     rd.get(r.sequences);
     rd.get(r.sequence_frames);
     rd.get(r.sequence_contacts);
+    rd.get(r.augmentations);
+    rd.get(r.augmentation_points);
     r.times = rd.get<StageTimes>();
     out.push_back(std::move(r));
   }

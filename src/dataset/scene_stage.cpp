@@ -164,6 +164,8 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
     r.approach_frames.clear();
     r.grasps.clear();
     r.grasp_contacts.clear();
+    r.augmentations.clear();
+    r.augmentation_points.clear();
     r.alignment = {};
   }
   r.times.total = total.seconds();

@@ -220,6 +220,25 @@ ApproachOptions approach_options(const config::RunConfig& cfg) {
   o.sequences = cfg.sequences.enabled;
   o.per_scene = cfg.sequences.per_scene;
   o.sequence = sequence_options(cfg);
+  o.augmentation = augmentation_options(cfg);
+  return o;
+}
+
+motion::AugmentationOptions augmentation_options(const config::RunConfig& cfg) {
+  const auto& a = cfg.augmentation;
+  motion::AugmentationOptions o;
+  o.enabled = a.enabled;
+  o.samples = a.samples;
+  o.radius = a.radius;
+  o.keep = a.keep;
+  o.height_band = a.height_band;
+  o.min_floor_height = a.min_floor_height;
+  o.max_floor_height = a.max_floor_height;
+  o.require_floor = a.require_floor;
+  o.cuboid = {a.cuboid_x, a.cuboid_y};
+  o.floor_clearance = a.floor_clearance;
+  o.head_room = a.head_room;
+  o.verify = a.verify;
   return o;
 }
 
@@ -289,6 +308,7 @@ void validate_stage_options(const config::RunConfig& cfg) {
   check_section("placement", placement_options(cfg));
   check_section("grasp", synthesis_options(cfg));
   check_section("splits", split_options(cfg));
+  check_section("augmentation", augmentation_options(cfg));
 }
 
 config::RunConfig load_run_config(const parallel::Comm& comm, const std::filesystem::path& path,

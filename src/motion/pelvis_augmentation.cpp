@@ -18,8 +18,8 @@ void validate(const AugmentationOptions& o) {
   check.in_closed("max_floor_height", o.max_floor_height, 0.0, 5.0, "m");
   check.require(o.max_floor_height >= o.min_floor_height, "max_floor_height", o.max_floor_height,
                 ">= min_floor_height");
-  check.in_left_open("cuboid[0]", o.cuboid[0], 0.0, 3.0, "m");
-  check.in_left_open("cuboid[1]", o.cuboid[1], 0.0, 3.0, "m");
+  check.in_left_open("cuboid_x", o.cuboid[0], 0.0, 3.0, "m");
+  check.in_left_open("cuboid_y", o.cuboid[1], 0.0, 3.0, "m");
   check.in_closed("floor_clearance", o.floor_clearance, 0.0, 1.0, "m");
   check.in_left_open("head_room", o.head_room, 0.0, 3.0, "m");
 }

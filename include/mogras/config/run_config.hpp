@@ -189,6 +189,20 @@ struct RunConfig {
     double max_velocity_jump = 6.0;  ///< m/s
   } quality;
 
+  struct Augmentation {
+    bool enabled = true;
+    std::int64_t samples = 5000;
+    double radius = 1.0;  ///< m
+    std::int64_t keep = 10;
+    double height_band = 0.1;                               ///< m
+    double min_floor_height = 0.3, max_floor_height = 1.3;  ///< m
+    bool require_floor = true;
+    double cuboid_x = 0.4, cuboid_y = 0.4;  ///< m
+    double floor_clearance = 0.05;          ///< m
+    double head_room = 0.8;                 ///< m
+    bool verify = false;
+  } augmentation;
+
   struct Splits {
     bool enabled = true;                      ///< train / val / test by scene, disjoint object sets
     double train = 427, val = 27, test = 53;  ///< scene weights (the paper's)

@@ -13,6 +13,7 @@
 #include "mogras/dataset/sequence_stage.hpp"
 #include "mogras/grasp/grasp_synthesis.hpp"
 #include "mogras/motion/alignment.hpp"
+#include "mogras/motion/pelvis_augmentation.hpp"
 #include "mogras/object/placement.hpp"
 #include "mogras/scene/collision.hpp"
 #include "mogras/scene/receptacles.hpp"
@@ -36,6 +37,7 @@ struct ApproachOptions {
   object::PlacementOptions placement;
   grasp::SynthesisOptions synthesis;
   SequenceOptions sequence;
+  motion::AugmentationOptions augmentation;  ///< per sample with a successful grasp
 };
 
 /// Fills r.approaches, r.approach_frames, r.grasps, r.grasp_contacts, r.sequences,

@@ -5,6 +5,7 @@
 // or not: its row (pose, metrics, the solver's account), its contact vertices, and the scene's
 // grasp counts. Rules of the whole approach stage: docs/approaches.md.
 #include <cstdint>
+#include <vector>
 
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_record.hpp"
@@ -19,6 +20,14 @@ grasp::GraspResult synthesize_approach_grasp(const motion::Alignment& a, const A
                                              const scene::CollisionFields& fields,
                                              const RunResources& resources,
                                              const grasp::SynthesisOptions& options);
+
+/// The same synthesis from another start pose (a body of shape `betas`): the grasp of the
+/// approach's object from `start` (the augmented positions' verifying grasps).
+grasp::GraspResult synthesize_grasp_from(const body::FullPose& start,
+                                         const std::vector<double>& betas, const ApproachRow& row,
+                                         const scene::CollisionFields& fields,
+                                         const RunResources& resources,
+                                         const grasp::SynthesisOptions& options);
 
 /// Appends the grasp `g` (its chosen candidate) of approach `approach` to r.grasps and
 /// r.grasp_contacts; counts r.alignment.grasps and r.alignment.grasp_successes. The surface

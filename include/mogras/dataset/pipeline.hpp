@@ -19,6 +19,11 @@ struct RunSummary {
   /// Sequences built and kept, and the drops by dataset::SequenceDrop (index 0: kept).
   std::int64_t sequences = 0, sequences_kept = 0;
   std::array<std::int64_t, kNumSequenceDrops> sequence_drops{};
+  /// Augmented grasp positions: samples augmented, points kept, their collision-free points
+  /// (summed), verified points and those whose grasp met every hard limit, seconds (summed).
+  std::int64_t augmentations = 0, augmented_points = 0, augmentation_collision_free = 0;
+  std::int64_t verified_points = 0, verified_successes = 0;
+  double augmentation_seconds = 0;
   /// Feet on the local floor surface: mean over grasps (successful ones) of the fraction of
   /// foot vertices below it and the deepest (m), and over kept sequences of the fraction of
   /// foot vertex-frames below it and the deepest (m); next to the plane metric (mean fraction

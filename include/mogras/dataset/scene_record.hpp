@@ -189,6 +189,29 @@ struct SequenceFrame {
   std::int32_t first_contact = 0, num_object_contacts = 0, num_floor_contacts = 0;
 };
 
+/// The augmented grasp pelvis positions of one sample with a successful grasp
+/// (motion/pelvis_augmentation.hpp): the points left after each filter and the kept ones, rows
+/// first_point .. + num_points - 1 of the scene's augmentation_points.
+struct AugmentationRow {
+  std::int32_t approach = 0;   ///< index into this scene's approaches
+  std::int32_t grasp = 0;      ///< index into this scene's grasps
+  std::int32_t sequence = -1;  ///< index into this scene's sequences (-1: no sequence stage)
+  std::int64_t sampled = 0, not_above_receptacle = 0, near_floor = 0, in_band = 0,
+               collision_free = 0, kept = 0;
+  std::int8_t verified = 0;  ///< 1 when a grasp was synthesised from every kept point
+  std::int32_t verified_successes = 0;
+  std::array<double, 3> object_centre{}, pelvis{};  ///< m: the ball's centre, the grasp pelvis
+  std::int32_t first_point = 0, num_points = 0;
+};
+/// One augmented pelvis position.
+struct AugmentationPoint {
+  std::array<double, 3> position{};  ///< m, pelvis
+  double yaw = 0;                    ///< rad about +Z from +X, facing the object's centre
+  std::int64_t sample = 0;           ///< index among the points drawn
+  std::int8_t success = -1;          ///< grasp from here meets every hard limit (-1: not checked)
+  std::int32_t failed_limits = -1;   ///< grasp::LimitBit flags of that grasp (-1: not checked)
+};
+
 /// Alignment attempts of a scene, by outcome (counts summed over receptacles and clips).
 struct AlignmentCounts {
   std::int64_t high_receptacles = 0;     ///< skipped: above alignment.max_receptacle_height
@@ -208,6 +231,7 @@ struct StageTimes {
   double load = 0, floor = 0, collision = 0, receptacles = 0, total = 0;  ///< seconds
   double alignment = 0, placement = 0, grasp = 0;                         ///< seconds
   double infill = 0, contacts = 0;                                        ///< seconds
+  double augmentation = 0;  ///< seconds, augmented positions (and their verifying grasps)
   std::int32_t rank = 0, threads = 1;
 };
 
@@ -231,6 +255,8 @@ struct SceneResult {
   std::vector<SequenceRow> sequences;            ///< one per grasp
   std::vector<SequenceFrame> sequence_frames;    ///< every kept sequence's frames, in order
   std::vector<std::uint32_t> sequence_contacts;  ///< per frame: object, then floor contacts
+  std::vector<AugmentationRow> augmentations;    ///< one per successful grasp (when enabled)
+  std::vector<AugmentationPoint> augmentation_points;  ///< every augmentation's points, in order
   StageTimes times;
 };
 

@@ -14,6 +14,7 @@
 #include "mogras/grasp/grasp_synthesis.hpp"
 #include "mogras/motion/alignment.hpp"
 #include "mogras/motion/clip_library.hpp"
+#include "mogras/motion/pelvis_augmentation.hpp"
 #include "mogras/object/object_library.hpp"
 #include "mogras/object/placement.hpp"
 #include "mogras/parallel/comm.hpp"
@@ -47,6 +48,8 @@ SplitOptions split_options(const config::RunConfig& cfg);
 grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg);
 /// [sequences] and [quality]
 SequenceOptions sequence_options(const config::RunConfig& cfg);
+/// [augmentation]
+motion::AugmentationOptions augmentation_options(const config::RunConfig& cfg);
 /// The approach chain: run.seed, the receptacle and per-receptacle rules of [alignment] and
 /// [clips], grasp.enabled, and the alignment, placement and grasp options above.
 ApproachOptions approach_options(const config::RunConfig& cfg);

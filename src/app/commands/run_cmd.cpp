@@ -50,6 +50,21 @@ void add_run_command(CLI::App& app, Context& ctx) {
                   s.scenes > 0 ? static_cast<double>(s.sequences_kept) / s.scenes : 0.0,
                   " per scene); dropped: ", drops.empty() ? "none" : drops);
       }
+      if (s.augmentations > 0) {
+        std::snprintf(line, sizeof line,
+                      "augmented grasp positions: %lld samples, %lld positions kept (%.1f "
+                      "collision-free per sample), %.1f ms per sample",
+                      static_cast<long long>(s.augmentations),
+                      static_cast<long long>(s.augmented_points),
+                      static_cast<double>(s.augmentation_collision_free) /
+                          static_cast<double>(s.augmentations),
+                      1e3 * s.augmentation_seconds / static_cast<double>(s.augmentations));
+        std::string verified;
+        if (s.verified_points > 0)
+          verified = "; verified: " + std::to_string(s.verified_successes) + " of " +
+                     std::to_string(s.verified_points) + " grasps meet every hard limit";
+        log::info(line, verified);
+      }
       if (s.grasp_successes > 0 || s.sequences_kept > 0) {
         std::snprintf(line, sizeof line,
                       "feet on the floor surface: grasps %.3f%% of foot vertices below it "

@@ -31,6 +31,7 @@ std::vector<std::string> companions(const std::string& key, double value) {
       {"clips.min_duration", "clips.max_duration"},
       {"alignment.min_reach", "alignment.max_reach"},
       {"receptacles.min_height", "receptacles.max_height"},
+      {"augmentation.min_floor_height", "augmentation.max_floor_height"},
   };
   const auto number = [](const std::string& k) {
     return std::get<double>(config::find_key(k)->get(config::RunConfig{}));
@@ -199,6 +200,8 @@ TEST(SchemaBounds, CrossKeyRulesAreStageErrors) {
       {{"clips.min_duration=3", "clips.max_duration=2"}, "[clips]"},
       {{"alignment.min_reach=1.2", "alignment.max_reach=1.0"}, "[alignment]"},
       {{"receptacles.min_height=1.0", "receptacles.max_height=0.9"}, "[receptacles]"},
+      {{"augmentation.min_floor_height=1.0", "augmentation.max_floor_height=0.9"},
+       "[augmentation]"},
   };
   for (const auto& [overrides, section] : cases) {
     const auto r = outcome(overrides);
