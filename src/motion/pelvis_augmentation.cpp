@@ -25,6 +25,11 @@ void validate(const AugmentationOptions& o) {
 }
 
 bool over_footprint(const ReceptacleFootprint& footprint, const Vec2d& p) {
+  // Outside the triangles' box: over none of them (the box of an empty footprint is empty).
+  const Box3d& b = footprint.bounds;
+  if (!footprint.triangles.empty() && !b.empty() &&
+      (p.x() < b.lo.x() || p.x() > b.hi.x() || p.y() < b.lo.y() || p.y() > b.hi.y()))
+    return false;
   for (const auto& t : footprint.triangles) {
     Vec3d bary;
     const Vec2d q =

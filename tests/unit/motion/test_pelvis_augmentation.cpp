@@ -39,6 +39,8 @@ struct Room {
         }
     const Vec3d a(-0.4, -0.3, 0.75), b(0.4, -0.3, 0.75), c(0.4, 0.3, 0.75), d(-0.4, 0.3, 0.75);
     footprint.triangles = {{a, b, c}, {a, c, d}};
+    for (const auto& t : footprint.triangles)
+      for (const auto& v : t) footprint.bounds.extend(v);
     // Floor: 0 everywhere measured, 2 cm higher for y > 0.5, unmeasured for x < -0.9.
     const int n = 60;
     std::vector<float> s(static_cast<std::size_t>(n * n));
@@ -335,6 +337,11 @@ TEST(PelvisAugmentation, OverFootprintAndCuboid) {
   EXPECT_TRUE(over_footprint(r.footprint, Vec2d(0, 0)));
   EXPECT_TRUE(over_footprint(r.footprint, Vec2d(0.4, 0.3)));  // closed
   EXPECT_FALSE(over_footprint(r.footprint, Vec2d(0.41, 0)));
+  EXPECT_FALSE(over_footprint(r.footprint, Vec2d(0, -0.31)));
+  ReceptacleFootprint no_bounds = r.footprint;  // the same answers without the box
+  no_bounds.bounds = Box3d{};
+  for (const Vec2d& p : {Vec2d(0, 0), Vec2d(0.4, 0.3), Vec2d(0.41, 0), Vec2d(-0.2, 0.31)})
+    EXPECT_EQ(over_footprint(no_bounds, p), over_footprint(r.footprint, p));
   AugmentationOptions o;
   const Box3d b = standing_cuboid(Vec3d(1, 2, 0.9), 0.02, o);
   EXPECT_LT((b.lo - Vec3d(0.8, 1.8, 0.07)).norm(), 1e-12);
