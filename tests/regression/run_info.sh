@@ -115,6 +115,11 @@ with copy("contacts.h5") as f:       # frame contact offsets not ending at the c
     c = fr["num_floor_contacts"][:]; c[-1] += 5; fr["num_floor_contacts"][:] = c
 with copy("missing.h5") as f:        # a table gone
     del f["grasps"]
+with copy("augmentation.h5") as f:   # augmented points starting one row late
+    a = f["augmentation"]
+    fp = a["first_point"][:]; fp[1] += 1; a["first_point"][:] = fp
+with copy("noaugmentation.h5") as f: # an output from before the augmentation stage
+    del f["augmentation"], f["augmentation_points"]
 with copy("index.h5") as f:          # an object row out of range
     o = f["sequences/object"][:]; o[0] = 99; f["sequences/object"][:] = o
 # Splits in the layout of the splits stage: /scenes/split, /objects/split, /splits.
@@ -170,6 +175,10 @@ expect 1 contacts.h5
 has contacts.h5.out "/sequence_frames/first_contact + num_object_contacts + num_floor_contacts -> /sequence_contacts"
 expect 1 missing.h5
 has missing.h5.out "missing table /grasps"
+expect 1 augmentation.h5
+has augmentation.h5.out "/augmentation/first_point + num_points -> /augmentation_points: row 1"
+expect 0 noaugmentation.h5
+has noaugmentation.h5.out "no problems found"
 expect 1 index.h5
 has index.h5.out "/sequences/object -> /objects: 1 values outside"
 expect 1 crossing.h5
