@@ -21,6 +21,7 @@
 namespace mogras::motion {
 
 struct AugmentationOptions {
+  /// The dataset stage runs only when enabled (augment_pelvis_positions does not read it).
   bool enabled = true;
   std::int64_t samples = 5000;  ///< points drawn in the ball
   double radius = 1.0;          ///< m, ball around the object's centre
@@ -35,7 +36,8 @@ struct AugmentationOptions {
   std::array<double, 2> cuboid = {0.4, 0.4};  ///< m, x and y size of the standing-room cuboid
   double floor_clearance = 0.05;              ///< m, the cuboid's bottom above the local floor
   double head_room = 0.8;                     ///< m, the cuboid's top above the point
-  /// Synthesise a grasp from every kept position (dataset stage; one synthesis per point).
+  /// The dataset stage synthesises a grasp from every kept position (one synthesis per point;
+  /// augment_pelvis_positions does not read it).
   bool verify = false;
 };
 
