@@ -139,6 +139,8 @@ void serialize(const SceneResult& r, std::vector<std::uint8_t>& out) {
   w.put(r.sequences);
   w.put(r.sequence_frames);
   w.put(r.sequence_contacts);
+  w.put(r.augmentations);
+  w.put(r.augmentation_points);
   w.put(r.times);
   w.put<std::uint8_t>(r.stored.stripped ? 1 : 0);
   w.put(r.stored.counts);
@@ -173,6 +175,8 @@ std::vector<SceneResult> deserialize_results(std::span<const std::uint8_t> bytes
     rd.get(r.sequences);
     rd.get(r.sequence_frames);
     rd.get(r.sequence_contacts);
+    rd.get(r.augmentations);
+    rd.get(r.augmentation_points);
     r.times = rd.get<StageTimes>();
     r.stored.stripped = rd.get<std::uint8_t>() != 0;
     r.stored.counts = rd.get<RowCounts>();
