@@ -8,8 +8,9 @@
 
 namespace mogras::dataset {
 
-/// Collective: rank 0 checks that the file can be loaded first and shares the outcome (an
-/// unreadable model is a ConfigError on every rank); then every rank loads it.
+/// Collective: every rank loads the model at once (deterministic: the same model everywhere);
+/// a model that cannot be loaded on some rank is a ConfigError on every rank, with rank 0's
+/// message when it failed there.
 body::BodyModel load_run_body(const config::RunConfig& cfg, const parallel::Comm& comm);
 
 }  // namespace mogras::dataset
