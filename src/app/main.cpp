@@ -43,6 +43,10 @@ int main(int argc, char** argv) {
                               : mogras::log::Level::normal);
   try {
     return ctx.action ? ctx.action() : 0;
+  } catch (const mogras::EmptyRunError& e) {
+    // Decided from reduced counts, identical on every rank: report once, no output written.
+    if (comm.is_root()) mogras::log::error(e.what());
+    return 3;
   } catch (const mogras::ConfigError& e) {
     // Configuration errors are raised identically on every rank: report once, exit cleanly.
     if (comm.is_root()) mogras::log::error(e.what());

@@ -1,6 +1,8 @@
 #include "mogras/body/model_io.hpp"
 
+#include <cstdio>
 #include <map>
+#include <string>
 
 #include "mogras/core/error.hpp"
 #include "mogras/io/npz.hpp"
@@ -109,7 +111,27 @@ BodyModel load_body_model(const std::filesystem::path& npz) {
   hand("hands_componentsr", "hands_meanr", m.hands_components_r, m.hands_mean_r);
 
   finalize(m);
+  check_body_scale(m, npz.string());
   return m;
+}
+
+void check_body_scale(const BodyModel& m, const std::string& source) {
+  if (m.v_template.rows() == 0) return;
+  const Eigen::RowVector3d extent =
+      m.v_template.colwise().maxCoeff() - m.v_template.colwise().minCoeff();
+  const double height = extent.maxCoeff();
+  constexpr double kMin = 0.5, kMax = 2.5;
+  if (!(height >= kMin && height <= kMax)) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "the rest body (v_template) is %.4g units tall, expected a human of %.1f-%.1f "
+                  "m%s",
+                  height, kMin, kMax,
+                  height > 100    ? ": the model looks like it is in millimetres"
+                  : height > kMax ? ": the model looks like it is in centimetres"
+                                  : "");
+    throw InputError(source, "array v_template", buf);
+  }
 }
 
 void save_body_model(const std::filesystem::path& npz, const BodyModel& m, bool compress) {

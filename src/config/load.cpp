@@ -1,5 +1,6 @@
 #include "mogras/config/load.hpp"
 
+#include <sys/stat.h>
 #include <toml++/toml.h>
 #include <cstdint>
 #include <filesystem>
@@ -9,6 +10,7 @@
 
 #include "mogras/config/schema.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/file_read.hpp"
 
 namespace mogras::config {
 
@@ -245,25 +247,24 @@ RunConfig parse_config(const std::string& toml_text, const std::string& origin,
 
 RunConfig load_config_file(const std::filesystem::path& path,
                            const std::vector<std::string>& overrides) {
-  // A directory opens as an empty stream and a FIFO blocks: only regular files are read.
-  std::error_code ec;
-  const auto st = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(st))
+  // A directory opens as an empty stream and a FIFO blocks: only regular files are read
+  // (read_text_file refuses the others without blocking).
+  struct stat sb {};
+  if (::stat(path.c_str(), &sb) != 0)
     throw ConfigError(path.string() + ": cannot open configuration file (no such file)");
-  if (!std::filesystem::is_regular_file(st))
+  if (!S_ISREG(sb.st_mode))
     throw ConfigError(path.string() + ": the configuration must be a regular TOML file, not " +
-                      (std::filesystem::is_directory(st) ? "a directory" : "a special file"));
-  constexpr std::uintmax_t kMaxBytes = 16u << 20;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size > kMaxBytes)
-    throw ConfigError(path.string() + ": configuration file of " + std::to_string(size) +
-                      " bytes; expected a TOML file of at most 16 MiB");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path.string() + ": cannot open configuration file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw ConfigError(path.string() + ": read error");
-  return parse_config(ss.str(), path.string(), overrides);
+                      file_type_name(sb.st_mode));
+  constexpr std::uint64_t kMaxBytes = 16u << 20;
+  std::string text;
+  try {
+    text = read_text_file(path, kMaxBytes, "a TOML file");
+  } catch (const InputError& e) {
+    throw ConfigError(path.string() + ": " + e.reason());
+  }
+  RunConfig cfg = parse_config(text, path.string(), overrides);
+  cfg.config_file = path.string();
+  return cfg;
 }
 
 RunConfig load_config_collective(const parallel::Comm& comm, const std::filesystem::path& path,
@@ -281,7 +282,9 @@ RunConfig load_config_collective(const parallel::Comm& comm, const std::filesyst
   const std::string status = payload.substr(0, nl), body = payload.substr(nl + 1);
   if (status != "ok") throw ConfigError(body);
   // Every rank rebuilds the typed configuration from the same validated text.
-  return parse_config(body, path.string() + " (effective)");
+  RunConfig cfg = parse_config(body, path.string() + " (effective)");
+  cfg.config_file = path.string();
+  return cfg;
 }
 
 }  // namespace mogras::config

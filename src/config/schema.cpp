@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -63,6 +65,9 @@ std::vector<KeySpec> make_schema() {
       key_spec("run.overwrite", &C::run, &C::Run::overwrite,
                "Replace an existing output file when the run succeeds; if false, an existing file "
                "is an error before any work starts."),
+      key_spec("run.allow_empty", &C::run, &C::Run::allow_empty,
+               "Write the output even if every scene was skipped. false: such a run writes "
+               "nothing (an existing output is kept) and exits with status 3."),
       key_spec("run.progress_interval", &C::run, &C::Run::progress_interval,
                "Seconds between progress lines (scenes done / total, rate, ETA) printed by rank 0; "
                "0: a line whenever the count changes.",
@@ -364,6 +369,14 @@ std::vector<KeySpec> make_schema() {
       key_spec("objects.max_size", &C::objects, &C::Objects::max_size,
                "Largest bounding-box diagonal of an object; larger meshes follow objects.oversize.",
                "m", {0.02, 2.0}),
+      key_spec("objects.min_size", &C::objects, &C::Objects::min_size,
+               "Smallest bounding-box diagonal of an object (after objects.unit_scale); smaller "
+               "meshes are refused with their size (is the mesh in metres?).",
+               "m", {0.0, 1.0}),
+      key_spec("objects.unit_scale", &C::objects, &C::Objects::unit_scale,
+               "Multiplies the coordinates of every file in objects.files, e.g. 0.001 for meshes "
+               "in millimetres, 0.01 in centimetres (the size errors suggest it).",
+               "", {1.0e-6, 1.0e6}),
       key_spec("objects.oversize", &C::objects, &C::Objects::oversize,
                "Meshes larger than objects.max_size: `reject` (an error naming the file and the "
                "size) or `rescale` (uniformly scaled down to max_size).",
@@ -629,18 +642,26 @@ std::string type_name(ValueType t) {
 }
 
 namespace {
-/// A TOML basic string.
+/// A TOML basic string. Every control character is escaped (TOML forbids them unescaped),
+/// so that the canonical text `mogras config` prints is the text `mogras run` parses again:
+/// a value accepted once is accepted by both.
 void quote(std::ostream& os, const std::string& x) {
   os << '"';
   for (char c : x) {
-    if (c == '"' || c == '\\')
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
       os << '\\' << c;
-    else if (c == '\n')
+    } else if (c == '\n') {
       os << "\\n";
-    else if (c == '\t')
+    } else if (c == '\t') {
       os << "\\t";
-    else
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04X", u);
+      os << buf;
+    } else {
       os << c;
+    }
   }
   os << '"';
 }
@@ -663,7 +684,8 @@ std::string format_value(const Value& v) {
           for (int p = 1; p <= 17; ++p) {
             std::ostringstream u;
             u << std::setprecision(p) << x;
-            if (std::stod(u.str()) == x) {
+            // strtod, not stod: stod throws out_of_range for subnormal numbers (ERANGE).
+            if (std::strtod(u.str().c_str(), nullptr) == x) {
               s = u.str();
               break;
             }

@@ -1,5 +1,7 @@
 #include "mogras/core/error.hpp"
 
+#include <new>
+
 namespace mogras {
 
 namespace {
@@ -21,6 +23,17 @@ InputError::InputError(std::string file, std::string where, const std::string& w
       file_(std::move(file)),
       where_(std::move(where)),
       reason_(what) {}
+
+std::string describe_exception(const std::exception& e) {
+  if (dynamic_cast<const Error*>(&e) != nullptr) return e.what();
+  if (dynamic_cast<const std::bad_array_new_length*>(&e) != nullptr)
+    return std::string("an allocation of an impossible size (") + e.what() + ")";
+  if (dynamic_cast<const std::bad_alloc*>(&e) != nullptr)
+    return std::string("out of memory (") + e.what() + ")";
+  if (dynamic_cast<const std::length_error*>(&e) != nullptr)
+    return std::string("a size beyond what can be allocated (") + e.what() + ")";
+  return std::string("unexpected error: ") + e.what();
+}
 
 namespace detail {
 void check_failed(const char* expr, const char* file, int line, const std::string& msg) {

@@ -1,4 +1,5 @@
 #include "mogras/dataset/output.hpp"
+#include "mogras/dataset/output_path.hpp"
 
 #include <unistd.h>
 
@@ -1032,7 +1033,7 @@ OutputReport write_run_output(const std::filesystem::path& path, const parallel:
     std::filesystem::remove(tmp, ec);
     throw;
   }
-  on_root([&] { std::filesystem::rename(tmp, path); });
+  on_root([&] { publish_output(tmp, path, options.overwrite); });
   return report;
 }
 

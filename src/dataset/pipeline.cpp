@@ -1,9 +1,13 @@
 #include "mogras/dataset/pipeline.hpp"
 
+#include <fcntl.h>
 #include <omp.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 
@@ -12,6 +16,7 @@
 #include "mogras/core/timer.hpp"
 #include "mogras/dataset/body_stage.hpp"
 #include "mogras/dataset/output.hpp"
+#include "mogras/dataset/output_path.hpp"
 #include "mogras/dataset/redistribute.hpp"
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
@@ -21,6 +26,7 @@
 #include "mogras/dataset/statistics.hpp"
 #include "mogras/parallel/partition.hpp"
 #include "mogras/parallel/progress.hpp"
+#include "mogras/scene/scannet.hpp"
 
 namespace mogras::dataset {
 
@@ -33,6 +39,42 @@ std::string utc_now() {
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
 }
+/// Inputs that every scene needs, checked once before any work: otherwise each scene would be
+/// skipped for the same reason (a missing labels file, an unwritable export folder).
+void check_scene_inputs(const config::RunConfig& cfg, const parallel::Comm& comm) {
+  std::string error;
+  if (comm.is_root()) {
+    try {
+      if (cfg.scenes.source == "scannet" && cfg.scenes.labels.rfind("tsv:", 0) == 0) {
+        try {
+          (void)scene::read_scannet_label_map(cfg.scenes.labels.substr(4));
+        } catch (const Error& e) {
+          throw ConfigError("scenes.labels = " + cfg.scenes.labels + ": " + e.what());
+        }
+      }
+      if (!cfg.scenes.export_dir.empty()) {
+        const std::filesystem::path dir(cfg.scenes.export_dir);
+        std::error_code ec;
+        std::filesystem::create_directories(dir, ec);
+        if (ec || !std::filesystem::is_directory(dir))
+          throw ConfigError("scenes.export_dir = " + cfg.scenes.export_dir +
+                            ": cannot create the folder" + (ec ? ": " + ec.message() : ""));
+        const auto probe = dir / (".mogras-write-test-" + std::to_string(::getpid()));
+        const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+        if (fd < 0)
+          throw ConfigError("scenes.export_dir = " + cfg.scenes.export_dir +
+                            ": the folder is not writable (" + std::strerror(errno) + ")");
+        ::close(fd);
+        ::unlink(probe.c_str());
+      }
+    } catch (const ConfigError& e) {
+      error = e.what();
+    }
+  }
+  comm.broadcast(error);
+  if (!error.empty()) throw ConfigError(error);
+}
+
 }  // namespace
 
 RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm) {
@@ -43,13 +85,12 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   info.ranks = comm.size();
   info.threads = omp_get_max_threads();
 
-  // Refuse before any work if the output may not be replaced.
-  std::int64_t exists = 0;
-  if (comm.is_root()) exists = std::filesystem::exists(cfg.run.output) ? 1 : 0;
-  comm.broadcast(exists);
-  if (exists && !cfg.run.overwrite)
-    throw ConfigError(cfg.run.output + ": output file exists and run.overwrite = false");
+  // Check and claim the output path before any work (a directory, a device, a path under a
+  // file, the configuration itself, an existing file with overwrite = false, another run
+  // writing the same path: ConfigError now, not after the scenes). Held until the end.
+  const OutputClaim claim(cfg.run.output, cfg.config_file, cfg.run.overwrite, comm);
 
+  check_scene_inputs(cfg, comm);
   SceneCatalog cat = build_catalog_collective(cfg, comm);
   const body::BodyModel body = load_run_body(cfg, comm);
   info.body_source = body.source;
@@ -174,6 +215,18 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   sum.min_rank_seconds = comm.allreduce(busy, parallel::Op::min);
 
   auto block = redistribute_to_blocks(comm, std::move(computed), cat.scenes.size());
+  if (sum.processed == 0 && !cfg.run.allow_empty) {
+    // Nothing to write: keep any existing output instead of replacing it by an empty one.
+    std::string first;  // rank 0's block starts with the first scene
+    if (comm.is_root() && !block.empty() && block.front().skipped)
+      first = "; the first, " + block.front().id + " (stage '" + block.front().skip_stage +
+              "'): " + block.front().skip_reason;
+    comm.broadcast(first);
+    throw EmptyRunError("every one of the " + std::to_string(sum.scenes) +
+                        " scenes was skipped, so no output was written (" + cfg.run.output +
+                        " is unchanged)" + first +
+                        ". Set run.allow_empty = true to write an empty dataset anyway");
+  }
   {
     std::vector<std::uint8_t> object_split;
     for (const auto& o : info.objects) object_split.push_back(o.split);
@@ -185,6 +238,7 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   OutputOptions out;
   out.deflate = static_cast<int>(cfg.output.compression);
   out.chunk_rows = cfg.output.chunk_rows;
+  out.overwrite = cfg.run.overwrite;
   const auto report = write_run_output(cfg.run.output, comm, block, info, out);
   for (const auto& w : report.not_collective) log::warn("HDF5 write was not collective: ", w);
   log::debug(report.collective, " of ", report.datasets, " datasets written collectively");

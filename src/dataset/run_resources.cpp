@@ -139,9 +139,13 @@ RunResources build_run_resources(const config::RunConfig& cfg, const body::BodyM
     } catch (const ConfigError& e) {
       w.put<std::uint8_t>(2);  // a configuration mistake (unknown built-in): stops the run
       w.put(std::string(e.what()));
-    } catch (const std::exception& e) {
+    } catch (const Error& e) {
       w.put<std::uint8_t>(0);
       w.put(std::string(e.what()));
+    } catch (const std::exception& e) {
+      // std::bad_alloc and the like say nothing of the object: name it.
+      w.put<std::uint8_t>(0);
+      w.put(entries[i] + ": " + describe_exception(e));
     }
     built[i] = std::move(w.bytes());
   });

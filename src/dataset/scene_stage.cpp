@@ -154,10 +154,13 @@ SceneResult process_scene(const SceneRef& ref, const config::RunConfig& cfg, int
   } catch (const std::exception& e) {
     if (cfg.run.on_error == "stop")
       throw Error("scene " + ref.id + " (" + stage + "): " + e.what());
-    log::warn("skipped at stage '", stage, "': ", e.what());
+    const std::string reason = dynamic_cast<const Error*>(&e) != nullptr
+                                   ? std::string(e.what())
+                                   : "scene " + ref.id + ": " + describe_exception(e);
+    log::warn("skipped at stage '", stage, "': ", reason);
     r.skipped = true;
     r.skip_stage = stage;
-    r.skip_reason = e.what();
+    r.skip_reason = reason;
     r.receptacles.clear();
     r.floor_windows.clear();
     r.approaches.clear();

@@ -9,6 +9,7 @@
 
 #include "mogras/core/bytes.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/file_read.hpp"
 #include "mogras/core/rng.hpp"
 
 namespace mogras::dataset {
@@ -98,8 +99,8 @@ std::vector<std::uint8_t> assign_by_hash(const std::vector<std::string>& ids,
 }
 
 std::vector<std::string> read_scene_list(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string(), "", "cannot open the scene list");
+  // A list of ScanNet's 1,513 scene ids is about 20 KiB; 64 MiB is far beyond any real list.
+  std::istringstream in(read_text_file(path, 64ull << 20, "a scene list"));
   std::vector<std::string> ids;
   std::map<std::string, int> seen;
   std::string line;

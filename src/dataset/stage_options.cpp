@@ -141,6 +141,8 @@ object::LibraryOptions object_library_options(const config::RunConfig& cfg) {
   const auto& b = cfg.objects;
   object::LibraryOptions o;
   o.max_size = b.max_size;
+  o.min_size = b.min_size;
+  o.unit_scale = b.unit_scale;
   o.size_policy =
       b.oversize == "rescale" ? object::SizePolicy::rescale : object::SizePolicy::reject;
   o.object.sdf_voxel_size = b.sdf_voxel_size;

@@ -295,7 +295,12 @@ class BvhParser {
           "expected the end of the line after the frame time (frame values start on the next "
           "line)");
     const std::size_t nc = static_cast<std::size_t>(bvh_.num_channels);
-    bvh_.values.reserve(static_cast<std::size_t>(frames) * nc);
+    // The frame count is a claim: each value takes at least two bytes ("0 " or "0\n"), so
+    // the bytes left bound the reservation (a wrong count is reported after the frames).
+    const std::uint64_t left = text_.size() - std::min(pos_, text_.size());
+    const std::uint64_t claimed =
+        std::min<std::uint64_t>(static_cast<std::uint64_t>(frames) * nc, left / 2 + 1);
+    bvh_.values.reserve(static_cast<std::size_t>(claimed));
     long long read = 0;
     // Line-oriented from here: one non-blank line per frame.
     while (pos_ < text_.size()) {

@@ -44,53 +44,29 @@ std::string member_where(const std::string& name) {
   return "member " + name;
 }
 
-/// A read-only file descriptor with positioned reads.
+/// A read-only regular file (RegularFile: FIFOs, devices and directories are refused) with
+/// positioned reads of ranges that must lie inside the file.
 class InFile {
  public:
-  explicit InFile(const std::filesystem::path& path) : file_(path.string()) {
-    require_regular_file(path);
-    fd_ = ::open(file_.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd_ < 0) throw InputError(file_, "", std::string("cannot open: ") + std::strerror(errno));
-    struct stat sb {};
-    if (::fstat(fd_, &sb) != 0) {
-      const int e = errno;
-      ::close(fd_);
-      throw InputError(file_, "", std::string("cannot stat: ") + std::strerror(e));
-    }
-    size_ = static_cast<std::uint64_t>(sb.st_size);
-  }
-  ~InFile() { ::close(fd_); }
-  InFile(const InFile&) = delete;
-  InFile& operator=(const InFile&) = delete;
+  explicit InFile(const std::filesystem::path& path) : f_(path) {}
 
-  std::uint64_t size() const { return size_; }
+  std::uint64_t size() const { return f_.size(); }
   /// Reads [offset, offset + n); InputError naming `where` if the file is shorter.
   std::vector<std::uint8_t> read(std::uint64_t offset, std::uint64_t n,
                                  const std::string& where) const {
-    if (offset > size_ || n > size_ - offset)
-      throw InputError(file_, where,
+    const std::uint64_t size = f_.size();
+    if (offset > size || n > size - offset)
+      throw InputError(f_.name(), where,
                        "truncated archive: " + std::to_string(n) + " bytes at offset " +
                            std::to_string(offset) + " extend past the end of the file (" +
-                           std::to_string(size_) + " bytes)");
+                           std::to_string(size) + " bytes)");
     std::vector<std::uint8_t> buf(static_cast<std::size_t>(n));
-    std::size_t done = 0;
-    while (done < buf.size()) {
-      const ssize_t got =
-          ::pread(fd_, buf.data() + done, buf.size() - done, static_cast<off_t>(offset + done));
-      if (got < 0) {
-        if (errno == EINTR) continue;
-        throw InputError(file_, where, std::string("read error: ") + std::strerror(errno));
-      }
-      if (got == 0) throw InputError(file_, where, "unexpected end of file");
-      done += static_cast<std::size_t>(got);
-    }
+    f_.read_at(offset, buf.data(), buf.size(), where);
     return buf;
   }
 
  private:
-  std::string file_;
-  int fd_ = -1;
-  std::uint64_t size_ = 0;
+  RegularFile f_;
 };
 
 std::uint32_t crc32_of(const std::uint8_t* p, std::size_t n) {
@@ -104,9 +80,14 @@ std::uint32_t crc32_of(const std::uint8_t* p, std::size_t n) {
   return static_cast<std::uint32_t>(c);
 }
 
+/// Inflates a raw deflate stream that the directory states is `out_size` bytes long. The output
+/// buffer grows with what the stream really produces (no allocation of the claimed size up
+/// front), and the stream is stopped as soon as it goes past `out_size`: a zip bomb costs at
+/// most the size its directory states, which the reader has bounded (kMaxNpzMemberBytes).
 std::vector<std::uint8_t> inflate_raw(const std::vector<std::uint8_t>& in, std::uint64_t out_size,
                                       const std::string& file, const std::string& where) {
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(out_size));
+  std::vector<std::uint8_t> out;
+  out.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(out_size, 4 * in.size() + 4096)));
   z_stream zs{};
   if (::inflateInit2(&zs, -MAX_WBITS) != Z_OK)
     throw InputError(file, where, "cannot initialise zlib inflate");
@@ -114,7 +95,8 @@ std::vector<std::uint8_t> inflate_raw(const std::vector<std::uint8_t>& in, std::
     z_stream* z;
     ~End() { ::inflateEnd(z); }
   } end{&zs};
-  std::size_t in_pos = 0, out_pos = 0;
+  std::vector<std::uint8_t> chunk(std::size_t{1} << 18);
+  std::size_t in_pos = 0;
   for (;;) {
     if (zs.avail_in == 0 && in_pos < in.size()) {
       const std::size_t k = std::min(in.size() - in_pos, kZChunk);
@@ -122,19 +104,17 @@ std::vector<std::uint8_t> inflate_raw(const std::vector<std::uint8_t>& in, std::
       zs.avail_in = static_cast<uInt>(k);
       in_pos += k;
     }
-    if (zs.avail_out == 0 && out_pos < out.size()) {
-      const std::size_t k = std::min(out.size() - out_pos, kZChunk);
-      zs.next_out = out.data() + out_pos;
-      zs.avail_out = static_cast<uInt>(k);
-      out_pos += k;
-    }
+    zs.next_out = chunk.data();
+    zs.avail_out = static_cast<uInt>(chunk.size());
     const int ret = ::inflate(&zs, Z_NO_FLUSH);
+    const std::size_t got = chunk.size() - zs.avail_out;
+    if (out.size() + got > out_size)
+      throw InputError(
+          file, where,
+          "deflated data inflates to more than the stated " + std::to_string(out_size) + " bytes");
+    out.insert(out.end(), chunk.data(), chunk.data() + got);
     if (ret == Z_STREAM_END) break;
     if (ret == Z_BUF_ERROR) {
-      if (zs.avail_out == 0 && out_pos == out.size())
-        throw InputError(file, where,
-                         "deflated data inflates to more than the stated " +
-                             std::to_string(out_size) + " bytes");
       if (zs.avail_in == 0 && in_pos == in.size())
         throw InputError(file, where, "truncated deflate stream");
       continue;
@@ -143,9 +123,9 @@ std::vector<std::uint8_t> inflate_raw(const std::vector<std::uint8_t>& in, std::
       throw InputError(file, where,
                        std::string("corrupt deflate data: ") + (zs.msg ? zs.msg : "zlib error"));
   }
-  if (zs.total_out != out_size)
+  if (out.size() != out_size)
     throw InputError(file, where,
-                     "deflated data inflates to " + std::to_string(zs.total_out) +
+                     "deflated data inflates to " + std::to_string(out.size()) +
                          " bytes, the directory states " + std::to_string(out_size));
   return out;
 }
@@ -380,6 +360,12 @@ NpzReader::NpzReader(std::filesystem::path path) : path_(std::move(path)) {
       throw InputError(file, where,
                        "stored member with compressed size " + std::to_string(m.compressed_size) +
                            " != uncompressed size " + std::to_string(m.uncompressed_size));
+    if (m.uncompressed_size > kMaxNpzMemberBytes)
+      throw InputError(file, where,
+                       "implausible size: the directory states " +
+                           std::to_string(m.uncompressed_size) + " bytes for one array; at most " +
+                           std::to_string(kMaxNpzMemberBytes) +
+                           " bytes are read (the largest array of a body model is ~130 MB)");
     // Deflate cannot exceed a ratio of about 1032:1; larger claims are corrupt headers.
     if (method == 8 && m.uncompressed_size / 1032 > m.compressed_size + 64)
       throw InputError(file, where,

@@ -178,7 +178,12 @@ class ObjParser {
     } else if (kw == "f") {
       corners_.clear();
       std::string_view tok;
-      while (t.next(tok)) corners_.push_back(corner(tok));
+      while (t.next(tok)) {
+        if (corners_.size() == kMaxPolygonVertices)
+          fail("face with more than " + std::to_string(kMaxPolygonVertices) +
+               " vertices; at most that many per polygon are read (triangulate the mesh first)");
+        corners_.push_back(corner(tok));
+      }
       if (corners_.size() < 3)
         fail("face has " + std::to_string(corners_.size()) + " vertices, need at least 3");
       for (std::size_t j = 1; j + 1 < corners_.size(); ++j)

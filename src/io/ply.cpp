@@ -846,6 +846,11 @@ int face_list_prop(const PlyElement& f, const std::string& context) {
 void append_face(const double* idx, std::size_t n, std::size_t f, std::size_t nv,
                  const std::string& context, std::vector<Face>& faces) {
   if (n < 3) throw_face_size(f, n, context);
+  if (n > kMaxPolygonVertices)
+    throw InputError(context, "face " + std::to_string(f),
+                     "polygon of " + std::to_string(n) + " vertices; at most " +
+                         std::to_string(kMaxPolygonVertices) +
+                         " per face are read (triangulate the mesh first)");
   const double limit = static_cast<double>(nv);
   for (std::size_t j = 0; j < n; ++j) {
     const double d = idx[j];
@@ -1053,15 +1058,14 @@ PlyData read_ply(const std::filesystem::path& path) {
 
 PlyData read_ply_header(const std::filesystem::path& path) {
   const std::string file = path.string();
-  require_regular_file(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(file, "", "cannot open");
+  const RegularFile in(path);
   std::string buf;
   char chunk[1 << 16];
-  for (;;) {
-    in.read(chunk, sizeof chunk);
-    const auto got = static_cast<std::size_t>(in.gcount());
-    if (got == 0) break;
+  for (std::uint64_t pos = 0; pos < in.size();) {
+    const auto got =
+        static_cast<std::size_t>(std::min<std::uint64_t>(sizeof chunk, in.size() - pos));
+    in.read_at(pos, chunk, got, "header");
+    pos += got;
     const std::size_t search_from = buf.size() > 16 ? buf.size() - 16 : 0;
     buf.append(chunk, got);
     if (buf.compare(0, 3, "ply") != 0) break;  // bad magic: parse_header reports it

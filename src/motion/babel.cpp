@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/file_read.hpp"
 
 // The rules in full (moved here from mogras/motion/babel.hpp; docs/ has the
 // user-facing description).
@@ -213,11 +214,10 @@ BabelWalks parse_babel_walks_text(const std::string& text, const std::string& na
 }
 
 BabelWalks parse_babel_walks(const std::filesystem::path& json_path, const BabelOptions& o) {
-  std::ifstream in(json_path, std::ios::binary);
-  if (!in) throw InputError(json_path.string(), "", "cannot open the BABEL file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_babel_walks_text(ss.str(), json_path.string(), o);
+  // The BABEL release's largest split (train.json) is about 40 MiB.
+  constexpr std::uint64_t kMaxBabelBytes = 1ull << 30;
+  return parse_babel_walks_text(read_text_file(json_path, kMaxBabelBytes, "a BABEL JSON file"),
+                                json_path.string(), o);
 }
 
 namespace {

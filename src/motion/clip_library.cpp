@@ -124,6 +124,8 @@ ClipLibrary build_clip_library(const body::BodyModel& model, const ClipLibraryOp
       clips.push_back(std::move(c));
     } catch (const Error& e) {
       lib.failures.push_back({f, e.what()});
+    } catch (const std::exception& e) {
+      lib.failures.push_back({f, f + ": " + describe_exception(e)});
     }
   }
 
@@ -144,6 +146,8 @@ ClipLibrary build_clip_library(const body::BodyModel& model, const ClipLibraryOp
       throw;
     } catch (const Error& e) {
       lib.failures.push_back({f, e.what()});
+    } catch (const std::exception& e) {
+      lib.failures.push_back({f, f + ": " + describe_exception(e)});
     }
   }
 
@@ -161,6 +165,10 @@ ClipLibrary build_clip_library(const body::BodyModel& model, const ClipLibraryOp
       throw;  // a bad option fails every file alike: the run's configuration is wrong
     } catch (const Error& e) {
       lib.failures.push_back({f, e.what()});
+    } catch (const std::exception& e) {
+      // Not a mogras error (std::bad_alloc, std::length_error from a library): this file's
+      // failure, recorded with its name; the other clips are still used.
+      lib.failures.push_back({f, f + ": " + describe_exception(e)});
     }
   }
 

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <optional>
@@ -425,6 +426,18 @@ Object make_object(geometry::TriMesh mesh, std::string id, std::string source, s
   o.source_to_object = T * pre_transform;
   o.bounds = mesh.bounds();
   o.surface_area = geometry::surface_area(mesh);
+  {
+    // A flat mesh (a sheet, one polygon) is no solid: refused before the mesh checks.
+    const Vec3d ext = o.bounds.size();
+    if (!(ext.minCoeff() > 1e-4 * ext.norm())) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "the mesh is flat (bounding box %.4g x %.4g x %.4g m); expected a closed "
+                    "solid object",
+                    ext.x(), ext.y(), ext.z());
+      throw InputError(o.source, "mesh", buf);
+    }
+  }
 
   const auto st = geometry::edge_stats(mesh);
   o.check.border_edges = st.border_edges;
@@ -458,6 +471,20 @@ Object make_object(geometry::TriMesh mesh, std::string id, std::string source, s
     o.volume = vol;
     o.check.outward = vol > 0;
     if (vol > 0) o.centroid = m / vol;
+  }
+  // An object is a solid: a flat sheet or a single polygon (closed by hole filling into two
+  // coincident sides, so "watertight") encloses no volume and cannot be grasped or placed.
+  {
+    const Vec3d ext = o.bounds.size();
+    const double diag = ext.norm();
+    char buf[256];
+    if (o.check.watertight && !(o.volume > 1e-6 * diag * diag * diag)) {
+      std::snprintf(buf, sizeof buf,
+                    "the closed mesh encloses a volume of %.3g m^3 in a bounding box of "
+                    "diagonal %.4g m (two coincident sides?); expected a solid object",
+                    o.volume, diag);
+      throw InputError(o.source, "mesh", buf);
+    }
   }
   o.mesh = std::move(mesh);
   o.sdf = signed_distance_field(o.mesh, opt, &o.sdf_stats);

@@ -222,8 +222,8 @@ void validate(const LibraryOptions& o) {
   const OptionCheck check("objects");
   check.positive("max_size", o.max_size, "m");
   check.non_negative("min_size", o.min_size, "m");
-  check.require(o.min_size < o.max_size, "max_size", o.max_size,
-                "> min_size = " + fmt(o.min_size) + " m");
+  check.require(o.min_size <= o.max_size, "max_size", o.max_size,
+                ">= min_size = " + fmt(o.min_size) + " m");
   check.positive("unit_scale", o.unit_scale);
   const std::string up = canonical_up(o.up_axis);
   check.require(up == "auto" || up == "+z" || up == "-z" || up == "+y" || up == "-y" ||
@@ -236,6 +236,10 @@ Object load_object(const std::filesystem::path& path, const LibraryOptions& opt)
   validate(opt);
   geometry::TriMesh mesh = io::read_mesh(path);
   if (mesh.faces.empty()) throw InputError(path.string(), "faces", "an object mesh needs faces");
+  if (mesh.vertices.size() < 4)
+    throw InputError(path.string(), "vertices",
+                     std::to_string(mesh.vertices.size()) +
+                         " vertices; an object is a closed solid (at least 4 vertices)");
   const std::string file = path.string();
   std::string up = opt.up_axis;
   if (up == "auto") {

@@ -11,6 +11,7 @@
 #include <unordered_set>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/file_read.hpp"
 #include "mogras/core/option_check.hpp"
 #include "mogras/io/ply.hpp"
 #include "mogras/scene/centering.hpp"
@@ -47,15 +48,12 @@ fs::path floor_truth_json(const fs::path& dir, const std::string& id) {
   return dir / (id + ".floor_truth.json");
 }
 
+/// ScanNet side files (.txt, .json, .tsv) are small: the largest aggregation or segments file
+/// of the release is a few MiB. A bound refuses a runaway file before it is read.
+constexpr std::uint64_t kMaxSideFileBytes = 256ull << 20;
+
 std::string read_text(const fs::path& p) {
-  if (!fs::exists(p)) throw InputError(p.string(), "", "file not found");
-  if (fs::is_directory(p)) throw InputError(p.string(), "", "is a directory, expected a file");
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InputError(p.string(), "", "cannot open");
-  std::ostringstream os;
-  os << in.rdbuf();
-  if (in.bad()) throw InputError(p.string(), "", "read failed");
-  return os.str();
+  return read_text_file(p, kMaxSideFileBytes, "a ScanNet side file");
 }
 
 json parse_json(const fs::path& p) {
@@ -353,6 +351,32 @@ std::vector<fs::path> find_scannet_scenes(const fs::path& root, const fs::path& 
     if (fs::is_regular_file(labels_ply(e.path(), name))) found.emplace_back(name, e.path());
   }
   std::sort(found.begin(), found.end());
+  if (found.empty()) {
+    // A root one level too high or too low finds nothing: say so instead of "0 scenes".
+    std::string hint;
+    if (fs::is_regular_file(labels_ply(root, root.filename().string())))
+      hint = "; it is itself a scene folder: use its parent " + root.parent_path().string();
+    else
+      // One level too high: a sub-folder that holds scene folders.
+      for (const auto& d :
+           fs::directory_iterator(root, fs::directory_options::skip_permission_denied)) {
+        std::error_code ec;
+        if (!d.is_directory(ec)) continue;
+        int looked = 0;
+        for (fs::directory_iterator it(d.path(), ec), end; !ec && it != end && looked < 64;
+             it.increment(ec), ++looked)
+          if (it->is_directory(ec) &&
+              fs::is_regular_file(labels_ply(it->path(), it->path().filename().string()), ec)) {
+            hint = "; did you mean " + d.path().string() + "?";
+            break;
+          }
+        if (!hint.empty()) break;
+      }
+    throw InputError(root.string(), "",
+                     "no ScanNet scenes found (expected sub-folders <id>/ holding "
+                     "<id>_vh_clean_2.labels.ply)" +
+                         hint);
+  }
   std::vector<fs::path> out;
   if (scene_list.empty()) {
     for (auto& f : found) out.push_back(std::move(f.second));
@@ -477,6 +501,18 @@ Scene read_scannet_scene(const fs::path& dir, const ScanNetOptions& opt) {
   if (fs::exists(ft)) s.floor_truth = FloorWarp::from_json(read_text(ft), ft.string());
 
   if (opt.apply_axis_alignment) {
+    // ScanNet's axisAlignment is a rotation about +Z and a translation. A singular or
+    // non-rigid linear part would collapse or distort the scene (a scene squashed to a point
+    // is still "processed"), so anything far from a rotation is this scene's input error.
+    const Eigen::Matrix3d R = s.axis_alignment.topLeftCorner<3, 3>();
+    const double det = R.determinant();
+    const double ortho = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    if (!(std::fabs(det - 1) < 1e-3 && ortho < 1e-3))
+      throw InputError(txt.string(), "axisAlignment",
+                       "the upper-left 3x3 block is not a rotation (determinant " +
+                           format_double(det) + ", max |R^T R - I| " + format_double(ortho) +
+                           "); expected a rigid transform (ScanNet's are a rotation about +Z "
+                           "and a translation)");
     apply_transform(s.mesh, s.axis_alignment);
     s.axis_alignment_applied = true;
     if (s.floor_truth) {

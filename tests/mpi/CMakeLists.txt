@@ -1,7 +1,7 @@
 mogras_mpi_test(test_comm SOURCES test_comm.cpp LIBS mogras_parallel RANKS 1 2 3)
 mogras_mpi_test(test_redistribute SOURCES test_redistribute.cpp LIBS mogras_dataset RANKS 1 2 3)
 mogras_mpi_test(test_h5 SOURCES test_h5.cpp LIBS mogras_h5 RANKS 1 2 3)
-mogras_mpi_test(test_output SOURCES test_output.cpp LIBS mogras_dataset RANKS 1 2 3)
+mogras_mpi_test(test_output SOURCES test_output.cpp test_output_path.cpp LIBS mogras_dataset RANKS 1 2 3)
 mogras_mpi_test(test_statistics SOURCES test_statistics.cpp LIBS mogras_dataset RANKS 1 2 3)
 
 # The MPI test main itself: a binary of deliberately failing tests, run under mpirun -n 2 by a

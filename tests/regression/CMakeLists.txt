@@ -38,3 +38,15 @@ add_test(NAME e2e.info_good_damaged_foreign
                  ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_info)
 set_tests_properties(e2e.info_good_damaged_foreign PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2)
+
+# The hostile-input corpus (docs/robustness.md): every reader on broken and hostile files
+# (bad_input_probe), and `mogras run` on careless configurations; each case checks its exit
+# status, its message, a memory bound and a time bound.
+add_executable(bad_input_probe bad_input_probe.cpp)
+target_link_libraries(bad_input_probe PRIVATE mogras_core mogras_options)
+add_test(NAME e2e.bad_input_corpus
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_bad_input.sh $<TARGET_FILE:bad_input_probe>
+                 $<TARGET_FILE:mogras> ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_bad_input)
+set_tests_properties(e2e.bad_input_corpus PROPERTIES LABELS e2e TIMEOUT 300 PROCESSORS 2
+                     ENVIRONMENT "OMP_NUM_THREADS=1")

@@ -11,6 +11,7 @@
 // 10; otherwise every column is shape.
 // See docs/body.md, "SMPL-X model files".
 #include <filesystem>
+#include <string>
 
 #include "mogras/body/lbs.hpp"
 
@@ -20,6 +21,11 @@ namespace mogras::body {
 /// shape or type on any inconsistency; "unsupported array encoding" for a pickled array
 /// among the required keys.
 BodyModel load_body_model(const std::filesystem::path& npz);
+/// The rest body's height (the largest extent of v_template) must be 0.5-2.5 m: a model in
+/// millimetres or centimetres would otherwise walk 1000x too tall through free space that
+/// the collision grid does not cover. InputError naming `source` otherwise; load_body_model
+/// calls it.
+void check_body_scale(const BodyModel& model, const std::string& source);
 /// Writes the model's arrays in the same layout (float64; f as int32; kintree_table as int64
 /// with -1 for the root), deflated when `compress`, atomically.
 void save_body_model(const std::filesystem::path& npz, const BodyModel& model,

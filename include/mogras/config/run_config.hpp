@@ -15,6 +15,7 @@ struct RunConfig {
     std::string output = "output/run.h5";  ///< HDF5 file written at the end of the run
     std::string on_error = "skip";         ///< "skip" a bad scene (reason recorded) or "stop"
     bool overwrite = true;                 ///< replace an existing output file on success
+    bool allow_empty = false;              ///< write an output even if every scene is skipped
     double progress_interval = 5.0;        ///< seconds between progress lines on rank 0
   } run;
 
@@ -128,6 +129,8 @@ struct RunConfig {
     std::vector<std::string> builtin = {"all"};  ///< built-in object names, or "all"
     std::vector<std::string> files;              ///< PLY / OBJ meshes in metres
     double max_size = 0.3;                       ///< m, bounding-box diagonal
+    double min_size = 0.01;                      ///< m, bounding-box diagonal
+    double unit_scale = 1.0;                     ///< multiplies the coordinates of objects.files
     std::string oversize = "reject";             ///< "reject" or "rescale"
     std::string up_axis = "auto";                ///< mesh axis up at rest, or "auto"
     double sdf_voxel_size = 0.002;               ///< m
@@ -204,6 +207,9 @@ struct RunConfig {
 
   /// The effective configuration (every key, after overrides) as canonical TOML text.
   std::string effective_toml;
+  /// The file the configuration was read from (empty if parsed from text); not a key. The
+  /// run refuses an output path that is this file (docs/robustness.md).
+  std::string config_file;
 };
 
 }  // namespace mogras::config

@@ -34,6 +34,19 @@ class ConfigError : public Error {
   using Error::Error;
 };
 
+/// The message of any exception for a report: e.what() of a mogras Error; for the standard
+/// ones that say little (std::bad_alloc: "std::bad_alloc") what happened, e.g. "out of memory
+/// (std::bad_alloc)". Callers prefix the file or item that failed.
+std::string describe_exception(const std::exception& e);
+
+/// A run that would produce nothing: every scene skipped (and run.allow_empty = false).
+/// Raised identically on every rank before the output is written, so an existing output is
+/// never replaced by an empty one; `mogras run` exits with status 3 (docs/robustness.md).
+class EmptyRunError : public Error {
+ public:
+  using Error::Error;
+};
+
 namespace detail {
 [[noreturn]] void check_failed(const char* expr, const char* file, int line,
                                const std::string& msg);

@@ -63,6 +63,9 @@ struct RunInfo {
 struct OutputOptions {
   int deflate = 4;
   std::int64_t chunk_rows = 1024;
+  /// Replace an existing `path` (a regular file only); false: the final rename fails if
+  /// `path` exists (renameat2 RENAME_NOREPLACE; see output_path.hpp).
+  bool overwrite = true;
   /// Fault injection, for tests only (of this writer, and of checkpoint/restart later): when
   /// set, called on every rank (at the same point, so it may call collectives) with the
   /// temporary file's path at each step of the write:

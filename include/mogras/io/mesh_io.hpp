@@ -8,46 +8,29 @@
 #include <string_view>
 #include <utility>
 
+#include "mogras/core/file_read.hpp"
 #include "mogras/geometry/mesh.hpp"
 
 namespace mogras::io {
+
+// The bounded, validated whole-file reads (mogras/core/file_read.hpp), as the readers name them.
+using mogras::FileBytes;
+using mogras::read_file_bytes;
+using mogras::read_text_file;
+using mogras::RegularFile;
+using mogras::require_regular_file;
+
+/// The most vertices one polygon of a PLY or OBJ face may have (faces are fanned into
+/// triangles): a larger polygon is refused with its face number. One vertex shared by a
+/// million-triangle fan made the mesh checks of an object (CGAL's polygon-soup test) run
+/// for hours; real meshes' polygons have a handful of vertices.
+inline constexpr std::size_t kMaxPolygonVertices = 4096;
 
 /// Reads a .ply (read_ply + mesh_from_ply) or .obj mesh; InputError on other extensions.
 geometry::TriMesh read_mesh(const std::filesystem::path& path);
 /// Writes a .ply (binary little-endian) or .obj mesh; Error on other extensions.
 void write_mesh(const std::filesystem::path& path, const geometry::TriMesh& mesh);
 
-/// The bytes of a whole file: a read-only memory mapping of a regular file (populated in one
-/// go), or a buffer filled by reading (pipes, empty files). Move-only.
-class FileBytes {
- public:
-  FileBytes() = default;
-  FileBytes(FileBytes&& o) noexcept { swap(o); }
-  FileBytes& operator=(FileBytes&& o) noexcept {
-    FileBytes tmp(std::move(o));
-    swap(tmp);
-    return *this;
-  }
-  FileBytes(const FileBytes&) = delete;
-  FileBytes& operator=(const FileBytes&) = delete;
-  ~FileBytes();
-
-  std::string_view view() const { return {data_, size_}; }
-  std::size_t size() const { return size_; }
-
- private:
-  friend FileBytes read_file_bytes(const std::filesystem::path& path);
-  void swap(FileBytes& o) noexcept;
-  const char* data_ = nullptr;
-  std::size_t size_ = 0;
-  void* map_ = nullptr;  ///< mmap base, or null
-  std::unique_ptr<char[]> buffer_;
-};
-
-/// Throws InputError naming the file if it is missing, a directory or unreadable.
-FileBytes read_file_bytes(const std::filesystem::path& path);
-/// Throws InputError naming the file if it does not exist or is a directory.
-void require_regular_file(const std::filesystem::path& path);
 /// Writes `bytes` to `<path>.tmp`, then renames it to `path`; on failure removes the
 /// temporary file, leaves `path` untouched and throws Error naming the file.
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);

@@ -18,6 +18,11 @@
 
 namespace mogras::io {
 
+/// The largest array (uncompressed .npy member) an .npz may hold: a directory that states more
+/// is refused before anything is allocated (the largest array of an SMPL-X model, posedirs in
+/// float64, is about 130 MB). See docs/robustness.md.
+inline constexpr std::uint64_t kMaxNpzMemberBytes = std::uint64_t{1} << 30;
+
 /// One archive member as listed by the central directory.
 struct NpzMember {
   std::string key;           ///< member name without ".npy"

@@ -27,7 +27,7 @@ struct LibraryOptions {
   ObjectOptions object;
 };
 
-/// Throws ConfigError naming the first bad option: 0 <= min_size < max_size, unit_scale > 0,
+/// Throws ConfigError naming the first bad option: 0 <= min_size <= max_size, unit_scale > 0,
 /// up_axis one of auto, +z, -z, +y, -y, +x, -x, z, y, x, and validate(object).
 void validate(const LibraryOptions& options);
 

@@ -152,7 +152,7 @@ TEST(Config, OnlyRegularFilesAreRead) {
   std::filesystem::remove(fifo);
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   const auto f = load_error(fifo);  // returns at once instead of blocking in open()
-  EXPECT_TRUE(contains(f, "special file")) << f;
+  EXPECT_TRUE(contains(f, "not a FIFO")) << f;
   std::filesystem::remove_all(dir);
 }
 

@@ -31,6 +31,7 @@ std::vector<std::string> companions(const std::string& key, double value) {
       {"clips.min_duration", "clips.max_duration"},
       {"alignment.min_reach", "alignment.max_reach"},
       {"receptacles.min_height", "receptacles.max_height"},
+      {"objects.min_size", "objects.max_size"},
   };
   const auto number = [](const std::string& k) {
     return std::get<double>(config::find_key(k)->get(config::RunConfig{}));

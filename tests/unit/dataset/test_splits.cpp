@@ -223,10 +223,10 @@ TEST(Splits, SceneListErrorsNameTheFileAndLine) {
   const auto dup = write_file("dup.txt", "scene0000_00\nscene0000_00\n");
   test::expect_input_error([&] { (void)read_scene_list(dup); }, dup, "first on line 1");
   const auto missing = std::filesystem::temp_directory_path() / "mogras_no_such_list.txt";
-  test::expect_input_error([&] { (void)read_scene_list(missing); }, missing, "cannot open");
+  test::expect_input_error([&] { (void)read_scene_list(missing); }, missing, "file not found");
   o.lists = {missing.string(), "", ""};
   test::expect_input_error([&] { (void)assign_splits(scenes, {"can"}, o); }, missing,
-                           "cannot open");
+                           "file not found");
 }
 
 TEST(Splits, PlacementTriesOnlyTheSplitsObjects) {
