@@ -548,6 +548,11 @@ OutputInfo read_output_info(const std::filesystem::path& path) {
   const auto st = fs::status(path, ec);
   if (!fs::exists(st)) throw NotOutputError(name + ": no such file");
   if (fs::is_directory(st)) throw NotOutputError(name + ": is a directory, not an output file");
+  // Opening a FIFO would block in HDF5 (and a device is no output): regular files only.
+  if (!fs::is_regular_file(st))
+    throw NotOutputError(name +
+                         ": is not a regular file (a FIFO, a device or a socket), not an "
+                         "output file");
   std::optional<h5::File> file;
   try {
     file.emplace(h5::File::open_read(path));

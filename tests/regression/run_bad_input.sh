@@ -164,6 +164,7 @@ check run_body_millimetres 2 300 20 "in millimetres" -- "${R[@]}" --set "body.mo
 # config printed it (escaped); run reads the same text and gets past the configuration.
 check run_control_char 2 300 20 "no ScanNet scenes found" -- "${R[@]}" --set "run.output=$scratch/out/a$(printf '\001')b.h5" \
   --set scenes.root=$scratch/empty_root
+check info_fifo 2 300 20 "config.fifo: is not a regular file" -- "$mogras" info "$scratch/config.fifo"
 # Every scene skipped (the only scene's labels mesh is broken): exit 3, the output kept.
 mkdir -p "$scratch/broken_root/scene0000_00"
 printf 'ply\nformat ascii 1.0\nelement vertex 2\nend_header\n' \
