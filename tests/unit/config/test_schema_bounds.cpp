@@ -32,6 +32,7 @@ std::vector<std::string> companions(const std::string& key, double value) {
       {"alignment.min_reach", "alignment.max_reach"},
       {"receptacles.min_height", "receptacles.max_height"},
       {"augmentation.min_floor_height", "augmentation.max_floor_height"},
+      {"objects.min_size", "objects.max_size"},
   };
   const auto number = [](const std::string& k) {
     return std::get<double>(config::find_key(k)->get(config::RunConfig{}));
