@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
@@ -145,26 +146,19 @@ class BvhParser {
     return o;
   }
 
-  // After ROOT/JOINT: name, '{', OFFSET, CHANNELS, children, '}'. Children recurse, so the
-  // nesting depth is bounded: a file with thousands of nested joints would otherwise
-  // overflow the stack (real skeletons nest a few dozen levels; SMPL-X's fingertips are 20).
-  static constexpr int kMaxNesting = 256;
-  struct NestingGuard {
-    int& depth;
-    explicit NestingGuard(int& d) : depth(++d) {}
-    ~NestingGuard() { --depth; }
-    NestingGuard(const NestingGuard&) = delete;
-    NestingGuard& operator=(const NestingGuard&) = delete;
+  // After ROOT/JOINT: name, '{', OFFSET, CHANNELS, children, '}'. The hierarchy is parsed
+  // with an explicit stack of open joints, not by recursion, so no file can exhaust the call
+  // stack; the nesting is still bounded as a plausibility check (real skeletons nest a few
+  // dozen levels; SMPL-X's fingertips are 20).
+  static constexpr std::size_t kMaxNesting = 256;
+  struct OpenJoint {
+    int index = 0, kw_line = 0;
+    std::string owner;
   };
-  int nesting_ = 0;
 
-  void joint(int parent) {
+  // The header of a joint (its keyword just read): name, '{', OFFSET and CHANNELS.
+  OpenJoint open_joint(int parent) {
     const int kw_line = tok_line_;
-    const NestingGuard guard(nesting_);
-    if (nesting_ > kMaxNesting)
-      fail_at(kw_line, "joints nested more than " + std::to_string(kMaxNesting) +
-                           " levels deep; expected a skeleton hierarchy (real ones nest a few "
-                           "dozen levels)");
     std::string_view name = rest_of_line();
     bool brace_on_line = false;
     if (!name.empty() && name.back() == '{') {  // "JOINT Name {"
@@ -211,24 +205,38 @@ class BvhParser {
     bvh_.num_channels += static_cast<int>(n);
     const int index = static_cast<int>(bvh_.joints.size());
     bvh_.joints.push_back(std::move(j));
-    for (;;) {
+    return {index, kw_line, owner};
+  }
+
+  void joint(int parent) {
+    std::vector<OpenJoint> open;
+    open.push_back(open_joint(parent));
+    std::string_view tok;
+    while (!open.empty()) {
+      const OpenJoint& top = open.back();
       if (!next(tok))
-        fail_at(kw_line, "unbalanced braces: " + owner +
-                             " opened here is not closed by '}' "
-                             "before the end of the file");
-      if (tok == "}") return;
-      if (iequals(tok, "JOINT")) {
-        joint(index);
+        fail_at(top.kw_line, "unbalanced braces: " + top.owner +
+                                 " opened here is not closed by '}' "
+                                 "before the end of the file");
+      if (tok == "}") {
+        open.pop_back();
+      } else if (iequals(tok, "JOINT")) {
+        if (open.size() >= kMaxNesting)
+          fail_at(tok_line_, "joints nested more than " + std::to_string(kMaxNesting) +
+                                 " levels deep; expected a skeleton hierarchy (real ones nest a "
+                                 "few dozen levels)");
+        const int parent_index = top.index;  // `top` dangles once the stack grows
+        open.push_back(open_joint(parent_index));
       } else if (iequals(tok, "End")) {
-        end_site(index, owner);
+        end_site(top.index, top.owner);
       } else if (iequals(tok, "MOTION")) {
-        fail_at(kw_line, "unbalanced braces: " + owner +
-                             " opened here is not closed by '}' "
-                             "before MOTION");
+        fail_at(top.kw_line, "unbalanced braces: " + top.owner +
+                                 " opened here is not closed by '}' "
+                                 "before MOTION");
       } else if (iequals(tok, "CHANNELS") || iequals(tok, "OFFSET")) {
-        fail("expected JOINT, End Site or '}' in " + owner + ", found a second " + quote(tok));
+        fail("expected JOINT, End Site or '}' in " + top.owner + ", found a second " + quote(tok));
       } else {
-        fail("expected JOINT, End Site or '}' in " + owner + ", found " + quote(tok));
+        fail("expected JOINT, End Site or '}' in " + top.owner + ", found " + quote(tok));
       }
     }
   }

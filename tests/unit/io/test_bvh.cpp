@@ -411,10 +411,15 @@ std::string nested_chain(int n) {
 
 TEST(Bvh, DeepNestingIsAnErrorNotACrash) {
   // 20,000 nested joints used to overflow the stack of the recursive hierarchy parser
-  // (SIGSEGV on every rank); now a located InputError.
-  const Bvh ok = parse_bvh(nested_chain(200), "deep200.bvh");
-  EXPECT_EQ(ok.joints.size(), 200u);
-  EXPECT_EQ(ok.joints.back().parent, 198);
+  // (SIGSEGV on every rank); now a located InputError, and no recursion at all.
+  // The hierarchy is parsed with an explicit stack: 256 levels (the plausibility bound) parse,
+  // every joint the child of the one before; 257 do not.
+  const Bvh ok = parse_bvh(nested_chain(256), "deep256.bvh");
+  ASSERT_EQ(ok.joints.size(), 256u);
+  for (std::size_t i = 0; i < ok.joints.size(); ++i)
+    EXPECT_EQ(ok.joints[i].parent, static_cast<int>(i) - 1);
+  mogras::test::expect_input_error([&] { parse_bvh(nested_chain(257), "deep257.bvh"); },
+                                   {"deep257.bvh", "nested more than 256 levels"});
   mogras::test::expect_input_error([&] { parse_bvh(nested_chain(20000), "deep.bvh"); },
                                    {"deep.bvh", "line 1026", "nested more than 256 levels"});
 }
