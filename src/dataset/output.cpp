@@ -24,6 +24,18 @@ namespace h5 = io::h5;
 
 namespace {
 
+/// The dataset options of a table column: the run's compression and chunking, and its
+/// documentation attributes.
+h5::DatasetOptions column_options(const OutputOptions& o, const std::string& units,
+                                  const std::string& description) {
+  h5::DatasetOptions d;
+  d.deflate = o.deflate;
+  d.chunk_rows = o.chunk_rows;
+  d.units = units;
+  d.description = description;
+  return d;
+}
+
 /// Writes the columns of one table: each column a dataset whose rows are this rank's rows.
 template <class Row>
 class TableWriter {
@@ -40,12 +52,8 @@ class TableWriter {
     std::vector<T> values;
     values.reserve(rows_.size() * static_cast<std::size_t>(std::max<std::int64_t>(ncols, 1)));
     for (const Row* r : rows_) get(*r, values);
-    h5::DatasetOptions d;
-    d.deflate = opt_.deflate;
-    d.chunk_rows = opt_.chunk_rows;
-    d.units = units;
-    d.description = description;
-    auto w = h5::write_distributed(comm_, group_, name, values, ncols, d);
+    auto w = h5::write_distributed(comm_, group_, name, values, ncols,
+                                   column_options(opt_, units, description));
     record(w.report, name);
   }
 
@@ -53,11 +61,8 @@ class TableWriter {
                const std::function<std::string(const Row&)>& get) {
     std::vector<std::string> values;
     for (const Row* r : rows_) values.push_back(get(*r));
-    h5::DatasetOptions d;
-    d.deflate = opt_.deflate;
-    d.chunk_rows = opt_.chunk_rows;
-    d.description = description;
-    auto w = h5::write_distributed_strings(comm_, group_, name, values, d);
+    auto w = h5::write_distributed_strings(comm_, group_, name, values,
+                                           column_options(opt_, "", description));
     record(w.report, name);
   }
 
@@ -92,13 +97,8 @@ class RowTableWriter {
   void column(const std::string& name, std::int64_t ncols, const std::string& units,
               const std::string& description,
               const std::function<void(const Row&, std::vector<T>&)>& get) {
-    h5::DatasetOptions d;
-    d.deflate = opt_.deflate;
-    d.chunk_rows = opt_.chunk_rows;
-    d.units = units;
-    d.description = description;
-    datasets_.push_back(
-        std::make_unique<h5::Dataset>(h5::create_dataset<T>(group_, name, total_, ncols, d)));
+    datasets_.push_back(std::make_unique<h5::Dataset>(h5::create_dataset<T>(
+        group_, name, total_, ncols, column_options(opt_, units, description))));
     const h5::Dataset* ds = datasets_.back().get();
     const std::int64_t per_row = std::max<std::int64_t>(ncols, 1);
     ++report_.datasets;

@@ -54,24 +54,7 @@ class Reader {
   /// unless `optional`).
   std::optional<std::vector<std::int64_t>> ints(const std::string& table, const std::string& col,
                                                 bool optional = false) {
-    const std::string path = table + "/" + col;
-    if (!root_.has_group(table)) return std::nullopt;  // reported as a missing table
-    if (!root_.has_dataset(path)) {
-      if (!optional) problem("missing column /" + path);
-      return std::nullopt;
-    }
-    try {
-      const auto ds = root_.open_dataset(path);
-      if (!is_integer(ds.dtype()) || ds.rank() != 1) {
-        problem("/" + path + ": expected a 1-D integer column, found " +
-                std::string(h5::dtype_name(ds.dtype())) + " of rank " + std::to_string(ds.rank()));
-        return std::nullopt;
-      }
-      return h5::read_all<std::int64_t>(ds).values;
-    } catch (const h5::Error& e) {
-      problem("/" + path + ": unreadable: " + e.what());
-      return std::nullopt;
-    }
+    return column<std::int64_t>(table, col, optional, "integer", is_integer);
   }
 
   std::int64_t rows(const std::string& table) const {
@@ -103,29 +86,37 @@ class Reader {
   /// A 1-D float column (read as double), or nothing (a problem is recorded unless optional).
   std::optional<std::vector<double>> doubles(const std::string& table, const std::string& col,
                                              bool optional = false) {
+    return column<double>(table, col, optional, "float",
+                          [](h5::DType t) { return t == h5::DType::f64 || t == h5::DType::f32; });
+  }
+
+  const h5::Group& root() const { return root_; }
+
+ private:
+  /// The column `table/col` read as T when `accept(dtype)` and it is 1-D.
+  template <class T, class Accept>
+  std::optional<std::vector<T>> column(const std::string& table, const std::string& col,
+                                       bool optional, const char* kind, Accept accept) {
     const std::string path = table + "/" + col;
-    if (!root_.has_group(table)) return std::nullopt;
+    if (!root_.has_group(table)) return std::nullopt;  // reported as a missing table
     if (!root_.has_dataset(path)) {
       if (!optional) problem("missing column /" + path);
       return std::nullopt;
     }
     try {
       const auto ds = root_.open_dataset(path);
-      if ((ds.dtype() != h5::DType::f64 && ds.dtype() != h5::DType::f32) || ds.rank() != 1) {
-        problem("/" + path + ": expected a 1-D float column, found " +
+      if (!accept(ds.dtype()) || ds.rank() != 1) {
+        problem("/" + path + ": expected a 1-D " + kind + " column, found " +
                 std::string(h5::dtype_name(ds.dtype())) + " of rank " + std::to_string(ds.rank()));
         return std::nullopt;
       }
-      return h5::read_all<double>(ds).values;
+      return h5::read_all<T>(ds).values;
     } catch (const h5::Error& e) {
       problem("/" + path + ": unreadable: " + e.what());
       return std::nullopt;
     }
   }
 
-  const h5::Group& root() const { return root_; }
-
- private:
   const h5::Group& root_;
   OutputInfo& info_;
 };
