@@ -20,5 +20,6 @@ void add_refine_floor_command(CLI::App& app, Context& ctx);
 void add_make_body_command(CLI::App& app, Context& ctx);
 void add_info_command(CLI::App& app, Context& ctx);
 void add_export_command(CLI::App& app, Context& ctx);
+void add_evaluate_command(CLI::App& app, Context& ctx);
 
 }  // namespace mogras::app

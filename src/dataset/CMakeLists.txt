@@ -7,8 +7,12 @@ mogras_module(mogras_dataset
           placement_stage.cpp grasp_stage.cpp sequence_stage.cpp augmentation_stage.cpp
           # `mogras info`: summary and consistency checks of an output file
           output_info.cpp
+          # scenes rebuilt from an output's stored configuration (export, evaluate)
+          scene_rebuild.cpp
           # `mogras export`: frames for learned grasp models (GNet++ data)
           gnet_export.cpp
+          # `mogras evaluate`: the grasp benchmark (Table 4) and its baseline predictions
+          evaluation.cpp predictions.cpp baseline.cpp
   DEPS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5 mogras_scene mogras_body
        mogras_motion mogras_object mogras_grasp mogras_eval OpenMP::OpenMP_CXX)
 target_link_libraries(mogras_dataset PRIVATE nlohmann_json::nlohmann_json)

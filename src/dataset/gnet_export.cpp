@@ -17,6 +17,7 @@
 #include "mogras/dataset/body_stage.hpp"
 #include "mogras/dataset/output_info.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
+#include "mogras/dataset/scene_rebuild.hpp"
 #include "mogras/dataset/stage_options.hpp"
 #include "mogras/io/h5/attribute.hpp"
 #include "mogras/io/h5/dataset.hpp"
@@ -24,7 +25,6 @@
 #include "mogras/io/h5/file.hpp"
 #include "mogras/io/h5/read.hpp"
 #include "mogras/io/h5/write.hpp"
-#include "mogras/scene/floor_refine.hpp"
 
 namespace mogras::dataset {
 
@@ -78,14 +78,6 @@ HandContact right_hand_contact(std::span<const std::uint32_t> object_contacts,
 bool stable_contact(const HandContact& c, const GraspFrameRule& rule) {
   return c.hand_contacts >= rule.min_hand_contacts &&
          (c.fingertips >= rule.min_fingertips || (rule.palm_counts && c.palm));
-}
-
-geometry::TriMesh obstacle_mesh(const scene::Scene& scene, const scene::CollisionOptions& options) {
-  geometry::TriMesh m;
-  m.vertices = scene.mesh.vertices;
-  for (std::size_t f = 0; f < scene.mesh.num_faces(); ++f)
-    if (scene::is_collision_face(scene, f, options)) m.faces.push_back(scene.mesh.faces[f]);
-  return m;
 }
 
 std::array<double, 2> bev_origin(double cx, double cy, const CropOptions& o) {
@@ -264,65 +256,18 @@ Input read_input(const std::filesystem::path& path) {
   return in;
 }
 
-/// Contiguous blocks of items (in order) with about equal total cost: item k goes to the rank
-/// whose share of the total holds the midpoint of its cost. Non-decreasing in k.
-std::vector<int> contiguous_blocks(const std::vector<double>& cost, int ranks) {
-  double total = 0;
-  for (double c : cost) total += c;
-  std::vector<int> owner(cost.size(), 0);
-  double before = 0;
-  for (std::size_t k = 0; k < cost.size(); ++k) {
-    const double mid = before + 0.5 * cost[k];
-    owner[k] = total > 0 ? std::min(ranks - 1, static_cast<int>(mid / total * ranks)) : 0;
-    before += cost[k];
+StoredScene stored_scene(const Input& in, std::size_t row) {
+  StoredScene s;
+  s.id = in.scene_id[row];
+  s.num_vertices = in.num_vertices[row];
+  s.num_faces = in.num_faces[row];
+  s.occupied_voxels = in.occupied_voxels[row];
+  s.voxel_size = in.voxel_size[row];
+  for (std::size_t k = 0; k < 3; ++k) {
+    s.voxel_origin[k] = in.voxel_origin[3 * row + k];
+    s.voxel_dims[k] = in.voxel_dims[3 * row + k];
   }
-  return owner;
-}
-
-/// The scene rebuilt as the run built it, checked against /scenes.
-struct RebuiltScene {
-  scene::Scene scene;
-  scene::CollisionFields fields;
-};
-
-RebuiltScene rebuild_scene(const Input& in, const SceneRef& ref, std::size_t row,
-                           const std::string& file) {
-  RebuiltScene r;
-  const std::string what =
-      file + ": scene " + in.scene_id[row] + " (row " + std::to_string(row) + ")";
-  r.scene = load_scene(ref, in.cfg);
-  r.scene.mesh.validate(ref.location);
-  if (static_cast<std::int64_t>(r.scene.mesh.num_vertices()) != in.num_vertices[row] ||
-      static_cast<std::int64_t>(r.scene.mesh.num_faces()) != in.num_faces[row])
-    throw ExportError(what + " rebuilds with " + std::to_string(r.scene.mesh.num_vertices()) +
-                      " vertices and " + std::to_string(r.scene.mesh.num_faces()) +
-                      " faces, the file has " + std::to_string(in.num_vertices[row]) + " and " +
-                      std::to_string(in.num_faces[row]) +
-                      ": the scene data or mogras changed since the run");
-  if (in.cfg.floor.enabled) {
-    const auto fr = scene::refine_floor(r.scene, floor_options(in.cfg));
-    if (!fr.applied) throw ExportError(what + ": floor refinement not applied: " + fr.skip_reason);
-    r.scene.floor_truth.reset();
-  }
-  auto copt = collision_options(in.cfg);
-  copt.signed_distance = false;  // the export needs the occupancy only
-  r.fields = scene::build_collision_fields(r.scene, copt);
-  const auto& g = r.fields.occupancy;
-  bool same = static_cast<std::int64_t>(r.fields.occupied_voxels) == in.occupied_voxels[row] &&
-              std::abs(g.voxel_size() - in.voxel_size[row]) <= 1e-12;
-  for (int k = 0; k < 3; ++k)
-    same = same && g.dims()[static_cast<std::size_t>(k)] == in.voxel_dims[3 * row + k] &&
-           std::abs(g.origin()[k] - in.voxel_origin[3 * row + k]) <= 1e-9;
-  if (!same)
-    throw ExportError(what + " rebuilds with " + std::to_string(r.fields.occupied_voxels) +
-                      " occupied voxels on a " + std::to_string(g.nx()) + " x " +
-                      std::to_string(g.ny()) + " x " + std::to_string(g.nz()) +
-                      " grid, the file has " + std::to_string(in.occupied_voxels[row]) + " on " +
-                      std::to_string(in.voxel_dims[3 * row]) + " x " +
-                      std::to_string(in.voxel_dims[3 * row + 1]) + " x " +
-                      std::to_string(in.voxel_dims[3 * row + 2]) +
-                      ": the scene data or mogras changed since the run");
-  return r;
+  return s;
 }
 
 constexpr int kPoseValues = 3 + 3 + 63 + 45 + 45;
@@ -617,7 +562,14 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
                           ") is not in the catalogue the run's configuration gives now");
       Stopwatch t;
       log::SceneScope scope(in.scene_id[row]);
-      const RebuiltScene rs = rebuild_scene(in, cat.scenes[index], row, file);
+      RebuiltScene rs;
+      try {
+        rs = rebuild_scene(
+            in.cfg, cat.scenes[index], stored_scene(in, row),
+            file + ": scene " + in.scene_id[row] + " (row " + std::to_string(row) + ")");
+      } catch (const SceneRebuildError& e) {
+        throw ExportError(e.what());
+      }
       const geometry::RayCaster obstacles(obstacle_mesh(rs.scene, collision_options(in.cfg)),
                                           in.scene_id[row] + " obstacles");
       local.scene_seconds += t.seconds();

@@ -55,3 +55,10 @@ add_test(NAME e2e.bad_input_corpus
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_bad_input)
 set_tests_properties(e2e.bad_input_corpus PROPERTIES LABELS e2e TIMEOUT 300 PROCESSORS 2
                      ENVIRONMENT "OMP_NUM_THREADS=1")
+
+# `mogras evaluate` and `mogras baseline` (docs/evaluation.md).
+add_test(NAME e2e.evaluate
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_evaluate.sh $<TARGET_FILE:mogras>
+                 ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_evaluate)
+set_tests_properties(e2e.evaluate PROPERTIES LABELS e2e TIMEOUT 900 PROCESSORS 2)

@@ -20,6 +20,7 @@
 
 #include "mogras/body/vertex_groups.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/dataset/scene_rebuild.hpp"
 #include "mogras/geometry/mesh.hpp"
 #include "mogras/geometry/ray_caster.hpp"
 #include "mogras/geometry/voxel_grid.hpp"
@@ -104,9 +105,6 @@ struct HandContact {
 HandContact right_hand_contact(std::span<const std::uint32_t> object_contacts,
                                const body::VertexGroups& groups);
 bool stable_contact(const HandContact& c, const GraspFrameRule& rule);
-
-/// The faces of `scene` that are obstacles (scene::is_collision_face), vertices shared.
-geometry::TriMesh obstacle_mesh(const scene::Scene& scene, const scene::CollisionOptions& options);
 
 /// BEV height image around (cx, cy): bev_pixels^2 values, row-major (row i along +y).
 std::vector<float> bev_height_image(const geometry::RayCaster& obstacles, double cx, double cy,

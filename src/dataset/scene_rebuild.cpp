@@ -1,0 +1,71 @@
+#include "mogras/dataset/scene_rebuild.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mogras/dataset/stage_options.hpp"
+#include "mogras/scene/floor_refine.hpp"
+
+namespace mogras::dataset {
+
+RebuiltScene rebuild_scene(const config::RunConfig& cfg, const SceneRef& ref,
+                           const StoredScene& stored, const std::string& what,
+                           bool signed_distance) {
+  RebuiltScene r;
+  r.scene = load_scene(ref, cfg);
+  r.scene.mesh.validate(ref.location);
+  if (static_cast<std::int64_t>(r.scene.mesh.num_vertices()) != stored.num_vertices ||
+      static_cast<std::int64_t>(r.scene.mesh.num_faces()) != stored.num_faces)
+    throw SceneRebuildError(what + " rebuilds with " + std::to_string(r.scene.mesh.num_vertices()) +
+                            " vertices and " + std::to_string(r.scene.mesh.num_faces()) +
+                            " faces, the file has " + std::to_string(stored.num_vertices) +
+                            " and " + std::to_string(stored.num_faces) +
+                            ": the scene data or mogras changed since the run");
+  if (cfg.floor.enabled) {
+    const auto fr = scene::refine_floor(r.scene, floor_options(cfg));
+    if (!fr.applied)
+      throw SceneRebuildError(what + ": floor refinement not applied: " + fr.skip_reason);
+    r.scene.floor_truth.reset();
+  }
+  auto copt = collision_options(cfg);
+  copt.signed_distance = signed_distance;
+  r.fields = scene::build_collision_fields(r.scene, copt);
+  const auto& g = r.fields.occupancy;
+  bool same = static_cast<std::int64_t>(r.fields.occupied_voxels) == stored.occupied_voxels &&
+              std::abs(g.voxel_size() - stored.voxel_size) <= 1e-12;
+  for (std::size_t k = 0; k < 3; ++k)
+    same = same && g.dims()[k] == stored.voxel_dims[k] &&
+           std::abs(g.origin()[static_cast<Eigen::Index>(k)] - stored.voxel_origin[k]) <= 1e-9;
+  if (!same)
+    throw SceneRebuildError(
+        what + " rebuilds with " + std::to_string(r.fields.occupied_voxels) +
+        " occupied voxels on a " + std::to_string(g.nx()) + " x " + std::to_string(g.ny()) + " x " +
+        std::to_string(g.nz()) + " grid, the file has " + std::to_string(stored.occupied_voxels) +
+        " on " + std::to_string(stored.voxel_dims[0]) + " x " +
+        std::to_string(stored.voxel_dims[1]) + " x " + std::to_string(stored.voxel_dims[2]) +
+        ": the scene data or mogras changed since the run");
+  return r;
+}
+
+geometry::TriMesh obstacle_mesh(const scene::Scene& scene, const scene::CollisionOptions& options) {
+  geometry::TriMesh m;
+  m.vertices = scene.mesh.vertices;
+  for (std::size_t f = 0; f < scene.mesh.num_faces(); ++f)
+    if (scene::is_collision_face(scene, f, options)) m.faces.push_back(scene.mesh.faces[f]);
+  return m;
+}
+
+std::vector<int> contiguous_blocks(const std::vector<double>& cost, int ranks) {
+  double total = 0;
+  for (double c : cost) total += c;
+  std::vector<int> owner(cost.size(), 0);
+  double before = 0;
+  for (std::size_t k = 0; k < cost.size(); ++k) {
+    const double mid = before + 0.5 * cost[k];
+    owner[k] = total > 0 ? std::min(ranks - 1, static_cast<int>(mid / total * ranks)) : 0;
+    before += cost[k];
+  }
+  return owner;
+}
+
+}  // namespace mogras::dataset

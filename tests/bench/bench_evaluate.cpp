@@ -1,0 +1,153 @@
+// The grasp benchmark's per-sample cost on the built-in body (10,475 vertices): every metric of
+// eval::score_sample together (scene penetration on the dataset's, 8 shifted, the half-size
+// grid and exactly; floor; hand-object; contacts and their scores), the scene penetration
+// alone, and posing + scoring. The scene: a table whose top is 1 cm below the right hand's
+// lowest vertex (so the hand sits on a surface, where the exact tests run), a wall behind the
+// body and a 4 x 4 x 2.5 m lattice of 2 cm voxels; a 4 cm sphere in the hand.
+//   build/bench_evaluate --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <cmath>
+
+#include "builtin_body.hpp"
+#include "mogras/eval/benchmark.hpp"
+#include "mogras/eval/frame_contacts.hpp"
+#include "mogras/eval/scene_penetration.hpp"
+
+using namespace mogras;
+
+namespace {
+
+geometry::TriMesh boxes(const std::vector<std::array<Vec3d, 2>>& list) {
+  geometry::TriMesh m;
+  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& [lo, hi] : list) {
+    const auto base = static_cast<std::uint32_t>(m.vertices.size());
+    for (int c = 0; c < 8; ++c)
+      m.vertices.push_back(Vec3f(float((c & 1) ? hi.x() : lo.x()), float((c & 2) ? hi.y() : lo.y()),
+                                 float((c & 4) ? hi.z() : lo.z())));
+    for (const auto& t : f)
+      m.faces.push_back(
+          Face{base + std::uint32_t(t[0]), base + std::uint32_t(t[1]), base + std::uint32_t(t[2])});
+  }
+  return m;
+}
+
+struct Setup {
+  body::BodyPose pose;
+  body::RowMatX3d vertices;
+  geometry::TriMesh obstacles;
+  eval::Lattice lattice;
+  geometry::DistanceField sdf;
+  eval::PlacedObject object;
+  eval::SampleTruth truth;
+  std::unique_ptr<eval::ScenePenetrationField> field;
+};
+
+const Setup& setup() {
+  static const Setup* s = [] {
+    auto* x = new Setup;
+    const auto& b = test_support::builtin_body();
+    x->vertices = body::pose_vertices(b.model, x->pose);
+    const double floor = x->vertices.col(2).minCoeff();
+    x->pose.transl.z() -= floor;  // feet on z = 0
+    x->vertices = body::pose_vertices(b.model, x->pose);
+    const auto& hand = b.groups.hand[1];
+    Vec3d mean = Vec3d::Zero();
+    double low = 1e9;
+    for (auto i : hand) {
+      mean += x->vertices.row(i).transpose();
+      low = std::min(low, x->vertices(i, 2));
+    }
+    mean /= double(hand.size());
+    const double top = low - 0.01;
+    x->obstacles = boxes({{Vec3d(mean.x() - 0.3, mean.y() - 0.4, top - 0.04),
+                           Vec3d(mean.x() + 0.3, mean.y() + 0.4, top)},
+                          {Vec3d(mean.x() - 0.3, mean.y() - 0.4, 0.0),
+                           Vec3d(mean.x() - 0.25, mean.y() - 0.35, top - 0.04)},
+                          {Vec3d(-2.0, -0.4, 0.0), Vec3d(2.0, -0.35, 2.4)}});
+    x->lattice.origin = Vec3d(-2.0, -2.0, -0.1);
+    x->lattice.voxel_size = 0.02;
+    x->lattice.dims = {200, 200, 125};
+    // A 4 cm sphere at the hand, sampled at 2 mm.
+    const double r = 0.04, h = 0.002;
+    const int n = 60;
+    std::vector<float> v(std::size_t(n) * n * n);
+    const Vec3d lo = Vec3d::Constant(-0.06);
+    std::size_t k = 0;
+    for (int zi = 0; zi < n; ++zi)
+      for (int yi = 0; yi < n; ++yi)
+        for (int xi = 0; xi < n; ++xi)
+          v[k++] = float((lo + h * Vec3d(xi + 0.5, yi + 0.5, zi + 0.5)).norm() - r);
+    x->sdf = geometry::DistanceField(lo, h, {n, n, n}, v);
+    x->object.sdf = &x->sdf;
+    x->object.translation = mean;
+    const auto fc = eval::frame_contacts(x->vertices, b.groups, &x->object);
+    x->truth.object = fc.object;
+    x->truth.floor = fc.floor;
+    Box3d region;
+    for (Eigen::Index i = 0; i < x->vertices.rows(); ++i)
+      region.extend(x->vertices.row(i).transpose());
+    x->field = std::make_unique<eval::ScenePenetrationField>(x->obstacles, x->lattice, region);
+    return x;
+  }();
+  return *s;
+}
+
+void BM_ScoreSample(benchmark::State& state) {
+  const Setup& s = setup();
+  const auto& b = test_support::builtin_body();
+  const eval::BenchmarkOptions opt;
+  eval::SampleScore r;
+  for (auto _ : state) {
+    r = eval::score_sample(s.vertices, b.groups, s.object, s.field.get(), nullptr, s.truth, opt);
+    benchmark::DoNotOptimize(r.scene.exact_inside);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["grasps_per_s"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["offset_worst_pct"] = 100 * r.scene.offset_worst;
+  state.counters["exact_pct"] = 100 * r.scene.exact_fraction;
+  state.counters["object_contacts"] = double(r.object_contact.predicted);
+}
+BENCHMARK(BM_ScoreSample)->Unit(benchmark::kMicrosecond);
+
+void BM_ScenePenetration(benchmark::State& state) {
+  const Setup& s = setup();
+  std::vector<Vec3f> pts(std::size_t(s.vertices.rows()));
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    pts[i] = s.vertices.row(Eigen::Index(i)).transpose().cast<float>();
+  for (auto _ : state) benchmark::DoNotOptimize(s.field->measure(pts).offset_worst);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ScenePenetration)->Unit(benchmark::kMicrosecond);
+
+void BM_PoseAndScore(benchmark::State& state) {
+  const Setup& s = setup();
+  const auto& b = test_support::builtin_body();
+  const eval::BenchmarkOptions opt;
+  for (auto _ : state) {
+    const auto v = body::pose_vertices(b.model, s.pose);
+    benchmark::DoNotOptimize(
+        eval::score_sample(v, b.groups, s.object, s.field.get(), nullptr, s.truth, opt).failed);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_PoseAndScore)->Unit(benchmark::kMicrosecond);
+
+void BM_BuildField(benchmark::State& state) {
+  const Setup& s = setup();
+  Box3d region;
+  for (Eigen::Index i = 0; i < s.vertices.rows(); ++i) region.extend(s.vertices.row(i).transpose());
+  for (auto _ : state) {
+    eval::ScenePenetrationField f(s.obstacles, s.lattice, region);
+    benchmark::DoNotOptimize(f.half_voxels());
+  }
+}
+BENCHMARK(BM_BuildField)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

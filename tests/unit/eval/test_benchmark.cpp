@@ -1,0 +1,324 @@
+// The grasp benchmark's figures with known answers: scene penetration against a table slab on
+// the dataset's, the shifted, the fine grid and exactly; the optimised field against the
+// reference built grid by grid; a body inside and outside a box, lowered below the floor, a
+// hand at a known distance from a sphere, contact sets with known overlaps, and the micro and
+// macro averages.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <functional>
+#include <random>
+#include <set>
+
+#include "mogras/core/error.hpp"
+#include "mogras/eval/benchmark.hpp"
+#include "mogras/eval/scene_penetration.hpp"
+
+using namespace mogras;
+using namespace mogras::eval;
+
+namespace {
+
+// An axis-aligned closed box (12 triangles, outward).
+geometry::TriMesh box_mesh(const Vec3d& lo, const Vec3d& hi) {
+  geometry::TriMesh m;
+  for (int c = 0; c < 8; ++c)
+    m.vertices.push_back(Vec3f(float((c & 1) ? hi.x() : lo.x()), float((c & 2) ? hi.y() : lo.y()),
+                               float((c & 4) ? hi.z() : lo.z())));
+  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& t : f)
+    m.faces.push_back(Face{std::uint32_t(t[0]), std::uint32_t(t[1]), std::uint32_t(t[2])});
+  return m;
+}
+
+// Lattice of 1/32 m voxels (exact in float) over 2 m, and a table slab x, y in [0.5, 1.5],
+// z in [0.75, 0.8125].
+constexpr double kH = 0.03125;
+Lattice table_lattice() {
+  Lattice l;
+  l.origin = Vec3d::Zero();
+  l.voxel_size = kH;
+  l.dims = {64, 64, 64};
+  return l;
+}
+geometry::TriMesh table() {
+  return box_mesh(Vec3d(0.5, 0.5, 0.75), Vec3d(1.5, 1.5, 0.8125));
+}
+
+}  // namespace
+
+TEST(GridOffsets, EveryCombinationOfZeroAndHalf) {
+  std::set<std::array<double, 3>> seen;
+  for (int k = 0; k < kGridOffsets; ++k) {
+    const auto o = grid_offset(k);
+    for (double v : o) EXPECT_TRUE(v == 0.0 || v == 0.5);
+    seen.insert(o);
+  }
+  EXPECT_EQ(seen.size(), 8u);
+  EXPECT_EQ(grid_offset(0), (std::array<double, 3>{0, 0, 0}));
+  EXPECT_THROW(grid_offset(8), Error);
+}
+
+TEST(ScenePenetration, TableSlabKnownFiguresOnEveryGrid) {
+  // 10 points deep under the table, 4 a quarter voxel beyond its edge... three quarters: in
+  // the dataset's voxel touching the edge but not in the x-shifted one, 6 free points.
+  std::vector<Vec3f> pts;
+  for (int n = 0; n < 10; ++n) pts.push_back(Vec3f(0.9f + 0.02f * n, 1.0f, 0.3f));
+  for (int n = 0; n < 4; ++n) pts.push_back(Vec3f(float(1.5 + 0.75 * kH), 0.7f + 0.1f * n, 0.3f));
+  pts.push_back(Vec3f(1.0f, 1.0f, 1.0f));   // above the table
+  pts.push_back(Vec3f(0.2f, 0.2f, 0.3f));   // beside it
+  pts.push_back(Vec3f(-0.5f, 1.0f, 0.3f));  // outside the lattice
+  pts.push_back(Vec3f(1.0f, 1.0f, 2.5f));   // above the lattice
+  pts.push_back(Vec3f(1.0f, 1.0f, 0.79f));  // inside the slab: inside (ray hits the top face)
+  pts.push_back(Vec3f(0.3f, 1.0f, 0.01f));  // beside, near the floor
+  const ScenePenetrationField field(table(), table_lattice());
+  const ScenePenetration r = field.measure(pts);
+  EXPECT_EQ(r.vertices, 20u);
+  for (int k = 0; k < kGridOffsets; ++k) {
+    const bool x_shifted = (k & 1) != 0;
+    EXPECT_EQ(r.offset_inside[std::size_t(k)], x_shifted ? 11u : 15u) << "offset " << k;
+  }
+  EXPECT_DOUBLE_EQ(r.offset_worst, 15.0 / 20.0);
+  EXPECT_DOUBLE_EQ(r.offset_mean, 13.0 / 20.0);
+  EXPECT_EQ(r.fine_inside, 11u);
+  EXPECT_EQ(r.exact_inside, 11u);
+  EXPECT_DOUBLE_EQ(r.exact_fraction, 11.0 / 20.0);
+  // Depths: 0.45 m for the ten below (straight up to the slab's underside), and the slab point
+  // 0.8125 - 0.79 from its top face (float rounding of 0.79).
+  const double slab = 0.8125 - double(0.79f);
+  EXPECT_NEAR(r.exact_max_depth, 0.45, 1e-6);
+  EXPECT_NEAR(r.exact_mean_depth, (10 * 0.45 + slab) / 11.0, 1e-6);
+}
+
+TEST(ScenePenetration, AgreesWithTheGridByGridReference) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Lattice l;
+  l.origin = Vec3d(0.1, -0.2, 0.05);
+  l.voxel_size = 0.05;
+  l.dims = {12, 10, 8};
+  const Vec3d size(0.6, 0.5, 0.4);
+  geometry::TriMesh mesh;
+  for (int t = 0; t < 30; ++t) {
+    const Vec3d c = l.origin + size.cwiseProduct(Vec3d(u(rng), u(rng), u(rng)));
+    for (int v = 0; v < 3; ++v)
+      mesh.vertices.push_back(
+          (c + 0.3 * Vec3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5)).cast<float>());
+    const auto b = std::uint32_t(3 * t);
+    mesh.faces.push_back(Face{b, b + 1, b + 2});
+  }
+  std::vector<Vec3f> pts;
+  for (int n = 0; n < 3000; ++n)
+    pts.push_back((l.origin - Vec3d::Constant(0.1) +
+                   (size + Vec3d::Constant(0.2)).cwiseProduct(Vec3d(u(rng), u(rng), u(rng))))
+                      .cast<float>());
+  const ScenePenetration ref = scene_penetration_ref(mesh, l, pts);
+  ASSERT_GT(ref.exact_inside, 100u);  // the test has something to compare
+  ASSERT_LT(ref.offset_inside[0], pts.size() - 100);
+  Box3d region;
+  for (const auto& p : pts) region.extend(p.cast<double>());
+  for (const Box3d& box : {Box3d{}, region}) {
+    const ScenePenetrationField field(mesh, l, box);
+    const ScenePenetration r = field.measure(pts);
+    for (int k = 0; k < kGridOffsets; ++k)
+      EXPECT_EQ(r.offset_inside[std::size_t(k)], ref.offset_inside[std::size_t(k)]) << k;
+    EXPECT_EQ(r.fine_inside, ref.fine_inside);
+    EXPECT_EQ(r.exact_inside, ref.exact_inside);
+    EXPECT_NEAR(r.exact_max_depth, ref.exact_max_depth, 1e-9);
+    EXPECT_NEAR(r.exact_mean_depth, ref.exact_mean_depth, 1e-9);
+    EXPECT_DOUBLE_EQ(r.offset_worst, ref.offset_worst);
+    EXPECT_DOUBLE_EQ(r.offset_mean, ref.offset_mean);
+    // Every figure lies between the exact one and the coarse grids' union (finer is smaller).
+    EXPECT_LE(r.exact_inside, r.fine_inside);
+  }
+}
+
+TEST(ScenePenetration, ARegionSmallerThanTheQueriesIsAnError) {
+  Box3d region;
+  region.extend(Vec3d(0.9, 0.9, 0.0));
+  region.extend(Vec3d(1.1, 1.1, 0.0));
+  const ScenePenetrationField field(table(), table_lattice(), region);
+  const std::vector<Vec3f> inside{Vec3f(1.0f, 1.0f, 0.3f)};
+  EXPECT_EQ(field.measure(inside).exact_inside, 1u);
+  EXPECT_LT(field.half_voxels(), std::size_t(130 * 130 * 130));
+  const std::vector<Vec3f> outside{Vec3f(1.4f, 1.0f, 0.3f)};
+  EXPECT_THROW(field.measure(outside), Error);
+  // Outside the lattice the figures are defined (free) whatever the region.
+  const std::vector<Vec3f> beyond{Vec3f(3.0f, 1.0f, 0.3f)};
+  EXPECT_EQ(field.measure(beyond).offset_inside[0], 0u);
+}
+
+namespace {
+
+geometry::DistanceField sample_field(const std::function<double(const Vec3d&)>& phi,
+                                     const Vec3d& lo, const Vec3d& hi, double h) {
+  std::array<int, 3> dims;
+  for (int a = 0; a < 3; ++a)
+    dims[std::size_t(a)] = std::max(1, int(std::ceil((hi[a] - lo[a]) / h)));
+  std::vector<float> values(static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) *
+                            static_cast<std::size_t>(dims[2]));
+  std::size_t i = 0;
+  for (int z = 0; z < dims[2]; ++z)
+    for (int y = 0; y < dims[1]; ++y)
+      for (int x = 0; x < dims[0]; ++x)
+        values[i++] = float(phi(lo + h * Vec3d(x + 0.5, y + 0.5, z + 0.5)));
+  return geometry::DistanceField(lo, h, dims, values);
+}
+
+// A 5 cm sphere at `centre`, and a little body: a right hand on a shell around it (fingertips
+// and palm among the hand vertices), 20 foot and lower-leg vertices, and 40 torso vertices.
+struct Rig {
+  double radius = 0.05;
+  Vec3d centre = Vec3d(1.0, 1.0, 0.4);
+  geometry::DistanceField sdf = sample_field([this](const Vec3d& p) { return p.norm() - radius; },
+                                             Vec3d::Constant(-0.1), Vec3d::Constant(0.1), 0.002);
+  body::VertexGroups groups;
+  std::vector<Vec3d> points;
+  Rig(double hand_offset, double feet_drop, const Vec3d& torso_at) {
+    const int R = int(body::Side::right);
+    for (int n = 0; n < 30; ++n) {
+      const Vec3d dir(std::cos(0.7 * n), std::sin(0.7 * n), 0.3 * std::sin(1.3 * n));
+      groups.hand[R].push_back(add(centre + (radius + hand_offset) * dir.normalized()));
+    }
+    for (int f = 0; f < 5; ++f)
+      groups.fingertips[R][std::size_t(f)] = {groups.hand[R][std::size_t(f)]};
+    groups.palm[R] = {groups.hand[R][5], groups.hand[R][6]};
+    for (int n = 0; n < 20; ++n) {
+      const auto i = add(Vec3d(0.2 + 0.01 * n, 0.2, 0.01 * (n % 10) - feet_drop));
+      groups.feet_lower_legs[std::size_t(n / 10)].push_back(i);
+      if (n % 10 == 0) groups.soles[std::size_t(n / 10)].push_back(i);
+    }
+    for (int n = 0; n < 40; ++n)
+      add(torso_at + Vec3d(0.01 * (n % 5), 0.01 * ((n / 5) % 4), 0.01 * (n / 20)));
+  }
+  std::uint32_t add(const Vec3d& p) {
+    points.push_back(p);
+    return std::uint32_t(points.size() - 1);
+  }
+  body::RowMatX3d vertices() const {
+    body::RowMatX3d v(Eigen::Index(points.size()), 3);
+    for (std::size_t i = 0; i < points.size(); ++i) v.row(Eigen::Index(i)) = points[i].transpose();
+    return v;
+  }
+  PlacedObject object() const {
+    PlacedObject o;
+    o.sdf = &sdf;
+    o.translation = centre;
+    return o;
+  }
+};
+
+}  // namespace
+
+TEST(ScoreSample, BodyInsideABoxIsFullyPenetratingAndOutsideNot) {
+  Lattice l;
+  l.origin = Vec3d::Zero();
+  l.voxel_size = kH;
+  l.dims = {64, 64, 48};
+  // The whole rig inside a closed box; then the box moved away.
+  const Rig rig(0.01, 0.0, Vec3d(0.6, 0.6, 0.6));
+  const ScenePenetrationField inside(box_mesh(Vec3d(0.05, 0.05, 0.001), Vec3d(1.3, 1.3, 1.2)), l);
+  const ScenePenetrationField away(box_mesh(Vec3d(1.6, 1.6, 0.5), Vec3d(1.9, 1.9, 1.4)), l);
+  const BenchmarkOptions opt;
+  const SampleScore in =
+      score_sample(rig.vertices(), rig.groups, rig.object(), &inside, nullptr, {}, opt);
+  EXPECT_DOUBLE_EQ(in.scene.offset_worst, 1.0);
+  EXPECT_DOUBLE_EQ(in.scene.offset_mean, 1.0);
+  EXPECT_DOUBLE_EQ(in.scene.fine_fraction, 1.0);
+  EXPECT_DOUBLE_EQ(in.scene.exact_fraction, 1.0);
+  EXPECT_TRUE(in.failed & kFailScene);
+  const SampleScore out =
+      score_sample(rig.vertices(), rig.groups, rig.object(), &away, nullptr, {}, opt);
+  EXPECT_EQ(out.scene.offset_worst, 0.0);
+  EXPECT_EQ(out.scene.exact_fraction, 0.0);
+  EXPECT_EQ(out.scene.exact_max_depth, 0.0);
+  EXPECT_FALSE(out.failed & kFailScene);
+}
+
+TEST(ScoreSample, LoweredFeetGiveTheExactFloorPenetration) {
+  // Feet at z = 0.00 .. 0.09 per side; lowered by 3.5 cm: z < 0 for 4 of 10 per side.
+  const Rig rig(0.0, 0.035, Vec3d(2, 2, 1));
+  const SampleScore s =
+      score_sample(rig.vertices(), rig.groups, rig.object(), nullptr, nullptr, {}, {});
+  EXPECT_DOUBLE_EQ(s.floor_penetration, 8.0 / 20.0);
+  EXPECT_DOUBLE_EQ(s.surface_penetration, 8.0 / 20.0);  // no surface: the plane
+  EXPECT_NEAR(s.surface_depth, 0.035, 1e-12);
+  EXPECT_NEAR(s.feet_height, 0.035, 1e-12);  // the soles are the lowest foot vertices
+  EXPECT_EQ(s.floating, 0.0);
+  EXPECT_TRUE(s.failed & kFailFloor);
+  const Rig up(0.0, -0.02, Vec3d(2, 2, 1));  // raised by 2 cm: floating
+  const SampleScore f =
+      score_sample(up.vertices(), up.groups, up.object(), nullptr, nullptr, {}, {});
+  EXPECT_EQ(f.floor_penetration, 0.0);
+  EXPECT_NEAR(f.floating, 0.02, 1e-12);
+  EXPECT_TRUE(f.failed & kFailFeetHeight);
+}
+
+TEST(ScoreSample, HandAtAKnownDistanceGivesTheKnownSignedDistance) {
+  const double tol = 1e-4;  // SDF interpolation on a 5 cm sphere at 2 mm voxels
+  for (double offset : {0.012, 0.003, -0.004}) {
+    const Rig rig(offset, 0.0, Vec3d(2, 2, 1));
+    const SampleScore s =
+        score_sample(rig.vertices(), rig.groups, rig.object(), nullptr, nullptr, {}, {});
+    EXPECT_NEAR(s.hand_sdf_mean, offset, tol) << offset;
+    EXPECT_DOUBLE_EQ(s.hand_inside_fraction, offset < 0 ? 1.0 : 0.0);
+    EXPECT_NEAR(s.hand_max_depth, std::max(0.0, -offset), tol);
+    EXPECT_NEAR(s.hand_mean_depth, std::max(0.0, -offset), tol);
+    EXPECT_EQ(s.fingertips, offset <= 0.005 ? 5 : 0);
+    EXPECT_EQ(s.palm, offset <= 0.005);
+    EXPECT_EQ(bool(s.failed & kFailHandContact), offset > 0.005);
+    EXPECT_EQ(bool(s.failed & kFailHandDepth), -offset > 0.002);
+  }
+}
+
+TEST(ScoreSample, ContactScoresOfKnownOverlaps) {
+  // Predicted object contacts: the 30 hand vertices (indices 0..29, within 2 cm); floor
+  // contacts: feet with z <= 2 cm: 3 per side (z = 0, 0.01, 0.02).
+  const Rig rig(0.01, 0.0, Vec3d(2, 2, 1));
+  SampleTruth truth;
+  for (std::uint32_t i = 20; i < 50; ++i) truth.object.push_back(i);  // 10 of them predicted
+  truth.floor = {30, 31, 40, 45};  // 30, 31, 40 predicted (feet start at index 30)
+  const SampleScore s =
+      score_sample(rig.vertices(), rig.groups, rig.object(), nullptr, nullptr, truth, {});
+  EXPECT_EQ(s.object_contact.true_positives, 10u);
+  EXPECT_EQ(s.object_contact.predicted, 30u);
+  EXPECT_EQ(s.object_contact.truth, 30u);
+  EXPECT_DOUBLE_EQ(s.object_contact.precision, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.object_contact.f1, 1.0 / 3.0);
+  EXPECT_EQ(s.floor_contact.predicted, 6u);
+  EXPECT_EQ(s.floor_contact.true_positives, 3u);
+  EXPECT_DOUBLE_EQ(s.floor_contact.precision, 0.5);
+  EXPECT_DOUBLE_EQ(s.floor_contact.recall, 0.75);
+  EXPECT_DOUBLE_EQ(s.floor_contact.f1, 0.6);
+
+  // Micro vs macro over two samples: the second predicts its truth exactly.
+  SampleTruth exact;
+  for (std::uint32_t i = 0; i < 30; ++i) exact.object.push_back(i);
+  exact.floor = {30, 31, 32, 40, 41, 42};
+  const SampleScore t =
+      score_sample(rig.vertices(), rig.groups, rig.object(), nullptr, nullptr, exact, {});
+  EXPECT_DOUBLE_EQ(t.object_contact.f1, 1.0);
+  const BenchmarkSummary b = summarize({s, t});
+  EXPECT_EQ(b.samples, 2u);
+  EXPECT_DOUBLE_EQ(b.object_contact.macro_precision, (1.0 / 3.0 + 1.0) / 2.0);
+  EXPECT_DOUBLE_EQ(b.object_contact.micro_precision, 40.0 / 60.0);
+  EXPECT_DOUBLE_EQ(b.object_contact.micro_recall, 40.0 / 60.0);
+  EXPECT_DOUBLE_EQ(b.floor_contact.micro_precision, 9.0 / 12.0);
+  EXPECT_DOUBLE_EQ(b.floor_contact.micro_recall, 9.0 / 10.0);
+  EXPECT_DOUBLE_EQ(b.floor_contact.macro_recall, (0.75 + 1.0) / 2.0);
+  EXPECT_EQ(summarize({}).samples, 0u);
+}
+
+TEST(Benchmark, FailedLimitNamesAndOptionChecks) {
+  EXPECT_EQ(failed_limit_names(0), "");
+  EXPECT_EQ(failed_limit_names(kFailScene | kFailHandDepth), "scene+hand_depth");
+  BenchmarkOptions o;
+  EXPECT_NO_THROW(validate(o));
+  o.limits.max_scene_penetration = 1.5;
+  EXPECT_THROW(validate(o), ConfigError);
+  o = {};
+  o.object_contact_band = -0.01;
+  EXPECT_THROW(validate(o), ConfigError);
+}
