@@ -435,6 +435,15 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
     if (res.objects[i].id != t.object_id[i])
       throw EvaluationError(file + ": object " + std::to_string(i) + " is now " +
                             res.objects[i].id + ", /objects says " + t.object_id[i]);
+  for (std::size_t q : samples) {
+    const auto& o = res.objects[static_cast<std::size_t>(t.seq_object[q])];
+    if (!eval::labels_decidable_outside(o.sdf, rep.options.object_contact_band))
+      throw EvaluationError(file + ": object " + o.id +
+                            ": its distance grid cannot decide the contact labels outside it "
+                            "(its outer layer must lie farther than the contact band plus twice "
+                            "the grid's error from the object; a smaller "
+                            "objects.sdf_voxel_size reduces that error)");
+  }
   // Exact object distances by Embree (closed meshes only, as the dataset's exact labels).
   std::vector<std::unique_ptr<const geometry::RayCaster>> casters(res.objects.size());
   for (std::size_t i = 0; i < res.objects.size(); ++i)

@@ -69,17 +69,14 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   s.feet_height = fs.feet_surface_height;
   s.floating = std::max(0.0, std::min(fs.foot_surface_height[0], fs.foot_surface_height[1]));
 
-  // Object distances. The grid value g (the object's distance grid, exact at voxel centres:
-  // trilinear interpolation of a 1-Lipschitz function errs by at most the cell diagonal
-  // delta = h sqrt(3)) decides every label it can; the exact distance (PlacedObject::exact,
-  // when given) is computed only where it cannot: within delta of the surface (the inside
-  // test and the depths), of contact_distance and of the contact band. The labels are then
-  // those of PlacedObject::signed_distance, which made the dataset's ground truth.
+  // Object distances: the grid value g decides every label it can, the exact distance
+  // (object_mesh, else PlacedObject::exact) is computed only where it cannot (label_margin).
   MOGRAS_CHECK(object.sdf != nullptr && !object.sdf->empty(),
                "score_sample: no object distance field");
   const geometry::DistanceField& sdf = *object.sdf;
-  const double delta = sdf.voxel_size() * std::sqrt(3.0) + 1e-9;
   const double band = options.object_contact_band, touch = options.contact_distance;
+  const double m0 = label_margin(sdf, 0.0), m_touch = label_margin(sdf, touch),
+               m_band = label_margin(sdf, band);
   const Vec3d box_lo = sdf.origin() - Vec3d::Constant(band);
   const Vec3d box_hi = sdf.origin() +
                        sdf.voxel_size() * Vec3d(sdf.dims()[0], sdf.dims()[1], sdf.dims()[2]) +
@@ -89,23 +86,39 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
     MOGRAS_CHECK(i < n, "score_sample: vertex group index out of range of the vertices");
     return Vec3d(Rt * (vertices.row(i).transpose() - object.translation));
   };
-  const auto distance = [&](const Vec3d& q) {
+  // What each vertex's distance decides: every vertex its contact label (the band); right-hand
+  // vertices also the inside test and the depths (near 0); fingertips and palm also touching.
+  constexpr std::uint8_t kHand = 1, kTouch = 2;
+  std::vector<std::uint8_t> role(n, 0);
+  for (std::uint32_t i : groups.hand[right]) role[i < n ? i : 0] |= kHand;
+  for (const auto& tip : groups.fingertips[right])
+    for (std::uint32_t i : tip) role[i < n ? i : 0] |= kTouch;
+  for (std::uint32_t i : groups.palm[right]) role[i < n ? i : 0] |= kTouch;
+  const auto distance = [&](const Vec3d& q, std::uint8_t what) {
     const double g = sdf.value(q);
-    const bool undecided = g < delta || std::abs(g - touch) <= delta || std::abs(g - band) <= delta;
-    if (!undecided) return g;
-    if (object_mesh != nullptr) {
-      const double d = object_mesh->closest_point(q).distance;
-      const bool in = g < -delta || (g <= delta && object_mesh->inside(q));
-      return in ? -d : d;
+    const bool near_surface = g <= m0;
+    const bool undecided = (near_surface && (what & kHand)) ||
+                           ((what & kTouch) && std::abs(g - touch) <= m_touch) ||
+                           std::abs(g - band) <= m_band;
+    if (!undecided || (object_mesh == nullptr && object.exact == nullptr)) return g;
+    if (object_mesh == nullptr) return object.exact->signed_distance(q);
+    if (!near_surface) {
+      // Outside for certain: only whether the surface lies within the threshold matters, so
+      // the search stops there (the grid's value stands for a farther one).
+      const double t = (what & kTouch) && std::abs(g - touch) <= m_touch ? touch : band;
+      const double d = object_mesh->closest_point(q, t).distance;
+      return d <= t ? d : std::max(g, std::nextafter(t, 1.0));
     }
-    return object.exact != nullptr ? object.exact->signed_distance(q) : g;
+    const double d = object_mesh->closest_point(q).distance;
+    const bool in = g < -m0 || (g <= m0 && object_mesh->inside(q));
+    return in ? -d : d;
   };
   std::vector<double> phi(n, std::numeric_limits<double>::infinity());  // inf: culled, > band
   std::vector<std::uint32_t> contact;
   for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(n); ++i) {
     const Vec3d q = local(i);
     if ((q.array() < box_lo.array()).any() || (q.array() > box_hi.array()).any()) continue;
-    phi[i] = distance(q);
+    phi[i] = distance(q, role[i]);
     if (phi[i] <= band) contact.push_back(i);
   }
   const auto& hand = groups.hand[right];
@@ -182,6 +195,29 @@ ContactSummary contact_summary(const std::vector<SampleScore>& scores,
 }
 
 }  // namespace
+
+double label_margin(const geometry::DistanceField& sdf, double t) {
+  // Trilinear interpolation of exact centre values of a 1-Lipschitz f errs by at most
+  // sum_i w_i |c_i - p| <= sqrt(sum_i w_i |c_i - p|^2) = h sqrt(sum_axes s (1 - s)) <= h sqrt(3)/2
+  // (w_i the corner weights, s the cell coordinates); centres beyond the object's exact band
+  // hold distances at most 2.5 % above the true one (object/object.cpp), whence the second term.
+  const double e = 0.5 * std::sqrt(3.0) * sdf.voxel_size();
+  return e + 0.025 * (t + e) + 1e-9;
+}
+
+bool labels_decidable_outside(const geometry::DistanceField& sdf, double band) {
+  if (sdf.empty()) return false;
+  const auto& d = sdf.dims();
+  const double need = band + 2 * label_margin(sdf, band);
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j) {
+      const bool face = k == 0 || k == d[2] - 1 || j == 0 || j == d[1] - 1;
+      const int step = face ? 1 : std::max(1, d[0] - 1);
+      for (int i = 0; i < d[0]; i += step)
+        if (!(sdf.at(i, j, k) >= need)) return false;
+    }
+  return true;
+}
 
 BenchmarkSummary summarize(const std::vector<SampleScore>& scores) {
   BenchmarkSummary b;

@@ -106,6 +106,19 @@ ScenePenetrationField::ScenePenetrationField(const geometry::TriMesh& obstacles,
         codes_[at(a, b, c)] = static_cast<std::uint8_t>(occ[at(a, b, c)] | (near << 1));
       }
   }
+  // One bit per block of 2 x 2 x 2 fine voxels: set when any of them is near. Small enough
+  // to stay in cache, it answers most vertices without touching the fine codes.
+  bx_ = (na_ + 1) / 2;
+  by_ = (nb_ + 1) / 2;
+  const long bz = (nc + 1) / 2;
+  block_near_.assign(static_cast<std::size_t>((bx_ * by_ * bz + 63) / 64), 0);
+  for (long c = 0; c < nc; ++c)
+    for (long b = 0; b < nb_; ++b)
+      for (long a = 0; a < na_; ++a)
+        if (codes_[at(a, b, c)] & 2) {
+          const auto bit = static_cast<std::size_t>(a / 2 + bx_ * (b / 2 + by_ * (c / 2)));
+          block_near_[bit / 64] |= std::uint64_t{1} << (bit % 64);
+        }
   caster_ = std::make_unique<geometry::RayCaster>(obstacles, "scene penetration obstacles");
 }
 
@@ -136,6 +149,11 @@ ScenePenetration ScenePenetrationField::measure(std::span<const Vec3f> vertices)
       throw Error("scene penetration: vertex (" + std::to_string(p.x()) + ", " +
                   std::to_string(p.y()) + ", " + std::to_string(p.z()) +
                   ") lies outside the region the field was built for");
+    {
+      const auto bit =
+          static_cast<std::size_t>((a - a0_) / 2 + bx_ * ((b - b0_) / 2 + by_ * (c / 2)));
+      if (((block_near_[bit / 64] >> (bit % 64)) & 1u) == 0) continue;  // free in every figure
+    }
     const std::uint8_t own = code(a, b, c);
     if ((own & 2) == 0) continue;  // free in every figure
     for (int k = 0; k < kGridOffsets; ++k) {

@@ -55,12 +55,26 @@ struct SampleTruth {
   std::vector<std::uint32_t> object, floor;
 };
 
+/// The largest error of the object's distance grid (geometry::DistanceField of object/object.hpp:
+/// exact centre values within its exact band, at most 2.5 % above the true distance beyond)
+/// at distances near t: h sqrt(3) / 2 + 0.025 (t + h sqrt(3) / 2), h the voxel size. A grid
+/// value farther than this from a threshold decides the label as the exact distance would.
+double label_margin(const geometry::DistanceField& sdf, double t);
+/// Precondition of score_sample's labels for points outside the box of the grid's centres (the
+/// grid's value there is an extrapolation): every centre of the outer layer holds at least
+/// band + 2 label_margin(band), so such points are farther than the band from the object
+/// (the projection onto the box is non-expansive). True for the object module's default
+/// padding (3 cm against a 2 cm band). O(outer layer): once per object.
+bool labels_decidable_outside(const geometry::DistanceField& sdf, double band);
+
 /// Scores of one posed body (the right hand grasps). phi is the object's signed distance
-/// (negative inside): the object's distance grid, replaced by the exact distance
-/// (PlacedObject::exact, when given) within h sqrt(3) of the surface, of contact_distance and of
-/// the contact band (h: the grid's voxel; the grid's largest error), so every label equals
-/// that of PlacedObject::signed_distance, the rule of the dataset's labels, at the cost of
-/// few exact queries. Vertices outside the grid's box grown by the band are not in contact.
+/// (negative inside): the object's distance grid, replaced by the exact distance (object_mesh
+/// or PlacedObject::exact, when given) where the grid value lies within label_margin of 0, of
+/// contact_distance or of the contact band, so every label equals that of the exact distance
+/// (the rule of the dataset's labels, PlacedObject::signed_distance) at the cost of few exact
+/// queries (precondition: labels_decidable_outside). The continuous figures use the same
+/// values (exact near the surface, the grid's elsewhere). Vertices outside the grid's box grown
+/// by the band are not in contact.
 /// - scene: ScenePenetrationField::measure over all body vertices (zeros without a field).
 /// - floor_penetration: fraction of foot and lower-leg vertices (groups.feet_lower_legs, both
 ///   sides) with z < 0, the paper's plane figure; surface_penetration / surface_depth the same

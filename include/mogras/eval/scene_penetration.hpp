@@ -66,7 +66,8 @@ struct ScenePenetration {
 /// voxels, so a shifted voxel is occupied iff one of its 4 fine columns is occupied at its
 /// bottom level. A vertex whose fine voxel and its 8 horizontal neighbours one level lower are
 /// free is free in every figure, so only vertices near the surfaces are looked at further
-/// (the exact test by a ray, Embree, only for vertices in an occupied fine voxel).
+/// (first by one cached bit per 2 x 2 x 2 fine voxels, then by the fine voxel's code; the exact
+/// test by a ray, Embree, only for vertices in an occupied fine voxel).
 class ScenePenetrationField {
  public:
   /// `region`: the x-y box the queried points lie in (may exceed L; an empty box: all of L). Throws
@@ -91,6 +92,10 @@ class ScenePenetrationField {
   // Per stored fine voxel: bit 0 occupied (column-filled), bit 1 near (it or one of its 8
   // horizontal neighbours one level lower is occupied).
   geometry::LargeVector<std::uint8_t> codes_;
+  // Bit per block of 2 x 2 x 2 stored fine voxels (a - a0_) / 2, (b - b0_) / 2, c / 2, x
+  // fastest: any of them near.
+  std::vector<std::uint64_t> block_near_;
+  long bx_ = 0, by_ = 0;
   std::unique_ptr<geometry::RayCaster> caster_;
   std::uint8_t code(long a, long b, long c) const;
 };
