@@ -475,6 +475,10 @@ std::vector<KeySpec> make_schema() {
                {0.0, 5.0}),
       key_spec("grasp.max_hand_depth", &C::grasp, &C::Grasp::max_hand_depth,
                "Hard limit: deepest hand vertex inside the object.", "m", {0.0, 0.1}),
+      key_spec("grasp.scene_margin", &C::grasp, &C::Grasp::scene_margin,
+               "Clearance the solver keeps between the body's collision vertices and the "
+               "scene's occupied voxels (its signed distance field; docs/grasp.md).",
+               "m", {0.0, 0.05}),
       // [sequences]
       key_spec("sequences.enabled", &C::sequences, &C::Sequences::enabled,
                "Build one motion per grasp: the walk, the infill to the grasp and the held grasp, "

@@ -204,6 +204,7 @@ grasp::SynthesisOptions synthesis_options(const config::RunConfig& cfg) {
   o.limits.max_floor_depth = g.max_floor_depth;
   o.limits.min_fingertips = static_cast<int>(g.min_fingertips);
   o.limits.max_hand_depth = g.max_hand_depth;
+  o.grasp.scene_margin = g.scene_margin;
   return o;
 }
 

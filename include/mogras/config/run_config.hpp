@@ -157,6 +157,7 @@ struct RunConfig {
     double max_feet_height = 0.005;          ///< m
     std::int64_t min_fingertips = 3;         ///< within 5 mm of the surface
     double max_hand_depth = 0.002;           ///< m
+    double scene_margin = 0.015;             ///< m, body vertices kept this far out of the scene
   } grasp;
 
   struct Sequences {
