@@ -11,6 +11,7 @@
 #include "mogras/dataset/body_stage.hpp"
 #include "mogras/dataset/evaluation.hpp"
 #include "mogras/dataset/predictions.hpp"
+#include "mogras/dataset/rank_errors.hpp"
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/stage_options.hpp"
 #include "mogras/grasp/grasp_synthesis.hpp"
@@ -106,17 +107,7 @@ BaselineSummary write_scene_agnostic_baseline(const std::filesystem::path& path,
   } catch (const std::exception& e) {
     error = e.what();
   }
-  if (comm.allreduce(static_cast<std::int64_t>(error.empty() ? 0 : 1), parallel::Op::max) > 0) {
-    const std::vector<std::uint8_t> mine(error.begin(), error.end());
-    const auto all = comm.gatherv_bytes(mine);
-    std::string first;
-    for (const auto& b : all)
-      if (!b.empty()) {
-        first.assign(b.begin(), b.end());
-        break;
-      }
-    throw EvaluationError(comm.is_root() ? first : "baseline failed (rank 0 reports why)");
-  }
+  throw_if_any_rank_failed<EvaluationError>(comm, error, "baseline failed (rank 0 reports why)");
   std::int64_t pid = comm.is_root() ? static_cast<std::int64_t>(::getpid()) : 0;
   comm.broadcast(pid);
   const std::string tmp = output.string() + ".tmp-" + std::to_string(pid);

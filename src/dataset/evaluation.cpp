@@ -20,6 +20,7 @@
 #include "mogras/dataset/body_stage.hpp"
 #include "mogras/dataset/output_info.hpp"
 #include "mogras/dataset/predictions.hpp"
+#include "mogras/dataset/rank_errors.hpp"
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/dataset/scene_rebuild.hpp"
@@ -530,17 +531,7 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
   } catch (const std::exception& e) {
     error = e.what();
   }
-  if (comm.allreduce(static_cast<std::int64_t>(error.empty() ? 0 : 1), parallel::Op::max) > 0) {
-    const std::vector<std::uint8_t> mine(error.begin(), error.end());
-    const auto all = comm.gatherv_bytes(mine);
-    std::string first;
-    for (const auto& b : all)
-      if (!b.empty()) {
-        first.assign(b.begin(), b.end());
-        break;
-      }
-    throw EvaluationError(comm.is_root() ? first : "evaluation failed (rank 0 reports why)");
-  }
+  throw_if_any_rank_failed<EvaluationError>(comm, error, "evaluation failed (rank 0 reports why)");
   rep.scenes = static_cast<std::size_t>(
       comm.allreduce(static_cast<std::int64_t>(local_scenes), parallel::Op::sum));
   rep.scored = static_cast<std::size_t>(

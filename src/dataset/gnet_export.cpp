@@ -16,6 +16,7 @@
 #include "mogras/core/version.hpp"
 #include "mogras/dataset/body_stage.hpp"
 #include "mogras/dataset/output_info.hpp"
+#include "mogras/dataset/rank_errors.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/dataset/scene_rebuild.hpp"
 #include "mogras/dataset/stage_options.hpp"
@@ -583,18 +584,7 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
   } catch (const std::exception& e) {
     error = e.what();
   }
-  if (comm.allreduce(static_cast<std::int64_t>(error.empty() ? 0 : 1), parallel::Op::max) > 0) {
-    // Rank 0 reports the lowest failing rank's message; the others a pointer to it.
-    const std::vector<std::uint8_t> mine(error.begin(), error.end());
-    const auto all = comm.gatherv_bytes(mine);
-    std::string first;
-    for (const auto& b : all)
-      if (!b.empty()) {
-        first.assign(b.begin(), b.end());
-        break;
-      }
-    throw ExportError(comm.is_root() ? first : "export failed (rank 0 reports why)");
-  }
+  throw_if_any_rank_failed<ExportError>(comm, error, "export failed (rank 0 reports why)");
 
   // Totals (every rank the same).
   std::array<std::int64_t, 3> frames{0, 0, 0}, seqs{0, 0, 0};
