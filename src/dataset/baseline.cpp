@@ -43,15 +43,9 @@ BaselineSummary write_scene_agnostic_baseline(const std::filesystem::path& path,
     throw EvaluationError(file + ": no kept sample in split " + opt.split + ": nothing to do");
 
   const body::BodyModel model = load_run_body(t.cfg, comm);
-  if (static_cast<std::int64_t>(model.num_vertices()) != t.body_vertices)
-    throw EvaluationError(file + ": the run's body model now has " +
-                          std::to_string(model.num_vertices()) + " vertices, the file says " +
-                          std::to_string(t.body_vertices));
+  check_rebuilt_body(t, model, file);
   const RunResources res = build_run_resources(t.cfg, model, comm);
-  if (res.objects.size() != t.object_id.size())
-    throw EvaluationError(file + ": the run's object library now has " +
-                          std::to_string(res.objects.size()) + " objects, /objects has " +
-                          std::to_string(t.object_id.size()));
+  check_rebuilt_object_count(t, res, file);
   const grasp::SynthesisOptions sopt = synthesis_options(t.cfg);
 
   // This rank's contiguous block of samples.

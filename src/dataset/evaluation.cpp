@@ -145,6 +145,20 @@ StoredScene stored_scene(const Tables& t, std::size_t row) {
   return s;
 }
 
+void check_rebuilt_body(const Tables& t, const body::BodyModel& model, const std::string& file) {
+  if (static_cast<std::int64_t>(model.num_vertices()) != t.body_vertices)
+    throw EvaluationError(file + ": the run's body model now has " +
+                          std::to_string(model.num_vertices()) + " vertices, the file says " +
+                          std::to_string(t.body_vertices));
+}
+
+void check_rebuilt_object_count(const Tables& t, const RunResources& res, const std::string& file) {
+  if (res.objects.size() != t.object_id.size())
+    throw EvaluationError(file + ": the run's object library now has " +
+                          std::to_string(res.objects.size()) + " objects, /objects has " +
+                          std::to_string(t.object_id.size()));
+}
+
 std::vector<std::size_t> split_samples(const Tables& t, const std::string& split) {
   const int code = split == "train" ? 0 : split == "val" ? 1 : split == "test" ? 2 : -1;
   std::vector<std::size_t> samples;
@@ -423,15 +437,9 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
 
   const SceneCatalog cat = build_catalog_collective(t.cfg, comm);
   const body::BodyModel model = load_run_body(t.cfg, comm);
-  if (static_cast<std::int64_t>(model.num_vertices()) != t.body_vertices)
-    throw EvaluationError(file + ": the run's body model now has " +
-                          std::to_string(model.num_vertices()) + " vertices, the file says " +
-                          std::to_string(t.body_vertices));
+  check_rebuilt_body(t, model, file);
   const RunResources res = build_run_resources(t.cfg, model, comm);
-  if (res.objects.size() != t.object_id.size())
-    throw EvaluationError(file + ": the run's object library now has " +
-                          std::to_string(res.objects.size()) + " objects, /objects has " +
-                          std::to_string(t.object_id.size()));
+  check_rebuilt_object_count(t, res, file);
   for (std::size_t i = 0; i < res.objects.size(); ++i)
     if (res.objects[i].id != t.object_id[i])
       throw EvaluationError(file + ": object " + std::to_string(i) + " is now " +

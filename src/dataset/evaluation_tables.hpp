@@ -6,7 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "mogras/body/lbs.hpp"
 #include "mogras/config/run_config.hpp"
+#include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_rebuild.hpp"
 
 namespace mogras::dataset {
@@ -32,5 +34,10 @@ StoredScene stored_scene(const Tables& t, std::size_t row);
 
 /// The kept samples of `split` ("train", "val", "test", "all"), in row order.
 std::vector<std::size_t> split_samples(const Tables& t, const std::string& split);
+
+/// The run's body model and object library as rebuilt now must have the file's vertex count
+/// and object count (every row refers to them by index); EvaluationError naming `file`.
+void check_rebuilt_body(const Tables& t, const body::BodyModel& model, const std::string& file);
+void check_rebuilt_object_count(const Tables& t, const RunResources& res, const std::string& file);
 
 }  // namespace mogras::dataset
