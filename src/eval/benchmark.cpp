@@ -36,23 +36,106 @@ void validate(const BenchmarkOptions& o) {
   check.non_negative("max_hand_depth", l.max_hand_depth, "m");
 }
 
+namespace {
+
+struct DistanceBounds {
+  double lo = 0.0, hi = 0.0;
+};
+
+/// The object's distance grid at one point q: the grid's value (DistanceField::value, the same
+/// arithmetic) and, on demand, bounds on the true signed distance from the 8 centre values
+/// around q. label_margin's assumptions: centre values exact or at most 2.5 % farther than the
+/// true distance, with the true sign, and the true distance 1-Lipschitz. So the true value at
+/// centre c_i with value v_i lies in [v_i / 1.025, v_i] (v_i >= 0; mirrored below 0), and at q
+/// within |q - c_i| of that interval: the tightest over the 8 corners. Outside the box of the
+/// centres (the grid's value is an extrapolation there) there are no bounds.
+class GridSample {
+ public:
+  GridSample(const geometry::DistanceField& sdf, const Vec3d& q) : h_(sdf.voxel_size()) {
+    const double inv_h = 1.0 / h_;
+    const auto& d = sdf.dims();
+    int i0[3];
+    for (int a = 0; a < 3; ++a) {
+      const int n = d[static_cast<std::size_t>(a)];
+      const double u = (q[a] - sdf.origin()[a]) * inv_h - 0.5;
+      if (!(n >= 2 && u >= 0.0 && u <= double(n - 1))) {
+        g_ = sdf.value(q);
+        return;
+      }
+      i0[a] = std::min(static_cast<int>(u), n - 2);
+      t_[a] = u - double(i0[a]);
+    }
+    in_cells_ = true;
+    for (int c = 0; c < 8; ++c)
+      v_[c] = sdf.at(i0[0] + (c & 1), i0[1] + ((c >> 1) & 1), i0[2] + ((c >> 2) & 1));
+    const double tx = t_[0], ty = t_[1], tz = t_[2];
+    const double c00 = v_[0] + tx * (v_[1] - v_[0]), c10 = v_[2] + tx * (v_[3] - v_[2]);
+    const double c01 = v_[4] + tx * (v_[5] - v_[4]), c11 = v_[6] + tx * (v_[7] - v_[6]);
+    const double c0 = c00 + ty * (c10 - c00), c1 = c01 + ty * (c11 - c01);
+    g_ = c0 + tz * (c1 - c0);
+  }
+  double value() const { return g_; }
+  /// False outside the box of the centres, or for inconsistent values (a wrong sign).
+  bool bounds(DistanceBounds& b) const {
+    if (!in_cells_) return false;
+    b = {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+    for (int c = 0; c < 8; ++c) {
+      const double dx = double(c & 1) - t_[0], dy = double((c >> 1) & 1) - t_[1],
+                   dz = double((c >> 2) & 1) - t_[2];
+      const double r = h_ * std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double v = v_[c];
+      const double vlo = v >= 0 ? v / 1.025 : v, vhi = v >= 0 ? v : v / 1.025;
+      b.lo = std::max(b.lo, vlo - r);
+      b.hi = std::min(b.hi, vhi + r);
+    }
+    b.lo -= 1e-9;  // the rounding of r
+    b.hi += 1e-9;
+    return b.lo <= b.hi;
+  }
+
+ private:
+  double h_, g_ = 0.0, t_[3] = {0, 0, 0};
+  double v_[8] = {};
+  bool in_cells_ = false;
+};
+
+}  // namespace
+
 SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
                          const PlacedObject& object, const ScenePenetrationField* field,
                          const geometry::HeightMap* floor_surface, const SampleTruth& truth,
                          const BenchmarkOptions& options, const geometry::RayCaster* object_mesh) {
-  MOGRAS_CHECK(vertices.allFinite(), "score_sample: a body vertex is not finite");
   constexpr int right = static_cast<int>(body::Side::right);
   const std::size_t n = static_cast<std::size_t>(vertices.rows());
-  SampleScore s;
-
-  if (field != nullptr) {
-    std::vector<Vec3f> points(n);
-    for (std::size_t i = 0; i < n; ++i)
-      points[i] = vertices.row(static_cast<Eigen::Index>(i)).transpose().cast<float>();
-    s.scene = field->measure(points);
-  } else {
-    s.scene.vertices = n;
+  const double* xyz = vertices.data();  // row-major: x, y, z of each vertex in turn
+  MOGRAS_CHECK(object.sdf != nullptr && !object.sdf->empty(),
+               "score_sample: no object distance field");
+  const geometry::DistanceField& sdf = *object.sdf;
+  const double band = options.object_contact_band, touch = options.contact_distance;
+  const Vec3d box_lo = sdf.origin() - Vec3d::Constant(band);
+  const Vec3d box_hi = sdf.origin() +
+                       sdf.voxel_size() * Vec3d(sdf.dims()[0], sdf.dims()[1], sdf.dims()[2]) +
+                       Vec3d::Constant(band);
+  // One pass over the vertices: finite, in float for the scene, and culled by a ball around
+  // the object's grid box grown by the band (in the world frame, before any transform).
+  const Vec3d centre = object.rotation * (0.5 * (box_lo + box_hi)) + object.translation;
+  const double reach2 = (0.5 * (box_hi - box_lo)).squaredNorm() * (1.0 + 1e-9);
+  std::vector<Vec3f> points(field != nullptr ? n : 0);
+  std::vector<std::uint32_t> near_object;
+  bool finite = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
+    finite &= std::abs(x) <= 1e300 && std::abs(y) <= 1e300 && std::abs(z) <= 1e300;
+    if (field != nullptr) points[i] = Vec3f(float(x), float(y), float(z));
+    const double dx = x - centre.x(), dy = y - centre.y(), dz = z - centre.z();
+    if (dx * dx + dy * dy + dz * dz <= reach2) near_object.push_back(static_cast<std::uint32_t>(i));
   }
+  MOGRAS_CHECK(finite, "score_sample: a body vertex is not finite");
+  SampleScore s;
+  if (field != nullptr)
+    s.scene = field->measure(points);
+  else
+    s.scene.vertices = n;
 
   // Floor: the plane figure over feet and lower legs, then the local surface figures.
   std::size_t feet = 0, below = 0;
@@ -71,16 +154,12 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
 
   // Object distances: the grid value g decides every label it can, the exact distance
   // (object_mesh, else PlacedObject::exact) is computed only where it cannot (label_margin).
-  MOGRAS_CHECK(object.sdf != nullptr && !object.sdf->empty(),
-               "score_sample: no object distance field");
-  const geometry::DistanceField& sdf = *object.sdf;
-  const double band = options.object_contact_band, touch = options.contact_distance;
   const double m0 = label_margin(sdf, 0.0), m_touch = label_margin(sdf, touch),
                m_band = label_margin(sdf, band);
-  const Vec3d box_lo = sdf.origin() - Vec3d::Constant(band);
-  const Vec3d box_hi = sdf.origin() +
-                       sdf.voxel_size() * Vec3d(sdf.dims()[0], sdf.dims()[1], sdf.dims()[2]) +
-                       Vec3d::Constant(band);
+  const Vec3d centres_lo = sdf.origin() + Vec3d::Constant(0.5 * sdf.voxel_size());
+  const Vec3d centres_hi =
+      sdf.origin() + sdf.voxel_size() * (Vec3d(sdf.dims()[0], sdf.dims()[1], sdf.dims()[2]) -
+                                         Vec3d::Constant(0.5));
   const Mat3d Rt = object.rotation.transpose();
   const auto local = [&](std::uint32_t i) {
     MOGRAS_CHECK(i < n, "score_sample: vertex group index out of range of the vertices");
@@ -94,30 +173,62 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   for (const auto& tip : groups.fingertips[right])
     for (std::uint32_t i : tip) role[i < n ? i : 0] |= kTouch;
   for (std::uint32_t i : groups.palm[right]) role[i < n ? i : 0] |= kTouch;
+  // A label is decided when the grid value is farther than label_margin from its threshold
+  // (cheap), else when the 8-corner bounds decide it (distance_bounds), else exactly.
+  constexpr double eps = 1e-9;
+  const auto decided = [&](const DistanceBounds& b, double t) {
+    return b.hi < t - eps || b.lo > t + eps;
+  };
   const auto distance = [&](const Vec3d& q, std::uint8_t what) {
-    const double g = sdf.value(q);
-    const bool near_surface = g <= m0;
-    const bool undecided = (near_surface && (what & kHand)) ||
-                           ((what & kTouch) && std::abs(g - touch) <= m_touch) ||
-                           std::abs(g - band) <= m_band;
-    if (!undecided || (object_mesh == nullptr && object.exact == nullptr)) return g;
-    if (object_mesh == nullptr) return object.exact->signed_distance(q);
-    if (!near_surface) {
-      // Outside for certain: only whether the surface lies within the threshold matters, so
-      // the search stops there (the grid's value stands for a farther one).
-      const double t = (what & kTouch) && std::abs(g - touch) <= m_touch ? touch : band;
-      const double d = object_mesh->closest_point(q, t).distance;
-      return d <= t ? d : std::max(g, std::nextafter(t, 1.0));
+    const GridSample grid(sdf, q);
+    const double g = grid.value();
+    const bool maybe_inside = (what & kHand) && g <= m0;
+    const bool maybe_touch = (what & kTouch) && std::abs(g - touch) <= m_touch;
+    const bool maybe_band = std::abs(g - band) <= m_band;
+    if (!(maybe_inside || maybe_touch || maybe_band) ||
+        (object_mesh == nullptr && object.exact == nullptr))
+      return g;
+    DistanceBounds b;
+    bool undecided_touch = maybe_touch, undecided_band = maybe_band, outside = g > m0;
+    if (grid.bounds(b)) {
+      // Hand vertices that may be inside get their exact distance: their depths are figures.
+      const bool undecided_inside = (what & kHand) && b.lo <= eps;
+      undecided_touch = (what & kTouch) && !decided(b, touch);
+      undecided_band = !decided(b, band);
+      // The grid's value moved into the bounds (where the true value lies) agrees with every
+      // label they decide; the interpolant itself need not.
+      if (!(undecided_inside || undecided_touch || undecided_band))
+        return std::clamp(g, b.lo, b.hi);
+      outside = b.lo > eps;
+    } else {
+      b = {g - m0, g + m0};  // used only near the surface (|g| <= m0)
     }
-    const double d = object_mesh->closest_point(q).distance;
-    const bool in = g < -m0 || (g <= m0 && object_mesh->inside(q));
-    return in ? -d : d;
+    if (object_mesh == nullptr) return object.exact->signed_distance(q);
+    if (outside) {
+      // Outside for certain: only whether the surface lies within the threshold matters, so
+      // the search stops there (the grid's value stands for a farther one; an exact distance
+      // within the band decides the touch too).
+      const double t = undecided_band ? band : touch;
+      const double d = object_mesh->closest_point(q, t).distance;
+      return d <= t ? d : std::max(std::clamp(g, b.lo, b.hi), std::nextafter(t, 1.0));
+    }
+    // The surface lies within max(|lo|, |hi|) of q: the search need not look farther.
+    const double reach = std::max(std::abs(b.lo), std::abs(b.hi)) + 1e-6;
+    geometry::ClosestPoint c = object_mesh->closest_point(q, reach);
+    if (!std::isfinite(c.distance)) c = object_mesh->closest_point(q);
+    const bool in = b.hi < -eps || object_mesh->inside(q);
+    return in ? -c.distance : c.distance;
   };
   std::vector<double> phi(n, std::numeric_limits<double>::infinity());  // inf: culled, > band
   std::vector<std::uint32_t> contact;
-  for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(n); ++i) {
+  for (std::uint32_t i : near_object) {
     const Vec3d q = local(i);
     if ((q.array() < box_lo.array()).any() || (q.array() > box_hi.array()).any()) continue;
+    // Outside the box of the grid's centres a vertex is farther than the band for certain
+    // (labels_decidable_outside, checked by the caller): only the hand needs its value there.
+    if (role[i] == 0 &&
+        ((q.array() < centres_lo.array()).any() || (q.array() > centres_hi.array()).any()))
+      continue;
     phi[i] = distance(q, role[i]);
     if (phi[i] <= band) contact.push_back(i);
   }

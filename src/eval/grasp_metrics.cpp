@@ -195,9 +195,10 @@ GraspMetrics grasp_metrics(const body::RowMatX3d& vertices, const body::VertexGr
 ContactScores contact_scores(std::span<const std::uint32_t> predicted,
                              std::span<const std::uint32_t> truth) {
   std::vector<std::uint32_t> p(predicted.begin(), predicted.end()), t(truth.begin(), truth.end());
-  std::sort(p.begin(), p.end());
+  // Labels usually arrive sorted (ascending vertex order): then only the duplicates go.
+  if (!std::is_sorted(p.begin(), p.end())) std::sort(p.begin(), p.end());
   p.erase(std::unique(p.begin(), p.end()), p.end());
-  std::sort(t.begin(), t.end());
+  if (!std::is_sorted(t.begin(), t.end())) std::sort(t.begin(), t.end());
   t.erase(std::unique(t.begin(), t.end()), t.end());
   ContactScores c;
   c.predicted = p.size();

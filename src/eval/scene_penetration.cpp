@@ -84,101 +84,101 @@ ScenePenetrationField::ScenePenetrationField(const geometry::TriMesh& obstacles,
   geometry::VoxelGrid fine(fine_origin_ + hf * Vec3d(double(a0_), double(b0_), 0.0), hf,
                            {static_cast<int>(na_), static_cast<int>(nb_), static_cast<int>(nc)});
   geometry::rasterize_triangles(obstacles.vertices, obstacles.faces, fine);
-  geometry::fill_columns_below(fine);
+  // With the column fill, the occupied fine voxels of a column are those at or below its
+  // highest rasterised one: the column's top is all there is to know.
   const auto occ = fine.data();
-  codes_.assign(occ.size(), 0);
-  const auto at = [&](long a, long b, long c) {
-    return static_cast<std::size_t>(a) +
-           static_cast<std::size_t>(na_) *
-               (static_cast<std::size_t>(b) +
-                static_cast<std::size_t>(nb_) * static_cast<std::size_t>(c));
-  };
-  for (long c = 0; c < nc; ++c) {
-    const long below = std::max(c - 1, 0L);
-    for (long b = 0; b < nb_; ++b)
-      for (long a = 0; a < na_; ++a) {
-        std::uint8_t near = 0;
-        for (long db = -1; db <= 1; ++db)
-          for (long da = -1; da <= 1; ++da) {
-            const long x = a + da, y = b + db;
-            if (x >= 0 && y >= 0 && x < na_ && y < nb_) near |= occ[at(x, y, below)];
-          }
-        codes_[at(a, b, c)] = static_cast<std::uint8_t>(occ[at(a, b, c)] | (near << 1));
-      }
-  }
-  // One bit per block of 2 x 2 x 2 fine voxels: set when any of them is near. Small enough
-  // to stay in cache, it answers most vertices without touching the fine codes.
-  bx_ = (na_ + 1) / 2;
-  by_ = (nb_ + 1) / 2;
-  const long bz = (nc + 1) / 2;
-  block_near_.assign(static_cast<std::size_t>((bx_ * by_ * bz + 63) / 64), 0);
+  const auto cols = static_cast<std::size_t>(na_) * static_cast<std::size_t>(nb_);
+  top_.assign(cols, -1);
   for (long c = 0; c < nc; ++c)
-    for (long b = 0; b < nb_; ++b)
-      for (long a = 0; a < na_; ++a)
-        if (codes_[at(a, b, c)] & 2) {
-          const auto bit = static_cast<std::size_t>(a / 2 + bx_ * (b / 2 + by_ * (c / 2)));
-          block_near_[bit / 64] |= std::uint64_t{1} << (bit % 64);
+    for (std::size_t col = 0; col < cols; ++col)
+      if (occ[col + cols * static_cast<std::size_t>(c)]) top_[col] = static_cast<std::int32_t>(c);
+  // near_top_: 1 + the highest top of the column and its 8 horizontal neighbours. A point in
+  // fine voxel (a, b, c) above it has no occupied fine voxel in the 3 x 3 columns around it at
+  // level c - 1 or higher, so it is free on every shifted grid and on the fine one.
+  near_top_.assign(cols, 0);
+  for (long b = 0; b < nb_; ++b)
+    for (long a = 0; a < na_; ++a) {
+      std::int32_t t = -1;
+      for (long db = -1; db <= 1; ++db)
+        for (long da = -1; da <= 1; ++da) {
+          const long x = a + da, y = b + db;
+          if (x >= 0 && y >= 0 && x < na_ && y < nb_)
+            t = std::max(t, top_[static_cast<std::size_t>(x + na_ * y)]);
         }
+      near_top_[static_cast<std::size_t>(a + na_ * b)] = t + 1;
+    }
   caster_ = std::make_unique<geometry::RayCaster>(obstacles, "scene penetration obstacles");
-}
-
-std::uint8_t ScenePenetrationField::code(long a, long b, long c) const {
-  if (a < a0_ || b < b0_ || a >= a0_ + na_ || b >= b0_ + nb_ || c < 0 || c >= fine_dims_[2])
-    throw Error("scene penetration: a vertex lies outside the region the field was built for");
-  return codes_[static_cast<std::size_t>(a - a0_) +
-                static_cast<std::size_t>(na_) *
-                    (static_cast<std::size_t>(b - b0_) +
-                     static_cast<std::size_t>(nb_) * static_cast<std::size_t>(c))];
 }
 
 ScenePenetration ScenePenetrationField::measure(std::span<const Vec3f> vertices) const {
   ScenePenetration r;
   r.vertices = vertices.size();
-  const double hf = 0.5 * lattice_.voxel_size;
-  const double top = lattice_.origin.z() + lattice_.dims[2] * lattice_.voxel_size;
+  const double hf = 0.5 * lattice_.voxel_size, inv = 1.0 / hf;
+  Vec3d box_hi;
+  for (int k = 0; k < 3; ++k)
+    box_hi[k] =
+        lattice_.origin[k] + lattice_.dims[static_cast<std::size_t>(k)] * lattice_.voxel_size;
+  const double top = box_hi.z();
+  const double ox = fine_origin_.x(), oy = fine_origin_.y(), oz = fine_origin_.z();
+  const auto column = [&](long a, long b) {
+    return static_cast<std::size_t>(a - a0_) +
+           static_cast<std::size_t>(na_) * static_cast<std::size_t>(b - b0_);
+  };
   double depth_sum = 0.0;
   for (const Vec3f& pf : vertices) {
     const Vec3d p = pf.cast<double>();
-    if (!in_box(lattice_, p)) continue;
-    const Vec3d u = (p - fine_origin_) / hf;
-    const long a = static_cast<long>(std::floor(u.x()));
-    const long b = static_cast<long>(std::floor(u.y()));
-    const long c = static_cast<long>(std::floor(u.z()));
-    // The neighbours the shifted voxels reach must be stored (checked once per vertex).
+    if (!(p.x() >= lattice_.origin.x() && p.x() < box_hi.x() && p.y() >= lattice_.origin.y() &&
+          p.y() < box_hi.y() && p.z() >= lattice_.origin.z() && p.z() < box_hi.z()))
+      continue;
+    // The fine indices floor((p - fine origin) / hf) as the reference computes them: p lies
+    // above the fine origin (inside L), so truncation is the floor; the product with the
+    // inverse agrees with the quotient except within 1e-7 of a voxel face, where the
+    // quotient decides (one well-predicted branch for the three axes).
+    const double dx = p.x() - ox, dy = p.y() - oy, dz = p.z() - oz;
+    const double ux = dx * inv, uy = dy * inv, uz = dz * inv;
+    long a = static_cast<long>(ux), b = static_cast<long>(uy), c = static_cast<long>(uz);
+    const double fx = ux - double(a), fy = uy - double(b), fz = uz - double(c);
+    if (std::min(std::min(fx, fy), fz) < 1e-7 || std::max(std::max(fx, fy), fz) > 1.0 - 1e-7) {
+      a = static_cast<long>(dx / hf);
+      b = static_cast<long>(dy / hf);
+      c = static_cast<long>(dz / hf);
+    }
+    // The neighbours the shifted voxels reach must be stored (checked once per vertex; in z,
+    // p inside L keeps c - 1 and c + 1 inside the fine lattice).
     if (a - 1 < a0_ || a + 1 >= a0_ + na_ || b - 1 < b0_ || b + 1 >= b0_ + nb_)
       throw Error("scene penetration: vertex (" + std::to_string(p.x()) + ", " +
                   std::to_string(p.y()) + ", " + std::to_string(p.z()) +
                   ") lies outside the region the field was built for");
-    {
-      const auto bit =
-          static_cast<std::size_t>((a - a0_) / 2 + bx_ * ((b - b0_) / 2 + by_ * (c / 2)));
-      if (((block_near_[bit / 64] >> (bit % 64)) & 1u) == 0) continue;  // free in every figure
-    }
-    const std::uint8_t own = code(a, b, c);
-    if ((own & 2) == 0) continue;  // free in every figure
+    const std::size_t col = column(a, b);
+    if (c > near_top_[col]) continue;  // free in every figure
+    // First fine voxel of the shifted voxel holding p, per axis and shift s: the shifted
+    // origin lies at fine index 1 - s, so it is i rounded down to the parity of 1 - s. The
+    // shifted voxel is occupied iff one of its 4 fine columns reaches its bottom level.
+    const long first[3][2] = {{a - ((a & 1) == 0), a - (a & 1)},
+                              {b - ((b & 1) == 0), b - (b & 1)},
+                              {c - ((c & 1) == 0), c - (c & 1)}};
     for (int k = 0; k < kGridOffsets; ++k) {
-      // First fine voxel of the shifted voxel holding p, per axis: shifted origin at fine
-      // index 1 - s.
-      long lo[3];
-      for (int d = 0; d < 3; ++d) {
-        const long s = (k >> d) & 1;
-        lo[d] = (1 - s) + 2 * static_cast<long>(std::floor((u[d] - double(1 - s)) / 2.0));
-      }
-      const bool occupied = ((code(lo[0], lo[1], lo[2]) | code(lo[0] + 1, lo[1], lo[2]) |
-                              code(lo[0], lo[1] + 1, lo[2]) | code(lo[0] + 1, lo[1] + 1, lo[2])) &
-                             1) != 0;
-      if (occupied) ++r.offset_inside[static_cast<std::size_t>(k)];
+      const long x = first[0][k & 1], y = first[1][(k >> 1) & 1], z = first[2][(k >> 2) & 1];
+      const std::size_t q = column(x, y);
+      const std::int32_t reach = std::max(std::max(top_[q], top_[q + 1]),
+                                          std::max(top_[q + static_cast<std::size_t>(na_)],
+                                                   top_[q + static_cast<std::size_t>(na_) + 1]));
+      if (z <= reach) ++r.offset_inside[static_cast<std::size_t>(k)];
     }
-    if ((own & 1) == 0) continue;
+    if (c > top_[col]) continue;  // its fine voxel is free
     ++r.fine_inside;
     geometry::Ray ray;
     ray.origin = p;
     ray.direction = Vec3d::UnitZ();
     ray.tnear = 0.0;
     ray.tfar = top - p.z();
-    if (!caster_->occluded(ray)) continue;
+    const geometry::RayHit hit = caster_->intersect(ray);
+    if (!hit.hit) continue;
     ++r.exact_inside;
-    const double depth = caster_->closest_point(p).distance;
+    // The face hit lies hit.t above p, so the search for the nearest face stops there.
+    geometry::ClosestPoint near = caster_->closest_point(p, hit.t + 1e-6);
+    if (!std::isfinite(near.distance)) near = caster_->closest_point(p);
+    const double depth = near.distance;
     depth_sum += depth;
     r.exact_max_depth = std::max(r.exact_max_depth, depth);
   }

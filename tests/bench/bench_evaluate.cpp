@@ -14,6 +14,8 @@
 #include "mogras/eval/benchmark.hpp"
 #include "mogras/eval/frame_contacts.hpp"
 #include "mogras/eval/scene_penetration.hpp"
+#include "mogras/geometry/ray_caster.hpp"
+#include "mogras/object/procedural_objects.hpp"
 
 using namespace mogras;
 
@@ -44,6 +46,12 @@ struct Setup {
   eval::PlacedObject object;
   eval::SampleTruth truth;
   std::unique_ptr<eval::ScenePenetrationField> field;
+  // The built-in apple held in the right hand (its palm side touching it), with its mesh for
+  // the exact distances, and its labels by the exact distance as the truth.
+  object::Object apple;
+  eval::PlacedObject held;
+  std::unique_ptr<geometry::RayCaster> apple_mesh;
+  eval::SampleTruth held_truth;
 };
 
 const Setup& setup() {
@@ -87,6 +95,29 @@ const Setup& setup() {
     const auto fc = eval::frame_contacts(x->vertices, b.groups, &x->object);
     x->truth.object = fc.object;
     x->truth.floor = fc.floor;
+    x->apple = object::make_builtin_object("apple");
+    x->held.sdf = &x->apple.sdf;
+    {
+      // Move the apple out from the palm along the palm normal (the mean of the palm
+      // vertices minus the hand's centre) until its surface is 2 mm from the nearest palm
+      // vertex.
+      Vec3d palm = Vec3d::Zero();
+      for (auto i : b.groups.palm[1]) palm += x->vertices.row(i).transpose();
+      palm /= double(b.groups.palm[1].size());
+      const Vec3d dir = (palm - mean).normalized();
+      for (double t = 0.0; t < 0.2; t += 0.0005) {
+        x->held.translation = palm + t * dir;
+        double nearest = 1e9;
+        for (auto i : b.groups.palm[1])
+          nearest = std::min(
+              nearest, x->apple.sdf.value(x->vertices.row(i).transpose() - x->held.translation));
+        if (nearest >= 0.002) break;
+      }
+    }
+    x->apple_mesh = std::make_unique<geometry::RayCaster>(x->apple.mesh);
+    const auto hc = eval::frame_contacts(x->vertices, b.groups, &x->held);
+    x->held_truth.object = hc.object;
+    x->held_truth.floor = hc.floor;
     Box3d region;
     for (Eigen::Index i = 0; i < x->vertices.rows(); ++i)
       region.extend(x->vertices.row(i).transpose());
@@ -113,6 +144,27 @@ void BM_ScoreSample(benchmark::State& state) {
   state.counters["object_contacts"] = double(r.object_contact.predicted);
 }
 BENCHMARK(BM_ScoreSample)->Unit(benchmark::kMicrosecond);
+
+void BM_ScoreSampleHeldObject(benchmark::State& state) {
+  // As the demo's own grasps: an object in the hand, exact distances by Embree where the grid
+  // cannot decide a label.
+  const Setup& s = setup();
+  const auto& b = test_support::builtin_body();
+  const eval::BenchmarkOptions opt;
+  eval::SampleScore r;
+  for (auto _ : state) {
+    r = eval::score_sample(s.vertices, b.groups, s.held, s.field.get(), nullptr, s.held_truth, opt,
+                           s.apple_mesh.get());
+    benchmark::DoNotOptimize(r.hand_sdf_mean);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["grasps_per_s"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["object_contacts"] = double(r.object_contact.predicted);
+  state.counters["fingertips"] = r.fingertips;
+  state.counters["hand_sdf_mm"] = 1e3 * r.hand_sdf_mean;
+}
+BENCHMARK(BM_ScoreSampleHeldObject)->Unit(benchmark::kMicrosecond);
 
 void BM_ScenePenetration(benchmark::State& state) {
   const Setup& s = setup();

@@ -61,13 +61,14 @@ struct ScenePenetration {
 ///   meets a face (the column fill without a grid); its depth is the distance to the nearest
 ///   point of any face.
 ///
-/// Implementation: the fine grid, column-filled, restricted in x and y to `region` (every
-/// queried vertex must lie in it or outside L). Every shifted voxel is the union of 8 fine
-/// voxels, so a shifted voxel is occupied iff one of its 4 fine columns is occupied at its
-/// bottom level. A vertex whose fine voxel and its 8 horizontal neighbours one level lower are
-/// free is free in every figure, so only vertices near the surfaces are looked at further
-/// (first by one cached bit per 2 x 2 x 2 fine voxels, then by the fine voxel's code; the exact
-/// test by a ray, Embree, only for vertices in an occupied fine voxel).
+/// Implementation: the fine grid restricted in x and y to `region` (every queried vertex must
+/// lie in it or outside L), kept as the top of each column (the column fill makes a column's
+/// occupied fine voxels those at or below its highest rasterised one). Every shifted voxel is
+/// the union of 8 fine voxels, so a shifted voxel is occupied iff one of its 4 fine columns
+/// reaches its bottom level. A vertex above the tops of the 3 x 3 columns around it (by more
+/// than a level) is free in every figure: one look-up per vertex; only vertices near the
+/// surfaces are looked at further (the exact test by a ray, Embree, only for vertices in an
+/// occupied fine voxel).
 class ScenePenetrationField {
  public:
   /// `region`: the x-y box the queried points lie in (may exceed L; an empty box: all of L). Throws
@@ -80,7 +81,8 @@ class ScenePenetrationField {
   ScenePenetration measure(std::span<const Vec3f> vertices) const;
 
   const Lattice& lattice() const { return lattice_; }
-  std::size_t half_voxels() const { return codes_.size(); }
+  /// The fine voxels the field covers (its columns times the fine levels).
+  std::size_t half_voxels() const { return top_.size() * static_cast<std::size_t>(fine_dims_[2]); }
 
  private:
   Lattice lattice_;
@@ -89,15 +91,11 @@ class ScenePenetrationField {
   Vec3d fine_origin_ = Vec3d::Zero();
   std::array<long, 3> fine_dims_{0, 0, 0};
   long a0_ = 0, b0_ = 0, na_ = 0, nb_ = 0;
-  // Per stored fine voxel: bit 0 occupied (column-filled), bit 1 near (it or one of its 8
-  // horizontal neighbours one level lower is occupied).
-  geometry::LargeVector<std::uint8_t> codes_;
-  // Bit per block of 2 x 2 x 2 stored fine voxels (a - a0_) / 2, (b - b0_) / 2, c / 2, x
-  // fastest: any of them near.
-  std::vector<std::uint64_t> block_near_;
-  long bx_ = 0, by_ = 0;
+  // Per stored fine column (a - a0_) + na_ (b - b0_): the highest occupied fine level (-1:
+  // none; the column fill makes every level below it occupied), and 1 + the highest of the
+  // column and its 8 horizontal neighbours (a point above it is free in every figure).
+  std::vector<std::int32_t> top_, near_top_;
   std::unique_ptr<geometry::RayCaster> caster_;
-  std::uint8_t code(long a, long b, long c) const;
 };
 
 /// Reference for the tests: every figure by definition, each shifted and the fine grid

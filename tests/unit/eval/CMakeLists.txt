@@ -1,4 +1,4 @@
 mogras_unit_test(test_grasp_metrics SOURCES test_grasp_metrics.cpp LIBS mogras_eval)
 mogras_unit_test(test_frame_contacts SOURCES test_frame_contacts.cpp LIBS mogras_eval mogras_object)
 mogras_unit_test(test_motion_quality SOURCES test_motion_quality.cpp LIBS mogras_eval)
-mogras_unit_test(test_benchmark SOURCES test_benchmark.cpp LIBS mogras_eval)
+mogras_unit_test(test_benchmark SOURCES test_benchmark.cpp LIBS mogras_eval mogras_object)

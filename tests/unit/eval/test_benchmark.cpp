@@ -12,8 +12,12 @@
 #include <set>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/rng.hpp"
 #include "mogras/eval/benchmark.hpp"
 #include "mogras/eval/scene_penetration.hpp"
+#include "mogras/geometry/mesh_predicates.hpp"
+#include "mogras/geometry/ray_caster.hpp"
+#include "mogras/object/procedural_objects.hpp"
 
 using namespace mogras;
 using namespace mogras::eval;
@@ -322,3 +326,83 @@ TEST(Benchmark, FailedLimitNamesAndOptionChecks) {
   o.object_contact_band = -0.01;
   EXPECT_THROW(validate(o), ConfigError);
 }
+
+class GridDecidedLabels : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(GridDecidedLabels, EqualTheExactDistancesLabels) {
+  // A built-in object (a closed mesh, 2 mm distance grid; the box's edges and corners are
+  // where the grid errs most), turned and moved, and 4,000 hand vertices scattered around it,
+  // most within a millimetre of the surface, of the 5 mm touch distance or of the 2 cm
+  // contact band, where the grid alone cannot decide. Every label of score_sample (grid where
+  // it decides, Embree where it cannot) equals the label of the exact signed distance (CGAL),
+  // and the depths of the vertices inside are exact.
+  const object::Object apple = object::make_builtin_object(GetParam());
+  ASSERT_TRUE(apple.check.watertight);
+  const geometry::MeshPredicates exact(apple.mesh, "apple");
+  const geometry::RayCaster mesh(apple.mesh, "apple");
+  PlacedObject o;
+  o.sdf = &apple.sdf;
+  o.rotation = Eigen::AngleAxisd(0.7, Vec3d(1, 2, 3).normalized()).toRotationMatrix();
+  o.translation = Vec3d(0.4, -0.2, 0.9);
+  Rng rng(7);
+  const int R = int(body::Side::right);
+  body::VertexGroups groups;
+  std::vector<Vec3d> points;
+  const double shells[] = {0.0, 0.005, 0.02};
+  std::vector<double> truth_phi;
+  while (points.size() < 4000) {
+    // A random point of the grown box, pulled towards one of the three thresholds.
+    Vec3d q;
+    for (int a = 0; a < 3; ++a)
+      q[a] = rng.uniform(apple.bounds.lo[a] - 0.03, apple.bounds.hi[a] + 0.03);
+    const double phi = exact.signed_distance(q);
+    const double t = shells[points.size() % 3];
+    if (std::abs(phi - t) > 0.001 && rng.uniform() < 0.9) continue;
+    truth_phi.push_back(phi);
+    points.push_back(o.rotation * q + o.translation);
+  }
+  for (std::uint32_t i = 0; i < 4000; ++i) {
+    groups.hand[R].push_back(i);
+    if (i < 1000) groups.fingertips[R][i / 200].push_back(i);
+    if (i >= 1000 && i < 1200) groups.palm[R].push_back(i);
+  }
+  body::RowMatX3d v(4000, 3);
+  for (std::size_t i = 0; i < points.size(); ++i) v.row(Eigen::Index(i)) = points[i].transpose();
+  BenchmarkOptions opt;
+  SampleTruth truth;
+  std::size_t inside = 0;
+  double deepest = 0.0;
+  for (std::uint32_t i = 0; i < 4000; ++i) {
+    if (truth_phi[i] <= opt.object_contact_band) truth.object.push_back(i);
+    if (truth_phi[i] < 0) {
+      ++inside;
+      deepest = std::max(deepest, -truth_phi[i]);
+    }
+  }
+  int tips = 0;
+  for (const auto& tip : groups.fingertips[R])
+    tips += std::any_of(tip.begin(), tip.end(),
+                        [&](std::uint32_t i) { return truth_phi[i] <= opt.contact_distance; });
+  ASSERT_GT(inside, 200u);
+  ASSERT_GT(truth.object.size(), 1500u);
+  const SampleScore s = score_sample(v, groups, o, nullptr, nullptr, truth, opt, &mesh);
+  EXPECT_EQ(s.object_contact.predicted, truth.object.size());
+  EXPECT_EQ(s.object_contact.true_positives, truth.object.size());
+  EXPECT_EQ(s.fingertips, tips);
+  EXPECT_DOUBLE_EQ(s.hand_inside_fraction, double(inside) / 4000.0);
+  EXPECT_NEAR(s.hand_max_depth, deepest, 1e-6);
+  // Touching, one vertex at a time: a fingertip group of one vertex each.
+  int mismatched_touch = 0;
+  for (std::uint32_t i = 0; i < 4000; i += 7) {
+    body::VertexGroups g;
+    g.hand[R] = {i};
+    g.fingertips[R][0] = {i};
+    const SampleScore one = score_sample(v, g, o, nullptr, nullptr, {}, opt, &mesh);
+    mismatched_touch += (one.fingertips == 1) != (truth_phi[i] <= opt.contact_distance);
+    mismatched_touch += (one.hand_inside_fraction == 1.0) != (truth_phi[i] < 0);
+  }
+  EXPECT_EQ(mismatched_touch, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(BuiltinObjects, GridDecidedLabels,
+                         ::testing::Values("apple", "box", "can"));
