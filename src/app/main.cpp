@@ -49,6 +49,10 @@ int main(int argc, char** argv) {
     // Decided from reduced counts, identical on every rank: report once, no output written.
     if (comm.is_root()) mogras::log::error(e.what());
     return 3;
+  } catch (const mogras::InterruptedError& e) {
+    // Decided from reduced counts after every rank committed its scenes: report once.
+    if (comm.is_root()) mogras::log::error(e.what());
+    return 4;
   } catch (const mogras::ConfigError& e) {
     // Configuration errors are raised identically on every rank: report once, exit cleanly.
     if (comm.is_root()) mogras::log::error(e.what());

@@ -187,6 +187,28 @@ toml::table parse_override_value(const std::string& value) {
 
 }  // namespace
 
+bool key_affects_results(const std::string& key) {
+  static const char* const neutral[] = {
+      "run.output",           "run.overwrite",   "run.allow_empty",    "run.progress_interval",
+      "run.checkpoint",       "run.restart",     "output.compression", "output.chunk_rows",
+      "output.store_results", "output.batch_mb", "scenes.export_dir"};
+  for (const char* k : neutral)
+    if (key == k) return false;
+  return true;
+}
+
+std::string result_toml(const RunConfig& c) {
+  std::string out;
+  for (const auto& k : schema())
+    if (key_affects_results(k.key)) {
+      out += k.key;
+      out += " = ";
+      out += format_value(k.get(c));
+      out += '\n';
+    }
+  return out;
+}
+
 RunConfig parse_config(const std::string& toml_text, const std::string& origin,
                        const std::vector<std::string>& overrides) {
   toml::table root;

@@ -72,6 +72,20 @@ std::vector<KeySpec> make_schema() {
                "Seconds between progress lines (scenes done / total, rate, ETA) printed by rank 0; "
                "0: a line whenever the count changes.",
                "s", {0.0, 86400.0}),
+      key_spec("run.checkpoint", &C::run, &C::Run::checkpoint,
+               "Commit every finished scene durably (written, fsync'd, self-checking) to the "
+               "checkpoint folder `<output>.checkpoint/`, so that an interrupted run (a signal, "
+               "a time limit, a crash, kill -9) continues where it stopped instead of starting "
+               "over (docs/checkpoint.md). The folder is removed when the output is written. "
+               "false: finished scenes wait in a temporary store (or in memory, "
+               "output.store_results = false) and an interrupted run starts over."),
+      key_spec("run.restart", &C::run, &C::Run::restart,
+               "What to do with an existing checkpoint (run.checkpoint): `auto` continues from "
+               "it when it was made by the same configuration and mogras build (and refuses "
+               "one of another), else starts a new one; `require` (`mogras run --restart`) is "
+               "auto but fails when there is none; `never` (`--fresh`) discards it and starts "
+               "over.",
+               "", {}, {"auto", "require", "never"}),
       // [scenes]
       key_spec("scenes.source", &C::scenes, &C::Scenes::source,
                "Where scenes come from: `procedural` (built-in rooms, no downloads) or `scannet` "

@@ -30,7 +30,16 @@ std::string host_name() {
 /// True if `pid` is certainly not a live process on this host.
 bool process_gone(long pid) {
   if (pid <= 0) return false;
-  return ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+  if (::kill(static_cast<pid_t>(pid), 0) != 0) return errno == ESRCH;
+  // A zombie (ended, not yet reaped: its parent, e.g. an mpirun that was killed, is gone and
+  // the reaper is slow) writes nothing any more.
+  std::FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/stat").c_str(), "r");
+  if (!f) return false;
+  char buf[512] = {};
+  const std::size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+  std::fclose(f);
+  const char* close = std::strrchr(buf, ')');  // "pid (comm) state ...": comm may hold spaces
+  return n > 0 && close != nullptr && close[1] == ' ' && close[2] == 'Z';
 }
 
 [[noreturn]] void refuse(const fs::path& output, const std::string& why) {

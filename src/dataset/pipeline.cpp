@@ -12,10 +12,14 @@
 #include <filesystem>
 #include <memory>
 
+#include "mogras/config/load.hpp"
 #include "mogras/core/error.hpp"
+#include "mogras/core/interrupt.hpp"
 #include "mogras/core/log.hpp"
 #include "mogras/core/timer.hpp"
+#include "mogras/core/version.hpp"
 #include "mogras/dataset/body_stage.hpp"
+#include "mogras/dataset/checkpoint.hpp"
 #include "mogras/dataset/output.hpp"
 #include "mogras/dataset/output_path.hpp"
 #include "mogras/dataset/redistribute.hpp"
@@ -26,8 +30,8 @@
 #include "mogras/dataset/splits.hpp"
 #include "mogras/dataset/stage_options.hpp"
 #include "mogras/dataset/statistics.hpp"
-#include "mogras/parallel/partition.hpp"
 #include "mogras/parallel/progress.hpp"
+#include "mogras/parallel/work_queue.hpp"
 #include "mogras/scene/scannet.hpp"
 
 namespace mogras::dataset {
@@ -148,21 +152,22 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   log::info("run: ", comm.size(), " ranks x ", info.threads, " threads; ", cat.scenes.size(), " ",
             cat.source, " scenes -> ", cfg.run.output);
 
-  std::vector<double> costs;
-  for (const auto& s : cat.scenes) costs.push_back(std::max(s.cost, 1.0));
-  const auto owner = parallel::partition_longest_first(costs, comm.size());
-  auto mine = parallel::owned_items(owner, comm.rank());
-  // Longest first within the rank as well (the order does not affect the output).
-  std::stable_sort(mine.begin(), mine.end(),
-                   [&](std::size_t a, std::size_t b) { return costs[a] > costs[b]; });
-
-  parallel::ProgressReporter progress(comm, static_cast<std::int64_t>(cat.scenes.size()), "scenes",
-                                      cfg.run.progress_interval);
-  // Finished results wait for the writer in a scene store next to the output (their frames
-  // and contacts on disk, the rest in memory; scene_store.hpp).
+  // Finished scenes are committed to the checkpoint (checkpoint.hpp), or wait for the writer
+  // in a temporary scene store next to the output (their frames and contacts on disk, the
+  // rest in memory; scene_store.hpp), or in memory.
+  std::unique_ptr<Checkpoint> checkpoint;
   std::filesystem::path store_dir;
   std::unique_ptr<SceneStore> store;
-  if (cfg.output.store_results) {
+  if (cfg.run.checkpoint) {
+    const CheckpointIdentity id{version(), git_commit(), config::result_toml(cfg),
+                                inputs_fingerprint(cat, resources)};
+    checkpoint = std::make_unique<Checkpoint>(checkpoint_dir(cfg.run.output), id, cfg.run.restart,
+                                              cat.scenes.size(), comm);
+    if (comm.is_root() && checkpoint->attempt() > 1)
+      log::info("restart: ", checkpoint->committed().size(), " of ", cat.scenes.size(),
+                " scenes already committed in ", checkpoint->dir().string(), " (attempt ",
+                checkpoint->attempt(), checkpoint->torn() ? ", a torn record ignored" : "", ")");
+  } else if (cfg.output.store_results) {
     std::string dir, error;
     if (comm.is_root()) {
       try {
@@ -180,9 +185,10 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
       throw Error(cfg.run.output + ": cannot create the scene store next to it: " + error);
     comm.broadcast(dir);
     store_dir = dir;
-    store = std::make_unique<SceneStore>(store_dir, comm.rank());
+    store = std::make_unique<SceneStore>(
+        store_dir / ("rank-" + std::to_string(comm.rank()) + ".bin"), false);
   }
-  // The store's folder goes when the run ends, however it ends (rank 0 created it).
+  // The temporary store's folder goes when the run ends, however it ends (rank 0 made it).
   struct RemoveDir {
     const std::filesystem::path& dir;
     bool root;
@@ -191,17 +197,73 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
       if (root && !dir.empty()) std::filesystem::remove_all(dir, ec);
     }
   } remove_store{store_dir, comm.is_root()};
+  SceneStore* sink = checkpoint ? &checkpoint->store() : store.get();
 
+  // The scenes left, longest first (by estimated cost, ties by index), handed out one at a
+  // time to whichever rank is free (work_queue.hpp). The schedule never decides a result.
+  std::vector<char> committed(cat.scenes.size(), 0);
+  if (checkpoint)
+    for (const auto& u : checkpoint->committed())
+      committed[static_cast<std::size_t>(u.record.index)] = 1;
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < cat.scenes.size(); ++i)
+    if (!committed[i]) todo.push_back(i);
+  std::stable_sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
+    return std::max(cat.scenes[a].cost, 1.0) > std::max(cat.scenes[b].cost, 1.0);
+  });
+
+  parallel::ProgressReporter progress(comm, static_cast<std::int64_t>(todo.size()), "scenes",
+                                      cfg.run.progress_interval);
+  parallel::WorkQueue queue(comm, static_cast<std::int64_t>(todo.size()));
   std::vector<SceneResult> computed;
-  double busy = 0;
-  for (std::size_t i : mine) {
-    computed.push_back(process_scene(cat.scenes[i], cfg, comm.rank(), &resources));
+  double busy = 0, commit_seconds = 0;
+  Stopwatch scene_phase;
+  for (;;) {
+    if (interrupt_signal() != 0) {
+      queue.stop();  // no rank takes a new scene
+      break;
+    }
+    const auto k = queue.next();
+    if (!k) break;
+    computed.push_back(process_scene(cat.scenes[todo[static_cast<std::size_t>(*k)]], cfg,
+                                     comm.rank(), &resources));
     busy += computed.back().times.total;
-    if (store) store->put(computed.back());
+    if (sink) {
+      Stopwatch c;
+      sink->put(computed.back());
+      commit_seconds += c.seconds();
+    }
     progress.completed();
   }
-  if (store) store->flush();
+  if (sink) sink->flush();
+  const double phase = scene_phase.seconds();
   progress.finish();
+  queue.close();
+  const auto done = comm.allreduce(static_cast<std::int64_t>(computed.size()), parallel::Op::sum);
+  if (done < static_cast<std::int64_t>(todo.size())) {
+    // Stopped by a signal on some rank: everything finished is committed; nothing is written.
+    const auto sig =
+        comm.allreduce(static_cast<std::int64_t>(interrupt_signal()), parallel::Op::max);
+    const auto kept = static_cast<std::int64_t>(cat.scenes.size() - todo.size()) + done;
+    throw InterruptedError(
+        std::string("interrupted by ") + signal_name(static_cast<int>(sig)) + ": " +
+        (checkpoint ? std::to_string(kept) + " of " + std::to_string(cat.scenes.size()) +
+                          " scenes are committed in " + checkpoint->dir().string() +
+                          "; run the same command again to continue"
+                    : std::string("nothing was kept (run.checkpoint = false)")) +
+        "; " + cfg.run.output + " was not written");
+  }
+  // The committed scenes of earlier attempts join as stripped results (round-robin over the
+  // ranks; redistribute_to_blocks moves them to their blocks).
+  if (checkpoint) {
+    Stopwatch t;
+    const auto& units = checkpoint->committed();
+    for (std::size_t u = static_cast<std::size_t>(comm.rank()); u < units.size();
+         u += static_cast<std::size_t>(comm.size()))
+      computed.push_back(load_stripped(units[u].file, units[u].record));
+    if (!units.empty())
+      log::debug("restart: ", units.size(), " committed scenes read back in ", t.seconds(), " s");
+  }
 
   RunSummary sum;
   sum.scenes = static_cast<std::int64_t>(cat.scenes.size());
@@ -261,12 +323,25 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   }
   if (sum.sequences_kept > 0) sum.sequence_surface_fraction /= double(sum.sequences_kept);
   sum.scene_seconds = comm.allreduce(busy, parallel::Op::sum);
+  sum.scene_phase_seconds = comm.allreduce(phase, parallel::Op::max);
+  sum.ranks = comm.size();
+  if (checkpoint) {
+    // What durability costs: the records' writes and fdatasync, against the scene work.
+    const double commit = comm.allreduce(commit_seconds, parallel::Op::sum);
+    const auto bytes = comm.allreduce(checkpoint->store().bytes(), parallel::Op::sum);
+    if (comm.is_root())
+      log::info("checkpoint: ", done, " scenes committed (", bytes >> 20, " MiB) in ", commit,
+                " s, ", sum.scene_seconds > 0 ? 100.0 * commit / sum.scene_seconds : 0.0,
+                " % of the scene work");
+  }
   sum.max_rank_seconds = comm.allreduce(busy, parallel::Op::max);
   sum.min_rank_seconds = comm.allreduce(busy, parallel::Op::min);
 
   auto block = redistribute_to_blocks(comm, std::move(computed), cat.scenes.size());
   if (sum.processed == 0 && !cfg.run.allow_empty) {
-    // Nothing to write: keep any existing output instead of replacing it by an empty one.
+    // Nothing to write: keep any existing output instead of replacing it by an empty one (and
+    // no checkpoint: running again would end the same way).
+    if (checkpoint) checkpoint->remove(comm);
     std::string first;  // rank 0's block starts with the first scene
     if (comm.is_root() && !block.empty() && block.front().skipped)
       first = "; the first, " + block.front().id + " (stage '" + block.front().skip_stage +
@@ -292,6 +367,7 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   out.overwrite = cfg.run.overwrite;
   const auto report = write_run_output(cfg.run.output, comm, block, info, out);
   comm.barrier();  // every rank has read back its stored results before the store goes
+  if (checkpoint) checkpoint->remove(comm);
   for (const auto& w : report.not_collective) log::warn("HDF5 write was not collective: ", w);
   log::debug(report.collective, " of ", report.datasets, " datasets written collectively");
   sum.wall_seconds = wall.seconds();

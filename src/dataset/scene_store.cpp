@@ -1,15 +1,95 @@
 #include "mogras/dataset/scene_store.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
 #include <cerrno>
 #include <cstring>
-#include <vector>
+#include <string_view>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/rng.hpp"
 
 namespace mogras::dataset {
 
-SceneStore::SceneStore(const std::filesystem::path& dir, int rank)
-    : file_(dir / ("rank-" + std::to_string(rank) + ".bin")) {
+namespace {
+
+constexpr char kMagic[8] = {'M', 'G', 'R', 'S', 'R', 'E', 'C', '1'};
+
+std::uint64_t hash_bytes(const std::uint8_t* p, std::size_t n) {
+  return hash_string(std::string_view(reinterpret_cast<const char*>(p), n));
+}
+
+void put_i64(std::uint8_t* out, std::uint64_t v) {
+  for (int b = 0; b < 8; ++b) out[b] = static_cast<std::uint8_t>(v >> (8 * b));
+}
+std::uint64_t get_u64(const std::uint8_t* in) {
+  std::uint64_t v = 0;
+  for (int b = 0; b < 8; ++b) v |= static_cast<std::uint64_t>(in[b]) << (8 * b);
+  return v;
+}
+
+struct Header {
+  std::int64_t index = -1, bytes = 0, small_bytes = 0;
+  std::uint64_t hash = 0, small_hash = 0;
+};
+
+std::array<std::uint8_t, kRecordHeaderBytes> encode(const Header& h) {
+  std::array<std::uint8_t, kRecordHeaderBytes> out{};
+  std::memcpy(out.data(), kMagic, 8);
+  put_i64(out.data() + 8, static_cast<std::uint64_t>(h.index));
+  put_i64(out.data() + 16, static_cast<std::uint64_t>(h.bytes));
+  put_i64(out.data() + 24, static_cast<std::uint64_t>(h.small_bytes));
+  put_i64(out.data() + 32, h.hash);
+  put_i64(out.data() + 40, h.small_hash);
+  return out;
+}
+bool decode(const std::uint8_t* in, Header& h) {
+  if (std::memcmp(in, kMagic, 8) != 0) return false;
+  h.index = static_cast<std::int64_t>(get_u64(in + 8));
+  h.bytes = static_cast<std::int64_t>(get_u64(in + 16));
+  h.small_bytes = static_cast<std::int64_t>(get_u64(in + 24));
+  h.hash = get_u64(in + 32);
+  h.small_hash = get_u64(in + 40);
+  return h.index >= 0 && h.bytes > 0 && h.small_bytes > 0;
+}
+
+/// Reads n bytes at offset (pread, whole or nothing).
+bool read_at(int fd, std::int64_t offset, std::uint8_t* out, std::int64_t n) {
+  std::int64_t done = 0;
+  while (done < n) {
+    const ssize_t got = ::pread(fd, out + done, static_cast<std::size_t>(n - done),
+                                static_cast<off_t>(offset + done));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) return false;
+    done += got;
+  }
+  return true;
+}
+
+struct Fd {
+  int fd = -1;
+  ~Fd() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+Fd open_read(const std::filesystem::path& file, const std::string& what) {
+  Fd f;
+  f.fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (f.fd < 0) throw Error(file.string() + ": cannot read " + what + ": " + std::strerror(errno));
+  struct stat sb {};
+  if (::fstat(f.fd, &sb) != 0 || !S_ISREG(sb.st_mode))
+    throw Error(file.string() + ": " + what + " is not a regular file");
+  return f;
+}
+
+}  // namespace
+
+SceneStore::SceneStore(std::filesystem::path file, bool durable)
+    : file_(std::move(file)), durable_(durable) {
   fp_ = std::fopen(file_.c_str(), "wb");
   if (!fp_)
     throw Error(file_.string() + ": cannot create the scene store: " + std::strerror(errno));
@@ -17,19 +97,35 @@ SceneStore::SceneStore(const std::filesystem::path& dir, int rank)
 
 SceneStore::~SceneStore() {
   if (fp_) std::fclose(fp_);
-  std::error_code ec;
-  std::filesystem::remove(file_, ec);
+  if (!durable_) {
+    std::error_code ec;
+    std::filesystem::remove(file_, ec);
+  }
 }
 
 void SceneStore::put(SceneResult& r) {
-  std::vector<std::uint8_t> bytes;
-  serialize(r, bytes);
-  if (std::fwrite(bytes.data(), 1, bytes.size(), fp_) != bytes.size() || std::fflush(fp_) != 0)
+  std::vector<std::uint8_t> full, small;
+  serialize(r, full);
+  const std::int64_t offset = size_ + kRecordHeaderBytes;
+  const auto bytes = static_cast<std::int64_t>(full.size());
+  strip_rows(r, file_.string(), offset, bytes);
+  serialize(r, small);
+  Header h;
+  h.index = r.index;
+  h.bytes = bytes;
+  h.small_bytes = static_cast<std::int64_t>(small.size());
+  h.hash = hash_bytes(full.data(), full.size());
+  h.small_hash = hash_bytes(small.data(), small.size());
+  const auto head = encode(h);
+  const bool ok = std::fwrite(head.data(), 1, head.size(), fp_) == head.size() &&
+                  std::fwrite(full.data(), 1, full.size(), fp_) == full.size() &&
+                  std::fwrite(small.data(), 1, small.size(), fp_) == small.size() &&
+                  std::fflush(fp_) == 0 && (!durable_ || ::fdatasync(::fileno(fp_)) == 0);
+  if (!ok)
     throw Error(file_.string() + ": cannot store the result of scene " + r.id + ": " +
                 std::strerror(errno));
-  const std::int64_t offset = size_;
-  size_ += static_cast<std::int64_t>(bytes.size());
-  strip_rows(r, file_.string(), offset, static_cast<std::int64_t>(bytes.size()));
+  size_ = offset + bytes + h.small_bytes;
+  ++records_;
 }
 
 void SceneStore::flush() {
@@ -37,18 +133,81 @@ void SceneStore::flush() {
     throw Error(file_.string() + ": cannot flush the scene store: " + std::strerror(errno));
 }
 
+std::vector<StoredRecord> scan_store(const std::filesystem::path& file, bool* torn) {
+  const Fd f = open_read(file, "the scene store");
+  struct stat sb {};
+  ::fstat(f.fd, &sb);
+  const std::int64_t size = sb.st_size;
+  std::vector<StoredRecord> out;
+  std::vector<std::uint8_t> buf;
+  std::int64_t at = 0;
+  bool bad = false;
+  while (at < size) {
+    std::uint8_t head[kRecordHeaderBytes];
+    Header h;
+    if (size - at < kRecordHeaderBytes || !read_at(f.fd, at, head, kRecordHeaderBytes) ||
+        !decode(head, h) || h.bytes > size || h.small_bytes > size ||
+        at + kRecordHeaderBytes + h.bytes + h.small_bytes > size) {
+      bad = true;
+      break;
+    }
+    const std::int64_t offset = at + kRecordHeaderBytes;
+    const std::int64_t next = offset + h.bytes + h.small_bytes;
+    buf.resize(static_cast<std::size_t>(h.small_bytes));
+    if (!read_at(f.fd, offset + h.bytes, buf.data(), h.small_bytes) ||
+        hash_bytes(buf.data(), buf.size()) != h.small_hash) {
+      bad = true;
+      break;
+    }
+    if (next == size) {  // the last record: the one a crash could have torn
+      buf.resize(static_cast<std::size_t>(h.bytes));
+      if (!read_at(f.fd, offset, buf.data(), h.bytes) ||
+          hash_bytes(buf.data(), buf.size()) != h.hash) {
+        bad = true;
+        break;
+      }
+    }
+    out.push_back({h.index, offset, h.bytes, h.small_bytes});
+    at = next;
+  }
+  if (torn) *torn = bad;
+  return out;
+}
+
+SceneResult load_stripped(const std::filesystem::path& file, const StoredRecord& rec) {
+  const Fd f = open_read(file, "the scene store");
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(rec.small_bytes));
+  if (!read_at(f.fd, rec.offset + rec.bytes, bytes.data(), rec.small_bytes))
+    throw Error(file.string() + ": cannot read the record of catalogue entry " +
+                std::to_string(rec.index) + " at " + std::to_string(rec.offset));
+  auto rs = deserialize_results(bytes);
+  if (rs.size() != 1 || rs[0].index != rec.index || !rs[0].stored.stripped)
+    throw Error(file.string() + ": the record at " + std::to_string(rec.offset) +
+                " is not the stripped result of catalogue entry " + std::to_string(rec.index));
+  SceneResult r = std::move(rs[0]);
+  r.stored.file = file.string();
+  r.stored.offset = rec.offset;
+  r.stored.bytes = rec.bytes;
+  return r;
+}
+
 SceneResult load_stored(const SceneResult& stripped) {
   const StoredRows& s = stripped.stored;
   MOGRAS_CHECK(s.stripped, "load_stored: scene " << stripped.id << " was not stored");
-  std::FILE* fp = std::fopen(s.file.c_str(), "rb");
-  if (!fp) throw Error(s.file + ": cannot read the scene store: " + std::strerror(errno));
+  const Fd f = open_read(s.file, "the scene store");
+  std::uint8_t head[kRecordHeaderBytes];
+  Header h;
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(s.bytes));
-  const bool ok = std::fseek(fp, static_cast<long>(s.offset), SEEK_SET) == 0 &&
-                  std::fread(bytes.data(), 1, bytes.size(), fp) == bytes.size();
-  std::fclose(fp);
+  const bool ok = s.offset >= kRecordHeaderBytes &&
+                  read_at(f.fd, s.offset - kRecordHeaderBytes, head, kRecordHeaderBytes) &&
+                  read_at(f.fd, s.offset, bytes.data(), s.bytes);
   if (!ok)
     throw Error(s.file + ": cannot read " + std::to_string(s.bytes) + " bytes at " +
                 std::to_string(s.offset) + " (the stored result of scene " + stripped.id + ")");
+  if (!decode(head, h) || h.index != stripped.index || h.bytes != s.bytes ||
+      hash_bytes(bytes.data(), bytes.size()) != h.hash)
+    throw Error(s.file + ": the record at " + std::to_string(s.offset) +
+                " is damaged or not the result of scene " + stripped.id);
   auto rs = deserialize_results(bytes);
   if (rs.size() != 1 || rs[0].index != stripped.index)
     throw Error(s.file + ": the record at " + std::to_string(s.offset) +

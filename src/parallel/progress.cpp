@@ -107,18 +107,19 @@ void ProgressReporter::poll() {
 
 std::int64_t ProgressReporter::finish() {
   auto& s = *impl_;
-  // Every unit is reported exactly once (done or skipped), so rank 0 waits for `total`.
+  // Every unit done was reported exactly once; a stopped run (a signal) does fewer than
+  // `total`, so rank 0 waits for the reported sum, not for the total.
+  const std::int64_t done = s.comm.allreduce(s.local_done, Op::sum);
   if (s.comm.is_root()) {
-    while (s.global_done < s.total) {
-      if (!s.drain()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      if (s.due()) s.print();
+    while (s.global_done < done) {
+      if (!s.drain()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     if (s.printed_done != s.global_done) s.print();  // the final count, once
   } else if (!s.requests.empty()) {
     MPI_Waitall(static_cast<int>(s.requests.size()), s.requests.data(), MPI_STATUSES_IGNORE);
   }
   s.requests.clear();
-  return s.comm.allreduce(s.local_done, Op::sum);
+  return done;
 }
 
 }  // namespace mogras::parallel

@@ -4,6 +4,7 @@ mogras_mpi_test(test_h5 SOURCES test_h5.cpp LIBS mogras_h5 RANKS 1 2 3)
 mogras_mpi_test(test_output SOURCES test_output.cpp test_output_path.cpp LIBS mogras_dataset RANKS 1 2 3)
 mogras_mpi_test(test_statistics SOURCES test_statistics.cpp LIBS mogras_dataset RANKS 1 2 3)
 mogras_mpi_test(test_predictions SOURCES test_predictions.cpp LIBS mogras_dataset RANKS 1 2 3)
+mogras_mpi_test(test_checkpoint SOURCES test_checkpoint.cpp LIBS mogras_dataset RANKS 1 2 3)
 
 # The MPI test main itself: a binary of deliberately failing tests, run under mpirun -n 2 by a
 # script that checks the exit status and that rank 1's failures are printed with its rank.

@@ -293,7 +293,7 @@ TEST(RunOutput, StoredResultsWrittenInBatchesEqualInMemory) {
   const auto dir = test::mpi_scratch_dir(comm);
   std::vector<dataset::SceneResult> plain, stored;
   {
-    dataset::SceneStore store(dir, comm.rank());
+    dataset::SceneStore store(dir / ("rank-" + std::to_string(comm.rank()) + ".bin"), false);
     for (auto i : parallel::owned_items(owner, comm.rank())) {
       plain.push_back(fake_with_rows(i, comm.rank()));
       stored.push_back(fake_with_rows(i, comm.rank()));

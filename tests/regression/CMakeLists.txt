@@ -62,3 +62,8 @@ add_test(NAME e2e.evaluate
                  ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_evaluate)
 set_tests_properties(e2e.evaluate PROPERTIES LABELS e2e TIMEOUT 900 PROCESSORS 2)
+add_test(NAME e2e.restart
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_restart.sh $<TARGET_FILE:mogras>
+                 ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_restart)
+set_tests_properties(e2e.restart PROPERTIES LABELS e2e TIMEOUT 1200 PROCESSORS 2)

@@ -25,7 +25,9 @@ RUN_DEPENDENT_ATTRS = {"start_time", "end_time", "wall_seconds", "ranks", "threa
 
 
 def config_without_output(text):
-    return "\n".join(l for l in text.splitlines() if not l.startswith("output = "))
+    """The configuration without the keys of one run's handling (where it writes, restarts)."""
+    return "\n".join(l for l in text.splitlines()
+                     if not l.startswith(("output = ", "restart = ", "checkpoint = ")))
 
 
 def text(v):

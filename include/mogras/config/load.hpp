@@ -19,6 +19,14 @@ RunConfig parse_config(const std::string& toml_text, const std::string& origin,
 /// Reads the file and calls parse_config. A missing or unreadable file is a ConfigError.
 RunConfig load_config_file(const std::filesystem::path& path,
                            const std::vector<std::string>& overrides = {});
+/// False for the keys whose values cannot change a run's results (the output path and
+/// whether it may replace a file or be empty, progress lines, checkpoint handling, the output
+/// file's encoding and batching, the scene export side effect): a checkpoint stays valid when
+/// only these differ (dataset/checkpoint.hpp).
+bool key_affects_results(const std::string& key);
+/// The canonical TOML lines (`section.key = value`, schema order) of every key that affects
+/// results: the configuration part of a checkpoint's identity.
+std::string result_toml(const RunConfig& cfg);
 /// Rank 0 loads and validates; the effective text (or the error) is broadcast and every rank
 /// builds the same RunConfig. On error every rank throws the same ConfigError.
 RunConfig load_config_collective(const parallel::Comm& comm, const std::filesystem::path& path,

@@ -17,6 +17,8 @@ struct RunConfig {
     bool overwrite = true;                 ///< replace an existing output file on success
     bool allow_empty = false;              ///< write an output even if every scene is skipped
     double progress_interval = 5.0;        ///< seconds between progress lines on rank 0
+    bool checkpoint = true;                ///< commit finished scenes to <output>.checkpoint/
+    std::string restart = "auto";          ///< "auto", "never" or "require" (checkpoint.hpp)
   } run;
 
   struct Scenes {

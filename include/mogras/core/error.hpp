@@ -47,6 +47,14 @@ class EmptyRunError : public Error {
   using Error::Error;
 };
 
+/// A run stopped by a signal (core/interrupt.hpp) after committing its finished scenes to the
+/// checkpoint. Raised identically on every rank; `mogras run` exits with status 4
+/// (docs/checkpoint.md).
+class InterruptedError : public Error {
+ public:
+  using Error::Error;
+};
+
 namespace detail {
 [[noreturn]] void check_failed(const char* expr, const char* file, int line,
                                const std::string& msg);

@@ -34,6 +34,8 @@ struct RunSummary {
   double wall_seconds = 0;
   /// Sum over scenes of the per-scene time; and the busiest / least busy rank's share.
   double scene_seconds = 0, max_rank_seconds = 0, min_rank_seconds = 0;
+  double scene_phase_seconds = 0;  ///< wall time of the scene phase (the slowest rank)
+  int ranks = 1;
   std::string output;
   DatasetStatistics statistics;  ///< as stored in /statistics
 };

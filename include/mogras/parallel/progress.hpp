@@ -1,6 +1,6 @@
 #pragma once
-// Global progress of a static work distribution. Every rank calls `completed()` after each
-// unit of work; other ranks post a small non-blocking message to rank 0, which drains them
+// Global progress of a distribution of work over the ranks. Every rank calls `completed()` after
+// each unit of work; other ranks post a small non-blocking message to rank 0, which drains them
 // whenever it calls `poll()` (between its own units, and while waiting at the end) and prints
 // "done / total, rate, ETA" at most once per interval. `finish()` is collective.
 // The interval is run.progress_interval (docs/configuration.md).
@@ -24,9 +24,9 @@ class ProgressReporter {
   void completed();
   /// Rank 0: receive pending reports and print a line if the interval has passed.
   void poll();
-  /// Collective: rank 0 waits for all `total` reports (printing progress meanwhile), the
-  /// others complete their outstanding sends. Every rank must have called completed() once
-  /// per unit it owns. Returns the global number of completed units.
+  /// Collective: the global number of completed units (at most `total`: a stopped run does
+  /// fewer) is summed, rank 0 receives every report and prints the final count, the others
+  /// complete their outstanding sends. Returns that number.
   std::int64_t finish();
 
  private:

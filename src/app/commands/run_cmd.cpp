@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "../command.hpp"
+#include "mogras/core/interrupt.hpp"
 #include "mogras/core/log.hpp"
 #include "mogras/dataset/pipeline.hpp"
 #include "mogras/dataset/stage_options.hpp"
@@ -14,28 +15,47 @@ void add_run_command(CLI::App& app, Context& ctx) {
   struct Opts {
     std::string file;
     std::vector<std::string> overrides;
+    bool restart = false, fresh = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("CONFIG", o->file, "TOML configuration (see docs/configuration.md)")->required();
   cmd->add_option("--set", o->overrides,
                   "Override a configuration key: section.key=value (repeatable)");
+  auto* restart = cmd->add_flag(
+      "--restart", o->restart,
+      "Continue from the checkpoint of an interrupted run; fail if there is none "
+      "(run.restart = \"require\"; without either flag a matching checkpoint is continued)");
+  cmd->add_flag("--fresh", o->fresh,
+                "Discard an existing checkpoint and start over (run.restart = \"never\")")
+      ->excludes(restart);
   cmd->footer(
       "Example: mpirun -n 2 mogras run input/demo.toml --set scenes.count=4\n"
       "OMP_NUM_THREADS sets the threads per rank.");
   cmd->callback([&ctx, o] {
     ctx.action = [&ctx, o] {
-      const auto cfg = dataset::load_run_config(ctx.comm, o->file, o->overrides);
+      auto overrides = o->overrides;
+      if (o->restart) overrides.push_back("run.restart=require");
+      if (o->fresh) overrides.push_back("run.restart=never");
+      const auto cfg = dataset::load_run_config(ctx.comm, o->file, overrides);
+      // SIGTERM, SIGINT, SIGUSR1: finish and commit the current scene, then exit with status 4.
+      install_interrupt_handlers();
       const auto s = dataset::run_pipeline(cfg, ctx.comm);
+      if (interrupt_signal() != 0)
+        log::warn("received ", signal_name(interrupt_signal()),
+                  " after the last scene; the output was completed anyway");
       char line[512];
       std::snprintf(
           line, sizeof line,
           "done: %lld scenes (%lld processed, %lld skipped), %lld approaches, %lld grasps "
           "(%lld meet every hard limit) in %.2f s wall; scene work %.2f s, per rank "
-          "%.2f-%.2f s; output %s",
+          "%.2f-%.2f s (ranks idle %.1f%% of the scene phase); output %s",
           static_cast<long long>(s.scenes), static_cast<long long>(s.processed),
           static_cast<long long>(s.skipped), static_cast<long long>(s.approaches),
           static_cast<long long>(s.grasps), static_cast<long long>(s.grasp_successes),
           s.wall_seconds, s.scene_seconds, s.min_rank_seconds, s.max_rank_seconds,
+          s.scene_phase_seconds > 0 && s.ranks > 0
+              ? 100.0 * (1.0 - s.scene_seconds / (s.scene_phase_seconds * s.ranks))
+              : 0.0,
           s.output.c_str());
       log::info(line);
       if (s.sequences > 0) {
