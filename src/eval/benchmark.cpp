@@ -209,8 +209,15 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
       // the search stops there (the grid's value stands for a farther one; an exact distance
       // within the band decides the touch too).
       const double t = undecided_band ? band : touch;
+      const double inner = std::clamp(g, b.lo, b.hi);
+      if (!undecided_touch) {
+        // Only the band's label is open: whether any face lies within it is enough (the
+        // value stays the grid's, moved to the decided side).
+        return object_mesh->any_within(q, t) ? std::min(inner, t)
+                                             : std::max(inner, std::nextafter(t, 1.0));
+      }
       const double d = object_mesh->closest_point(q, t).distance;
-      return d <= t ? d : std::max(std::clamp(g, b.lo, b.hi), std::nextafter(t, 1.0));
+      return d <= t ? d : std::max(inner, std::nextafter(t, 1.0));
     }
     // The surface lies within max(|lo|, |hi|) of q: the search need not look farther.
     const double reach = std::max(std::abs(b.lo), std::abs(b.hi)) + 1e-6;

@@ -364,6 +364,49 @@ ClosestPoint RayCaster::closest_point(const Vec3d& p, double max_distance) const
   return d.best;
 }
 
+namespace {
+
+struct WithinData {
+  const MeshView* mesh;
+  Vec3d p;
+  double distance;
+  bool found;
+};
+
+bool within_callback(RTCPointQueryFunctionArguments* args) {
+  auto* d = static_cast<WithinData*>(args->userPtr);
+  if (d->found) return false;
+  const auto f = args->primID;
+  const ClosestPoint c = closest_point_on_triangle(d->p, d->mesh->vertex(f, 0),
+                                                   d->mesh->vertex(f, 1), d->mesh->vertex(f, 2));
+  if (!(c.distance <= d->distance)) return false;
+  d->found = true;
+  args->query->radius = 0.0f;  // found: nothing else needs visiting
+  return true;
+}
+
+}  // namespace
+
+bool RayCaster::any_within(const Vec3d& p, double distance) const {
+  MOGRAS_CHECK(p.allFinite(), "any_within needs a finite query point, got " << p.transpose());
+  MOGRAS_CHECK(distance >= 0, "any_within needs a distance >= 0, got " << distance);
+  const MeshView view = impl_->view();
+  WithinData d{&view, p, distance, false};
+  if (impl_->faces.empty()) return false;
+  RTCPointQuery q;
+  q.x = static_cast<float>(p.x());
+  q.y = static_cast<float>(p.y());
+  q.z = static_cast<float>(p.z());
+  q.time = 0.0f;
+  q.radius = std::isinf(distance) ? std::numeric_limits<float>::infinity()
+                                  : std::nextafter(static_cast<float>(distance),
+                                                   std::numeric_limits<float>::infinity());
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  rtcPointQuery(impl_->scene, &q, &ctx, within_callback, &d);
+  return d.found;
+}
+
 int RayCaster::count_crossings(const Ray& ray) const {
   const double dir_len = ray.direction.norm();
   // Step past each hit by a small distance relative to the scene and the origin's magnitude

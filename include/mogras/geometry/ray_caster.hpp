@@ -83,6 +83,10 @@ class RayCaster {
   ClosestPoint closest_point(const Vec3d& p,
                              double max_distance = std::numeric_limits<double>::infinity()) const;
 
+  /// Whether some face lies within `distance` of p: closest_point(p).distance <= distance,
+  /// decided as soon as one such face is found (cheaper than the closest point when the
+  /// answer is yes).
+  bool any_within(const Vec3d& p, double distance) const;
   /// Number of surface crossings of the ray (hits at the same point, e.g. on a shared edge,
   /// count once).
   int count_crossings(const Ray& ray) const;

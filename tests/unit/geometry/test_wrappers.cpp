@@ -186,6 +186,26 @@ TEST(RayCaster, RejectsBadRaysAndMeshes) {
   EXPECT_EQ(empty.closest_point(Vec3d::Zero()).face, kNoFace);
 }
 
+TEST(RayCaster, AnyWithinAgreesWithTheClosestPoint) {
+  // Random points and radii, many within 1e-4 of the exact distance: any_within(p, r) is
+  // closest_point(p).distance <= r, every time; the empty mesh has nothing within any radius.
+  const TriMesh mesh = sphere(1.0, 3);
+  const RayCaster rc(mesh);
+  Rng rng({11, 2});
+  int mismatches = 0;
+  for (int n = 0; n < 4000; ++n) {
+    const Vec3d p(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2));
+    const double d = rc.closest_point(p).distance;
+    const double r = n % 2 ? d + rng.uniform(-1e-4, 1e-4) : rng.uniform(0.0, 2.0);
+    mismatches += rc.any_within(p, r) != (d <= r);
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_TRUE(rc.any_within(Vec3d(0, 0, 1), 0.0) ==
+              (rc.closest_point(Vec3d(0, 0, 1)).distance <= 0.0));
+  EXPECT_FALSE(RayCaster(TriMesh{}).any_within(Vec3d::Zero(), 1e9));
+  EXPECT_THROW((void)rc.any_within(Vec3d::Zero(), -1.0), Error);
+}
+
 TEST(RayCaster, BatchedEqualsSingle) {
   const TriMesh mesh = sphere(1.0, 3);
   const RayCaster rc(mesh);
