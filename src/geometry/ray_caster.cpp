@@ -323,6 +323,20 @@ struct PointQueryData {
   ClosestPoint best;
 };
 
+/// An Embree point query at p with a radius rounded up to float, so that float culling never
+/// drops a face at exactly `radius`.
+RTCPointQuery point_query(const Vec3d& p, double radius) {
+  RTCPointQuery q;
+  q.x = static_cast<float>(p.x());
+  q.y = static_cast<float>(p.y());
+  q.z = static_cast<float>(p.z());
+  q.time = 0.0f;
+  q.radius = std::isinf(radius) ? std::numeric_limits<float>::infinity()
+                                : std::nextafter(static_cast<float>(radius),
+                                                 std::numeric_limits<float>::infinity());
+  return q;
+}
+
 bool point_query_callback(RTCPointQueryFunctionArguments* args) {
   auto* d = static_cast<PointQueryData*>(args->userPtr);
   const auto f = args->primID;
@@ -349,14 +363,7 @@ ClosestPoint RayCaster::closest_point(const Vec3d& p, double max_distance) const
   const MeshView view = impl_->view();
   PointQueryData d{&view, p, ClosestPoint{}};
   if (impl_->faces.empty()) return d.best;
-  RTCPointQuery q;
-  q.x = static_cast<float>(p.x());
-  q.y = static_cast<float>(p.y());
-  q.z = static_cast<float>(p.z());
-  q.time = 0.0f;
-  q.radius = std::isinf(max_distance) ? std::numeric_limits<float>::infinity()
-                                      : std::nextafter(static_cast<float>(max_distance),
-                                                       std::numeric_limits<float>::infinity());
+  RTCPointQuery q = point_query(p, max_distance);
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(impl_->scene, &q, &ctx, point_query_callback, &d);
@@ -393,14 +400,7 @@ bool RayCaster::any_within(const Vec3d& p, double distance) const {
   const MeshView view = impl_->view();
   WithinData d{&view, p, distance, false};
   if (impl_->faces.empty()) return false;
-  RTCPointQuery q;
-  q.x = static_cast<float>(p.x());
-  q.y = static_cast<float>(p.y());
-  q.z = static_cast<float>(p.z());
-  q.time = 0.0f;
-  q.radius = std::isinf(distance) ? std::numeric_limits<float>::infinity()
-                                  : std::nextafter(static_cast<float>(distance),
-                                                   std::numeric_limits<float>::infinity());
+  RTCPointQuery q = point_query(p, distance);
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(impl_->scene, &q, &ctx, within_callback, &d);
