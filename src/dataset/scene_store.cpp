@@ -1,7 +1,5 @@
 #include "mogras/dataset/scene_store.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
@@ -10,6 +8,7 @@
 #include <string_view>
 
 #include "mogras/core/error.hpp"
+#include "mogras/core/file_read.hpp"
 #include "mogras/core/rng.hpp"
 
 namespace mogras::dataset {
@@ -54,36 +53,6 @@ bool decode(const std::uint8_t* in, Header& h) {
   h.hash = get_u64(in + 32);
   h.small_hash = get_u64(in + 40);
   return h.index >= 0 && h.bytes > 0 && h.small_bytes > 0;
-}
-
-/// Reads n bytes at offset (pread, whole or nothing).
-bool read_at(int fd, std::int64_t offset, std::uint8_t* out, std::int64_t n) {
-  std::int64_t done = 0;
-  while (done < n) {
-    const ssize_t got = ::pread(fd, out + done, static_cast<std::size_t>(n - done),
-                                static_cast<off_t>(offset + done));
-    if (got < 0 && errno == EINTR) continue;
-    if (got <= 0) return false;
-    done += got;
-  }
-  return true;
-}
-
-struct Fd {
-  int fd = -1;
-  ~Fd() {
-    if (fd >= 0) ::close(fd);
-  }
-};
-
-Fd open_read(const std::filesystem::path& file, const std::string& what) {
-  Fd f;
-  f.fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  if (f.fd < 0) throw Error(file.string() + ": cannot read " + what + ": " + std::strerror(errno));
-  struct stat sb {};
-  if (::fstat(f.fd, &sb) != 0 || !S_ISREG(sb.st_mode))
-    throw Error(file.string() + ": " + what + " is not a regular file");
-  return f;
 }
 
 }  // namespace
@@ -134,35 +103,38 @@ void SceneStore::flush() {
 }
 
 std::vector<StoredRecord> scan_store(const std::filesystem::path& file, bool* torn) {
-  const Fd f = open_read(file, "the scene store");
-  struct stat sb {};
-  ::fstat(f.fd, &sb);
-  const std::int64_t size = sb.st_size;
+  const RegularFile f(file, kNoSizeLimit, "a scene store");
+  const auto size = static_cast<std::int64_t>(f.size());
   std::vector<StoredRecord> out;
   std::vector<std::uint8_t> buf;
   std::int64_t at = 0;
   bool bad = false;
+  const auto read = [&](std::int64_t offset, std::int64_t n) {
+    buf.resize(static_cast<std::size_t>(n));
+    f.read_at(static_cast<std::uint64_t>(offset), buf.data(), buf.size(), "a stored record");
+  };
   while (at < size) {
-    std::uint8_t head[kRecordHeaderBytes];
     Header h;
-    if (size - at < kRecordHeaderBytes || !read_at(f.fd, at, head, kRecordHeaderBytes) ||
-        !decode(head, h) || h.bytes > size || h.small_bytes > size ||
+    if (size - at < kRecordHeaderBytes) {
+      bad = true;
+      break;
+    }
+    read(at, kRecordHeaderBytes);
+    if (!decode(buf.data(), h) || h.bytes > size || h.small_bytes > size ||
         at + kRecordHeaderBytes + h.bytes + h.small_bytes > size) {
       bad = true;
       break;
     }
     const std::int64_t offset = at + kRecordHeaderBytes;
     const std::int64_t next = offset + h.bytes + h.small_bytes;
-    buf.resize(static_cast<std::size_t>(h.small_bytes));
-    if (!read_at(f.fd, offset + h.bytes, buf.data(), h.small_bytes) ||
-        hash_bytes(buf.data(), buf.size()) != h.small_hash) {
+    read(offset + h.bytes, h.small_bytes);
+    if (hash_bytes(buf.data(), buf.size()) != h.small_hash) {
       bad = true;
       break;
     }
     if (next == size) {  // the last record: the one a crash could have torn
-      buf.resize(static_cast<std::size_t>(h.bytes));
-      if (!read_at(f.fd, offset, buf.data(), h.bytes) ||
-          hash_bytes(buf.data(), buf.size()) != h.hash) {
+      read(offset, h.bytes);
+      if (hash_bytes(buf.data(), buf.size()) != h.hash) {
         bad = true;
         break;
       }
@@ -175,11 +147,10 @@ std::vector<StoredRecord> scan_store(const std::filesystem::path& file, bool* to
 }
 
 SceneResult load_stripped(const std::filesystem::path& file, const StoredRecord& rec) {
-  const Fd f = open_read(file, "the scene store");
+  const RegularFile f(file, kNoSizeLimit, "a scene store");
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(rec.small_bytes));
-  if (!read_at(f.fd, rec.offset + rec.bytes, bytes.data(), rec.small_bytes))
-    throw Error(file.string() + ": cannot read the record of catalogue entry " +
-                std::to_string(rec.index) + " at " + std::to_string(rec.offset));
+  f.read_at(static_cast<std::uint64_t>(rec.offset + rec.bytes), bytes.data(), bytes.size(),
+            "the record of catalogue entry " + std::to_string(rec.index));
   auto rs = deserialize_results(bytes);
   if (rs.size() != 1 || rs[0].index != rec.index || !rs[0].stored.stripped)
     throw Error(file.string() + ": the record at " + std::to_string(rec.offset) +
@@ -194,16 +165,16 @@ SceneResult load_stripped(const std::filesystem::path& file, const StoredRecord&
 SceneResult load_stored(const SceneResult& stripped) {
   const StoredRows& s = stripped.stored;
   MOGRAS_CHECK(s.stripped, "load_stored: scene " << stripped.id << " was not stored");
-  const Fd f = open_read(s.file, "the scene store");
-  std::uint8_t head[kRecordHeaderBytes];
-  Header h;
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(s.bytes));
-  const bool ok = s.offset >= kRecordHeaderBytes &&
-                  read_at(f.fd, s.offset - kRecordHeaderBytes, head, kRecordHeaderBytes) &&
-                  read_at(f.fd, s.offset, bytes.data(), s.bytes);
-  if (!ok)
+  const RegularFile f(s.file, kNoSizeLimit, "a scene store");
+  if (s.offset < kRecordHeaderBytes || static_cast<std::uint64_t>(s.offset + s.bytes) > f.size())
     throw Error(s.file + ": cannot read " + std::to_string(s.bytes) + " bytes at " +
                 std::to_string(s.offset) + " (the stored result of scene " + stripped.id + ")");
+  std::uint8_t head[kRecordHeaderBytes];
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(s.bytes));
+  const std::string where = "the stored result of scene " + stripped.id;
+  f.read_at(static_cast<std::uint64_t>(s.offset - kRecordHeaderBytes), head, sizeof head, where);
+  f.read_at(static_cast<std::uint64_t>(s.offset), bytes.data(), bytes.size(), where);
+  Header h;
   if (!decode(head, h) || h.index != stripped.index || h.bytes != s.bytes ||
       hash_bytes(bytes.data(), bytes.size()) != h.hash)
     throw Error(s.file + ": the record at " + std::to_string(s.offset) +

@@ -1,7 +1,7 @@
 #pragma once
 // Global progress of a distribution of work over the ranks. Every rank calls `completed()` after
 // each unit of work; other ranks post a small non-blocking message to rank 0, which drains them
-// whenever it calls `poll()` (between its own units, and while waiting at the end) and prints
+// whenever it calls `poll()` (between its own units) and prints
 // "done / total, rate, ETA" at most once per interval. `finish()` is collective.
 // The interval is run.progress_interval (docs/configuration.md).
 #include <cstdint>
