@@ -57,9 +57,17 @@ for _ in $(seq 3000); do
   sleep 0.1
 done
 scancel --batch --signal=USR1 "$job"
-# SLURM holds a requeued job back for a while (its begin time); the test lets it start at once.
+# SLURM holds a requeued job back for a while (its begin time); the test lets it start as soon
+# as the node is clean again (earlier, the new start finds the old credential revoked).
 wait_state "$job" PENDING COMPLETED FAILED CANCELLED TIMEOUT
-[ "$(state "$job")" != PENDING ] || scontrol update JobId="$job" StartTime=now
+if [ "$(state "$job")" = PENDING ]; then
+  for _ in $(seq 600); do
+    [ "$(sinfo -h -N -o %T | head -n 1)" = idle ] && break
+    sleep 0.1
+  done
+  sleep 2
+  scontrol update JobId="$job" StartTime=now
+fi
 wait_state "$job" COMPLETED FAILED CANCELLED TIMEOUT
 log="req-$job.log"
 [ "$(state "$job")" = COMPLETED ] || { cat "$log"; echo "FAIL: the requeued job $(state "$job")"; exit 1; }
