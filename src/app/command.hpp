@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
+#include "mogras/dataset/pipeline.hpp"
 #include "mogras/parallel/comm.hpp"
 
 namespace mogras::app {
@@ -21,5 +22,9 @@ void add_make_body_command(CLI::App& app, Context& ctx);
 void add_info_command(CLI::App& app, Context& ctx);
 void add_export_command(CLI::App& app, Context& ctx);
 void add_evaluate_command(CLI::App& app, Context& ctx);
+void add_merge_command(CLI::App& app, Context& ctx);
+
+/// The summary lines of `mogras run` and `mogras merge` (rank 0 logs them).
+void log_run_summary(const dataset::RunSummary& s);
 
 }  // namespace mogras::app

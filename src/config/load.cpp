@@ -154,6 +154,9 @@ void check_consistency(const RunConfig& c, const std::string& origin) {
   if (c.scenes.source == "scannet" && c.scenes.root.empty())
     fail("scenes.source = \"scannet\" needs scenes.root (the folder holding scene*/ folders)");
   if (c.run.output.empty()) fail("run.output must name the output file");
+  if (!c.run.shard.empty() && !parse_shard(c.run.shard))
+    fail("run.shard = \"" + c.run.shard +
+         "\": expected I/N with whole numbers 0 <= I < N <= 100000, e.g. \"0/4\"");
   if (!c.clips.babel.empty() && c.clips.amass_root.empty())
     fail("clips.babel needs clips.amass_root (the folder BABEL's feat_p paths are relative to)");
 }
@@ -187,11 +190,25 @@ toml::table parse_override_value(const std::string& value) {
 
 }  // namespace
 
+std::optional<std::pair<int, int>> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  if (slash == std::string::npos) return std::nullopt;
+  const auto number = [](const std::string& t) -> long {
+    if (t.empty() || t.size() > 6) return -1;
+    for (const char ch : t)
+      if (ch < '0' || ch > '9') return -1;
+    return std::stol(t);
+  };
+  const long i = number(text.substr(0, slash)), n = number(text.substr(slash + 1));
+  if (i < 0 || n < 1 || n > 100000 || i >= n) return std::nullopt;
+  return std::pair<int, int>{static_cast<int>(i), static_cast<int>(n)};
+}
+
 bool key_affects_results(const std::string& key) {
   static const char* const neutral[] = {
-      "run.output",           "run.overwrite",   "run.allow_empty",    "run.progress_interval",
-      "run.checkpoint",       "run.restart",     "output.compression", "output.chunk_rows",
-      "output.store_results", "output.batch_mb", "scenes.export_dir"};
+      "run.output",        "run.overwrite",        "run.allow_empty", "run.progress_interval",
+      "run.checkpoint",    "run.restart",          "run.shard",       "output.compression",
+      "output.chunk_rows", "output.store_results", "output.batch_mb", "scenes.export_dir"};
   for (const char* k : neutral)
     if (key == k) return false;
   return true;

@@ -86,6 +86,11 @@ std::vector<KeySpec> make_schema() {
                "auto but fails when there is none; `never` (`--fresh`) discards it and starts "
                "over.",
                "", {}, {"auto", "require", "never"}),
+      key_spec("run.shard", &C::run, &C::Run::shard,
+               "`I/N` (0 <= I < N): compute only shard I of N of the scenes and write them to "
+               "the shard file `<output>.shard-I-of-N` instead of the dataset; `mogras merge "
+               "OUTPUT SHARD...` then writes the dataset of a single run from the N shard files "
+               "(docs/cluster.md, job arrays). Empty: the whole run."),
       // [scenes]
       key_spec("scenes.source", &C::scenes, &C::Scenes::source,
                "Where scenes come from: `procedural` (built-in rooms, no downloads) or `scannet` "

@@ -1,7 +1,7 @@
 mogras_module(mogras_dataset
   SOURCES scene_catalog.cpp scene_record.cpp scene_stage.cpp stage_options.cpp redistribute.cpp
           output.cpp output_path.cpp pipeline.cpp body_stage.cpp run_resources.cpp splits.cpp
-          statistics.cpp scene_store.cpp checkpoint.cpp
+          statistics.cpp scene_store.cpp checkpoint.cpp shard.cpp
           # the approach stage: the chain (approach_stage.cpp) and its stages, in order
           approach_stage.cpp receptacle_filter.cpp clip_draw.cpp alignment_stage.cpp
           placement_stage.cpp grasp_stage.cpp sequence_stage.cpp augmentation_stage.cpp

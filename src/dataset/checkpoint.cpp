@@ -187,39 +187,13 @@ Opened open_on_root(const fs::path& dir, const CheckpointIdentity& id, const std
     o.attempt = m.attempts + 1;
     // Every store, in (attempt, rank) order; the first record of an index wins (a record is
     // a pure function of the configuration, so duplicates are equal).
-    std::vector<std::pair<std::pair<long, long>, fs::path>> stores;
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      const std::string name = e.path().filename().string();
-      if (!is_store_name(name)) continue;
-      long a = 0, r = 0;
-      if (std::sscanf(name.c_str(), "attempt-%ld-rank-%ld.bin", &a, &r) != 2) continue;
-      stores.push_back({{a, r}, e.path()});
+    try {
+      o.committed = collect_units(checkpoint_stores(dir), catalogue_size, where, &o.torn);
+    } catch (const ConfigError& e) {
+      throw ConfigError(e.what() + fix);
+    } catch (const Error& e) {
+      throw ConfigError(where + ": " + e.what());
     }
-    std::sort(stores.begin(), stores.end());
-    std::vector<char> seen(catalogue_size, 0);
-    for (const auto& [key, path] : stores) {
-      bool torn = false;
-      std::vector<StoredRecord> recs;
-      try {
-        recs = scan_store(path, &torn);
-      } catch (const Error& e) {
-        throw ConfigError(where + ": " + e.what());
-      }
-      o.torn += torn ? 1 : 0;
-      for (const StoredRecord& r : recs) {
-        if (r.index < 0 || static_cast<std::size_t>(r.index) >= catalogue_size)
-          throw ConfigError(where + ": " + path.filename().string() + " holds catalogue entry " +
-                            std::to_string(r.index) + " of a catalogue of " +
-                            std::to_string(catalogue_size) + fix);
-        if (seen[static_cast<std::size_t>(r.index)]) continue;
-        seen[static_cast<std::size_t>(r.index)] = 1;
-        o.committed.push_back({path.string(), r});
-      }
-    }
-    std::sort(o.committed.begin(), o.committed.end(),
-              [](const CommittedUnit& x, const CommittedUnit& y) {
-                return x.record.index < y.record.index;
-              });
   }
   if (restart == "require" && !has_manifest)
     throw ConfigError(where +
@@ -237,6 +211,48 @@ Opened open_on_root(const fs::path& dir, const CheckpointIdentity& id, const std
 }
 
 }  // namespace
+
+std::vector<fs::path> checkpoint_stores(const fs::path& dir) {
+  std::vector<std::pair<std::pair<long, long>, fs::path>> stores;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (!is_store_name(name)) continue;
+    long a = 0, r = 0;
+    if (std::sscanf(name.c_str(), "attempt-%ld-rank-%ld.bin", &a, &r) != 2) continue;
+    stores.push_back({{a, r}, e.path()});
+  }
+  if (ec) throw Error(dir.string() + ": cannot list the checkpoint folder: " + ec.message());
+  std::sort(stores.begin(), stores.end());
+  std::vector<fs::path> out;
+  for (auto& s : stores) out.push_back(std::move(s.second));
+  return out;
+}
+
+std::vector<CommittedUnit> collect_units(const std::vector<fs::path>& stores,
+                                         std::size_t catalogue_size, const std::string& where,
+                                         int* torn) {
+  std::vector<CommittedUnit> out;
+  std::vector<char> seen(catalogue_size, 0);
+  for (const auto& path : stores) {
+    bool t = false;
+    const std::vector<StoredRecord> recs = scan_store(path, &t);
+    if (torn) *torn += t ? 1 : 0;
+    for (const StoredRecord& r : recs) {
+      if (r.index < 0 || static_cast<std::size_t>(r.index) >= catalogue_size)
+        throw ConfigError(where + ": " + path.filename().string() + " holds catalogue entry " +
+                          std::to_string(r.index) + " of a catalogue of " +
+                          std::to_string(catalogue_size));
+      if (seen[static_cast<std::size_t>(r.index)]) continue;
+      seen[static_cast<std::size_t>(r.index)] = 1;
+      out.push_back({path.string(), r});
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const CommittedUnit& x, const CommittedUnit& y) {
+    return x.record.index < y.record.index;
+  });
+  return out;
+}
 
 std::uint64_t inputs_fingerprint(const SceneCatalog& cat, const RunResources& res) {
   std::string s = cat.source;

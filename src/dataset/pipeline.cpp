@@ -13,6 +13,7 @@
 #include <memory>
 
 #include "mogras/config/load.hpp"
+#include "mogras/core/bytes.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/interrupt.hpp"
 #include "mogras/core/log.hpp"
@@ -27,6 +28,7 @@
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/dataset/scene_stage.hpp"
 #include "mogras/dataset/scene_store.hpp"
+#include "mogras/dataset/shard.hpp"
 #include "mogras/dataset/splits.hpp"
 #include "mogras/dataset/stage_options.hpp"
 #include "mogras/dataset/statistics.hpp"
@@ -83,7 +85,17 @@ void check_scene_inputs(const config::RunConfig& cfg, const parallel::Comm& comm
 
 }  // namespace
 
-RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm) {
+namespace {
+
+/// What `mogras merge` hands the pipeline: the shards' scenes and who made them.
+struct MergeInput {
+  CheckpointIdentity identity;
+  std::vector<CommittedUnit> units;
+};
+
+/// The run (merge == nullptr) or the merge of shard files (nothing is computed).
+RunSummary run_impl(const config::RunConfig& cfg, const parallel::Comm& comm,
+                    const MergeInput* merge) {
   Stopwatch wall;
   RunInfo info;
   info.start_time = utc_now();
@@ -94,7 +106,12 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   // Check and claim the output path before any work (a directory, a device, a path under a
   // file, the configuration itself, an existing file with overwrite = false, another run
   // writing the same path: ConfigError now, not after the scenes). Held until the end.
-  const OutputClaim claim(cfg.run.output, cfg.config_file, cfg.run.overwrite, comm);
+  // A shard run writes its shard file instead (shard.hpp).
+  const ShardSpec shard = parse_shard_spec(cfg.run.shard);
+  MOGRAS_CHECK(!(merge && shard.enabled()), "run_impl: a merge is not a shard");
+  const std::string out_path =
+      shard.enabled() ? shard_path(cfg.run.output, shard).string() : cfg.run.output;
+  const OutputClaim claim(out_path, cfg.config_file, cfg.run.overwrite, comm);
 
   check_scene_inputs(cfg, comm);
   SceneCatalog cat = build_catalog_collective(cfg, comm);
@@ -149,29 +166,47 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   }
   info.catalogue_size = static_cast<std::int64_t>(cat.scenes.size());
   info.scene_source = cat.source;
-  log::info("run: ", comm.size(), " ranks x ", info.threads, " threads; ", cat.scenes.size(), " ",
-            cat.source, " scenes -> ", cfg.run.output);
+  log::info(merge ? "merge: " : "run: ", comm.size(), " ranks x ", info.threads, " threads; ",
+            cat.scenes.size(), " ", cat.source, " scenes",
+            shard.enabled() ? " (shard " + cfg.run.shard + ")" : std::string(), " -> ", out_path);
+  const CheckpointIdentity identity{version(), git_commit(), config::result_toml(cfg),
+                                    inputs_fingerprint(cat, resources)};
+  if (merge) {
+    const CheckpointIdentity& m = merge->identity;
+    if (m.version != identity.version || m.commit != identity.commit)
+      throw ConfigError("mogras merge: the shards were made by mogras " + m.version + " (commit " +
+                        m.commit + "), this is " + identity.version + " (commit " +
+                        identity.commit + "); merge them with the build that made them");
+    if (m.inputs != identity.inputs)
+      throw ConfigError(
+          "mogras merge: the inputs (scene catalogue, objects, clips or body) differ from "
+          "those the shards were made from; merge them where they were computed, with the "
+          "same files");
+    MOGRAS_CHECK(m.config == identity.config, "merge: the shards' configuration changed");
+  }
 
   // Finished scenes are committed to the checkpoint (checkpoint.hpp), or wait for the writer
   // in a temporary scene store next to the output (their frames and contacts on disk, the
   // rest in memory; scene_store.hpp), or in memory.
+  // A shard's scenes (all of them for a whole run): what the messages count.
+  const std::vector<std::size_t> shard_indices =
+      shard.enabled() ? shard_scenes(cat, shard) : std::vector<std::size_t>{};
+  const std::size_t total = shard.enabled() ? shard_indices.size() : cat.scenes.size();
   std::unique_ptr<Checkpoint> checkpoint;
   std::filesystem::path store_dir;
   std::unique_ptr<SceneStore> store;
-  if (cfg.run.checkpoint) {
-    const CheckpointIdentity id{version(), git_commit(), config::result_toml(cfg),
-                                inputs_fingerprint(cat, resources)};
-    checkpoint = std::make_unique<Checkpoint>(checkpoint_dir(cfg.run.output), id, cfg.run.restart,
+  if (cfg.run.checkpoint && !merge) {
+    checkpoint = std::make_unique<Checkpoint>(checkpoint_dir(out_path), identity, cfg.run.restart,
                                               cat.scenes.size(), comm);
     if (comm.is_root() && checkpoint->attempt() > 1)
-      log::info("restart: ", checkpoint->committed().size(), " of ", cat.scenes.size(),
+      log::info("restart: ", checkpoint->committed().size(), " of ", total,
                 " scenes already committed in ", checkpoint->dir().string(), " (attempt ",
                 checkpoint->attempt(), checkpoint->torn() ? ", a torn record ignored" : "", ")");
-  } else if (cfg.output.store_results) {
+  } else if (!merge && (cfg.output.store_results || shard.enabled())) {
     std::string dir, error;
     if (comm.is_root()) {
       try {
-        const std::filesystem::path out(cfg.run.output);
+        const std::filesystem::path out(out_path);
         if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
         dir = out.string() + ".store-" + std::to_string(::getpid());
         std::filesystem::remove_all(dir);
@@ -182,7 +217,7 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
     }
     comm.broadcast(error);
     if (!error.empty())
-      throw Error(cfg.run.output + ": cannot create the scene store next to it: " + error);
+      throw Error(out_path + ": cannot create the scene store next to it: " + error);
     comm.broadcast(dir);
     store_dir = dir;
     store = std::make_unique<SceneStore>(
@@ -201,13 +236,22 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
 
   // The scenes left, longest first (by estimated cost, ties by index), handed out one at a
   // time to whichever rank is free (work_queue.hpp). The schedule never decides a result.
-  std::vector<char> committed(cat.scenes.size(), 0);
-  if (checkpoint)
-    for (const auto& u : checkpoint->committed())
-      committed[static_cast<std::size_t>(u.record.index)] = 1;
+  // Scenes committed before (a checkpoint) or computed elsewhere (the shards of a merge) are
+  // read back, not computed; a shard computes its own scenes only.
+  static const std::vector<CommittedUnit> kNone;
+  const std::vector<CommittedUnit>& prior = merge        ? merge->units
+                                            : checkpoint ? checkpoint->committed()
+                                                         : kNone;
+  std::vector<char> committed(cat.scenes.size(), 0), wanted(cat.scenes.size(), 1);
+  for (const auto& u : prior) committed[static_cast<std::size_t>(u.record.index)] = 1;
+  if (shard.enabled()) {
+    wanted.assign(cat.scenes.size(), 0);
+    for (const std::size_t i : shard_indices) wanted[i] = 1;
+  }
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < cat.scenes.size(); ++i)
-    if (!committed[i]) todo.push_back(i);
+    if (!committed[i] && wanted[i]) todo.push_back(i);
+  MOGRAS_CHECK(!merge || todo.empty(), "merge: " << todo.size() << " scenes in no shard");
   std::stable_sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
     return std::max(cat.scenes[a].cost, 1.0) > std::max(cat.scenes[b].cost, 1.0);
   });
@@ -244,29 +288,29 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
     // Stopped by a signal on some rank: everything finished is committed; nothing is written.
     const auto sig =
         comm.allreduce(static_cast<std::int64_t>(interrupt_signal()), parallel::Op::max);
-    const auto kept = static_cast<std::int64_t>(cat.scenes.size() - todo.size()) + done;
+    const auto kept = static_cast<std::int64_t>(prior.size()) + done;
     throw InterruptedError(
         std::string("interrupted by ") + signal_name(static_cast<int>(sig)) + ": " +
-        (checkpoint ? std::to_string(kept) + " of " + std::to_string(cat.scenes.size()) +
-                          " scenes are committed in " + checkpoint->dir().string() +
-                          "; run the same command again to continue"
-                    : std::string("nothing was kept (run.checkpoint = false)")) +
-        "; " + cfg.run.output + " was not written");
+        (checkpoint
+             ? std::to_string(kept) + " of " + std::to_string(total) + " scenes are committed in " +
+                   checkpoint->dir().string() + "; run the same command again to continue"
+             : std::string("nothing was kept (run.checkpoint = false)")) +
+        "; " + out_path + " was not written");
   }
   // The committed scenes of earlier attempts join as stripped results (round-robin over the
   // ranks; redistribute_to_blocks moves them to their blocks).
-  if (checkpoint) {
+  {
     Stopwatch t;
-    const auto& units = checkpoint->committed();
-    for (std::size_t u = static_cast<std::size_t>(comm.rank()); u < units.size();
+    for (std::size_t u = static_cast<std::size_t>(comm.rank()); u < prior.size();
          u += static_cast<std::size_t>(comm.size()))
-      computed.push_back(load_stripped(units[u].file, units[u].record));
-    if (!units.empty())
-      log::debug("restart: ", units.size(), " committed scenes read back in ", t.seconds(), " s");
+      computed.push_back(load_stripped(prior[u].file, prior[u].record));
+    if (!prior.empty())
+      log::debug(merge ? "merge: " : "restart: ", prior.size(), " scenes read back in ",
+                 t.seconds(), " s");
   }
 
   RunSummary sum;
-  sum.scenes = static_cast<std::int64_t>(cat.scenes.size());
+  sum.scenes = static_cast<std::int64_t>(total);
   std::int64_t local_skipped = 0, local_approaches = 0, local_grasps = 0, local_successes = 0;
   for (const auto& r : computed) {
     local_skipped += r.skipped ? 1 : 0;
@@ -337,6 +381,44 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   sum.max_rank_seconds = comm.allreduce(busy, parallel::Op::max);
   sum.min_rank_seconds = comm.allreduce(busy, parallel::Op::min);
 
+  if (shard.enabled()) {
+    // Rank 0 copies the shard's records from every rank's store into the shard file.
+    comm.barrier();  // every store is flushed
+    std::string error;
+    if (comm.is_root()) {
+      try {
+        std::vector<std::filesystem::path> stores;
+        if (checkpoint) {
+          stores = checkpoint_stores(checkpoint->dir());
+        } else {
+          for (int r = 0; r < comm.size(); ++r)
+            stores.push_back(store_dir / ("rank-" + std::to_string(r) + ".bin"));
+        }
+        std::vector<CommittedUnit> units;
+        for (auto& u : collect_units(stores, cat.scenes.size(), "the stores of " + out_path))
+          if (wanted[static_cast<std::size_t>(u.record.index)]) units.push_back(std::move(u));
+        MOGRAS_CHECK(units.size() == shard_indices.size(),
+                     "shard: " << units.size() << " of " << shard_indices.size() << " stored");
+        ShardHeader h;
+        h.identity = identity;
+        h.effective_config = cfg.effective_toml;
+        h.shard = shard;
+        h.catalogue_size = static_cast<std::int64_t>(cat.scenes.size());
+        for (const std::size_t i : shard_indices) h.scenes.push_back(static_cast<std::int64_t>(i));
+        write_shard_file(out_path, h, units, cfg.run.overwrite);
+      } catch (const std::exception& e) {
+        error = describe_exception(e);
+      }
+    }
+    comm.broadcast(error);
+    if (!error.empty()) throw Error(out_path + ": the shard file was not written: " + error);
+    if (checkpoint) checkpoint->remove(comm);
+    sum.wall_seconds = wall.seconds();
+    sum.output = out_path;
+    sum.shard = true;
+    return sum;
+  }
+
   auto block = redistribute_to_blocks(comm, std::move(computed), cat.scenes.size());
   if (sum.processed == 0 && !cfg.run.allow_empty) {
     // Nothing to write: keep any existing output instead of replacing it by an empty one (and
@@ -348,7 +430,7 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
               "'): " + block.front().skip_reason;
     comm.broadcast(first);
     throw EmptyRunError("every one of the " + std::to_string(sum.scenes) +
-                        " scenes was skipped, so no output was written (" + cfg.run.output +
+                        " scenes was skipped, so no output was written (" + out_path +
                         " is unchanged)" + first +
                         ". Set run.allow_empty = true to write an empty dataset anyway");
   }
@@ -365,14 +447,81 @@ RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm
   out.chunk_rows = cfg.output.chunk_rows;
   out.batch_bytes = cfg.output.batch_mb << 20;
   out.overwrite = cfg.run.overwrite;
-  const auto report = write_run_output(cfg.run.output, comm, block, info, out);
+  const auto report = write_run_output(out_path, comm, block, info, out);
   comm.barrier();  // every rank has read back its stored results before the store goes
   if (checkpoint) checkpoint->remove(comm);
   for (const auto& w : report.not_collective) log::warn("HDF5 write was not collective: ", w);
   log::debug(report.collective, " of ", report.datasets, " datasets written collectively");
   sum.wall_seconds = wall.seconds();
-  sum.output = cfg.run.output;
+  sum.output = out_path;
   return sum;
+}
+
+}  // namespace
+
+RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm) {
+  return run_impl(cfg, comm, nullptr);
+}
+
+RunSummary merge_shards(const std::string& output, const std::vector<std::string>& shard_files,
+                        const std::vector<std::string>& overrides, const parallel::Comm& comm) {
+  // Rank 0 reads and checks the shard files; every rank gets the units and the configuration.
+  std::string error, config_text, origin;
+  MergeInput in;
+  std::vector<std::uint8_t> bytes;
+  if (comm.is_root()) {
+    try {
+      std::vector<ShardFile> shards;
+      for (const auto& f : shard_files) shards.push_back(read_shard_file(f));
+      in.units = merge_units(shards);
+      in.identity = shards.front().header.identity;
+      config_text = shards.front().header.effective_config;
+      origin = "the configuration stored in " + shard_files.front();
+    } catch (const Error& e) {
+      error = e.what();
+    }
+    ByteWriter w;
+    w.put(in.identity.version);
+    w.put(in.identity.commit);
+    w.put(in.identity.config);
+    w.put<std::uint64_t>(in.identity.inputs);
+    w.put<std::uint64_t>(in.units.size());
+    for (const auto& u : in.units) {
+      w.put(u.file);
+      w.put(u.record);
+    }
+    bytes = std::move(w.bytes());
+  }
+  comm.broadcast(error);
+  if (!error.empty()) throw ConfigError(error);
+  comm.broadcast(config_text);
+  comm.broadcast(origin);
+  comm.broadcast_bytes(bytes);
+  ByteReader r(bytes);
+  r.get(in.identity.version);
+  r.get(in.identity.commit);
+  r.get(in.identity.config);
+  in.identity.inputs = r.get<std::uint64_t>();
+  in.units.resize(r.get<std::uint64_t>());
+  for (auto& u : in.units) {
+    r.get(u.file);
+    u.record = r.get<StoredRecord>();
+  }
+  // The shards' configuration, writing `output` as the single run would (only keys that
+  // cannot change results may be overridden).
+  std::vector<std::string> ov;
+  for (const auto& o : overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    if (config::key_affects_results(key))
+      throw ConfigError("mogras merge --set " + key +
+                        ": this key changes results, so the shards cannot be merged with it; only "
+                        "keys such as run.overwrite and output.* may be set");
+    ov.push_back(o);
+  }
+  ov.push_back("run.output=" + output);
+  ov.push_back("run.shard=");
+  const config::RunConfig cfg = config::parse_config(config_text, origin, ov);
+  return run_impl(cfg, comm, &in);
 }
 
 }  // namespace mogras::dataset

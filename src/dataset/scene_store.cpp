@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -102,12 +103,13 @@ void SceneStore::flush() {
     throw Error(file_.string() + ": cannot flush the scene store: " + std::strerror(errno));
 }
 
-std::vector<StoredRecord> scan_store(const std::filesystem::path& file, bool* torn) {
+std::vector<StoredRecord> scan_store(const std::filesystem::path& file, bool* torn,
+                                     std::int64_t start) {
   const RegularFile f(file, kNoSizeLimit, "a scene store");
   const auto size = static_cast<std::int64_t>(f.size());
   std::vector<StoredRecord> out;
   std::vector<std::uint8_t> buf;
-  std::int64_t at = 0;
+  std::int64_t at = std::clamp<std::int64_t>(start, 0, size);
   bool bad = false;
   const auto read = [&](std::int64_t offset, std::int64_t n) {
     buf.resize(static_cast<std::size_t>(n));
@@ -143,6 +145,28 @@ std::vector<StoredRecord> scan_store(const std::filesystem::path& file, bool* to
     at = next;
   }
   if (torn) *torn = bad;
+  return out;
+}
+
+std::vector<std::uint8_t> record_bytes(const std::filesystem::path& file, const StoredRecord& rec) {
+  const RegularFile f(file, kNoSizeLimit, "a scene store");
+  const std::string where = "the record of catalogue entry " + std::to_string(rec.index);
+  if (rec.offset < kRecordHeaderBytes || rec.bytes <= 0 || rec.small_bytes <= 0 ||
+      static_cast<std::uint64_t>(rec.offset + rec.bytes + rec.small_bytes) > f.size())
+    throw Error(file.string() + ": " + where + " at " + std::to_string(rec.offset) +
+                " lies beyond the end of the file");
+  std::vector<std::uint8_t> out(
+      static_cast<std::size_t>(kRecordHeaderBytes + rec.bytes + rec.small_bytes));
+  f.read_at(static_cast<std::uint64_t>(rec.offset - kRecordHeaderBytes), out.data(), out.size(),
+            where);
+  Header h;
+  const std::uint8_t* full = out.data() + kRecordHeaderBytes;
+  if (!decode(out.data(), h) || h.index != rec.index || h.bytes != rec.bytes ||
+      h.small_bytes != rec.small_bytes ||
+      hash_bytes(full, static_cast<std::size_t>(h.bytes)) != h.hash ||
+      hash_bytes(full + h.bytes, static_cast<std::size_t>(h.small_bytes)) != h.small_hash)
+    throw Error(file.string() + ": " + where + " at " + std::to_string(rec.offset) +
+                " is damaged (its header or hashes do not match)");
   return out;
 }
 

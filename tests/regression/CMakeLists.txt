@@ -67,6 +67,11 @@ add_test(NAME e2e.restart
                  ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_restart)
 set_tests_properties(e2e.restart PROPERTIES LABELS e2e TIMEOUT 1200 PROCESSORS 2)
+add_test(NAME e2e.shards
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_shards.sh $<TARGET_FILE:mogras>
+                 ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_shards)
+set_tests_properties(e2e.shards PROPERTIES LABELS e2e TIMEOUT 900 PROCESSORS 2)
 add_test(NAME e2e.slurm
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_slurm.sh $<TARGET_FILE:mogras>
                  ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}

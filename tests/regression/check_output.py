@@ -24,10 +24,17 @@ def check(cond, msg):
 RUN_DEPENDENT_ATTRS = {"start_time", "end_time", "wall_seconds", "ranks", "threads"}
 
 
+# Keys that cannot change results (config::key_affects_results): where and how a run writes,
+# restarts, reports progress, shards.
+RUN_HANDLING_KEYS = ("output", "overwrite", "allow_empty", "progress_interval", "checkpoint",
+                     "restart", "shard", "compression", "chunk_rows", "store_results",
+                     "batch_mb", "export_dir")
+
+
 def config_without_output(text):
     """The configuration without the keys of one run's handling (where it writes, restarts)."""
     return "\n".join(l for l in text.splitlines()
-                     if not l.startswith(("output = ", "restart = ", "checkpoint = ")))
+                     if not l.startswith(tuple(k + " = " for k in RUN_HANDLING_KEYS)))
 
 
 def text(v):

@@ -2,7 +2,9 @@
 // Reading, overriding, validating and distributing the run configuration.
 // Keys and their ranges: docs/configuration.md; the sequence in a run: docs/architecture.md.
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mogras/config/run_config.hpp"
@@ -27,6 +29,9 @@ bool key_affects_results(const std::string& key);
 /// The canonical TOML lines (`section.key = value`, schema order) of every key that affects
 /// results: the configuration part of a checkpoint's identity.
 std::string result_toml(const RunConfig& cfg);
+/// A shard of run.shard, "I/N": {I, N} when the text is exactly two whole numbers with
+/// 0 <= I < N <= 100000, else nothing.
+std::optional<std::pair<int, int>> parse_shard(const std::string& text);
 /// Rank 0 loads and validates; the effective text (or the error) is broadcast and every rank
 /// builds the same RunConfig. On error every rank throws the same ConfigError.
 RunConfig load_config_collective(const parallel::Comm& comm, const std::filesystem::path& path,

@@ -19,6 +19,7 @@ struct RunConfig {
     double progress_interval = 5.0;        ///< seconds between progress lines on rank 0
     bool checkpoint = true;                ///< commit finished scenes to <output>.checkpoint/
     std::string restart = "auto";          ///< "auto", "never" or "require" (checkpoint.hpp)
+    std::string shard;                     ///< "I/N": compute shard I of N only (shard.hpp)
   } run;
 
   struct Scenes {

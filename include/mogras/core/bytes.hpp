@@ -59,7 +59,7 @@ class ByteReader {
   template <class T>
   void get(std::vector<T>& v) {
     const auto n = get<std::uint64_t>();
-    need(n * sizeof(T));
+    MOGRAS_CHECK(n <= (b_.size() - pos_) / sizeof(T), "byte buffer truncated");
     v.resize(n);
     if (n) std::memcpy(v.data(), b_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
@@ -67,7 +67,7 @@ class ByteReader {
   bool done() const { return pos_ == b_.size(); }
 
  private:
-  void need(std::size_t n) const { MOGRAS_CHECK(pos_ + n <= b_.size(), "byte buffer truncated"); }
+  void need(std::size_t n) const { MOGRAS_CHECK(n <= b_.size() - pos_, "byte buffer truncated"); }
   std::span<const std::uint8_t> b_;
   std::size_t pos_ = 0;
 };

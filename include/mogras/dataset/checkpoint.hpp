@@ -43,6 +43,16 @@ struct CommittedUnit {
   StoredRecord record;
 };
 
+/// The store files of a checkpoint folder, in (attempt, rank) order. Not collective.
+std::vector<std::filesystem::path> checkpoint_stores(const std::filesystem::path& dir);
+/// The valid records of `stores` (scan_store, read in the order given), the first of each
+/// catalogue index, sorted by index; `*torn` (if given) counts the stores with a torn tail.
+/// ConfigError (prefixed by `where`) for an index outside [0, catalogue_size), Error when a
+/// store cannot be read. Not collective.
+std::vector<CommittedUnit> collect_units(const std::vector<std::filesystem::path>& stores,
+                                         std::size_t catalogue_size, const std::string& where,
+                                         int* torn = nullptr);
+
 /// `<output>.checkpoint`.
 std::filesystem::path checkpoint_dir(const std::string& output);
 

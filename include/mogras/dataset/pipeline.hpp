@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "mogras/config/run_config.hpp"
 #include "mogras/dataset/scene_record.hpp"
@@ -36,11 +37,22 @@ struct RunSummary {
   double scene_seconds = 0, max_rank_seconds = 0, min_rank_seconds = 0;
   double scene_phase_seconds = 0;  ///< wall time of the scene phase (the slowest rank)
   int ranks = 1;
+  bool shard = false;  ///< a shard run (run.shard): `output` is the shard file, no statistics
   std::string output;
   DatasetStatistics statistics;  ///< as stored in /statistics
 };
 
-/// Collective over `comm`.
+/// Collective over `comm`. With run.shard = "I/N", computes the shard's scenes only and writes
+/// the shard file `<output>.shard-I-of-N` (shard.hpp) instead of the dataset.
 RunSummary run_pipeline(const config::RunConfig& cfg, const parallel::Comm& comm);
+
+/// Collective: `mogras merge`. Writes `output` from the shard files of one sharded run (all N,
+/// any order): the dataset a single run of their configuration writes, value by value, except
+/// the run's own attributes (times, ranks, threads). Nothing is computed; the configuration,
+/// inputs (catalogue, objects, clips, body) and build must be those of the shards (ConfigError
+/// otherwise). `overrides` may set keys that cannot change results only (run.overwrite,
+/// output.*).
+RunSummary merge_shards(const std::string& output, const std::vector<std::string>& shard_files,
+                        const std::vector<std::string>& overrides, const parallel::Comm& comm);
 
 }  // namespace mogras::dataset

@@ -57,12 +57,18 @@ struct StoredRecord {
   std::int64_t bytes = 0;        ///< full payload
   std::int64_t small_bytes = 0;  ///< the stripped payload, right after the full one
 };
-/// The records of `file` from its start up to the first that is incomplete or fails its
-/// hashes (a torn tail: `*torn` set when non-null), in file order. The full payload's hash is
-/// checked for the last record only (the earlier ones were on disk before it was begun; the
+/// The records of `file` from byte `start` (0: its start) up to the first that is incomplete or
+/// fails its hashes (a torn tail: `*torn` set when non-null), in file order. The full payload's
+/// hash is checked for the last record only (the earlier ones were on disk before it was begun; the
 /// writer checks each when it reads it back). Throws mogras::Error when the file cannot be
 /// read.
-std::vector<StoredRecord> scan_store(const std::filesystem::path& file, bool* torn = nullptr);
+std::vector<StoredRecord> scan_store(const std::filesystem::path& file, bool* torn = nullptr,
+                                     std::int64_t start = 0);
+
+/// The whole record (header and both payloads) as it lies in `file`, both hashes checked: to
+/// copy it into another file (a shard file, shard.hpp), where load_stripped relocates it.
+/// Throws mogras::Error naming the file when it cannot be read or is damaged.
+std::vector<std::uint8_t> record_bytes(const std::filesystem::path& file, const StoredRecord& rec);
 
 /// The stripped result of a record (its StoredRows set to where the record lies now).
 SceneResult load_stripped(const std::filesystem::path& file, const StoredRecord& rec);
