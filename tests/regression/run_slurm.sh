@@ -3,7 +3,9 @@
 # scripts. A normal job (jobs/run.sbatch, 2 tasks x 1 CPU) writes the dataset of a plain
 # mpirun run; a job of jobs/requeue.sbatch signalled with SIGUSR1 (what --signal=B:USR1@...
 # sends before the time limit) after its first committed scene stops with status 4, requeues
-# itself, continues from the checkpoint and completes with an identical dataset.
+# itself, continues from the checkpoint and completes with an identical dataset; a job array
+# of jobs/array.sbatch (3 shards, 1 task each) followed by jobs/merge.sbatch (a dependency
+# on the array) writes the same dataset.
 # usage: run_slurm.sh MOGRAS MPIEXEC "PREFLAGS" SOURCE_DIR WORK_DIR
 set -euo pipefail
 trap 'echo "$(basename "$0"): failed at line $LINENO: $BASH_COMMAND" >&2' ERR
@@ -77,4 +79,18 @@ grep -q "mogras ended with status 4" "$log" && grep -q "requeued to continue" "$
 same req.h5
 [ ! -e req.h5.checkpoint ] || { echo "FAIL: checkpoint left"; exit 1; }
 echo "signalled job $job: status 4, requeued, continued, identical to the plain run"
+# A job array over 3 shards, then the merge once every shard has succeeded.
+array=$(sbatch --parsable --array=0-2 -n 1 -c 1 -D "$work" -o "$work/array-%A_%a.log" \
+  "$src/jobs/array.sbatch" 3 "$src/input/demo.toml" "${small[@]}" --set run.output="$work/arr.h5")
+merge=$(sbatch --parsable --dependency=afterok:"$array" -n 2 -c 1 -D "$work" \
+  -o "$work/merge-%j.log" "$src/jobs/merge.sbatch" "$work/arr.h5" 3)
+wait_state "$merge" COMPLETED FAILED CANCELLED TIMEOUT
+[ "$(state "$merge")" = COMPLETED ] ||
+  { cat "$work"/array-*.log "merge-$merge.log"; echo "FAIL: the merge job $(state "$merge")"; exit 1; }
+for i in 0 1 2; do
+  grep -q "shard $i/3" "array-${array}_$i.log" ||
+    { cat "array-${array}_$i.log"; echo "FAIL: array task $i did not run shard $i/3"; exit 1; }
+done
+same arr.h5
+echo "array job $array (3 shards) and merge job $merge: identical to the plain run"
 echo "run_slurm: all checks passed"
