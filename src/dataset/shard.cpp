@@ -220,6 +220,31 @@ ShardFile read_shard_file(const fs::path& path) {
   return out;
 }
 
+bool looks_like_shard_file(const fs::path& path) {
+  try {
+    const RegularFile f(path, kNoSizeLimit, "a mogras shard file");
+    std::uint8_t magic[8];
+    if (f.size() < sizeof magic) return false;
+    f.read_at(0, magic, sizeof magic, "its start");
+    return std::memcmp(magic, kMagic, 8) == 0;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+std::string format_shard_info(const ShardFile& f) {
+  const ShardHeader& h = f.header;
+  std::int64_t bytes = 0;
+  for (const auto& u : f.units) bytes += u.record.bytes + u.record.small_bytes;
+  return f.path + ": a mogras shard file (`mogras run --shard`), not a dataset\n" +
+         "  shard:     " + shard_name(h.shard) + " (" + std::to_string(h.scenes.size()) +
+         " of the catalogue's " + std::to_string(h.catalogue_size) + " scenes, " +
+         std::to_string(bytes >> 10) + " KiB of records)\n" + "  made by:   mogras " +
+         h.identity.version + " (commit " + h.identity.commit + ")\n" +
+         "  merge:     mogras merge OUTPUT <output>.shard-*-of-" + std::to_string(h.shard.count) +
+         " (docs/cluster.md)\n";
+}
+
 std::vector<CommittedUnit> merge_units(const std::vector<ShardFile>& shards) {
   if (shards.empty()) throw ConfigError("mogras merge: no shard files given");
   const ShardFile& first = shards.front();

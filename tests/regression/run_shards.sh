@@ -87,6 +87,9 @@ merge 1 merged1.h5 out.h5.shard-*-of-3 --set output.compression=0 > m1.log 2>&1 
   { cat m1.log; echo "FAIL: merge at 1 rank"; exit 1; }
 same merged1.h5
 "$mogras" -q info merged2.h5 > info.txt || { cat info.txt; echo "FAIL: mogras info"; exit 1; }
+"$mogras" -q info out.h5.shard-1-of-3 > shard-info.txt
+grep -q "shard:     1/3 (2 of the catalogue's 5 scenes" shard-info.txt ||
+  { cat shard-info.txt; echo "FAIL: mogras info of a shard file"; exit 1; }
 echo "merged at 2 ranks and at 1 rank: identical to the single run"
 
 refused missing "shard 1); give every" 2 bad.h5 out.h5.shard-0-of-3 out.h5.shard-2-of-3
@@ -99,6 +102,9 @@ size=$(stat -c %s out.h5.shard-1-of-3)
 head -c $((size - 100)) out.h5.shard-1-of-3 > cut.shard
 refused cut "damaged or incomplete record" 2 bad.h5 out.h5.shard-0-of-3 cut.shard \
   out.h5.shard-2-of-3
+rc=0; "$mogras" -q info cut.shard > cut-info.txt 2>&1 || rc=$?
+[ "$rc" -eq 1 ] && grep -q "damaged or incomplete record" cut-info.txt ||
+  { cat cut-info.txt; echo "FAIL: mogras info of a cut shard file: status $rc"; exit 1; }
 refused dataset "expected a mogras shard file" 1 bad.h5 ref.h5
 refused result-key "changes results" 1 bad.h5 out.h5.shard-*-of-3 --set grasp.scene_margin=0.01
 # A merge never replaces its output with overwrite = false.

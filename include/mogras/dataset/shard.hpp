@@ -60,6 +60,11 @@ struct ShardFile {
 /// that is not a complete shard file.
 ShardFile read_shard_file(const std::filesystem::path& path);
 
+/// Whether `path` is a regular file that starts like a shard file (its magic); no other check.
+bool looks_like_shard_file(const std::filesystem::path& path);
+/// A few lines on a shard file for `mogras info`: the shard, its scenes, the build.
+std::string format_shard_info(const ShardFile& f);
+
 /// The units of a set of shard files that make one run: the same identity, configuration and
 /// shard count, each shard exactly once, their scenes covering the catalogue. ConfigError
 /// naming the files and what does not fit (another configuration, build or inputs, a shard

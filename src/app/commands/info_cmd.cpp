@@ -1,11 +1,13 @@
 // `mogras info OUTPUT.h5 [--config] [--json]`: a summary of a mogras output file and the
 // consistency problems found (docs/output-info.md). Exit status 0: no problems; 1: problems
 // found (listed); 2: not a mogras output (missing file, directory, not HDF5, other HDF5 file).
+// A shard file (dataset/shard.hpp) is described instead (0), or its damage reported (1).
 #include <iostream>
 
 #include "../command.hpp"
 #include "mogras/core/log.hpp"
 #include "mogras/dataset/output_info.hpp"
+#include "mogras/dataset/shard.hpp"
 
 namespace mogras::app {
 
@@ -29,8 +31,21 @@ void add_info_command(CLI::App& app, Context& ctx) {
       try {
         info = dataset::read_output_info(o->file);
       } catch (const dataset::NotOutputError& e) {
-        log::error(e.what());
-        return 2;
+        // A shard file of `mogras run --shard`: what it holds (status 0), or why it cannot be
+        // merged (status 1).
+        if (!dataset::looks_like_shard_file(o->file)) {
+          log::error(e.what());
+          return 2;
+        }
+        try {
+          const auto shard = dataset::read_shard_file(o->file);
+          std::cout << dataset::format_shard_info(shard);
+          if (o->config) std::cout << shard.header.effective_config;
+          return 0;
+        } catch (const Error& s) {
+          log::error(s.what());
+          return 1;
+        }
       }
       std::cout << (o->json ? dataset::output_info_json(info)
                             : dataset::format_output_info(info, o->config));
