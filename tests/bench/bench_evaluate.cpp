@@ -155,7 +155,8 @@ void BM_ScoreSampleHeldObject(benchmark::State& state) {
   for (auto _ : state) {
     r = eval::score_sample(s.vertices, b.groups, s.held, s.field.get(), nullptr, s.held_truth, opt,
                            s.apple_mesh.get());
-    benchmark::DoNotOptimize(r.hand_sdf_mean);
+    // Not DoNotOptimize(r.hand_sdf_mean): on a double it garbled the value (GCC 12, benchmark 1.7).
+    benchmark::DoNotOptimize(r.object_contact.predicted);
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["grasps_per_s"] =
