@@ -107,6 +107,20 @@ ScenePenetrationField::ScenePenetrationField(const geometry::TriMesh& obstacles,
         }
       near_top_[static_cast<std::size_t>(a + na_ * b)] = t + 1;
     }
+  // safe_top_: 1 + the highest near_top_ of the column and its 8 neighbours. Indices off by
+  // at most one per axis (the product with 1 / hf near a voxel face) above it still mean free.
+  safe_top_.assign(cols, 0);
+  for (long b = 0; b < nb_; ++b)
+    for (long a = 0; a < na_; ++a) {
+      std::int32_t t = 0;
+      for (long db = -1; db <= 1; ++db)
+        for (long da = -1; da <= 1; ++da) {
+          const long x = a + da, y = b + db;
+          if (x >= 0 && y >= 0 && x < na_ && y < nb_)
+            t = std::max(t, near_top_[static_cast<std::size_t>(x + na_ * y)]);
+        }
+      safe_top_[static_cast<std::size_t>(a + na_ * b)] = t + 1;
+    }
   caster_ = std::make_unique<geometry::RayCaster>(obstacles, "scene penetration obstacles");
 }
 
@@ -125,11 +139,26 @@ ScenePenetration ScenePenetrationField::measure(std::span<const Vec3f> vertices)
            static_cast<std::size_t>(na_) * static_cast<std::size_t>(b - b0_);
   };
   double depth_sum = 0.0;
+  // Members in locals: the loop calls Embree, after which they would be loaded again.
+  const double lox = lattice_.origin.x(), loy = lattice_.origin.y(), loz = lattice_.origin.z();
+  const double hix = box_hi.x(), hiy = box_hi.y(), hiz = box_hi.z();
+  const long a0 = a0_, b0 = b0_, na = na_, nb = nb_;
+  const std::int32_t* safe = safe_top_.data();
   for (const Vec3f& pf : vertices) {
     const Vec3d p = pf.cast<double>();
-    if (!(p.x() >= lattice_.origin.x() && p.x() < box_hi.x() && p.y() >= lattice_.origin.y() &&
-          p.y() < box_hi.y() && p.z() >= lattice_.origin.z() && p.z() < box_hi.z()))
+    if (!(p.x() >= lox && p.x() < hix && p.y() >= loy && p.y() < hiy && p.z() >= loz &&
+          p.z() < hiz))
       continue;
+    {
+      // Most vertices: the indices by the product, off by at most one, are enough to know the
+      // vertex free (safe_top_).
+      const long a = static_cast<long>((p.x() - ox) * inv) - a0;
+      const long b = static_cast<long>((p.y() - oy) * inv) - b0;
+      const long c = static_cast<long>((p.z() - oz) * inv);
+      // (Two columns in from the edge: the exact ones then pass the region check below.)
+      const bool inner = a >= 2 && a < na - 2 && b >= 2 && b < nb - 2;
+      if (inner && c > safe[a + na * b]) continue;
+    }
     // The fine indices floor((p - fine origin) / hf) as the reference computes them: p lies
     // above the fine origin (inside L), so truncation is the floor; the product with the
     // inverse agrees with the quotient except within 1e-7 of a voxel face, where the
@@ -138,7 +167,9 @@ ScenePenetration ScenePenetrationField::measure(std::span<const Vec3f> vertices)
     const double ux = dx * inv, uy = dy * inv, uz = dz * inv;
     long a = static_cast<long>(ux), b = static_cast<long>(uy), c = static_cast<long>(uz);
     const double fx = ux - double(a), fy = uy - double(b), fz = uz - double(c);
-    if (std::min(std::min(fx, fy), fz) < 1e-7 || std::max(std::max(fx, fy), fz) > 1.0 - 1e-7) {
+    const bool on_face =
+        std::min(std::min(fx, fy), fz) < 1e-7 || std::max(std::max(fx, fy), fz) > 1.0 - 1e-7;
+    if (on_face) {
       a = static_cast<long>(dx / hf);
       b = static_cast<long>(dy / hf);
       c = static_cast<long>(dz / hf);
@@ -150,7 +181,9 @@ ScenePenetration ScenePenetrationField::measure(std::span<const Vec3f> vertices)
                   std::to_string(p.y()) + ", " + std::to_string(p.z()) +
                   ") lies outside the region the field was built for");
     const std::size_t col = column(a, b);
-    if (c > near_top_[col]) continue;  // free in every figure
+    // Free in every figure (on a face, the shifted grids' own rounding may put p one fine
+    // voxel lower: safe_top_ allows for it).
+    if (c > (on_face ? safe[column(a, b)] : near_top_[col])) continue;
     // First fine voxel of the shifted voxel holding p, per axis and shift s: the shifted
     // origin lies at fine index 1 - s, so it is i rounded down to the parity of 1 - s. The
     // shifted voxel is occupied iff one of its 4 fine columns reaches its bottom level.
@@ -158,7 +191,21 @@ ScenePenetration ScenePenetrationField::measure(std::span<const Vec3f> vertices)
                               {b - ((b & 1) == 0), b - (b & 1)},
                               {c - ((c & 1) == 0), c - (c & 1)}};
     for (int k = 0; k < kGridOffsets; ++k) {
-      const long x = first[0][k & 1], y = first[1][(k >> 1) & 1], z = first[2][(k >> 2) & 1];
+      long x = first[0][k & 1], y = first[1][(k >> 1) & 1], z = first[2][(k >> 2) & 1];
+      if (on_face) {
+        // On a face the voxel is the one the shifted grid's own lookup finds (as the
+        // reference: floor((p - its origin) / h)), whose first fine voxel is 2 i + 1 - s.
+        const auto o = grid_offset(k);
+        const Vec3d go = lattice_.origin - lattice_.voxel_size * Vec3d(o[0], o[1], o[2]);
+        const Vec3d u = (p - go) / lattice_.voxel_size;
+        x = 2 * static_cast<long>(std::floor(u.x())) + 1 - (k & 1);
+        y = 2 * static_cast<long>(std::floor(u.y())) + 1 - ((k >> 1) & 1);
+        z = 2 * static_cast<long>(std::floor(u.z())) + 1 - ((k >> 2) & 1);
+        if (x < a0_ || x + 1 >= a0_ + na_ || y < b0_ || y + 1 >= b0_ + nb_)
+          throw Error("scene penetration: vertex (" + std::to_string(p.x()) + ", " +
+                      std::to_string(p.y()) + ", " + std::to_string(p.z()) +
+                      ") lies outside the region the field was built for");
+      }
       const std::size_t q = column(x, y);
       const std::int32_t reach = std::max(std::max(top_[q], top_[q + 1]),
                                           std::max(top_[q + static_cast<std::size_t>(na_)],

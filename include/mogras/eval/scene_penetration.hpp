@@ -94,7 +94,9 @@ class ScenePenetrationField {
   // Per stored fine column (a - a0_) + na_ (b - b0_): the highest occupied fine level (-1:
   // none; the column fill makes every level below it occupied), and 1 + the highest of the
   // column and its 8 horizontal neighbours (a point above it is free in every figure).
-  std::vector<std::int32_t> top_, near_top_;
+  // safe_top_: 1 + the highest near_top_ of the column and its 8 neighbours (a point whose
+  // indices, each off by at most one, put it above this is free in every figure).
+  std::vector<std::int32_t> top_, near_top_, safe_top_;
   std::unique_ptr<geometry::RayCaster> caster_;
 };
 

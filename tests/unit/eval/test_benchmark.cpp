@@ -118,6 +118,18 @@ TEST(ScenePenetration, AgreesWithTheGridByGridReference) {
     pts.push_back((l.origin - Vec3d::Constant(0.1) +
                    (size + Vec3d::Constant(0.2)).cwiseProduct(Vec3d(u(rng), u(rng), u(rng))))
                       .cast<float>());
+  // As many again on or next to the faces of the half-size voxels (each axis snapped with
+  // probability 1/2, then rounded to float): where the product with 1 / h and the quotient
+  // disagree about the voxel, and the shortcuts of measure() must still decide as the grids.
+  for (int n = 0; n < 3000; ++n) {
+    Vec3d q = pts[std::size_t(n)].cast<double>();
+    for (int k = 0; k < 3; ++k)
+      if (u(rng) < 0.5) {
+        const double hf = 0.5 * l.voxel_size, o = l.origin[k] - hf;
+        q[k] = o + hf * std::round((q[k] - o) / hf);
+      }
+    pts.push_back(q.cast<float>());
+  }
   const ScenePenetration ref = scene_penetration_ref(mesh, l, pts);
   ASSERT_GT(ref.exact_inside, 100u);  // the test has something to compare
   ASSERT_LT(ref.offset_inside[0], pts.size() - 100);
