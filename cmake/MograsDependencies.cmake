@@ -23,6 +23,7 @@ find_package(CLI11 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
 
 if(MOGRAS_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -2,7 +2,7 @@
 # Modules form layers and link only lower ones (docs/architecture.md); "a -> b": a links b;
 # every module links core. 0 core; 1 parallel, geometry; 2 config -> parallel, h5 -> parallel,
 # io -> geometry; 3 body, scene -> geometry, io; 4 motion -> body, scene, io, geometry;
-# object -> scene, io, geometry; eval -> body, geometry; 5 grasp -> body, eval, geometry (and
+# object -> scene, io, geometry; viz -> scene, io, geometry; eval -> body, geometry; 5 grasp -> body, eval, geometry (and
 # PETSc + MPI::MPI_C: the TAO backend); 6 dataset -> all; 7 app (src/app) -> mogras_core.
 # A module includes only what it links itself (PUBLIC or PRIVATE); mogras_module records the
 # graph in build/mogras_layering.txt (end of this file) and checks.layering enforces it.
@@ -27,13 +27,14 @@ add_subdirectory(io/h5)
 add_subdirectory(scene)
 add_subdirectory(motion)
 add_subdirectory(object)
+add_subdirectory(viz)
 add_subdirectory(eval)
 add_subdirectory(grasp)
 add_subdirectory(dataset)
 
 add_library(mogras_core INTERFACE)
 foreach(m IN ITEMS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5
-               mogras_scene mogras_motion mogras_object mogras_eval mogras_grasp mogras_dataset
+               mogras_scene mogras_motion mogras_object mogras_viz mogras_eval mogras_grasp mogras_dataset
                mogras_body)
   if(TARGET ${m})
     target_link_libraries(mogras_core INTERFACE ${m})

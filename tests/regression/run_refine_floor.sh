@@ -12,11 +12,18 @@ py=/usr/bin/python3
 "$mogras" -q synth-scenes rooms --count 3 --seed 5
 # shellcheck disable=SC2086
 $mpiexec -n 2 $preflags "$mogras" refine-floor rooms/proc0000_00 rooms/proc0001_00 \
-  rooms/proc0002_00/proc0002_00_vh_clean_2.labels.ply -o refined > table.txt
+  rooms/proc0002_00/proc0002_00_vh_clean_2.labels.ply -o refined --plot plots > table.txt
 cat table.txt
 for id in proc0000_00 proc0001_00 proc0002_00; do
   [ -f "refined/$id/${id}_vh_clean_2.labels.ply" ] || { echo "FAIL: $id not written"; exit 1; }
   [ -f "refined/$id/$id.floor_report.json" ] || { echo "FAIL: $id report missing"; exit 1; }
+  # The floor map: a PNG (signature and IHDR) of a plausible size.
+  $py -c "
+import struct, sys
+b = open('plots/$id.floor.png', 'rb').read()
+w, h = struct.unpack('>II', b[16:24])
+sys.exit(0 if b[:8] == b'\\x89PNG\\r\\n\\x1a\\n' and b[12:16] == b'IHDR' and 400 < w < 2000 and 200 < h < 1200 else 1)
+" || { echo "FAIL: plots/$id.floor.png is not a floor map PNG"; exit 1; }
 done
 grep -q "Average Mean (of |z|)" table.txt && grep -q "Global Standard Deviation" table.txt
 

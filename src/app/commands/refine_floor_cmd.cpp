@@ -17,6 +17,8 @@
 #include "mogras/scene/floor_refine.hpp"
 #include "mogras/scene/floor_table.hpp"
 #include "mogras/scene/scannet.hpp"
+#include "mogras/viz/floor_map.hpp"
+#include "mogras/viz/png.hpp"
 
 namespace mogras::app {
 
@@ -89,7 +91,7 @@ void add_refine_floor_command(CLI::App& app, Context& ctx) {
       "refine-floor", "Refine scan floors (windowed piecewise-rigid ICP) and print Table 1");
   struct Opts {
     std::vector<std::string> inputs;
-    std::string outdir, config;
+    std::string outdir, config, plot;
     std::vector<std::string> overrides;
   };
   auto o = std::make_shared<Opts>();
@@ -99,6 +101,9 @@ void add_refine_floor_command(CLI::App& app, Context& ctx) {
       ->required();
   cmd->add_option("-o,--output", o->outdir,
                   "Write each refined scene there (ScanNet layout) with <id>.floor_report.json");
+  cmd->add_option("--plot", o->plot,
+                  "Write <id>.floor.png there: a top view of the floor height before and after, "
+                  "with the windows (docs/pictures.md)");
   cmd->add_option("--config", o->config, "Take [floor] and [scenes] keys from this TOML file");
   cmd->add_option("--set", o->overrides,
                   "Override a key, e.g. floor.window_size=1.5 or scenes.center_on_floor=false");
@@ -112,6 +117,13 @@ void add_refine_floor_command(CLI::App& app, Context& ctx) {
       const auto fopt = dataset::floor_options(cfg);
       scene::validate(fopt);
       scene::validate(dataset::scannet_options(cfg));
+      if (!o->plot.empty()) {
+        std::error_code ec;
+        fs::create_directories(o->plot, ec);
+        if (ec || !fs::is_directory(o->plot))
+          throw ConfigError("--plot " + o->plot + ": cannot create the folder" +
+                            (ec ? ": " + ec.message() : ""));
+      }
       ByteWriter mine;
       for (std::size_t i = static_cast<std::size_t>(ctx.comm.rank()); i < o->inputs.size();
            i += static_cast<std::size_t>(ctx.comm.size())) {
@@ -122,6 +134,8 @@ void add_refine_floor_command(CLI::App& app, Context& ctx) {
           auto s = load_input(o->inputs[i], cfg);
           out.id = s.id;
           log::SceneScope scope(s.id);
+          geometry::TriMesh unrefined;
+          if (!o->plot.empty()) unrefined = s.mesh;
           const auto r = scene::refine_floor(s, fopt);
           out.before = r.before;
           out.after = r.after;
@@ -129,6 +143,12 @@ void add_refine_floor_command(CLI::App& app, Context& ctx) {
           out.interpolated = static_cast<std::int64_t>(r.interpolated_windows);
           out.seconds = r.seconds;
           if (!r.applied) throw Error(r.skip_reason);
+          if (!o->plot.empty()) {
+            viz::FloorMapOptions po;
+            po.title = s.id;
+            viz::write_png(fs::path(o->plot) / (s.id + ".floor.png"),
+                           viz::floor_map(unrefined, s.mesh, s.labels, r, po));
+          }
           if (!o->outdir.empty()) {
             s.floor_truth.reset();  // describes the unrefined scan
             scene::write_scannet_scene(s, o->outdir);

@@ -1,0 +1,4 @@
+mogras_module(mogras_viz
+  SOURCES image.cpp colormap.cpp png.cpp floor_map.cpp
+  DEPS mogras_base mogras_geometry mogras_io mogras_scene)
+target_link_libraries(mogras_viz PRIVATE PNG::PNG)
