@@ -37,3 +37,6 @@ target_link_libraries(free_space_report PRIVATE mogras_dataset mogras_options mo
 add_executable(bench_evaluate bench_evaluate.cpp)
 target_link_libraries(bench_evaluate PRIVATE mogras_eval mogras_object benchmark::benchmark mogras_options
                       mogras_test_support)
+add_executable(bench_viz bench_viz.cpp)
+target_link_libraries(bench_viz PRIVATE mogras_viz mogras_body benchmark::benchmark mogras_options
+                      mogras_test_support)

@@ -6,14 +6,18 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include "mogras/core/error.hpp"
+#include "mogras/viz/camera.hpp"
 #include "mogras/viz/colormap.hpp"
 #include "mogras/viz/floor_map.hpp"
 #include "mogras/viz/image.hpp"
 #include "mogras/viz/png.hpp"
+#include "mogras/viz/render.hpp"
+#include "mogras/viz/scene_render.hpp"
 
 using namespace mogras;
 using namespace mogras::viz;
@@ -61,6 +65,12 @@ bool bluish(Rgb c) {
 }
 bool near_white(Rgb c) {
   return c.r > 225 && c.g > 225 && c.b > 225;
+}
+
+/// With MOGRAS_TEST_IMAGES=DIR, the tests' pictures are written there to be looked at.
+void keep(const Image& img, const std::string& name) {
+  if (const char* dir = std::getenv("MOGRAS_TEST_IMAGES"))
+    write_png(fs::path(dir) / (name + ".png"), img);
 }
 
 }  // namespace
@@ -177,6 +187,7 @@ TEST(FloorMap, ShowsTheBumpBeforeAndAFlatFloorAfter) {
   opt.title = "test";
   FloorMapLayout L;
   const Image img = floor_map(before.mesh, after.mesh, before.labels, r, opt, &L);
+  keep(img, "floor_map");
   EXPECT_NEAR(L.range, 0.02, 1e-12);  // the 99th percentile of |z| before, whole mm
   const auto pixel = [&](int panel, double x, double y) {
     const int px = L.panel_left[std::size_t(panel)] + int(std::floor((x - L.x0) * L.ppm));
@@ -203,4 +214,157 @@ TEST(FloorMap, ShowsTheBumpBeforeAndAFlatFloorAfter) {
   Floor walls = before;
   for (auto& l : walls.labels) l = 1;
   EXPECT_THROW(floor_map(walls.mesh, walls.mesh, walls.labels, r, opt), Error);
+}
+
+namespace {
+
+/// An axis-aligned box [lo, hi] as 12 outward triangles.
+geometry::TriMesh box_mesh(const Vec3d& lo, const Vec3d& hi) {
+  geometry::TriMesh m;
+  for (int c = 0; c < 8; ++c)
+    m.vertices.push_back(Vec3f(float((c & 1) ? hi.x() : lo.x()), float((c & 2) ? hi.y() : lo.y()),
+                               float((c & 4) ? hi.z() : lo.z())));
+  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& t : f)
+    m.faces.push_back(Face{std::uint32_t(t[0]), std::uint32_t(t[1]), std::uint32_t(t[2])});
+  return m;
+}
+
+double brightness(Rgb c) {
+  return double(c.r) + c.g + c.b;
+}
+
+}  // namespace
+
+TEST(Camera, ProjectionInvertsTheRays) {
+  Camera c;
+  c.eye = Vec3d(1.0, -2.5, 1.7);
+  c.target = Vec3d(0.2, 0.3, 0.8);
+  c.width = 320;
+  c.height = 200;
+  for (const auto& px : {Vec2d(0.5, 0.5), Vec2d(160, 100), Vec2d(319.5, 10.25), Vec2d(17, 190)}) {
+    const geometry::Ray r = c.ray(px.x(), px.y());
+    const auto back = c.project(r.origin + 3.7 * r.direction);
+    ASSERT_TRUE(back.has_value());
+    EXPECT_NEAR(back->x(), px.x(), 1e-9);
+    EXPECT_NEAR(back->y(), px.y(), 1e-9);
+  }
+  EXPECT_FALSE(c.project(c.eye - c.forward()).has_value());  // behind the eye
+  // The target projects to the image centre; framing keeps a box's corners inside the image.
+  const auto centre = c.project(c.target);
+  EXPECT_NEAR(centre->x(), 160, 1e-9);
+  EXPECT_NEAR(centre->y(), 100, 1e-9);
+  Box3d b;
+  b.extend(Vec3d(-0.4, -0.2, 0.0));
+  b.extend(Vec3d(0.3, 0.5, 1.8));
+  for (const Camera& v : three_views(b, Vec2d(0, 1), 320, 200))
+    for (int k = 0; k < 8; ++k) {
+      const Vec3d p((k & 1) ? b.hi.x() : b.lo.x(), (k & 2) ? b.hi.y() : b.lo.y(),
+                    (k & 4) ? b.hi.z() : b.lo.z());
+      const auto q = v.project(p);
+      ASSERT_TRUE(q.has_value());
+      EXPECT_TRUE(q->x() > 0 && q->x() < 320 && q->y() > 0 && q->y() < 200) << k;
+    }
+}
+
+TEST(Render, ObjectWhereItProjectsBackgroundElsewhereShadowDarker) {
+  // A gray ground quad (4 x 4 m) with a red 0.4 m cube on it; the light from +x, high.
+  const geometry::TriMesh ground = box_mesh(Vec3d(-2, -2, -0.02), Vec3d(2, 2, 0));
+  const geometry::TriMesh cube = box_mesh(Vec3d(-0.2, -0.2, 0), Vec3d(0.2, 0.2, 0.4));
+  std::vector<RenderMesh> meshes(2);
+  meshes[0].mesh = &ground;
+  meshes[0].colour = {180, 180, 180};
+  meshes[1].mesh = &cube;
+  meshes[1].colour = {220, 30, 30};
+  RenderOptions opt;
+  opt.light = Vec3d(1.0, 0.0, 1.0);  // 45 degrees: the cube's shadow falls towards -x
+  Camera cam;
+  cam.eye = Vec3d(0.0, -3.0, 2.5);
+  cam.target = Vec3d(0, 0, 0.2);
+  cam.width = 160;
+  cam.height = 120;
+  const Image img = render(meshes, cam, opt);
+  keep(img, "render_cube");
+  const auto at = [&](const Vec3d& p) {
+    const auto q = cam.project(p);
+    return img.at(int(q->x()), int(q->y()));
+  };
+  const Rgb top = at(Vec3d(0, 0, 0.4));
+  EXPECT_TRUE(top.r > 150 && top.g < 60 && top.b < 60);  // the cube's lit top
+  EXPECT_EQ(img.at(2, 2), opt.background);               // the sky: nothing hit
+  const Rgb lit = at(Vec3d(0.6, 0.0, 0.0)), shade = at(Vec3d(-0.45, 0.0, 0.0));
+  EXPECT_EQ(lit.r, lit.g);                              // the gray ground
+  EXPECT_GT(brightness(lit), 1.5 * brightness(shade));  // the shadow side is darker
+  // Without shadows the two ground points are lit alike.
+  opt.shadows = false;
+  const Image flat = render(meshes, cam, opt);
+  const auto q1 = cam.project(Vec3d(0.6, 0, 0)), q2 = cam.project(Vec3d(-0.45, 0, 0));
+  EXPECT_EQ(flat.at(int(q1->x()), int(q1->y())), flat.at(int(q2->x()), int(q2->y())));
+}
+
+TEST(Render, CutawayRemovesTheWallInFront) {
+  // A blue wall between the eye and a red cube hides it, unless the wall may be cut away.
+  const geometry::TriMesh cube = box_mesh(Vec3d(-0.2, -0.2, 0), Vec3d(0.2, 0.2, 0.4));
+  const geometry::TriMesh wall = box_mesh(Vec3d(-1.5, -1.1, 0), Vec3d(1.5, -1.0, 2.0));
+  std::vector<RenderMesh> meshes(2);
+  meshes[0].mesh = &cube;
+  meshes[0].colour = {220, 30, 30};
+  meshes[1].mesh = &wall;
+  meshes[1].colour = {30, 30, 220};
+  meshes[1].cut = true;
+  Camera cam;
+  cam.eye = Vec3d(0, -3, 0.3);
+  cam.target = Vec3d(0, 0, 0.2);
+  cam.width = 80;
+  cam.height = 60;
+  RenderOptions opt;
+  const auto q = cam.project(Vec3d(0, -0.2, 0.2));
+  const Rgb hidden = render(meshes, cam, opt).at(int(q->x()), int(q->y()));
+  EXPECT_GT(hidden.b, hidden.r);
+  opt.focus_centre = Vec3d(0, 0, 0.2);
+  opt.focus_radius = 0.5;
+  const Rgb shown = render(meshes, cam, opt).at(int(q->x()), int(q->y()));
+  EXPECT_GT(shown.r, shown.b);
+  // Bad input.
+  meshes[0].face_colours.assign(3, Rgb{});
+  EXPECT_THROW(render(meshes, cam, opt), Error);
+  EXPECT_THROW(render({}, cam, opt), Error);
+}
+
+TEST(SceneMeshes, SplitsByWhatTheFacesAre) {
+  // Four triangles: floor, wall, ceiling, chair; the last with mixed labels (majority chair).
+  scene::Scene s;
+  s.id = "t";
+  for (int k = 0; k < 12; ++k) s.mesh.vertices.push_back(Vec3f(float(k), float(k % 3), 0.f));
+  const scene::Label l[12] = {2, 2, 2, 1, 1, 1, 22, 22, 22, 5, 5, 7};
+  for (int k = 0; k < 12; ++k) s.labels.push_back(l[k]);
+  for (std::uint32_t f = 0; f < 4; ++f) s.mesh.faces.push_back(Face{3 * f, 3 * f + 1, 3 * f + 2});
+  const SceneMeshes m = scene_meshes(s);
+  ASSERT_EQ(m.meshes.size(), 3u);  // structure, floor, the rest; no ceiling
+  std::size_t faces = 0;
+  for (const RenderMesh& r : m.meshes) {
+    faces += r.mesh->faces.size();
+    ASSERT_EQ(r.mesh->faces.size(), 1u);
+    const Face& f = r.mesh->faces[0];
+    const scene::Label lab = s.labels[f[0]];
+    const bool wall = lab == 1, floor = lab == 2, chair = lab == 5;
+    EXPECT_TRUE(wall || floor || chair) << lab;
+    EXPECT_EQ(r.cut, wall);
+    EXPECT_EQ(r.casts_shadow, chair);
+    EXPECT_TRUE(!chair || r.face_colours[0] == semantic_colour(5));  // by the majority
+  }
+  EXPECT_EQ(faces, 3u);
+  // Vertex colours give the mean of a face's three.
+  std::vector<Rgb> vc(12, Rgb{30, 60, 90});
+  vc[9] = {90, 0, 30};
+  const SceneMeshes c = scene_meshes(s, vc);
+  for (const RenderMesh& r : c.meshes) {
+    if (s.labels[r.mesh->faces[0][0]] == 5) {
+      EXPECT_EQ(r.face_colours[0], (Rgb{50, 40, 70}));
+    }
+  }
+  vc.pop_back();
+  EXPECT_THROW(scene_meshes(s, vc), Error);
+  EXPECT_NE(semantic_colour(40), semantic_colour(38));  // classes off the palette differ
 }
