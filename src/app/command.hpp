@@ -23,6 +23,7 @@ void add_info_command(CLI::App& app, Context& ctx);
 void add_export_command(CLI::App& app, Context& ctx);
 void add_evaluate_command(CLI::App& app, Context& ctx);
 void add_merge_command(CLI::App& app, Context& ctx);
+void add_render_command(CLI::App& app, Context& ctx);
 
 /// The summary lines of `mogras run` and `mogras merge` (rank 0 logs them).
 void log_run_summary(const dataset::RunSummary& s);

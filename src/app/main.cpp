@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   mogras::app::add_export_command(app, ctx);
   mogras::app::add_evaluate_command(app, ctx);
   mogras::app::add_merge_command(app, ctx);
+  mogras::app::add_render_command(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -13,6 +13,8 @@ mogras_module(mogras_dataset
           gnet_export.cpp
           # `mogras evaluate`: the grasp benchmark (Table 4) and its baseline predictions
           evaluation.cpp predictions.cpp baseline.cpp
+          # `mogras render`: previews of samples from an output file
+          preview.cpp
   DEPS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5 mogras_scene mogras_body
-       mogras_motion mogras_object mogras_grasp mogras_eval OpenMP::OpenMP_CXX)
+       mogras_motion mogras_object mogras_grasp mogras_eval mogras_viz OpenMP::OpenMP_CXX)
 target_link_libraries(mogras_dataset PRIVATE nlohmann_json::nlohmann_json)

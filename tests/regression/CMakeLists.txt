@@ -56,6 +56,15 @@ add_test(NAME e2e.bad_input_corpus
 set_tests_properties(e2e.bad_input_corpus PROPERTIES LABELS e2e TIMEOUT 300 PROCESSORS 2
                      ENVIRONMENT "OMP_NUM_THREADS=1")
 
+# `mogras render` (docs/pictures.md): previews from an output file, checked by png_probe.
+add_executable(png_probe png_probe.cpp)
+target_link_libraries(png_probe PRIVATE mogras_viz mogras_options)
+add_test(NAME e2e.render
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_render.sh $<TARGET_FILE:mogras>
+                 $<TARGET_FILE:png_probe> ${MPIEXEC_EXECUTABLE} "${_preflags}"
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test-scratch/e2e_render)
+set_tests_properties(e2e.render PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2)
+
 # `mogras evaluate` and `mogras baseline` (docs/evaluation.md).
 add_test(NAME e2e.evaluate
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_evaluate.sh $<TARGET_FILE:mogras>

@@ -1,0 +1,346 @@
+#include "mogras/dataset/preview.hpp"
+
+#include <cmath>
+#include <optional>
+
+#include "mogras/body/lbs.hpp"
+#include "mogras/config/load.hpp"
+#include "mogras/core/error.hpp"
+#include "mogras/core/option_check.hpp"
+#include "mogras/dataset/body_stage.hpp"
+#include "mogras/dataset/output_info.hpp"
+#include "mogras/dataset/scene_catalog.hpp"
+#include "mogras/dataset/scene_rebuild.hpp"
+#include "mogras/dataset/stage_options.hpp"
+#include "mogras/io/h5/attribute.hpp"
+#include "mogras/io/h5/error.hpp"
+#include "mogras/io/h5/file.hpp"
+#include "mogras/io/h5/group.hpp"
+#include "mogras/io/h5/read.hpp"
+#include "mogras/object/object_library.hpp"
+#include "mogras/parallel/comm.hpp"
+#include "mogras/viz/camera.hpp"
+#include "mogras/viz/colormap.hpp"
+#include "mogras/viz/render.hpp"
+#include "mogras/viz/scene_render.hpp"
+
+namespace mogras::dataset {
+
+namespace fs = std::filesystem;
+namespace h5 = io::h5;
+
+void validate(const PreviewOptions& o) {
+  OptionCheck check("render option");
+  check.require(o.kind == "grasp" || o.kind == "sequence" || o.kind == "scene", "kind", o.kind,
+                "grasp, sequence or scene");
+  check.require(o.row >= 0, "row", o.row, ">= 0");
+  check.require(o.width >= 32 && o.width <= 4096, "width", o.width, "32 .. 4096");
+  check.require(o.height >= 32 && o.height <= 4096, "height", o.height, "32 .. 4096");
+  check.require(o.frames >= 1 && o.frames <= 32, "frames", o.frames, "1 .. 32");
+  check.require(o.samples >= 1 && o.samples <= 4, "samples", o.samples, "1 .. 4");
+}
+
+namespace {
+
+constexpr viz::Rgb kSkin{222, 184, 150}, kObject{240, 200, 40};
+
+template <class T>
+std::vector<T> rows(const h5::Group& g, const std::string& name, std::int64_t row, std::int64_t n) {
+  return h5::read_rows<T>(g.open_dataset(name), row, n);
+}
+
+body::BodyPose pose_at(const h5::Group& g, std::int64_t row) {
+  const auto t = rows<double>(g, "transl", row, 1), o = rows<double>(g, "global_orient", row, 1),
+             b = rows<double>(g, "body_pose", row, 1),
+             l = rows<double>(g, "left_hand_pose", row, 1),
+             r = rows<double>(g, "right_hand_pose", row, 1);
+  body::BodyPose p;
+  p.transl = Vec3d(t[0], t[1], t[2]);
+  p.global_orient = Vec3d(o[0], o[1], o[2]);
+  for (std::size_t j = 0; j < 21; ++j) p.body[j] = Vec3d(b[3 * j], b[3 * j + 1], b[3 * j + 2]);
+  for (std::size_t j = 0; j < 15; ++j) {
+    p.left_hand[j] = Vec3d(l[3 * j], l[3 * j + 1], l[3 * j + 2]);
+    p.right_hand[j] = Vec3d(r[3 * j], r[3 * j + 1], r[3 * j + 2]);
+  }
+  return p;
+}
+
+geometry::TriMesh posed_mesh(const body::BodyModel& model, const body::BodyPose& pose) {
+  const body::RowMatX3d v = body::pose_vertices(model, pose);
+  geometry::TriMesh m;
+  m.vertices.reserve(static_cast<std::size_t>(v.rows()));
+  for (Eigen::Index i = 0; i < v.rows(); ++i) m.vertices.push_back(v.row(i).cast<float>());
+  m.faces = model.faces;
+  return m;
+}
+
+/// The library entry of /objects row `row` (ids as the run's library gave them, in entry
+/// order; entries that failed in the run are skipped by matching the ids).
+object::Object load_object(const config::RunConfig& cfg, const std::vector<std::string>& ids,
+                           std::int64_t row, const std::string& where) {
+  const auto entries = object_entries(cfg);
+  const auto lopt = object_library_options(cfg);
+  std::vector<object::Object> taken;  // ids only, for unique_object_id
+  std::size_t next = 0;
+  for (const auto& e : entries) {
+    std::string id;
+    if (e.rfind("builtin:", 0) == 0)
+      id = e.substr(8);
+    else
+      id = fs::path(e).stem().string();
+    object::Object stub;
+    stub.id = object::unique_object_id(taken, id);
+    if (next < ids.size() && stub.id == ids[next]) {
+      if (static_cast<std::int64_t>(next) == row) {
+        object::Object o = object::load_objects({e}, lopt).front();
+        o.id = stub.id;
+        return o;
+      }
+      taken.push_back(stub);
+      ++next;
+    }
+  }
+  throw Error(where + ": object row " + std::to_string(row) + " (" +
+              (row < static_cast<std::int64_t>(ids.size()) ? ids[static_cast<std::size_t>(row)]
+                                                           : std::string("?")) +
+              ") is not in the run's object library as configured now");
+}
+
+geometry::TriMesh placed(const object::Object& o, const Vec3d& position, double yaw) {
+  geometry::TriMesh m = o.mesh;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  for (auto& v : m.vertices) {
+    const Vec3d p = v.cast<double>();
+    v = Vec3d(c * p.x() - s * p.y() + position.x(), s * p.x() + c * p.y() + position.y(),
+              p.z() + position.z())
+            .cast<float>();
+  }
+  return m;
+}
+
+Box3d bounds(const geometry::TriMesh& m) {
+  Box3d b;
+  for (const auto& v : m.vertices) b.extend(v.cast<double>());
+  return b;
+}
+
+/// Views tiled left to right with a caption strip under each and a title above.
+viz::Image tile(const std::vector<viz::Image>& views, const std::vector<std::string>& captions,
+                const std::string& title) {
+  const int w = views.front().width(), h = views.front().height(), gap = 6, cap = 22, top = 26;
+  viz::Image out(static_cast<int>(views.size()) * (w + gap) + gap, top + h + cap + gap,
+                 viz::kPaper);
+  out.text(gap, 6, title, viz::kInk, 2);
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const int x0 = gap + static_cast<int>(k) * (w + gap);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) out.set(x0 + x, top + y, views[k].at(x, y));
+    out.text(x0 + 2, top + h + 6, captions[k], viz::kInk, 2);
+  }
+  return out;
+}
+
+}  // namespace
+
+viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, PreviewInfo* info) {
+  validate(opt);
+  const std::string name = path.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw NotOutputError(name + ": not a regular file");
+  std::optional<h5::File> file;
+  try {
+    file.emplace(h5::File::open_read(path));
+  } catch (const h5::Error&) {
+    throw NotOutputError(name + ": not an HDF5 file (or unreadable)");
+  }
+  const auto& root = file->root();
+  if (!h5::has_attribute(root, "config") || !root.has_group("scenes"))
+    throw NotOutputError(name + ": an HDF5 file but not a mogras output");
+  const config::RunConfig cfg =
+      config::parse_config(h5::read_string_attribute(root, "config"), name + ":/config");
+  const auto table = [&](const std::string& t) {
+    if (!root.has_group(t))
+      throw ConfigError(name + ": no /" + t + " table (a run without that stage)");
+    return root.open_group(t);
+  };
+  const auto check_row = [&](const h5::Group& g, const std::string& t) {
+    const std::int64_t n = g.open_dataset(t == "scenes" ? "id" : "scene_row").rows();
+    if (opt.row >= n)
+      throw ConfigError(name + ": /" + t + " has " + std::to_string(n) + " rows, no row " +
+                        std::to_string(opt.row));
+  };
+
+  // What to draw: the scene row, the body poses, the object and where it stands.
+  std::int64_t scene_row = opt.row, object_row = -1;
+  Vec3d object_position = Vec3d::Zero();
+  double object_yaw = 0;
+  std::vector<body::BodyPose> poses;
+  std::vector<std::string> captions;
+  std::string caption;
+  if (opt.kind == "grasp") {
+    const h5::Group g = table("grasps");
+    check_row(g, "grasps");
+    scene_row = rows<std::int64_t>(g, "scene_row", opt.row, 1)[0];
+    const std::int64_t ap = rows<std::int64_t>(g, "approach_row", opt.row, 1)[0];
+    const h5::Group a = table("approaches");
+    object_row = rows<std::int64_t>(a, "object", ap, 1)[0];
+    const auto p = rows<double>(a, "object_position", ap, 1);
+    object_position = Vec3d(p[0], p[1], p[2]);
+    object_yaw = rows<double>(a, "object_yaw", ap, 1)[0];
+    poses.push_back(pose_at(g, opt.row));
+    const bool ok = rows<std::int64_t>(g, "success", opt.row, 1)[0] != 0;
+    caption =
+        "GRASP " + std::to_string(opt.row) + (ok ? " (MEETS EVERY LIMIT)" : " (FAILS A LIMIT)");
+  } else if (opt.kind == "sequence") {
+    const h5::Group q = table("sequences");
+    check_row(q, "sequences");
+    scene_row = rows<std::int64_t>(q, "scene_row", opt.row, 1)[0];
+    const std::int64_t first = rows<std::int64_t>(q, "first_frame", opt.row, 1)[0];
+    const std::int64_t n = rows<std::int64_t>(q, "num_frames", opt.row, 1)[0];
+    if (n <= 0)
+      throw ConfigError(name + ": sequence " + std::to_string(opt.row) +
+                        " was dropped and has no frames (its drop_reason says why)");
+    object_row = rows<std::int64_t>(q, "object", opt.row, 1)[0];
+    const auto p = rows<double>(q, "object_position", opt.row, 1);
+    object_position = Vec3d(p[0], p[1], p[2]);
+    object_yaw = rows<double>(q, "object_yaw", opt.row, 1)[0];
+    const h5::Group fr = table("sequence_frames");
+    const auto segments = rows<std::int64_t>(fr, "segment", first, n);
+    std::vector<std::int64_t> which;
+    if (opt.frame >= 0) {
+      if (opt.frame >= n)
+        throw ConfigError(name + ": sequence " + std::to_string(opt.row) + " has " +
+                          std::to_string(n) + " frames, no frame " + std::to_string(opt.frame));
+      which.push_back(opt.frame);
+    } else {
+      const int k = static_cast<int>(std::min<std::int64_t>(opt.frames, n));
+      for (int i = 0; i < k; ++i)
+        which.push_back(k == 1 ? n - 1
+                               : static_cast<std::int64_t>(std::lround(i * (n - 1.0) / (k - 1))));
+    }
+    const char* seg_name[3] = {"WALK", "INFILL", "GRASP"};
+    for (const std::int64_t f : which) {
+      poses.push_back(pose_at(fr, first + f));
+      const auto s = segments[static_cast<std::size_t>(f)];
+      captions.push_back("FRAME " + std::to_string(f) + " " + (s >= 0 && s < 3 ? seg_name[s] : ""));
+    }
+    caption = "SEQUENCE " + std::to_string(opt.row) + ", " + std::to_string(n) + " FRAMES";
+  } else {
+    check_row(table("scenes"), "scenes");
+    caption = "SCENE";
+  }
+
+  // The scene, rebuilt and checked against its row.
+  const h5::Group sc = root.open_group("scenes");
+  const auto nscenes = sc.open_dataset("id").rows();
+  if (scene_row < 0 || scene_row >= nscenes)
+    throw Error(name + ": row " + std::to_string(opt.row) + " names scene row " +
+                std::to_string(scene_row) + " of " + std::to_string(nscenes));
+  StoredScene stored;
+  stored.id = h5::read_strings(sc.open_dataset("id"))[static_cast<std::size_t>(scene_row)];
+  const auto index = rows<std::int64_t>(sc, "index", scene_row, 1)[0];
+  stored.num_vertices = rows<std::int64_t>(sc, "num_vertices", scene_row, 1)[0];
+  stored.num_faces = rows<std::int64_t>(sc, "num_faces", scene_row, 1)[0];
+  stored.occupied_voxels = rows<std::int64_t>(sc, "occupied_voxels", scene_row, 1)[0];
+  stored.voxel_size = rows<double>(sc, "voxel_size", scene_row, 1)[0];
+  const auto vo = rows<double>(sc, "voxel_origin", scene_row, 1);
+  const auto vd = rows<std::int64_t>(sc, "voxel_dims", scene_row, 1);
+  for (std::size_t k = 0; k < 3; ++k) {
+    stored.voxel_origin[k] = vo[k];
+    stored.voxel_dims[k] = vd[k];
+  }
+  const SceneCatalog cat = build_catalog(cfg);
+  if (index < 0 || index >= static_cast<std::int64_t>(cat.scenes.size()) ||
+      cat.scenes[static_cast<std::size_t>(index)].id != stored.id)
+    throw Error(name + ": scene " + stored.id +
+                " is not in the catalogue the run's configuration gives now");
+  const RebuiltScene rs = rebuild_scene(cfg, cat.scenes[static_cast<std::size_t>(index)], stored,
+                                        name + ": scene " + stored.id);
+  const viz::SceneMeshes parts = viz::scene_meshes(rs.scene);
+
+  // The body and the object.
+  std::vector<geometry::TriMesh> bodies;
+  if (!poses.empty()) {
+    const body::BodyModel model = load_run_body(cfg, parallel::Comm::self());
+    for (const auto& p : poses) bodies.push_back(posed_mesh(model, p));
+  }
+  geometry::TriMesh object_mesh;
+  if (object_row >= 0) {
+    const auto ids = h5::read_strings(root.open_group("objects").open_dataset("id"));
+    object_mesh = placed(load_object(cfg, ids, object_row, name), object_position, object_yaw);
+  }
+
+  // The cameras and the views.
+  viz::RenderOptions ro;
+  ro.samples = opt.samples;
+  ro.shadows = opt.shadows;
+  Box3d focus;
+  for (const auto& b : bodies) {
+    const Box3d bb = bounds(b);
+    focus.extend(bb.lo);
+    focus.extend(bb.hi);
+  }
+  if (!object_mesh.vertices.empty()) {
+    const Box3d ob = bounds(object_mesh);
+    focus.extend(ob.lo);
+    focus.extend(ob.hi);
+  }
+  Vec2d facing(0, 1);
+  if (!object_mesh.vertices.empty() && !bodies.empty()) {
+    // The body faces the object: view it from the object's side.
+    const Box3d last = bounds(bodies.back());
+    const Vec3d c = 0.5 * (last.lo + last.hi);
+    const Vec2d d(object_position.x() - c.x(), object_position.y() - c.y());
+    if (d.norm() > 1e-6) facing = d.normalized();
+  }
+  std::vector<viz::Image> views;
+  const auto draw = [&](const viz::Camera& cam, const geometry::TriMesh* body) {
+    std::vector<viz::RenderMesh> meshes = parts.meshes;
+    if (body) {
+      viz::RenderMesh b;
+      b.mesh = body;
+      b.colour = kSkin;
+      meshes.push_back(b);
+    }
+    if (!object_mesh.vertices.empty()) {
+      viz::RenderMesh o;
+      o.mesh = &object_mesh;
+      o.colour = kObject;
+      meshes.push_back(o);
+    }
+    viz::RenderOptions r = ro;
+    if (opt.cutaway && !focus.empty()) {
+      r.focus_centre = 0.5 * (focus.lo + focus.hi);
+      r.focus_radius = 0.5 * focus.size().norm() + 0.1;
+    }
+    return viz::render(meshes, cam, r);
+  };
+  if (opt.kind == "scene") {
+    Box3d room;
+    for (const auto& v : rs.scene.mesh.vertices) room.extend(v.cast<double>());
+    room.hi.z() = std::min(room.hi.z(), room.lo.z() + 1.2);  // frame the furniture, not the walls
+    for (const Vec3d& d : {Vec3d(-0.6, -1.0, 1.3), Vec3d(1.0, 0.6, 1.3)})
+      views.push_back(draw(viz::frame_box(room, d, opt.width, opt.height, 0.8, 0.95), nullptr));
+    captions = {"FROM THE SOUTH-WEST", "FROM THE NORTH-EAST"};
+  } else if (opt.kind == "grasp" || opt.frame >= 0) {
+    const auto cams = viz::three_views(focus, facing, opt.width, opt.height);
+    const std::string what = captions.empty() ? std::string() : captions.front() + ", ";
+    captions.clear();
+    const char* view_name[3] = {"FRONT", "SIDE", "ABOVE"};
+    for (int k = 0; k < 3; ++k) {
+      views.push_back(draw(cams[static_cast<std::size_t>(k)], &bodies.front()));
+      captions.push_back(what + view_name[k]);
+    }
+  } else {
+    const viz::Camera cam = viz::three_views(focus, facing, opt.width, opt.height)[0];
+    for (const auto& b : bodies) views.push_back(draw(cam, &b));
+  }
+  if (info) {
+    info->scene_id = stored.id;
+    info->caption = caption;
+    info->views = static_cast<int>(views.size());
+  }
+  return tile(views, captions, stored.id + ": " + caption);
+}
+
+}  // namespace mogras::dataset
