@@ -17,6 +17,7 @@
 #include "mogras/io/h5/file.hpp"
 #include "mogras/io/h5/group.hpp"
 #include "mogras/io/h5/read.hpp"
+#include "mogras/io/mesh_io.hpp"
 #include "mogras/object/object_library.hpp"
 #include "mogras/parallel/comm.hpp"
 #include "mogras/viz/camera.hpp"
@@ -142,7 +143,19 @@ viz::Image tile(const std::vector<viz::Image>& views, const std::vector<std::str
 
 }  // namespace
 
-viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, PreviewInfo* info) {
+namespace {
+
+/// What a preview shows, read and rebuilt from the output file.
+struct Sample {
+  std::string scene_id, caption;
+  std::vector<std::string> captions;  ///< per body (sequence frames)
+  RebuiltScene rs;
+  std::vector<geometry::TriMesh> bodies;
+  geometry::TriMesh object;
+  Vec3d object_position = Vec3d::Zero();
+};
+
+Sample load_sample(const fs::path& path, const PreviewOptions& opt, bool every_frame = false) {
   validate(opt);
   const std::string name = path.string();
   std::error_code ec;
@@ -213,10 +226,11 @@ viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, Previ
                           std::to_string(n) + " frames, no frame " + std::to_string(opt.frame));
       which.push_back(opt.frame);
     } else {
-      const int k = static_cast<int>(std::min<std::int64_t>(opt.frames, n));
-      for (int i = 0; i < k; ++i)
-        which.push_back(k == 1 ? n - 1
-                               : static_cast<std::int64_t>(std::lround(i * (n - 1.0) / (k - 1))));
+      const auto k = every_frame ? n : std::min<std::int64_t>(opt.frames, n);
+      for (std::int64_t i = 0; i < k; ++i)
+        which.push_back(
+            k == 1 ? n - 1
+                   : static_cast<std::int64_t>(std::lround(double(i) * (n - 1.0) / double(k - 1))));
     }
     const char* seg_name[3] = {"WALK", "INFILL", "GRASP"};
     for (const std::int64_t f : which) {
@@ -254,9 +268,9 @@ viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, Previ
       cat.scenes[static_cast<std::size_t>(index)].id != stored.id)
     throw Error(name + ": scene " + stored.id +
                 " is not in the catalogue the run's configuration gives now");
-  const RebuiltScene rs = rebuild_scene(cfg, cat.scenes[static_cast<std::size_t>(index)], stored,
-                                        name + ": scene " + stored.id);
-  const viz::SceneMeshes parts = viz::scene_meshes(rs.scene);
+  Sample out;
+  out.rs = rebuild_scene(cfg, cat.scenes[static_cast<std::size_t>(index)], stored,
+                         name + ": scene " + stored.id);
 
   // The body and the object.
   std::vector<geometry::TriMesh> bodies;
@@ -270,6 +284,26 @@ viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, Previ
     object_mesh = placed(load_object(cfg, ids, object_row, name), object_position, object_yaw);
   }
 
+  out.scene_id = stored.id;
+  out.caption = caption;
+  out.captions = std::move(captions);
+  out.bodies = std::move(bodies);
+  out.object = std::move(object_mesh);
+  out.object_position = object_position;
+  return out;
+}
+
+}  // namespace
+
+viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, PreviewInfo* info) {
+  Sample smp = load_sample(path, opt);
+  const RebuiltScene& rs = smp.rs;
+  const viz::SceneMeshes parts = viz::scene_meshes(rs.scene);
+  const std::vector<geometry::TriMesh>& bodies = smp.bodies;
+  const geometry::TriMesh& object_mesh = smp.object;
+  const Vec3d& object_position = smp.object_position;
+  std::vector<std::string> captions = std::move(smp.captions);
+  const std::string& caption = smp.caption;
   // The cameras and the views.
   viz::RenderOptions ro;
   ro.samples = opt.samples;
@@ -336,11 +370,75 @@ viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, Previ
     for (const auto& b : bodies) views.push_back(draw(cam, &b));
   }
   if (info) {
-    info->scene_id = stored.id;
+    info->scene_id = smp.scene_id;
     info->caption = caption;
     info->views = static_cast<int>(views.size());
   }
-  return tile(views, captions, stored.id + ": " + caption);
+  return tile(views, captions, smp.scene_id + ": " + caption);
+}
+
+PreviewInfo export_sample(const fs::path& path, const PreviewOptions& opt, const fs::path& dir,
+                          const std::string& format, double scene_crop) {
+  if (format != "ply" && format != "obj")
+    throw ConfigError("render option format = \"" + format + "\": expected ply or obj");
+  if (!(scene_crop >= 0.0))
+    throw ConfigError("render option scene_crop = " + std::to_string(scene_crop) +
+                      ": expected >= 0 (m)");
+  Sample smp = load_sample(path, opt, opt.kind == "sequence" && opt.frame < 0);
+  fs::create_directories(dir);
+  const std::string ext = "." + format;
+  std::vector<std::string> written;
+  const auto write = [&](const std::string& stem, const geometry::TriMesh& m) {
+    io::write_mesh(dir / (stem + ext), m);
+    written.push_back(stem + ext);
+  };
+  Box3d focus;
+  for (std::size_t k = 0; k < smp.bodies.size(); ++k) {
+    char stem[32];
+    std::snprintf(stem, sizeof stem, "body_%04zu", k);
+    write(smp.bodies.size() == 1 ? std::string("body") : std::string(stem), smp.bodies[k]);
+    for (const auto& v : smp.bodies[k].vertices) focus.extend(v.cast<double>());
+  }
+  if (!smp.object.vertices.empty()) {
+    write("object", smp.object);
+    for (const auto& v : smp.object.vertices) focus.extend(v.cast<double>());
+  }
+  // The scene: whole for --scene, else the faces within scene_crop of the body and object's
+  // box (0: none).
+  const geometry::TriMesh& scene = smp.rs.scene.mesh;
+  if (opt.kind == "scene" || scene_crop > 0) {
+    geometry::TriMesh crop;
+    std::vector<std::uint32_t> map(scene.num_vertices(), geometry::kNoFace);
+    const Vec3d lo = focus.lo - Vec3d::Constant(scene_crop),
+                hi = focus.hi + Vec3d::Constant(scene_crop);
+    const bool whole = opt.kind == "scene";
+    const bool colours = scene.colors.size() == scene.num_vertices();
+    for (const Face& f : scene.faces) {
+      bool keep = whole;
+      for (int k = 0; k < 3 && !keep; ++k) {
+        const Vec3d p = scene.vertices[f[static_cast<std::size_t>(k)]].cast<double>();
+        keep = (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+      }
+      if (!keep) continue;
+      Face g;
+      for (int k = 0; k < 3; ++k) {
+        std::uint32_t& m = map[f[static_cast<std::size_t>(k)]];
+        if (m == geometry::kNoFace) {
+          m = static_cast<std::uint32_t>(crop.vertices.size());
+          crop.vertices.push_back(scene.vertices[f[static_cast<std::size_t>(k)]]);
+          if (colours) crop.colors.push_back(scene.colors[f[static_cast<std::size_t>(k)]]);
+        }
+        g[static_cast<std::size_t>(k)] = m;
+      }
+      crop.faces.push_back(g);
+    }
+    write(whole ? "scene" : "scene_crop", crop);
+  }
+  PreviewInfo info;
+  info.scene_id = smp.scene_id;
+  info.caption = smp.caption + ": " + std::to_string(written.size()) + " " + format + " files";
+  info.views = static_cast<int>(written.size());
+  return info;
 }
 
 }  // namespace mogras::dataset

@@ -3,7 +3,7 @@
 # file alone: a grasp in three views, a sequence strip, one frame in three views, a scene, and
 # several grasps at once shared among 2 ranks into a folder. Each PNG is read back (png_probe):
 # its size follows from the options, and it shows the object (yellow) and the body (skin).
-# Then the refusals: a row that does not exist, a dropped sequence, a file that is not an
+# The same samples as PLY / OBJ meshes (--export). Then the refusals: a row that does not exist, a dropped sequence, a file that is not an
 # output (status 2, no picture).
 # usage: run_render.sh MOGRAS PNG_PROBE MPIEXEC "PREFLAGS" SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -44,10 +44,37 @@ OMP_NUM_THREADS=1 $mpiexec -n 2 $preflags "$mogras" render run.h5 --grasp 0 1 2 
 for k in 0 1 2; do "$probe" "many/grasp-$k.png" --size $((3 * 70 + 6)) $((26 + 48 + 22 + 6)); done
 echo "render: grasp, strip, frame, scene and 3 grasps at 2 ranks"
 
+# The same samples as meshes: the body with the run's vertex count, the object, a scene crop;
+# a sequence as one body per frame.
+"$mogras" render run.h5 --grasp "$grasp" --export meshes --scene-crop 0.5
+"$mogras" render run.h5 --sequence "$seq" --export frames --format obj
+$py - "$grasp" "$seq" <<'PY'
+import h5py, os, sys
+f = h5py.File("run.h5")
+nv = int(f.attrs["body_vertices"])
+def ply_vertices(p):
+    head = open(p, "rb").read(4096).split(b"end_header")[0].decode()
+    return int([l for l in head.splitlines() if l.startswith("element vertex")][0].split()[2])
+bad = []
+if ply_vertices("meshes/body.ply") != nv: bad.append("body.ply vertex count")
+if ply_vertices("meshes/object.ply") < 8: bad.append("object.ply")
+if ply_vertices("meshes/scene_crop.ply") < 100: bad.append("scene_crop.ply")
+q = int(sys.argv[2])
+n = int(f["sequences/num_frames"][q])
+objs = sorted(x for x in os.listdir("frames") if x.startswith("body_"))
+if len(objs) != n: bad.append(f"{len(objs)} frame meshes for {n} frames")
+v = sum(1 for l in open("frames/" + objs[-1]) if l.startswith("v "))
+if v != nv: bad.append(f"{objs[-1]}: {v} vertices, expected {nv}")
+print("exported meshes:", bad or "consistent")
+sys.exit(1 if bad else 0)
+PY
+
 refused() {  # refused PATTERN ARGS...: status 2, the message, no picture
   local pattern=$1 rc=0
   shift
-  "$mogras" render "$@" -o refused.png > refused.log 2>&1 || rc=$?
+  local out=(-o refused.png)
+  for a in "$@"; do [ "$a" = --export ] && out=(); done
+  "$mogras" render "$@" "${out[@]}" > refused.log 2>&1 || rc=$?
   [ "$rc" -eq 2 ] && grep -q -- "$pattern" refused.log ||
     { echo "FAIL: render $*: status $rc, expected 2 and '$pattern'"; cat refused.log; exit 1; }
   [ ! -e refused.png ] || { echo "FAIL: render $* wrote a picture"; exit 1; }
@@ -56,4 +83,5 @@ refused "no row $ngrasps" run.h5 --grasp "$ngrasps"
 [ "$dropped" -lt 0 ] || refused "was dropped" run.h5 --sequence "$dropped"
 refused "not an HDF5 file" body.npz --grasp 0
 refused "expected 32 .. 4096" run.h5 --grasp 0 --width 5
+refused "expected ply or obj" run.h5 --grasp 0 --export x --format stl
 echo "render refused: a missing row, a dropped sequence, not an output, a bad option"

@@ -41,4 +41,14 @@ struct PreviewInfo {
 viz::Image render_preview(const std::filesystem::path& output, const PreviewOptions& options,
                           PreviewInfo* info = nullptr);
 
+/// The same sample as meshes for Blender and MeshLab (`mogras render --export DIR`): `body`
+/// (a grasp, or one frame), `body_0000`, `body_0001`, ... (every frame of a sequence), `object`,
+/// and `scene_crop` (the scene's faces with a vertex within `scene_crop` m of the box of the
+/// bodies and the object; 0: none) or, for a scene, `scene` (all of it, with its vertex
+/// colours); `format` "ply" (binary) or "obj". World coordinates, metres, Z up. Errors as
+/// render_preview; ConfigError for a bad format or crop.
+PreviewInfo export_sample(const std::filesystem::path& output, const PreviewOptions& options,
+                          const std::filesystem::path& dir, const std::string& format = "ply",
+                          double scene_crop = 0.0);
+
 }  // namespace mogras::dataset

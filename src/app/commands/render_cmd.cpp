@@ -18,7 +18,8 @@ void add_render_command(CLI::App& app, Context& ctx) {
   auto* cmd = app.add_subcommand(
       "render", "Render previews of grasps, sequences or scenes of an output file (PNG)");
   struct Opts {
-    std::string file, out;
+    std::string file, out, export_dir, format = "ply";
+    double scene_crop = 0.0;
     std::vector<std::int64_t> grasps, sequences, scenes;
     dataset::PreviewOptions preview;
     bool no_cutaway = false, no_shadows = false;
@@ -32,9 +33,17 @@ void add_render_command(CLI::App& app, Context& ctx) {
   auto* s = cmd->add_option("--scene", o->scenes, "Rows of /scenes: the room, no body");
   g->excludes(q)->excludes(s);
   q->excludes(s);
-  cmd->add_option("-o,--output", o->out,
-                  "The PNG file (one row), or a folder for <kind>-<row>.png (several)")
-      ->required();
+  auto* png = cmd->add_option("-o,--output", o->out,
+                              "The PNG file (one row), or a folder for <kind>-<row>.png (several)");
+  auto* exp = cmd->add_option("--export", o->export_dir,
+                              "Write the meshes instead (Blender, MeshLab): DIR/body, object, "
+                              "scene_crop (one row), or DIR/<kind>-<row>/ (several); a sequence "
+                              "as body_0000, body_0001, ... of every frame");
+  png->excludes(exp);
+  cmd->add_option("--format", o->format, "Mesh format of --export: ply (binary) or obj");
+  cmd->add_option("--scene-crop", o->scene_crop,
+                  "With --export: also the scene faces within this many metres of the body and "
+                  "object (0: none)");
   cmd->add_option("--frames", o->preview.frames, "Frames in a sequence strip (1 .. 32)");
   cmd->add_option("--frame", o->preview.frame, "One frame of the sequence, in three views");
   cmd->add_option("--width", o->preview.width, "Width of each view in pixels");
@@ -56,9 +65,14 @@ void add_render_command(CLI::App& app, Context& ctx) {
         throw ConfigError("mogras render: give --grasp, --sequence or --scene rows");
       opt.row = rows.front();
       dataset::validate(opt);  // ConfigError before any work
+      if (o->out.empty() && o->export_dir.empty())
+        throw ConfigError("mogras render: give -o FILE.png (a picture) or --export DIR (meshes)");
+      const bool meshes = !o->export_dir.empty();
+      if (meshes && o->format != "ply" && o->format != "obj")
+        throw ConfigError("mogras render --format " + o->format + ": expected ply or obj");
       const bool folder = rows.size() > 1;
       namespace fs = std::filesystem;
-      if (folder && ctx.comm.is_root()) fs::create_directories(o->out);
+      if (folder && ctx.comm.is_root() && !meshes) fs::create_directories(o->out);
       ctx.comm.barrier();
       int failed = 0;
       for (std::size_t k = static_cast<std::size_t>(ctx.comm.rank()); k < rows.size();
@@ -69,6 +83,15 @@ void add_render_command(CLI::App& app, Context& ctx) {
                    : fs::path(o->out);
         try {
           Stopwatch t;
+          if (meshes) {
+            const fs::path dir =
+                folder ? fs::path(o->export_dir) / (opt.kind + "-" + std::to_string(opt.row))
+                       : fs::path(o->export_dir);
+            const auto info = dataset::export_sample(o->file, opt, dir, o->format, o->scene_crop);
+            log::info(dir.string(), ": ", info.scene_id, ", ", info.caption, " (", t.seconds(),
+                      " s)");
+            continue;
+          }
           dataset::PreviewInfo info;
           const viz::Image img = dataset::render_preview(o->file, opt, &info);
           viz::write_png(out, img);
