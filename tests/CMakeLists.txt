@@ -62,6 +62,8 @@ add_subdirectory(unit)
 add_subdirectory(mpi)
 add_subdirectory(regression)
 add_subdirectory(checks)
+# libFuzzer targets of the readers, a separate clang project (docs/robustness.md, "Fuzzing").
+include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz/FuzzTests.cmake)
 if(MOGRAS_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

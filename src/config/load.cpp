@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string_view>
 
 #include "mogras/config/schema.hpp"
 #include "mogras/core/error.hpp"
@@ -177,6 +178,37 @@ std::string canonical_toml(const RunConfig& c) {
   return os.str();
 }
 
+/// True if `s` is well-formed UTF-8 (no overlong forms, surrogates or code points above
+/// U+10FFFF), as TOML requires of all its text.
+bool valid_utf8(std::string_view s) {
+  static constexpr std::uint32_t kMin[5] = {0, 0, 0x80, 0x800, 0x10000};
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t n = 1;
+    std::uint32_t cp = c;
+    if (c >= 0x80) {
+      if ((c & 0xE0) == 0xC0) {
+        n = 2, cp = c & 0x1F;
+      } else if ((c & 0xF0) == 0xE0) {
+        n = 3, cp = c & 0x0F;
+      } else if ((c & 0xF8) == 0xF0) {
+        n = 4, cp = c & 0x07;
+      } else {
+        return false;
+      }
+      if (s.size() - i < n) return false;
+      for (std::size_t k = 1; k < n; ++k) {
+        const auto d = static_cast<unsigned char>(s[i + k]);
+        if ((d & 0xC0) != 0x80) return false;
+        cp = (cp << 6) | (d & 0x3F);
+      }
+      if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    }
+    i += n;
+  }
+  return true;
+}
+
 /// Parses an override's right-hand side as a TOML value; a bare word becomes a string.
 toml::table parse_override_value(const std::string& value) {
   try {
@@ -267,6 +299,11 @@ RunConfig parse_config(const std::string& toml_text, const std::string& origin,
     const std::string key = o.substr(0, eq);
     const std::string at = "--set " + key;
     if (!find_key(key)) unknown_key(key, at);
+    // A bare word is taken verbatim (below), past toml++'s check of the text: without this
+    // one, `--set run.output=<invalid UTF-8>` was accepted and its effective TOML could not be
+    // read back (found by tests/fuzz/fuzz_toml.cpp).
+    if (!valid_utf8(o))
+      throw ConfigError(at + ": the value is not valid UTF-8 text (TOML text must be UTF-8)");
     auto t = parse_override_value(o.substr(eq + 1));
     const toml::node& n = *t.get("v");
     // A string key takes the text verbatim even if it happens to look like a number.

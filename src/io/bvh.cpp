@@ -167,6 +167,11 @@ class BvhParser {
       brace_on_line = true;
     }
     if (name.empty()) fail_at(kw_line, "expected a joint name after ROOT/JOINT");
+    // "JOINT A{ {" would name the joint "A{", which format_bvh writes as "JOINT A{" and the
+    // next read takes for "A" and its brace (found by tests/fuzz/fuzz_bvh.cpp).
+    if (name.back() == '{')
+      fail_at(kw_line,
+              "joint name " + quote(name) + " ends with '{' (one '{' may follow the name)");
     const std::string owner = "joint " + quote(name);
     BvhJoint j;
     j.name = std::string(name);
@@ -288,6 +293,7 @@ class BvhParser {
 
   void motion() {
     std::string_view v = labelled_value("Frames", "after MOTION");
+    const int frames_line = tok_line_;
     long long frames = 0;
     if (!parse_count(v, frames) || frames < 0 || frames > 100000000)
       fail("expected the frame count after 'Frames:' (a non-negative integer), found " + quote(v));
@@ -306,6 +312,14 @@ class BvhParser {
     // The frame count is a claim: each value takes at least two bytes ("0 " or "0\n"), so
     // the bytes left bound the reservation (a wrong count is reported after the frames).
     const std::uint64_t left = text_.size() - std::min(pos_, text_.size());
+    // Without channels the frame lines are empty and cannot be counted, so nothing checked
+    // the claim: a 3 kB skeleton saying 'Frames: 100000000' made the clip library retarget
+    // 10^8 frames (found by tests/fuzz/fuzz_bvh.cpp). Each empty frame still takes a line.
+    if (nc == 0 && static_cast<std::uint64_t>(frames) > left + 1)
+      fail_at(frames_line, "'Frames: " + std::to_string(frames) +
+                               "' but the skeleton has no channels, so every frame is an empty "
+                               "line, and only " +
+                               std::to_string(left) + " bytes follow");
     const std::uint64_t claimed =
         std::min<std::uint64_t>(static_cast<std::uint64_t>(frames) * nc, left / 2 + 1);
     bvh_.values.reserve(static_cast<std::size_t>(claimed));
@@ -450,6 +464,10 @@ std::string format_bvh(const Bvh& bvh) {
     MOGRAS_CHECK(j.parent < 0 || (!open.empty() && open.back() == j.parent),
                  bvh.source << ": joints are not in depth-first order at " << j.name);
     const int d = static_cast<int>(open.size());
+    // What parse_bvh reads back as this name: the rest of the line, trimmed, without a '{'.
+    MOGRAS_CHECK(!j.name.empty() && j.name.find('\n') == std::string::npos &&
+                     !is_space(j.name.front()) && !is_space(j.name.back()) && j.name.back() != '{',
+                 bvh.source << ": joint name '" << j.name << "' cannot be written to a BVH file");
     indent(d);
     out += j.parent < 0 ? "ROOT " : "JOINT ";
     out += j.name;

@@ -18,6 +18,12 @@ namespace {
 
 constexpr bool kHostLittle = std::endian::native == std::endian::little;
 constexpr std::uint8_t kMagic[6] = {0x93, 'N', 'U', 'M', 'P', 'Y'};
+/// NumPy's own reader refuses headers longer than this (np.load's max_header_size); only
+/// structured dtypes, which are refused anyway, come near it. A bound keeps a hostile header
+/// (a shape of millions of extents) from costing memory and time before it is refused.
+constexpr std::size_t kMaxHeaderBytes = 10000;
+/// NumPy arrays have at most 32 dimensions (64 since NumPy 2.0).
+constexpr std::size_t kMaxDims = 64;
 
 std::string where_of(const std::string& key) {
   return key.empty() ? std::string() : "array '" + key + "'";
@@ -602,6 +608,7 @@ Eigen::MatrixXd NpyArray::as_matrix() const {
   const auto cols = shape.size() == 2 ? static_cast<Eigen::Index>(shape[1]) : Eigen::Index{1};
   const std::vector<double> v = as_double();
   Eigen::MatrixXd m(rows, cols);
+  if (m.size() == 0) return m;  // a zero extent; the other may be huge, e.g. shape (2^62, 0)
   for (Eigen::Index r = 0; r < rows; ++r)
     for (Eigen::Index c = 0; c < cols; ++c) m(r, c) = v[static_cast<std::size_t>(r * cols + c)];
   return m;
@@ -685,6 +692,10 @@ NpyArray parse_npy(std::span<const std::uint8_t> b, const std::string& file,
     fail_at(file, key,
             "truncated .npy header: " + std::to_string(hlen) + " header bytes announced, " +
                 std::to_string(b.size() - hstart) + " present");
+  if (hlen > kMaxHeaderBytes)
+    fail_at(file, key,
+            "implausible .npy header of " + std::to_string(hlen) + " bytes (NumPy reads at most " +
+                std::to_string(kMaxHeaderBytes) + ")");
   const std::string_view text(reinterpret_cast<const char*>(b.data() + hstart), hlen);
   const PyValue h = LiteralParser(text, file, key).parse_all();
   if (h.type != PyValue::Type::dict) fail_at(file, key, "the .npy header is not a dictionary");
@@ -712,6 +723,11 @@ NpyArray parse_npy(std::span<const std::uint8_t> b, const std::string& file,
     fail_at(file, key, "'fortran_order' must be True or False");
   if (shape->type != PyValue::Type::tuple)
     fail_at(file, key, "'shape' must be a tuple of integers");
+  // Also bounds the Fortran-order conversion, whose cost is elements x dimensions.
+  if (shape->items.size() > kMaxDims)
+    fail_at(file, key,
+            "'shape' has " + std::to_string(shape->items.size()) +
+                " dimensions; NumPy arrays have at most " + std::to_string(kMaxDims));
 
   const Dtype dt = parse_descr(descr->str, file, key);
   NpyArray a;

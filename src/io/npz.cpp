@@ -376,8 +376,10 @@ NpzReader::NpzReader(std::filesystem::path path) : path_(std::move(path)) {
                        "truncated or corrupt archive: member data at offset " +
                            std::to_string(m.local_header_offset) +
                            " overlaps the central directory");
-    for (const auto& o : members_)
-      if (o.key == m.key) throw InputError(file, where, "duplicate member name");
+    // A hash of the keys, not a search of the members: a directory of 100,000 entries took
+    // a minute to check (found while writing the fuzz targets, tests/fuzz/).
+    if (!index_.emplace(m.key, members_.size()).second)
+      throw InputError(file, where, "duplicate member name");
     members_.push_back(std::move(m));
     p += 46 + name_len + extra_len + comment_len;
   }
@@ -391,12 +393,11 @@ std::vector<std::string> NpzReader::keys() const {
 }
 
 bool NpzReader::has(const std::string& key) const {
-  return std::any_of(members_.begin(), members_.end(), [&](const auto& m) { return m.key == key; });
+  return index_.count(key) != 0;
 }
 
 const NpzMember& NpzReader::find(const std::string& key) const {
-  for (const auto& m : members_)
-    if (m.key == key) return m;
+  if (const auto it = index_.find(key); it != index_.end()) return members_[it->second];
   std::string list;
   for (const auto& m : members_) list += (list.empty() ? "" : ", ") + m.key;
   throw InputError(path_.string(), member_where(key + ".npy"),

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <system_error>
 #include <type_traits>
+#include <unordered_set>
 
 #ifdef __linux__
 #include <sys/mman.h>
@@ -200,6 +201,10 @@ Header parse_header(std::string_view bytes, const std::string& file) {
   if (bytes.empty()) throw InputError(file, header_where(1), "empty file, expected 'ply' magic");
   std::size_t pos = 0, line_no = 0;
   bool have_format = false, ended = false;
+  // Names seen so far (elements; properties of the last element): the duplicate checks stay
+  // linear in the header (a search of the element list made a 2 MB header of 100,000
+  // elements or properties take minutes).
+  std::unordered_set<std::string> element_names, property_names;
   while (pos < bytes.size()) {
     const std::size_t nl = bytes.find('\n', pos);
     const std::size_t end = nl == std::string_view::npos ? bytes.size() : nl;
@@ -249,8 +254,9 @@ Header parse_header(std::string_view bytes, const std::string& file) {
       if (r.ec != std::errc() || r.ptr != tok[2].data() + tok[2].size())
         throw InputError(file, where,
                          "element count " + quote(tok[2]) + " is not a non-negative integer");
-      for (const auto& e : h.data.elements)
-        if (e.name == tok[1]) throw InputError(file, where, "duplicate element " + quote(tok[1]));
+      if (!element_names.emplace(tok[1]).second)
+        throw InputError(file, where, "duplicate element " + quote(tok[1]));
+      property_names.clear();
       PlyElement e;
       e.name = std::string(tok[1]);
       e.count = count;
@@ -278,7 +284,7 @@ Header parse_header(std::string_view bytes, const std::string& file) {
           throw InputError(file, where, "unknown property type " + quote(tok[1]));
         p.name = std::string(tok[2]);
       }
-      if (e.find(p.name) >= 0)
+      if (!property_names.insert(p.name).second)
         throw InputError(file, where,
                          "duplicate property " + quote(p.name) + " in element " + quote(e.name));
       e.properties.push_back(std::move(p));
@@ -652,8 +658,10 @@ void decode_ascii(Header& h, std::string_view bytes, const std::string& file) {
   for (auto& e : h.data.elements) {
     const std::size_t np = e.properties.size();
     if (np == 0) continue;  // rows without values occupy no text
-    // Each row takes at least two bytes (a value and a newline): bound the reservation.
-    const std::size_t reserve = std::min<std::size_t>(e.count, lines.bytes_left() / 2 + 1);
+    // Each row takes at least two bytes per property (a value and a blank or newline): bound
+    // the reservation of every column by that. (Two bytes per row for each of the columns let
+    // a 1.5 MB header of 20,000 properties reserve 80 GB.)
+    const std::size_t reserve = std::min<std::size_t>(e.count, lines.bytes_left() / (2 * np) + 1);
     for (std::size_t k = 0; k < np; ++k) {
       if (e.properties[k].is_list) {
         e.list_offsets[k].reserve(reserve + 1);

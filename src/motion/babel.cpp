@@ -35,9 +35,12 @@
 // - Intervals longer than max_duration are cut into consecutive pieces of exactly
 //   max_duration seconds from the start (the remainder is the last piece); pieces shorter
 //   than min_duration are dropped. Pieces are numbered 0, 1, ... per sequence, in time order.
-// - An entry that is not an object, lacks feat_p, or has a label with a malformed act_cat,
-//   start_t or end_t is reported as a failure (file, sequence key, reason) and skipped; the
-//   other entries continue. A file that is not valid JSON or not an object throws InputError.
+// - An entry that is not an object, lacks feat_p, has a `dur` above kMaxBabelSeconds (an
+//   hour), a babel_sid that is a list or an object, or a label with a malformed act_cat,
+//   start_t or end_t (not a number, negative, or above kMaxBabelSeconds) is reported as a
+//   failure (file, sequence key, reason) and skipped; the other entries continue. A file that
+//   is not valid JSON (also a number that overflows a double, such as 1e400) or not an object
+//   throws InputError.
 //
 // Loading (load_babel_walks): feat_p is resolved under amass_root, first as given, then with
 // its first path component removed (BABEL's feat_p usually starts with the dataset folder,
@@ -72,12 +75,39 @@ bool has_walk_word(const std::string& s) {
   return is_walk(word);
 }
 
+/// The longest time a label or a sequence may state, s: AMASS sequences last seconds to a few
+/// minutes. Larger times are refused, so one number cannot ask for billions of pieces (a label
+/// [0, 1e300] used to make the parser run out of memory cutting it).
+constexpr double kMaxBabelSeconds = 3600.0;
+
 struct EntryError {
   std::string what;
 };
 
+/// The start of the compact JSON text of `j` (as j.dump()) in `out`, stopping after about
+/// `max` characters: each level of nesting writes a bracket before it descends, so the
+/// recursion is at most `max` deep whatever the value (dump() recurses through all of a
+/// deeply nested value and can exhaust the stack).
+void excerpt(const json& j, std::size_t max, std::string& out) {
+  if (out.size() > max) return;
+  if (j.is_array() || j.is_object()) {
+    out += j.is_array() ? '[' : '{';
+    bool first = true;
+    for (auto it = j.begin(); it != j.end() && out.size() <= max; ++it) {
+      if (!first) out += ',';
+      first = false;
+      if (j.is_object()) out += json(it.key()).dump() + ':';
+      excerpt(*it, max, out);
+    }
+    out += j.is_array() ? ']' : '}';
+  } else {
+    out += j.dump();
+  }
+}
+
 std::string describe(const json& j) {
-  std::string s = j.dump();
+  std::string s;
+  excerpt(j, 40, s);
   if (s.size() > 40) s = s.substr(0, 37) + "...";
   return s;
 }
@@ -118,6 +148,10 @@ void collect(const json& ann, bool with_times, double dur, std::vector<std::arra
                          (l.contains(key) ? std::string(": ") + describe(l[key]) : std::string())};
       const double t = l[key].get<double>();
       if (!std::isfinite(t) || t < 0) throw EntryError{where + ": '" + key + "' is negative"};
+      if (t > kMaxBabelSeconds)
+        throw EntryError{where + ": '" + key + "' = " + describe(l[key]) +
+                         " s is longer than any AMASS sequence (at most " +
+                         std::to_string(static_cast<int>(kMaxBabelSeconds)) + " s)"};
       return t;
     };
     const double s = time("start_t"), e = time("end_t");
@@ -151,6 +185,8 @@ BabelWalks parse_babel_walks_text(const std::string& text, const std::string& na
   } catch (const json::parse_error& e) {
     throw InputError(name, std::string("byte ") + std::to_string(e.byte),
                      std::string("invalid JSON: ") + e.what());
+  } catch (const json::exception& e) {  // e.g. out_of_range: a number such as 1e400 overflows
+    throw InputError(name, "", std::string("invalid JSON: ") + e.what());
   }
   if (!root.is_object())
     throw InputError(name, "top level", "expected an object keyed by sequence id");
@@ -166,10 +202,16 @@ BabelWalks parse_babel_walks_text(const std::string& text, const std::string& na
       if (e.contains("dur") && !e["dur"].is_null()) {
         if (!e["dur"].is_number()) throw EntryError{"'dur' is not a number"};
         dur = e["dur"].get<double>();
+        if (!(dur <= kMaxBabelSeconds))
+          throw EntryError{"'dur' = " + describe(e["dur"]) +
+                           " s is longer than any AMASS sequence (at most " +
+                           std::to_string(static_cast<int>(kMaxBabelSeconds)) + " s)"};
       }
       std::string sid = key;
       if (e.contains("babel_sid") && !e["babel_sid"].is_null()) {
         const json& s = e["babel_sid"];
+        if (s.is_structured())
+          throw EntryError{"'babel_sid' is not a number or a string: " + describe(s)};
         sid = s.is_string() ? s.get<std::string>() : s.dump();
       }
       int frame_labels = 0, seq_labels = 0;

@@ -71,6 +71,8 @@ FloorWarp FloorWarp::from_json(const std::string& text, const std::string& file)
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(file, "byte " + std::to_string(e.byte),
                      std::string("malformed JSON: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number such as 1e400 overflows
+    throw InputError(file, "", std::string("malformed JSON: ") + e.what());
   }
   if (!j.is_object()) throw InputError(file, "top level", "expected a JSON object");
   if (const auto it = j.find("version"); it != j.end() && !(it->is_number_integer() && *it == 1))

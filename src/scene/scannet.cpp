@@ -63,6 +63,8 @@ json parse_json(const fs::path& p) {
   } catch (const json::parse_error& e) {
     throw InputError(p.string(), "byte " + std::to_string(e.byte),
                      std::string("malformed JSON: ") + e.what());
+  } catch (const json::exception& e) {  // e.g. out_of_range: a number such as 1e400 overflows
+    throw InputError(p.string(), "", std::string("malformed JSON: ") + e.what());
   }
 }
 
@@ -108,9 +110,33 @@ std::vector<std::string> split_tabs(const std::string& line) {
   return out;
 }
 
+/// The start of the compact JSON text of `v` (as v.dump()) in `out`, stopping after about
+/// `max` characters: each level of nesting writes a bracket before it descends, so the
+/// recursion is at most `max` deep whatever the value (dump() recurses through all of a
+/// deeply nested value and can exhaust the stack).
+void json_excerpt(const json& v, std::size_t max, std::string& out) {
+  if (out.size() > max) return;
+  if (v.is_array() || v.is_object()) {
+    out += v.is_array() ? '[' : '{';
+    bool first = true;
+    for (auto it = v.begin(); it != v.end() && out.size() <= max; ++it) {
+      if (!first) out += ',';
+      first = false;
+      if (v.is_object()) out += json(it.key()).dump() + ':';
+      json_excerpt(*it, max, out);
+    }
+    out += v.is_array() ? ']' : '}';
+  } else {
+    out += v.dump();
+  }
+}
+
 std::int64_t json_int(const json& v, const fs::path& file, const std::string& where) {
-  if (!v.is_number_integer())
-    throw InputError(file.string(), where, "expected an integer, found " + quote(v.dump()));
+  if (!v.is_number_integer()) {
+    std::string text;
+    json_excerpt(v, 61, text);  // quote() shows 60 characters
+    throw InputError(file.string(), where, "expected an integer, found " + quote(text));
+  }
   return v.get<std::int64_t>();
 }
 
@@ -283,6 +309,18 @@ void write_ply_atomic(const fs::path& path, const geometry::TriMesh& m,
   const fs::path tmp = path.string() + ".tmp";
   io::write_ply(tmp, m, extra);
   fs::rename(tmp, path);
+}
+
+bool is_finite(const FloorWarp& w) {
+  bool ok = std::isfinite(w.offset) && std::isfinite(w.slope_x) && std::isfinite(w.slope_y) &&
+            std::isfinite(w.noise_sigma);
+  for (const auto& x : w.waves)
+    ok = ok && std::isfinite(x.amplitude) && std::isfinite(x.kx) && std::isfinite(x.ky) &&
+         std::isfinite(x.phase);
+  for (const auto& x : w.steps)
+    ok = ok && std::isfinite(x.nx) && std::isfinite(x.ny) && std::isfinite(x.d) &&
+         std::isfinite(x.height) && std::isfinite(x.width);
+  return ok;
 }
 
 std::string format_double(double v) {
@@ -525,6 +563,19 @@ Scene read_scannet_scene(const fs::path& dir, const ScanNetOptions& opt) {
     }
   }
   if (opt.center_on_floor) center_on_floor(s);
+  // Both transforms can overflow on extreme values: an axisAlignment translation of 1e39
+  // sends every vertex to infinity (as float), centring a mesh that spans float's range does
+  // too, and a steep floor truth moved far gets an infinite offset. Such a scene is refused
+  // instead of carrying infinities into the collision fields and the floor statistics.
+  const std::string moved = s.axis_alignment_applied ? txt.string() : lp.string();
+  for (std::size_t i = 0; i < V; ++i)
+    if (!s.mesh.vertices[i].allFinite())
+      throw InputError(moved, "vertex " + std::to_string(i),
+                       "is not finite after the axis alignment and centring (coordinates "
+                       "beyond float's range)");
+  if (s.floor_truth && !is_finite(*s.floor_truth))
+    throw InputError(ft.string(), "",
+                     "the floor truth is not finite after the axis alignment and centring");
   return s;
 }
 

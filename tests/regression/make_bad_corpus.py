@@ -58,6 +58,20 @@ with open(path("polygon_1m.obj"), "w") as f:
     f.write("f " + " ".join(str(i + 1) for i in range(m)) + "\n")
 fifo("fifo.obj")
 devzero("devzero.ply")
+# PLY headers of 100,000 properties and of 100,000 elements (the duplicate-name checks were
+# quadratic: minutes each), and an ASCII element of 20,000 columns whose rows are missing (it
+# reserved two bytes' worth of rows per column: 80 GB).
+xyz = "property float x\nproperty float y\nproperty float z\n"
+with open(path("properties_100k.ply"), "w") as f:
+    f.write("ply\nformat binary_little_endian 1.0\nelement vertex 0\n" + xyz)
+    f.write("".join("property float p%d\n" % i for i in range(100000)) + "end_header\n")
+with open(path("elements_100k.ply"), "w") as f:
+    f.write("ply\nformat binary_little_endian 1.0\nelement vertex 0\n" + xyz)
+    f.write("".join("element e%d 0\n" % i for i in range(100000)) + "end_header\n")
+with open(path("columns_20k.ply"), "w") as f:
+    f.write("ply\nformat ascii 1.0\nelement vertex 1000000\n" + xyz)
+    f.write("".join("property float p%d\n" % i for i in range(20000)) + "end_header\n")
+    f.write(("1 " * 20003 + "\n") * 13)
 
 
 # --- npz: headers that lie -----------------------------------------------------------------
@@ -102,6 +116,23 @@ bomb2 = raw_deflate([npy_bytes((big // 8,))] + [b"\0" * (16 << 20)] * (big // (1
 zip_with("bomb_honest.npz", "poses.npy", bomb2, 8, 0, len(bomb2), big + 128)
 fifo("fifo.npz")
 
+# A directory of 100,000 entries (zip64 end record), all naming one member's data: the
+# duplicate-name check searched every earlier entry (a minute for this 6 MB file).
+n = 100000
+head = b"{'descr': '<f8', 'fortran_order': False, 'shape': (), }".ljust(117) + b"\n"
+member = b"\x93NUMPY\x01\x00" + struct.pack("<H", len(head)) + head + struct.pack("<d", 1.0)
+crc = zlib.crc32(member)
+local = struct.pack("<IHHHHHIIIHH", 0x04034B50, 20, 0, 0, 0, 0, crc, len(member), len(member), 5,
+                    0) + b"a.npy" + member
+cd = b"".join(
+    struct.pack("<IHHHHHHIIIHHHHHII", 0x02014B50, 20, 20, 0, 0, 0, 0, crc, len(member),
+                len(member), 12, 0, 0, 0, 0, 0, 0) + b"k%07d.npy" % i for i in range(n))
+with open(path("members_100k.npz"), "wb") as f:
+    f.write(local + cd)
+    f.write(struct.pack("<IQHHIIQQQQ", 0x06064B50, 44, 45, 45, 0, 0, n, n, len(cd), len(local)))
+    f.write(struct.pack("<IIQI", 0x07064B50, 0, len(local) + len(cd), 1))
+    f.write(struct.pack("<IHHHHIIH", 0x06054B50, 0, 0, 0xFFFF, 0xFFFF, len(cd), len(local), 0))
+
 # An AMASS clip whose npy header claims 10^8 frames of 165 poses in a small member.
 buf = io.BytesIO()
 with zipfile.ZipFile(buf, "w") as z:
@@ -128,7 +159,21 @@ with zipfile.ZipFile(os.path.join(src, "tests/data/smplx/tiny_smplx.npz")) as zi
 with open(path("body_millimetres.npz"), "wb") as f:
     f.write(buf.getvalue())
 
+# An npy header of 200,000 unit extents in Fortran order: the conversion to C order cost
+# elements x dimensions (this 2 MB archive ran for hours). Refused by the header's size (NumPy
+# reads 10000 bytes at most; a shorter header of more than 64 dimensions is refused too).
+n, dims = 1400000, ", ".join(["1"] * 200000)
+h = "{'descr': '|u1', 'fortran_order': True, 'shape': (%d, %s), }" % (n, dims)
+h += " " * (63 - (12 + len(h)) % 64) + "\n"
+with zipfile.ZipFile(path("fortran_dims.npz"), "w") as z:
+    z.writestr("a.npy", b"\x93NUMPY\x02\x00" + struct.pack("<I", len(h)) + h.encode() + b"\1" * n)
+
 # --- BABEL and scene lists --------------------------------------------------------------
+# An act_cat entry nested 1,000,000 deep: describing it with json::dump overflowed the stack.
+d = 1000000
+with open(path("deep_nesting_babel.json"), "w") as f:
+    f.write('{"a": {"feat_p": "x.npz", "dur": 3, "frame_ann": {"labels": [{"act_cat": [')
+    f.write("[" * d + "]" * d + "]}]}}}\n")
 devzero("devzero_babel.json")
 fifo("fifo_scene_list.txt")
 devzero("devzero_scene_list.txt")

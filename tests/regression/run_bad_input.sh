@@ -55,6 +55,15 @@ check bvh_deep_nesting_clip 1 300 30 "deep_nesting.bvh" -- $P bvh-clip "$gen/dee
 check bvh_frames_huge 1 100 10 "'Frames: 100000000' but the file has 1 frame lines" -- $P bvh "$bad/frames_huge.bvh"
 check bvh_frames_huge_clip 1 300 30 "frames_huge.bvh" -- $P bvh-clip "$bad/frames_huge.bvh"
 check bvh_truncated 1 100 10 "truncated.bvh" -- $P bvh "$bad/truncated.bvh"
+# Found by tests/fuzz/fuzz_bvh.cpp: without channels nothing backed 'Frames:' (the clip library
+# retargeted 10^8 empty frames: minutes, 19 GB).
+check bvh_no_channels_frames_huge 1 100 10 "but the skeleton has no channels" -- \
+  $P bvh "$bad/no_channels_frames_huge.bvh"
+check bvh_no_channels_frames_huge_clip 1 300 30 "no_channels_frames_huge.bvh" -- \
+  $P bvh-clip "$bad/no_channels_frames_huge.bvh"
+# Also by fuzz_bvh: a name "Hips{" was written back as "ROOT Hips{", which reads as "Hips".
+check bvh_joint_name_brace 1 100 10 "joint name 'Hips{' ends with '{'" -- \
+  $P bvh "$bad/joint_name_brace.bvh"
 check bvh_fifo 1 100 10 "is a FIFO (named pipe), expected a regular file" -- $P bvh "$gen/fifo.bvh"
 check bvh_fifo_clip 1 300 30 "fifo.bvh: is a FIFO" -- $P bvh-clip "$gen/fifo.bvh"
 check bvh_devzero 1 100 10 "devzero.bvh: is a character device" -- $P bvh "$gen/devzero.bvh"
@@ -65,6 +74,9 @@ check ply_vertex_count_huge 1 100 10 "vertex_count_huge.ply" -- $P mesh "$bad/ve
 check ply_face_count_huge 1 100 10 "the header declares 2000000000 rows" -- \
   $P mesh "$bad/face_count_huge.ply"
 check ply_devzero 1 100 10 "devzero.ply: is a character device" -- $P mesh "$gen/devzero.ply"
+check ply_properties_100k 0 200 10 "ok: 0 vertices" -- $P mesh "$gen/properties_100k.ply"
+check ply_elements_100k 0 200 10 "ok: 0 vertices" -- $P mesh "$gen/elements_100k.ply"
+check ply_columns_20k 1 200 10 "row 13: unexpected end of file" -- $P mesh "$gen/columns_20k.ply"
 check obj_polygon_1m 1 400 30 "more than 4096 vertices" -- $P mesh "$gen/polygon_1m.obj"
 check object_polygon_1m 1 400 30 "polygon_1m.obj" -- $P object "$gen/polygon_1m.obj"
 check object_flat_sheet 1 200 20 "the mesh is flat" -- $P object "$bad/flat_sheet.obj"
@@ -84,12 +96,24 @@ check npz_bomb_clip 1 300 30 "bomb_honest.npz" -- $P amass-clip "$gen/bomb_hones
 check npz_not_a_zip 1 100 10 "not a zip" -- $P npz "$bad/not_a_zip.npz"
 check npz_truncated 1 100 10 "truncated.npz" -- $P npz "$src/tests/data/npz/truncated.npz"
 check npz_fifo 1 100 10 "fifo.npz: is a FIFO" -- $P npz "$gen/fifo.npz"
+check npz_members_100k 1 200 10 "the local header names a different member" -- \
+  $P npz "$gen/members_100k.npz"
+check npz_fortran_dims 1 100 10 "implausible .npy header of 600116 bytes" -- $P npz "$gen/fortran_dims.npz"
 check amass_shape_huge 1 300 30 "amass_shape_huge.npz" -- $P amass-clip "$gen/amass_shape_huge.npz"
 check body_millimetres 1 200 10 "in millimetres" -- $P body "$gen/body_millimetres.npz"
 # --- JSON, scene lists, configurations --------------------------------------------------------
 check babel_malformed 1 300 30 "babel_malformed.json" -- $P babel "$bad/babel_malformed.json" "$scratch"
 check babel_devzero 1 300 30 "devzero_babel.json: is a character device" -- \
   $P babel "$gen/devzero_babel.json" "$scratch"
+# Found with the fuzz targets (tests/fuzz/): a label up to 1e300 s (cut into pieces until memory
+# ran out), a number that overflows a double (escaped as nlohmann's out_of_range), a value
+# nested a million deep (json::dump overflowed the stack).
+check babel_label_1e300 1 300 30 "is longer than any AMASS sequence" -- \
+  $P babel "$bad/babel_label_1e300.json" "$scratch"
+check babel_number_overflow 1 300 30 "invalid JSON: [json.exception.out_of_range.406]" -- \
+  $P babel "$bad/babel_number_overflow.json" "$scratch"
+check babel_deep_nesting 1 400 30 "act_cat entry is not a string: [[[[" -- \
+  $P babel "$gen/deep_nesting_babel.json" "$scratch"
 check scene_list_fifo 1 100 10 "is a FIFO" -- $P scene-list "$gen/fifo_scene_list.txt"
 check scene_list_devzero 1 100 10 "is a character device" -- $P scene-list "$gen/devzero_scene_list.txt"
 check scene_list_two_ids 1 100 10 "expected one scene id per line" -- \
@@ -97,6 +121,10 @@ check scene_list_two_ids 1 100 10 "expected one scene id per line" -- \
 check config_subnormal 0 200 10 "noise_sigma = 5e-324" -- \
   "$mogras" config "$bad/subnormal.toml"
 check config_control_char 0 200 10 'output = "out\u0001put.h5"' -- "$mogras" config "$bad/control_char.toml"
+# Found by fuzz_toml: a --set value that is not UTF-8 (taken verbatim, its effective TOML could
+# not be read back).
+check config_override_not_utf8 2 200 10 "--set run.output: the value is not valid UTF-8" -- \
+  "$mogras" config "$bad/subnormal.toml" --set "run.output=out$(printf '\354')t.h5"
 
 # --- ScanNet scenes: special side files, a singular axisAlignment ------------------------------
 "$mogras" -q synth-scenes "$scratch/rooms" --count 1 --seed 3 || exit 1
@@ -117,6 +145,20 @@ check scannet_devzero_aggregation 1 300 20 "aggregation.json: is a character dev
 d=$(mkscene singular) && echo "axisAlignment = 1 0 0 0 0 1 0 0 0 0 0 0 0 0 0 1" >"$d/proc0000_00.txt"
 check scannet_singular_alignment 1 300 20 "the upper-left 3x3 block is not a rotation" -- $P scannet "$d"
 check scannet_tsv_missing 1 300 20 "file not found" -- $P scannet "$good" "tsv:$scratch/none.tsv"
+# Found with the fuzz targets: an overflowing number, a segment index nested a million deep, an
+# alignment whose translation sends every vertex to infinity.
+d=$(mkscene overflow_agg) && echo '{"segGroups": [{"id": 1e400}]}' >"$d/proc0000_00.aggregation.json"
+check scannet_number_overflow 1 300 20 "aggregation.json: malformed JSON: [json.exception.out_of_range.406]" -- $P scannet "$d"
+d=$(mkscene deep_segs)
+/usr/bin/python3 - "$d/proc0000_00_vh_clean_2.0.010000.segs.json" <<'PY'
+import json, sys
+segs = json.load(open(sys.argv[1]))["segIndices"]
+deep = "[" * 1000000 + "]" * 1000000
+open(sys.argv[1], "w").write('{"segIndices": [' + ", ".join([deep] + [str(x) for x in segs[1:]]) + "]}")
+PY
+check scannet_deep_segs 1 400 30 "segIndices[0]: expected an integer, found '[[[[" -- $P scannet "$d"
+d=$(mkscene alignment_overflow) && echo "axisAlignment = 1 0 0 1e39 0 1 0 0 0 0 1 0 0 0 0 1" >"$d/proc0000_00.txt"
+check scannet_alignment_overflow 1 300 20 "proc0000_00.txt: vertex 0: is not finite after the axis alignment" -- $P scannet "$d"
 
 # --- mogras run: the output path, empty runs, careless configurations ---------------------------
 cfg="$scratch/run.toml"

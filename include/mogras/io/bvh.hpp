@@ -72,7 +72,9 @@ Bvh read_bvh(const std::filesystem::path& path);
 Bvh parse_bvh(std::string_view text, const std::string& source);
 
 /// BVH text of `bvh` (tabs, LF line endings, shortest round-trip numbers): parse_bvh of it
-/// gives back the same hierarchy and values exactly.
+/// gives back the same hierarchy and values exactly. Error for a joint name that no BVH line
+/// can carry (empty, a line break, blanks at either end, a final '{'; parse_bvh never
+/// returns one).
 std::string format_bvh(const Bvh& bvh);
 /// Writes format_bvh via `<path>.tmp` and a rename.
 void write_bvh(const std::filesystem::path& path, const Bvh& bvh);

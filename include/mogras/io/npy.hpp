@@ -81,9 +81,10 @@ NpyArray make_npy_scalar(std::int64_t value);
 NpyArray make_npy_string(const std::string& utf8, bool as_bytes = false);
 
 /// Decodes a complete .npy byte image. `file`/`key` name it in errors and are stored in the
-/// result. InputError on a bad magic or version, a malformed header, an unsupported dtype
-/// ("unsupported array encoding (object/pickled array): <key>" for object arrays and
-/// pickles), negative or overflowing shapes, or a data size that does not match the shape.
+/// result. InputError on a bad magic or version, a malformed header or one longer than NumPy
+/// reads (10000 bytes), an unsupported dtype ("unsupported array encoding (object/pickled
+/// array): <key>" for object arrays and pickles), negative or overflowing shapes, shapes of
+/// more than 64 dimensions, or a data size that does not match the shape.
 NpyArray parse_npy(std::span<const std::uint8_t> bytes, const std::string& file,
                    const std::string& key);
 /// Encodes as .npy format 1.0 (2.0 if the header needs it), native byte order, C order.

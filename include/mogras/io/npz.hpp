@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "mogras/io/npy.hpp"
@@ -57,6 +58,7 @@ class NpzReader {
   std::filesystem::path path_;
   std::uint64_t file_size_ = 0;
   std::vector<NpzMember> members_;
+  std::unordered_map<std::string, std::size_t> index_;  ///< key -> members_ index
 };
 
 /// Every member of the archive (InputError if any member is unsupported, e.g. pickled).

@@ -120,6 +120,18 @@ TEST(Config, OverridesApplyAndValidate) {
   EXPECT_TRUE(contains(error_of("", {"collision.voxel_size=abc"}), "expected number"));
 }
 
+TEST(Config, OverridesMustBeUtf8) {
+  // Found by tests/fuzz/fuzz_toml.cpp: a bare word is taken verbatim, so invalid UTF-8 got into
+  // the configuration and its effective TOML could not be read back.
+  for (const char* bad : {"run.output=a\xff.h5", "run.output=\xc0\xaf", "run.output=\xed\xa0\x80",
+                          "run.output=\xf4\x90\x80\x80", "run.output=\xe2\x82"})
+    EXPECT_TRUE(contains(error_of("", {bad}), "--set run.output: the value is not valid UTF-8"))
+        << bad;
+  const auto c = parse_config("", "t", {"run.output=caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80.h5"});
+  EXPECT_EQ(c.run.output, "caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80.h5");
+  EXPECT_EQ(parse_config(c.effective_toml, "effective").effective_toml, c.effective_toml);
+}
+
 TEST(Config, CrossKeyRules) {
   // Rules inside one stage's options are that stage's (test_schema_bounds); these are not.
   EXPECT_TRUE(contains(error_of("[scenes]\nsource = \"scannet\"\n"), "scenes.root"));

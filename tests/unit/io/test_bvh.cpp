@@ -409,6 +409,38 @@ std::string nested_chain(int n) {
 }
 }  // namespace
 
+TEST(Bvh, FramesWithoutChannelsAreBoundedByTheFile) {
+  // Found by tests/fuzz/fuzz_bvh.cpp: a skeleton without channels has empty frame lines, so
+  // 'Frames: 100000000' went unchecked (and the clip library retargeted 10^8 frames). Each
+  // empty frame still takes a line; a frame count the file cannot hold is refused.
+  const std::string skeleton =
+      "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: ";
+  EXPECT_EQ(parse_bvh(skeleton + "2\nFrame Time: 0.5\n\n", "two.bvh").num_frames, 2);
+  EXPECT_EQ(parse_bvh(skeleton + "1\nFrame Time: 0.5", "one.bvh").num_frames, 1);
+  mogras::test::expect_input_error(
+      [&] { parse_bvh(skeleton + "100000000\nFrame Time: 0.5\n", "huge.bvh"); },
+      {"huge.bvh", "line 8", "'Frames: 100000000' but the skeleton has no channels"});
+}
+
+TEST(Bvh, JointNamesSurviveTheWriter) {
+  // Found by tests/fuzz/fuzz_bvh.cpp: "ROOT A{{" named the joint "A{", written as "ROOT A{" and
+  // read back as "A" with its brace. Refused; the writer refuses names no line can carry.
+  mogras::test::expect_input_error(
+      [] {
+        parse_bvh(
+            "HIERARCHY\nROOT A{{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 0\n"
+            "Frame Time: 1\n",
+            "brace.bvh");
+      },
+      {"brace.bvh", "line 2", "joint name 'A{' ends with '{'"});
+  Bvh b = parse_bvh(kSmall, "small.bvh");
+  EXPECT_EQ(parse_bvh(format_bvh(b), "again.bvh").joints[2].name, "B");
+  for (const char* name : {"", "B{", " B", "B\t", "a\nb"}) {
+    b.joints[2].name = name;
+    EXPECT_THROW(format_bvh(b), mogras::Error) << name;
+  }
+}
+
 TEST(Bvh, DeepNestingIsAnErrorNotACrash) {
   // 20,000 nested joints used to overflow the stack of the recursive hierarchy parser
   // (SIGSEGV on every rank); now a located InputError, and no recursion at all.

@@ -166,6 +166,32 @@ TEST(Npy, MalformedHeadersAreInputErrors) {
   auto cut = npy_image("{'descr': '<f8', 'fortran_order': False, 'shape': (3,)}", d3);
   cut.resize(30);
   expect_input_error([&] { mogras::io::parse_npy(cut, "f", "k"); }, {"truncated .npy header"});
+  // Found with the fuzz targets (tests/fuzz/fuzz_npz.cpp): a shape of thousands of unit extents
+  // made the Fortran-order conversion cost elements x dimensions (a 2 MB archive ran for hours);
+  // NumPy's own limits refuse it: at most 64 dimensions, headers of at most 10000 bytes.
+  std::string dims = "(3";
+  for (int i = 0; i < 64; ++i) dims += ", 1";
+  expect_input_error(
+      [&] {
+        mogras::io::parse_npy(
+            npy_image("{'descr': '<f8', 'fortran_order': True, 'shape': " + dims + ")}", d3), "f",
+            "k");
+      },
+      {"65 dimensions"});
+  const std::string padded =
+      "{'descr': '<f8', 'fortran_order': False, 'shape': (3,)}" + std::string(10000, ' ');
+  expect_input_error([&] { mogras::io::parse_npy(npy_image(padded, d3), "f", "k"); },
+                     {"implausible .npy header of 10055 bytes"});
+}
+
+TEST(Npy, ZeroSizedMatrixWithAHugeExtent) {
+  // as_matrix looped over 2^62 empty rows (found with tests/fuzz/fuzz_npz.cpp).
+  const std::string h =
+      "{'descr': '<f8', 'fortran_order': False, 'shape': (4611686018427387904, 0)}";
+  const NpyArray a = mogras::io::parse_npy(npy_image(h, {}), "f", "k");
+  const Eigen::MatrixXd m = a.as_matrix();
+  EXPECT_EQ(m.rows(), 4611686018427387904);
+  EXPECT_EQ(m.cols(), 0);
 }
 
 // ---- the dtype zoo (np.savez and np.savez_compressed) ------------------------------------

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -429,6 +430,40 @@ TEST_F(PlyBadInput, HeaderErrors) {
   expect_input_error([&] { mogras::io::read_ply(p); }, {"prop.ply", "header line 3"});
   p = file("count.ply", "ply\nformat ascii 1.0\nelement vertex -4\nend_header\n");
   expect_input_error([&] { mogras::io::read_ply(p); }, {"count.ply", "header line 3", "-4"});
+}
+
+TEST_F(PlyBadInput, LargeHeadersAndDuplicateNames) {
+  // Found with the fuzz targets (tests/fuzz/): the duplicate checks searched every earlier
+  // name, so a 2 MB header of 100,000 properties or elements took minutes; and an ASCII element
+  // reserved two bytes' worth of rows per column, so 20,000 properties reserved 80 GB.
+  std::string props, elements, values;
+  for (int i = 0; i < 100000; ++i) {
+    props += "property uchar p" + std::to_string(i) + "\n";
+    elements += "element e" + std::to_string(i) + " 0\n";
+    values += "1 ";
+  }
+  auto p = file("props.ply", "ply\nformat ascii 1.0\nelement vertex 1000000\n" + kXYZ + props +
+                                 "end_header\n0 0 0 " + values + "\n");
+  const auto start = std::chrono::steady_clock::now();
+  expect_input_error([&] { mogras::io::read_ply(p); },
+                     {"props.ply", "element 'vertex' row 1", "unexpected end of file"});
+  p = file("elements.ply", "ply\nformat ascii 1.0\n" + elements + "end_header\n");
+  EXPECT_EQ(mogras::io::read_ply(p).elements.size(), 100000u);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20.0);
+  p = file("dupe.ply",
+           "ply\nformat ascii 1.0\nelement vertex 1\n" + kXYZ + "property float y\nend_header\n");
+  expect_input_error([&] { mogras::io::read_ply(p); },
+                     {"dupe.ply", "header line 7", "duplicate property 'y' in element 'vertex'"});
+  p = file("dupe_elem.ply",
+           "ply\nformat ascii 1.0\nelement a 0\nelement b 0\nproperty float y\nelement a 0\n"
+           "end_header\n");
+  expect_input_error([&] { mogras::io::read_ply(p); },
+                     {"dupe_elem.ply", "header line 6", "duplicate element 'a'"});
+  // The same property name in two elements is allowed.
+  p = file("same_name.ply",
+           "ply\nformat ascii 1.0\nelement a 1\nproperty float y\nelement b 1\nproperty float y\n"
+           "end_header\n1\n2\n");
+  EXPECT_EQ(mogras::io::read_ply(p).elements[1].columns[0][0], 2.0);
 }
 
 TEST_F(PlyBadInput, TruncatedBinaryNamesElementAndRow) {

@@ -83,6 +83,37 @@ TEST(Babel, WalkWordsAndLimits) {
                            {"list.json", "keyed by sequence id"});
 }
 
+// Found with the fuzz targets (tests/fuzz/fuzz_json.cpp): times beyond any AMASS sequence (a label
+// up to 1e300 s made the parser cut pieces until memory ran out), numbers that overflow a double
+// (an escaping nlohmann::json::out_of_range), deeply nested values in messages (json::dump
+// overflowed the stack) and a babel_sid that is a list.
+TEST(Babel, HostileValuesAreFailuresOrInputErrors) {
+  const std::string deep = std::string(200000, '[') + std::string(200000, ']');
+  const std::string text = R"({
+    "long": {"feat_p": "a.npz", "frame_ann": {"labels": [
+      {"act_cat": ["walk"], "start_t": 0, "end_t": 1e300}]}},
+    "dur": {"feat_p": "a.npz", "dur": 1e300, "seq_ann": {"labels": [{"act_cat": ["walk"]}]}},
+    "deep": {"feat_p": "a.npz", "dur": 3, "frame_ann": {"labels": [{"act_cat": )" +
+                           deep + R"(}]}},
+    "sid": {"feat_p": "a.npz", "babel_sid": )" +
+                           deep + R"(},
+    "ok": {"feat_p": "a.npz", "dur": 3600, "seq_ann": {"labels": [{"act_cat": ["walk"]}]}}})";
+  const BabelWalks w = parse_babel_walks_text(text, "hostile.json");
+  EXPECT_EQ(w.segments.size(), 900u);  // "ok": an hour in 4 s pieces
+  ASSERT_EQ(w.failures.size(), 4u);
+  EXPECT_TRUE(has_failure(w.failures, "hostile.json",
+                          "sequence long: label 0: 'end_t' = 1e+300 s is longer than any AMASS "
+                          "sequence (at most 3600 s)"));
+  EXPECT_TRUE(has_failure(w.failures, "hostile.json", "sequence dur: 'dur' = 1e+300 s"));
+  EXPECT_TRUE(has_failure(w.failures, "hostile.json",
+                          "sequence deep: label 0: act_cat entry is not a string: [[[["));
+  EXPECT_TRUE(has_failure(w.failures, "hostile.json",
+                          "sequence sid: 'babel_sid' is not a number or a string: [[[["));
+  test::expect_input_error(
+      [] { parse_babel_walks_text(R"({"a": {"feat_p": "x", "dur": 1e400}})", "big.json"); },
+      {"big.json", "invalid JSON", "number overflow"});
+}
+
 TEST(Babel, LoadCutsClipsAndReportsFailures) {
   const BabelClips c = load_babel_walks(babel("babel_main.json"), amass_root());
   std::vector<std::string> ids;

@@ -93,6 +93,9 @@ TEST(FloorWarp, JsonErrorsNameTheFile) {
     }
   };
   expect_error("{\"offset\": 0.1, ", "malformed JSON");
+  // Found by fuzz_json (tests/fuzz/): an overflowing number is a JSON error, not an escaping
+  // out_of_range.
+  expect_error(R"({"offset": 1e400})", "number overflow");
   expect_error("[1, 2]", "object");
   expect_error(R"({"offset": 0, "slope_x": 0, "slope_y": 0, "noise_sigma": 0, "waves": []})",
                "steps");

@@ -309,6 +309,28 @@ TEST(ScanNet, BadInputsNameTheFile) {
              "property list uchar int vertex_indices\nend_header\n"
              "0 0 0 2\n1 0 0 2\n0 nan 0 2\n3 0 1 2\n");
   expect_input_error(read, labels_path(root, id), "vertex 2");
+  // Found with the fuzz targets (tests/fuzz/fuzz_json.cpp): a number that overflows a double is a
+  // JSON error, not an escaping nlohmann::json::out_of_range; a deeply nested value where an
+  // integer belongs is described without recursing through it (json::dump overflowed the
+  // stack); an alignment whose translation overflows float refuses the scene.
+  fresh();
+  write_file(agg, R"({"sceneId": "x", "segGroups": [{"id": 1e400}]})");
+  expect_input_error(read, agg, "number overflow");
+  fresh();
+  const std::size_t depth = 200000;
+  seg_text =
+      R"({"sceneId": "x", "segIndices": [)" + std::string(depth, '[') + std::string(depth, ']');
+  for (std::size_t i = 1; i < s.num_vertices(); ++i) seg_text += ", 0";
+  write_file(segs, seg_text + "]}");
+  expect_input_error(read, segs, "segIndices[0]: expected an integer, found '[[[[");
+  fresh();
+  write_file(txt, "axisAlignment = 1 0 0 1e39 0 1 0 0 0 0 1 0 0 0 0 1\n");
+  {
+    ScanNetOptions aligned = raw_options();
+    aligned.apply_axis_alignment = true;
+    expect_input_error([&] { read_scannet_scene(dir, aligned); }, txt,
+                       "not finite after the axis alignment");
+  }
   // Unknown label convention is a configuration error.
   fresh();
   ScanNetOptions bad;
