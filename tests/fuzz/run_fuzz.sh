@@ -3,25 +3,32 @@
 # time on a copy of its seed corpus (docs/robustness.md, "Fuzzing"). Fails if any target finds
 # a crash, a sanitizer report, a leak, a hang (10 s per input) or more than 2 GB of memory.
 #
-#   bash tests/fuzz/run_fuzz.sh [--build-only | --no-build] [SECONDS] [BUILD_DIR] [FORMAT...]
+#   bash tests/fuzz/run_fuzz.sh [--build-only | --no-build] [--keep] [SECONDS] [BUILD_DIR]
+#                               [FORMAT...]
 #
 # SECONDS per target (default 60); BUILD_DIR (default build-fuzz in the source root) holds the
-# build and, under run/<format>/, the grown corpus (kept between runs), the findings
-# (artifacts/) and the fuzzer's log. FORMAT: ply obj bvh npz json toml (default: all, one after
-# the other). --build-only configures and builds; --no-build runs targets already built (the
-# two halves of ctest's fuzz.build and fuzz.<format> tests). Environment: FUZZ_CXX and FUZZ_CC
+# build and, under run/<format>/, the corpus (a fresh copy of the seeds; with --keep, the
+# corpus the last run grew, plus the seeds), the findings (artifacts/) and the fuzzer's log.
+# FORMAT: ply obj bvh npz json toml (default: all, one after the other). --build-only
+# configures and builds; --no-build runs targets already built (the two halves of ctest's
+# fuzz.build and fuzz.<format> tests). Environment: FUZZ_CXX and FUZZ_CC
 # (default clang++ and clang), FUZZ_JOBS (build parallelism, default 2), FUZZ_ARGS (extra
-# libFuzzer flags, e.g. "-jobs=2 -workers=2" or "-max_len=65536").
+# libFuzzer flags, e.g. "-fork=2" for two processes or "-max_len=65536").
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/../.." && pwd)
 
-build=1 run=1
-case "${1:-}" in
-  --build-only) run=0; shift ;;
-  --no-build) build=0; shift ;;
-esac
+build=1 run=1 keep=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --build-only) run=0 ;;
+    --no-build) build=0 ;;
+    --keep) keep=1 ;;
+    *) break ;;
+  esac
+  shift
+done
 seconds=${1:-60}
 dir=${2:-$root/build-fuzz}
 shift $(($# > 2 ? 2 : $#))
@@ -46,6 +53,7 @@ for f in "${formats[@]}"; do
   [ -x "$exe" ] || { echo "run_fuzz.sh: $exe is not built" >&2; exit 2; }
   work=$dir/run/$f
   rm -rf "$work/artifacts" "$work/tmp"
+  [ "$keep" = 1 ] || rm -rf "$work/corpus"  # a grown corpus makes the first pass ever longer
   mkdir -p "$work/corpus" "$work/artifacts" "$work/tmp"
   cp "$here/corpus/$f/"* "$work/corpus/"
   status=0 t0=$(date +%s)
