@@ -45,6 +45,18 @@ double FloorWarp::height(double x, double y) const {
   return h;
 }
 
+bool FloorWarp::is_finite() const {
+  bool ok = std::isfinite(offset) && std::isfinite(slope_x) && std::isfinite(slope_y) &&
+            std::isfinite(noise_sigma);
+  for (const auto& x : waves)
+    ok = ok && std::isfinite(x.amplitude) && std::isfinite(x.kx) && std::isfinite(x.ky) &&
+         std::isfinite(x.phase);
+  for (const auto& x : steps)
+    ok = ok && std::isfinite(x.nx) && std::isfinite(x.ny) && std::isfinite(x.d) &&
+         std::isfinite(x.height) && std::isfinite(x.width);
+  return ok;
+}
+
 std::string FloorWarp::to_json() const {
   nlohmann::json j;
   j["format"] = "mogras.floor_warp";

@@ -311,18 +311,6 @@ void write_ply_atomic(const fs::path& path, const geometry::TriMesh& m,
   fs::rename(tmp, path);
 }
 
-bool is_finite(const FloorWarp& w) {
-  bool ok = std::isfinite(w.offset) && std::isfinite(w.slope_x) && std::isfinite(w.slope_y) &&
-            std::isfinite(w.noise_sigma);
-  for (const auto& x : w.waves)
-    ok = ok && std::isfinite(x.amplitude) && std::isfinite(x.kx) && std::isfinite(x.ky) &&
-         std::isfinite(x.phase);
-  for (const auto& x : w.steps)
-    ok = ok && std::isfinite(x.nx) && std::isfinite(x.ny) && std::isfinite(x.d) &&
-         std::isfinite(x.height) && std::isfinite(x.width);
-  return ok;
-}
-
 std::string format_double(double v) {
   std::array<char, 32> buf;
   const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
@@ -573,7 +561,7 @@ Scene read_scannet_scene(const fs::path& dir, const ScanNetOptions& opt) {
       throw InputError(moved, "vertex " + std::to_string(i),
                        "is not finite after the axis alignment and centring (coordinates "
                        "beyond float's range)");
-  if (s.floor_truth && !is_finite(*s.floor_truth))
+  if (s.floor_truth && !s.floor_truth->is_finite())
     throw InputError(ft.string(), "",
                      "the floor truth is not finite after the axis alignment and centring");
   return s;

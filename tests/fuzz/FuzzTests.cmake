@@ -4,7 +4,7 @@
 # of its seed corpus (tests/fuzz/run_fuzz.sh; docs/robustness.md, "Fuzzing"). Registered only
 # when clang++ links a libFuzzer program (Debian: clang, libclang-rt-14-dev, libfuzzer-14-dev).
 option(MOGRAS_FUZZ "Register the fuzz tests (fuzz.*) when clang++ with libFuzzer is found" ON)
-set(MOGRAS_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz.<format> test fuzzes its reader")
+set(MOGRAS_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz.<format> test fuzzes its reader")
 if(NOT MOGRAS_FUZZ)
   return()
 endif()

@@ -67,22 +67,10 @@ bool same_warp(const scene::FloorWarp& a, const scene::FloorWarp& b) {
   return true;
 }
 
-bool finite_warp(const scene::FloorWarp& w) {
-  bool ok = std::isfinite(w.offset) && std::isfinite(w.slope_x) && std::isfinite(w.slope_y) &&
-            std::isfinite(w.noise_sigma);
-  for (const auto& x : w.waves)
-    ok = ok && std::isfinite(x.amplitude) && std::isfinite(x.kx) && std::isfinite(x.ky) &&
-         std::isfinite(x.phase);
-  for (const auto& x : w.steps)
-    ok = ok && std::isfinite(x.nx) && std::isfinite(x.ny) && std::isfinite(x.d) &&
-         std::isfinite(x.height) && std::isfinite(x.width);
-  return ok;
-}
-
 void fuzz_floor_warp(const std::string& text) {
   scene::FloorWarp w;
   if (!accepts([&] { w = scene::FloorWarp::from_json(text, "fuzz.json"); })) return;
-  FUZZ_CHECK(finite_warp(w) && w.noise_sigma >= 0);
+  FUZZ_CHECK(w.is_finite() && w.noise_sigma >= 0);
   for (const auto& s : w.steps) FUZZ_CHECK(s.width >= 0);
   scene::FloorWarp again;
   FUZZ_CHECK(accepts([&] { again = scene::FloorWarp::from_json(w.to_json(), "again.json"); }));
@@ -143,7 +131,7 @@ void read_scene(std::string_view segs, std::string_view aggregation,
   for (auto i : s.instance)
     FUZZ_CHECK(i >= -1 && i < static_cast<std::int32_t>(s.instances.size()));
   for (const auto& in : s.instances) FUZZ_CHECK(in.nyu40 < scene::nyu40::num_classes);
-  if (s.floor_truth) FUZZ_CHECK(finite_warp(*s.floor_truth));
+  if (s.floor_truth) FUZZ_CHECK(s.floor_truth->is_finite());
 }
 
 void fuzz_scannet(std::string_view input) {

@@ -24,6 +24,8 @@ struct FloorWarp {
 
   /// Height of the warp at (x, y), metres.
   double height(double x, double y) const;
+  /// Every parameter finite.
+  bool is_finite() const;
   /// JSON text (the `*.floor_truth.json` file of procedural scenes) and its parser.
   std::string to_json() const;
   static FloorWarp from_json(const std::string& text, const std::string& file);
