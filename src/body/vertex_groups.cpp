@@ -143,6 +143,31 @@ VertexGroups make_vertex_groups(const BodyModel& m, const VertexGroupOptions& o)
   }
   std::sort(g.collision.begin(), g.collision.end());
   g.collision.erase(std::unique(g.collision.begin(), g.collision.end()), g.collision.end());
+
+  // The spatial order: (dominant joint, Morton code of the 2 cm rest cell, index).
+  const Vec3d lo = m.v_template.colwise().minCoeff().transpose();
+  const auto spread = [](std::uint64_t x) {  // 21 bits -> every third of 63
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffULL;
+    x = (x | x << 16) & 0x1f0000ff0000ffULL;
+    x = (x | x << 8) & 0x100f00f00f00f00fULL;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+    x = (x | x << 2) & 0x1249249249249249ULL;
+    return x;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> key(static_cast<std::size_t>(V));
+  for (int v = 0; v < V; ++v) {
+    const Vec3d c = (P(static_cast<std::uint32_t>(v)) - lo) / 0.02;
+    const auto cell = [&](int axis) { return static_cast<std::uint64_t>(std::max(0.0, c[axis])); };
+    const std::uint64_t morton = spread(cell(0)) | spread(cell(1)) << 1 | spread(cell(2)) << 2;
+    key[static_cast<std::size_t>(v)] = {static_cast<std::uint64_t>(d[static_cast<std::size_t>(v)])
+                                                << 56 |
+                                            (morton & ((1ULL << 56) - 1)),
+                                        static_cast<std::uint32_t>(v)};
+  }
+  std::sort(key.begin(), key.end());
+  g.spatial.reserve(key.size());
+  for (const auto& entry : key) g.spatial.push_back(entry.second);
   return g;
 }
 

@@ -54,7 +54,7 @@ class GridSample {
   GridSample(const geometry::DistanceField& sdf, const Vec3d& q) : h_(sdf.voxel_size()) {
     const double inv_h = 1.0 / h_;
     const auto& d = sdf.dims();
-    int i0[3];
+    std::size_t i0[3];
     for (int a = 0; a < 3; ++a) {
       const int n = d[static_cast<std::size_t>(a)];
       const double u = (q[a] - sdf.origin()[a]) * inv_h - 0.5;
@@ -62,12 +62,16 @@ class GridSample {
         g_ = sdf.value(q);
         return;
       }
-      i0[a] = std::min(static_cast<int>(u), n - 2);
-      t_[a] = u - double(i0[a]);
+      const int i = std::min(static_cast<int>(u), n - 2);
+      i0[a] = static_cast<std::size_t>(i);
+      t_[a] = u - double(i);
     }
     in_cells_ = true;
+    // The 8 values from the lowest corner's index (DistanceField::at's layout, x fastest).
+    const auto nx = static_cast<std::size_t>(d[0]), nxy = nx * static_cast<std::size_t>(d[1]);
+    const float* v = sdf.values().data() + i0[0] + nx * i0[1] + nxy * i0[2];
     for (int c = 0; c < 8; ++c)
-      v_[c] = sdf.at(i0[0] + (c & 1), i0[1] + ((c >> 1) & 1), i0[2] + ((c >> 2) & 1));
+      v_[c] = v[static_cast<std::size_t>(c & 1) + (c & 2 ? nx : 0) + (c & 4 ? nxy : 0)];
     const double tx = t_[0], ty = t_[1], tz = t_[2];
     const double c00 = v_[0] + tx * (v_[1] - v_[0]), c10 = v_[2] + tx * (v_[3] - v_[2]);
     const double c01 = v_[4] + tx * (v_[5] - v_[4]), c11 = v_[6] + tx * (v_[7] - v_[6]);
@@ -99,6 +103,19 @@ class GridSample {
   bool in_cells_ = false;
 };
 
+/// score_sample's buffers, one set per thread, kept from call to call.
+struct ScoreScratch {
+  std::vector<Vec3f> points;
+  std::vector<std::uint32_t> near_object, contact;
+  std::vector<std::uint8_t> role;
+  std::vector<double> phi;
+};
+
+ScoreScratch& score_scratch() {
+  thread_local ScoreScratch scratch;
+  return scratch;
+}
+
 }  // namespace
 
 SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
@@ -120,20 +137,33 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   // the object's grid box grown by the band (in the world frame, before any transform).
   const Vec3d centre = object.rotation * (0.5 * (box_lo + box_hi)) + object.translation;
   const double reach2 = (0.5 * (box_hi - box_lo)).squaredNorm() * (1.0 + 1e-9);
-  std::vector<Vec3f> points(field != nullptr ? n : 0);
-  std::vector<std::uint32_t> near_object;
+  ScoreScratch& scratch = score_scratch();
+  // (The float vertices go through memory: GCC 12 drops the rounding of a double(float(x))
+  // pair kept in registers.)
+  std::vector<Vec3f>& points = scratch.points;
+  points.resize(field != nullptr ? n : 0);
+  std::vector<std::uint32_t>& near_object = scratch.near_object;
+  near_object.resize(n);
+  std::size_t near_count = 0;
   bool finite = true;
   for (std::size_t i = 0; i < n; ++i) {
     const double x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
     finite &= std::abs(x) <= 1e300 && std::abs(y) <= 1e300 && std::abs(z) <= 1e300;
     if (field != nullptr) points[i] = Vec3f(float(x), float(y), float(z));
     const double dx = x - centre.x(), dy = y - centre.y(), dz = z - centre.z();
-    if (dx * dx + dy * dy + dz * dz <= reach2) near_object.push_back(static_cast<std::uint32_t>(i));
+    // Without a branch: which vertices are near follows no pattern the predictor could learn.
+    near_object[near_count] = static_cast<std::uint32_t>(i);
+    near_count += dx * dx + dy * dy + dz * dz <= reach2 ? 1 : 0;
   }
+  near_object.resize(near_count);
   MOGRAS_CHECK(finite, "score_sample: a body vertex is not finite");
   SampleScore s;
   if (field != nullptr)
-    s.scene = field->measure(points);
+    s.scene =
+        field->measure(points,
+                       groups.spatial.size() == n ? std::span<const std::uint32_t>(groups.spatial)
+                                                  : std::span<const std::uint32_t>(),
+                       body::VertexGroups::kSpatialChunk);
   else
     s.scene.vertices = n;
 
@@ -168,7 +198,8 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   // What each vertex's distance decides: every vertex its contact label (the band); right-hand
   // vertices also the inside test and the depths (near 0); fingertips and palm also touching.
   constexpr std::uint8_t kHand = 1, kTouch = 2;
-  std::vector<std::uint8_t> role(n, 0);
+  std::vector<std::uint8_t>& role = scratch.role;
+  role.assign(n, 0);
   for (std::uint32_t i : groups.hand[right]) role[i < n ? i : 0] |= kHand;
   for (const auto& tip : groups.fingertips[right])
     for (std::uint32_t i : tip) role[i < n ? i : 0] |= kTouch;
@@ -226,8 +257,10 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
     const bool in = b.hi < -eps || object_mesh->inside(q);
     return in ? -c.distance : c.distance;
   };
-  std::vector<double> phi(n, std::numeric_limits<double>::infinity());  // inf: culled, > band
-  std::vector<std::uint32_t> contact;
+  std::vector<double>& phi = scratch.phi;
+  phi.assign(n, std::numeric_limits<double>::infinity());  // inf: culled, > band
+  std::vector<std::uint32_t>& contact = scratch.contact;
+  contact.clear();
   for (std::uint32_t i : near_object) {
     const Vec3d q = local(i);
     if ((q.array() < box_lo.array()).any() || (q.array() > box_hi.array()).any()) continue;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "mogras/core/error.hpp"
@@ -194,12 +195,18 @@ GraspMetrics grasp_metrics(const body::RowMatX3d& vertices, const body::VertexGr
 
 ContactScores contact_scores(std::span<const std::uint32_t> predicted,
                              std::span<const std::uint32_t> truth) {
-  std::vector<std::uint32_t> p(predicted.begin(), predicted.end()), t(truth.begin(), truth.end());
-  // Labels usually arrive sorted (ascending vertex order): then only the duplicates go.
-  if (!std::is_sorted(p.begin(), p.end())) std::sort(p.begin(), p.end());
-  p.erase(std::unique(p.begin(), p.end()), p.end());
-  if (!std::is_sorted(t.begin(), t.end())) std::sort(t.begin(), t.end());
-  t.erase(std::unique(t.begin(), t.end()), t.end());
+  // Labels usually arrive ascending without duplicates (vertex order): then they are used as
+  // they are, else a sorted copy without the duplicates.
+  std::vector<std::uint32_t> p_sorted, t_sorted;
+  const auto ascending = [](std::span<const std::uint32_t> v, std::vector<std::uint32_t>& copy) {
+    if (std::adjacent_find(v.begin(), v.end(), std::greater_equal<>()) == v.end()) return v;
+    copy.assign(v.begin(), v.end());
+    std::sort(copy.begin(), copy.end());
+    copy.erase(std::unique(copy.begin(), copy.end()), copy.end());
+    return std::span<const std::uint32_t>(copy);
+  };
+  const std::span<const std::uint32_t> p = ascending(predicted, p_sorted),
+                                       t = ascending(truth, t_sorted);
   ContactScores c;
   c.predicted = p.size();
   c.truth = t.size();

@@ -121,10 +121,34 @@ ScenePenetrationField::ScenePenetrationField(const geometry::TriMesh& obstacles,
         }
       safe_top_[static_cast<std::size_t>(a + na_ * b)] = t + 1;
     }
+  // quad_top_: the highest top of the 2 x 2 columns from (a, b) (those that exist), so a shifted
+  // voxel's 4 fine columns take one look-up.
+  quad_top_.assign(cols, -1);
+  for (long b = 0; b < nb_; ++b)
+    for (long a = 0; a < na_; ++a) {
+      std::int32_t t = -1;
+      for (long y = b; y <= std::min(b + 1, nb_ - 1); ++y)
+        for (long x = a; x <= std::min(a + 1, na_ - 1); ++x)
+          t = std::max(t, top_[static_cast<std::size_t>(x + na_ * y)]);
+      quad_top_[static_cast<std::size_t>(a + na_ * b)] = t;
+    }
+  // tile_top_: the highest safe_top_ of each tile of kTile x kTile columns. A vertex whose
+  // (possibly off by one) indices put it above its tile's value is above its column's safe_top_.
+  nta_ = (na_ + kTile - 1) / kTile;
+  const long ntb = (nb_ + kTile - 1) / kTile;
+  tile_top_.assign(static_cast<std::size_t>(nta_ * ntb), 0);
+  for (long b = 0; b < nb_; ++b)
+    for (long a = 0; a < na_; ++a) {
+      std::int32_t& t =
+          tile_top_[static_cast<std::size_t>((a >> kTileShift) + nta_ * (b >> kTileShift))];
+      t = std::max(t, safe_top_[static_cast<std::size_t>(a + na_ * b)]);
+    }
   caster_ = std::make_unique<geometry::RayCaster>(obstacles, "scene penetration obstacles");
 }
 
-ScenePenetration ScenePenetrationField::measure(std::span<const Vec3f> vertices) const {
+ScenePenetration ScenePenetrationField::measure(std::span<const Vec3f> vertices,
+                                                std::span<const std::uint32_t> order,
+                                                std::size_t chunk) const {
   ScenePenetration r;
   r.vertices = vertices.size();
   const double hf = 0.5 * lattice_.voxel_size, inv = 1.0 / hf;
@@ -142,22 +166,64 @@ ScenePenetration ScenePenetrationField::measure(std::span<const Vec3f> vertices)
   // Members in locals: the loop calls Embree, after which they would be loaded again.
   const double lox = lattice_.origin.x(), loy = lattice_.origin.y(), loz = lattice_.origin.z();
   const double hix = box_hi.x(), hiy = box_hi.y(), hiz = box_hi.z();
-  const long a0 = a0_, b0 = b0_, na = na_, nb = nb_;
+  const long a0 = a0_, b0 = b0_, na = na_, nb = nb_, nta = nta_;
   const std::int32_t* safe = safe_top_.data();
-  for (const Vec3f& pf : vertices) {
+  const std::int32_t* tile = tile_top_.data();
+  const std::int32_t* quad = quad_top_.data();
+  // Runs of nearby vertices decided free by their box: each of their vertices is outside L or
+  // has indices between those of the box's corners (the index maps are monotone), all inner,
+  // and a level above every tile the box covers, so the per-vertex test below would pass it
+  // over too. The others are then visited in their own order (the depth sum keeps its order).
+  thread_local std::vector<std::uint8_t> skip;
+  const bool runs = !order.empty() && chunk > 0;
+  if (runs) {
+    MOGRAS_CHECK(order.size() == vertices.size(), "scene penetration: an order of "
+                                                      << order.size() << " for " << vertices.size()
+                                                      << " vertices");
+    skip.assign(vertices.size(), 0);
+    for (std::size_t s = 0; s < order.size(); s += chunk) {
+      const std::size_t e = std::min(order.size(), s + chunk);
+      Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
+      for (std::size_t k = s; k < e; ++k) {
+        MOGRAS_CHECK(order[k] < vertices.size(), "scene penetration: order index out of range");
+        const Vec3f& v = vertices[order[k]];
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+      const Vec3d l = lo.cast<double>(), u = hi.cast<double>();
+      if (!(l.x() >= lox && u.x() < hix && l.y() >= loy && u.y() < hiy && l.z() >= loz))
+        continue;  // (NaN boxes fail here too)
+      const long al = static_cast<long>((l.x() - ox) * inv) - a0,
+                 ah = static_cast<long>((u.x() - ox) * inv) - a0;
+      const long bl = static_cast<long>((l.y() - oy) * inv) - b0,
+                 bh = static_cast<long>((u.y() - oy) * inv) - b0;
+      const long cl = static_cast<long>((l.z() - oz) * inv);
+      if (!(al >= 2 && ah < na - 2 && bl >= 2 && bh < nb - 2)) continue;
+      bool free = true;
+      for (long tb = bl >> kTileShift; free && tb <= (bh >> kTileShift); ++tb)
+        for (long ta = al >> kTileShift; free && ta <= (ah >> kTileShift); ++ta)
+          free = cl > tile[ta + nta * tb];
+      if (!free) continue;
+      for (std::size_t k = s; k < e; ++k) skip[order[k]] = 1;
+    }
+  }
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    if (runs && skip[i]) continue;
+    const Vec3f& pf = vertices[i];
     const Vec3d p = pf.cast<double>();
     if (!(p.x() >= lox && p.x() < hix && p.y() >= loy && p.y() < hiy && p.z() >= loz &&
           p.z() < hiz))
       continue;
     {
       // Most vertices: the indices by the product, off by at most one, are enough to know the
-      // vertex free (safe_top_).
+      // vertex free (above its tile's or its column's safe_top_).
       const long a = static_cast<long>((p.x() - ox) * inv) - a0;
       const long b = static_cast<long>((p.y() - oy) * inv) - b0;
       const long c = static_cast<long>((p.z() - oz) * inv);
       // (Two columns in from the edge: the exact ones then pass the region check below.)
       const bool inner = a >= 2 && a < na - 2 && b >= 2 && b < nb - 2;
-      if (inner && c > safe[a + na * b]) continue;
+      if (inner && (c > tile[(a >> kTileShift) + nta * (b >> kTileShift)] || c > safe[a + na * b]))
+        continue;
     }
     // The fine indices floor((p - fine origin) / hf) as the reference computes them: p lies
     // above the fine origin (inside L), so truncation is the floor; the product with the
@@ -186,31 +252,34 @@ ScenePenetration ScenePenetrationField::measure(std::span<const Vec3f> vertices)
     if (c > (on_face ? safe[column(a, b)] : near_top_[col])) continue;
     // First fine voxel of the shifted voxel holding p, per axis and shift s: the shifted
     // origin lies at fine index 1 - s, so it is i rounded down to the parity of 1 - s. The
-    // shifted voxel is occupied iff one of its 4 fine columns reaches its bottom level.
-    const long first[3][2] = {{a - ((a & 1) == 0), a - (a & 1)},
-                              {b - ((b & 1) == 0), b - (b & 1)},
-                              {c - ((c & 1) == 0), c - (c & 1)}};
-    for (int k = 0; k < kGridOffsets; ++k) {
-      long x = first[0][k & 1], y = first[1][(k >> 1) & 1], z = first[2][(k >> 2) & 1];
-      if (on_face) {
+    // shifted voxel is occupied iff one of its 4 fine columns (quad_top_) reaches its bottom
+    // level.
+    if (!on_face) {
+      const long xs[2] = {a - ((a & 1) == 0), a - (a & 1)};
+      const long ys[2] = {b - ((b & 1) == 0), b - (b & 1)};
+      const long zs[2] = {c - ((c & 1) == 0), c - (c & 1)};
+      for (int ky = 0; ky < 2; ++ky)
+        for (int kx = 0; kx < 2; ++kx) {
+          const std::int32_t reach = quad[column(xs[kx], ys[ky])];
+          for (int kz = 0; kz < 2; ++kz)
+            if (zs[kz] <= reach) ++r.offset_inside[static_cast<std::size_t>(kx + 2 * ky + 4 * kz)];
+        }
+    } else {
+      for (int k = 0; k < kGridOffsets; ++k) {
         // On a face the voxel is the one the shifted grid's own lookup finds (as the
         // reference: floor((p - its origin) / h)), whose first fine voxel is 2 i + 1 - s.
         const auto o = grid_offset(k);
         const Vec3d go = lattice_.origin - lattice_.voxel_size * Vec3d(o[0], o[1], o[2]);
         const Vec3d u = (p - go) / lattice_.voxel_size;
-        x = 2 * static_cast<long>(std::floor(u.x())) + 1 - (k & 1);
-        y = 2 * static_cast<long>(std::floor(u.y())) + 1 - ((k >> 1) & 1);
-        z = 2 * static_cast<long>(std::floor(u.z())) + 1 - ((k >> 2) & 1);
+        const long x = 2 * static_cast<long>(std::floor(u.x())) + 1 - (k & 1);
+        const long y = 2 * static_cast<long>(std::floor(u.y())) + 1 - ((k >> 1) & 1);
+        const long z = 2 * static_cast<long>(std::floor(u.z())) + 1 - ((k >> 2) & 1);
         if (x < a0_ || x + 1 >= a0_ + na_ || y < b0_ || y + 1 >= b0_ + nb_)
           throw Error("scene penetration: vertex (" + std::to_string(p.x()) + ", " +
                       std::to_string(p.y()) + ", " + std::to_string(p.z()) +
                       ") lies outside the region the field was built for");
+        if (z <= quad[column(x, y)]) ++r.offset_inside[static_cast<std::size_t>(k)];
       }
-      const std::size_t q = column(x, y);
-      const std::int32_t reach = std::max(std::max(top_[q], top_[q + 1]),
-                                          std::max(top_[q + static_cast<std::size_t>(na_)],
-                                                   top_[q + static_cast<std::size_t>(na_) + 1]));
-      if (z <= reach) ++r.offset_inside[static_cast<std::size_t>(k)];
     }
     if (c > top_[col]) continue;  // its fine voxel is free
     ++r.fine_inside;

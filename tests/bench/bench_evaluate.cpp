@@ -172,10 +172,16 @@ void BM_ScenePenetration(benchmark::State& state) {
   std::vector<Vec3f> pts(std::size_t(s.vertices.rows()));
   for (std::size_t i = 0; i < pts.size(); ++i)
     pts[i] = s.vertices.row(Eigen::Index(i)).transpose().cast<float>();
-  for (auto _ : state) benchmark::DoNotOptimize(s.field->measure(pts).offset_worst);
+  // state.range(0): 1 with the body's spatial order (runs decided by their box), 0 without.
+  const auto& order = test_support::builtin_body().groups.spatial;
+  const std::span<const std::uint32_t> o =
+      state.range(0) ? std::span<const std::uint32_t>(order) : std::span<const std::uint32_t>();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        s.field->measure(pts, o, body::VertexGroups::kSpatialChunk).offset_worst);
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_ScenePenetration)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ScenePenetration)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_PoseAndScore(benchmark::State& state) {
   const Setup& s = setup();

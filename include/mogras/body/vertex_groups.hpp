@@ -47,6 +47,12 @@ struct VertexGroups {
   Vec3d gaze_origin_rest = Vec3d::Zero();  ///< rest position, between the eyes
   int gaze_joint = 15;                     ///< the head; gaze = its rotation applied to +Z
   VertexList collision;
+  /// Every vertex once, ordered so that runs of kSpatialChunk consecutive entries lie close
+  /// together on the body in any pose: by dominant joint, then along a Morton curve of 2 cm
+  /// cells of the rest pose (ties by index). Lets a per-vertex test decide a whole run by its
+  /// bounding box (eval::ScenePenetrationField::measure).
+  VertexList spatial;
+  static constexpr std::size_t kSpatialChunk = 64;
 };
 
 /// Throws mogras::Error naming the model if a group comes out empty (a model that is not an

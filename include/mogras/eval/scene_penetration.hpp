@@ -68,7 +68,8 @@ struct ScenePenetration {
 /// reaches its bottom level. A vertex above the tops of the 3 x 3 columns around it (by more
 /// than a level) is free in every figure: one look-up per vertex; only vertices near the
 /// surfaces are looked at further (the exact test by a ray, Embree, only for vertices in an
-/// occupied fine voxel).
+/// occupied fine voxel). A map of tiles of 8 x 8 columns (small enough for the L1 cache) finds
+/// most free vertices before any per-column look-up.
 class ScenePenetrationField {
  public:
   /// `region`: the x-y box the queried points lie in (may exceed L; an empty box: all of L). Throws
@@ -77,8 +78,13 @@ class ScenePenetrationField {
                         const Box3d& region = Box3d{});
 
   /// All figures for one body (float vertices, as the occupancy lookups of the run).
-  /// Throws mogras::Error for a vertex inside L but outside the region.
-  ScenePenetration measure(std::span<const Vec3f> vertices) const;
+  /// Throws mogras::Error for a vertex inside L but outside the region. `order` (optional):
+  /// every vertex index once, in runs of `chunk` that lie close together (the body's
+  /// VertexGroups::spatial); a run whose bounding box is above every tile it covers is known
+  /// free without looking at its vertices. The figures are the same with or without it, to
+  /// the bit.
+  ScenePenetration measure(std::span<const Vec3f> vertices,
+                           std::span<const std::uint32_t> order = {}, std::size_t chunk = 64) const;
 
   const Lattice& lattice() const { return lattice_; }
   /// The fine voxels the field covers (its columns times the fine levels).
@@ -97,6 +103,12 @@ class ScenePenetrationField {
   // safe_top_: 1 + the highest near_top_ of the column and its 8 neighbours (a point whose
   // indices, each off by at most one, put it above this is free in every figure).
   std::vector<std::int32_t> top_, near_top_, safe_top_;
+  // quad_top_: the highest top_ of the 2 x 2 columns from (a, b) to (a + 1, b + 1) (the fine
+  // columns of a shifted voxel whose first one is (a, b)); tile_top_: the highest safe_top_ of
+  // each tile of kTile x kTile stored columns, tile (a - a0_) / kTile + nta_ (b - b0_) / kTile.
+  static constexpr long kTileShift = 3, kTile = 1L << kTileShift;
+  long nta_ = 0;
+  std::vector<std::int32_t> quad_top_, tile_top_;
   std::unique_ptr<geometry::RayCaster> caster_;
 };
 

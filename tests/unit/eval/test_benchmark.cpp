@@ -151,6 +151,75 @@ TEST(ScenePenetration, AgreesWithTheGridByGridReference) {
   }
 }
 
+TEST(ScenePenetration, RunsDecidedByTheirBoxChangeNoFigure) {
+  // Clusters of 16 points within 4 cm of a centre, each cluster one run of the order (the
+  // runs shuffled, and the points inside them): measure() with the order must give every
+  // figure of measure() without it to the bit, near the faces and far from them.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Lattice l;
+  l.origin = Vec3d(-0.3, 0.2, 0.0);
+  l.voxel_size = 0.04;
+  l.dims = {20, 16, 12};
+  const Vec3d size(0.8, 0.64, 0.48);
+  geometry::TriMesh mesh;
+  for (int t = 0; t < 12; ++t) {
+    const Vec3d c = l.origin + size.cwiseProduct(Vec3d(u(rng), u(rng), 0.5 * u(rng)));
+    for (int v = 0; v < 3; ++v)
+      mesh.vertices.push_back(
+          (c + 0.2 * Vec3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5)).cast<float>());
+    const auto b = std::uint32_t(3 * t);
+    mesh.faces.push_back(Face{b, b + 1, b + 2});
+  }
+  constexpr std::size_t kRun = 16, kRuns = 400;
+  std::vector<Vec3f> pts;
+  for (std::size_t r = 0; r < kRuns; ++r) {
+    // Half the runs anywhere, half just above a face (where a box test that is off by a level
+    // would decide wrongly).
+    Vec3d c = l.origin - Vec3d::Constant(0.05) +
+              (size + Vec3d::Constant(0.1)).cwiseProduct(Vec3d(u(rng), u(rng), u(rng)));
+    if (r % 2 == 1) {
+      const Face& f = mesh.faces[std::size_t(rng() % mesh.faces.size())];
+      double w0 = u(rng), w1 = u(rng);
+      if (w0 + w1 > 1) w0 = 1 - w0, w1 = 1 - w1;
+      c = (w0 * mesh.vertices[f[0]] + w1 * mesh.vertices[f[1]] +
+           (1 - w0 - w1) * mesh.vertices[f[2]])
+              .cast<double>() +
+          Vec3d(0, 0, 0.02 + 0.12 * u(rng));
+    }
+    for (std::size_t k = 0; k < kRun; ++k)
+      pts.push_back((c + 0.04 * Vec3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5)).cast<float>());
+  }
+  std::vector<std::uint32_t> order(pts.size());
+  std::vector<std::size_t> runs(kRuns);
+  for (std::size_t r = 0; r < kRuns; ++r) runs[r] = r;
+  std::shuffle(runs.begin(), runs.end(), rng);
+  for (std::size_t r = 0; r < kRuns; ++r) {
+    std::vector<std::uint32_t> run(kRun);
+    for (std::size_t k = 0; k < kRun; ++k) run[k] = std::uint32_t(runs[r] * kRun + k);
+    std::shuffle(run.begin(), run.end(), rng);
+    std::copy(run.begin(), run.end(), order.begin() + std::ptrdiff_t(r * kRun));
+  }
+  const ScenePenetrationField field(mesh, l);
+  const ScenePenetration a = field.measure(pts), b = field.measure(pts, order, kRun);
+  ASSERT_GT(a.exact_inside, 50u);  // something inside to be decided
+  for (int k = 0; k < kGridOffsets; ++k)
+    EXPECT_EQ(b.offset_inside[std::size_t(k)], a.offset_inside[std::size_t(k)]) << k;
+  EXPECT_EQ(b.fine_inside, a.fine_inside);
+  EXPECT_EQ(b.exact_inside, a.exact_inside);
+  EXPECT_EQ(b.exact_max_depth, a.exact_max_depth);
+  EXPECT_EQ(b.exact_mean_depth, a.exact_mean_depth);
+  EXPECT_EQ(b.offset_worst, a.offset_worst);
+  EXPECT_EQ(b.offset_mean, a.offset_mean);
+  // The same with runs of the wrong length (boxes of unrelated points: rarely decided) and
+  // with an order that does not cover the points (an error, not a silent figure).
+  const ScenePenetration c = field.measure(pts, order, 7);
+  EXPECT_EQ(c.exact_mean_depth, a.exact_mean_depth);
+  EXPECT_EQ(c.offset_inside, a.offset_inside);
+  order.pop_back();
+  EXPECT_THROW(field.measure(pts, order, kRun), Error);
+}
+
 TEST(ScenePenetration, ARegionSmallerThanTheQueriesIsAnError) {
   Box3d region;
   region.extend(Vec3d(0.9, 0.9, 0.0));
