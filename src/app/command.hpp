@@ -24,8 +24,12 @@ void add_export_command(CLI::App& app, Context& ctx);
 void add_evaluate_command(CLI::App& app, Context& ctx);
 void add_merge_command(CLI::App& app, Context& ctx);
 void add_render_command(CLI::App& app, Context& ctx);
+void add_report_command(CLI::App& app, Context& ctx);
 
 /// The summary lines of `mogras run` and `mogras merge` (rank 0 logs them).
 void log_run_summary(const dataset::RunSummary& s);
+/// The run report next to the output (run.report; not for shard runs). Collective; a report
+/// that cannot be written is a warning.
+void write_run_report(const dataset::RunSummary& s, const parallel::Comm& comm);
 
 }  // namespace mogras::app

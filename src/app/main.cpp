@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   mogras::app::add_evaluate_command(app, ctx);
   mogras::app::add_merge_command(app, ctx);
   mogras::app::add_render_command(app, ctx);
+  mogras::app::add_report_command(app, ctx);
 
   try {
     app.parse(argc, argv);

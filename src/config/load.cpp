@@ -238,9 +238,10 @@ std::optional<std::pair<int, int>> parse_shard(const std::string& text) {
 
 bool key_affects_results(const std::string& key) {
   static const char* const neutral[] = {
-      "run.output",        "run.overwrite",        "run.allow_empty", "run.progress_interval",
-      "run.checkpoint",    "run.restart",          "run.shard",       "output.compression",
-      "output.chunk_rows", "output.store_results", "output.batch_mb", "scenes.export_dir"};
+      "run.output",          "run.overwrite",      "run.allow_empty",   "run.progress_interval",
+      "run.checkpoint",      "run.restart",        "run.shard",         "run.report",
+      "run.report_previews", "output.compression", "output.chunk_rows", "output.store_results",
+      "output.batch_mb",     "scenes.export_dir"};
   for (const char* k : neutral)
     if (key == k) return false;
   return true;

@@ -91,6 +91,16 @@ std::vector<KeySpec> make_schema() {
                "the shard file `<output>.shard-I-of-N` instead of the dataset; `mogras merge "
                "OUTPUT SHARD...` then writes the dataset of a single run from the N shard files "
                "(docs/cluster.md, job arrays). Empty: the whole run."),
+      key_spec("run.report", &C::run, &C::Run::report,
+               "At the end of the run (and of `mogras merge`) write the run report, a "
+               "self-contained HTML page next to the output (`output/run.h5` -> "
+               "`output/run.report.html`): statistics, drop reasons, quality histograms, time "
+               "per stage and rank, previews (docs/pictures.md). A report that cannot be "
+               "written is a warning, not a failure. `mogras report OUTPUT` writes one later."),
+      key_spec("run.report_previews", &C::run, &C::Run::report_previews,
+               "Rendered previews in the run report (a sequence strip, then grasps); each "
+               "rebuilds its scene, about a second or two.",
+               "", {0.0, 12.0}),
       // [scenes]
       key_spec("scenes.source", &C::scenes, &C::Scenes::source,
                "Where scenes come from: `procedural` (built-in rooms, no downloads) or `scannet` "

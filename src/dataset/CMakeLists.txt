@@ -15,6 +15,8 @@ mogras_module(mogras_dataset
           evaluation.cpp predictions.cpp baseline.cpp
           # `mogras render`: previews of samples from an output file
           preview.cpp
+          # the HTML run report (`mogras report`, run.report)
+          report.cpp
   DEPS mogras_base mogras_parallel mogras_config mogras_geometry mogras_io mogras_h5 mogras_scene mogras_body
        mogras_motion mogras_object mogras_grasp mogras_eval mogras_viz OpenMP::OpenMP_CXX)
 target_link_libraries(mogras_dataset PRIVATE nlohmann_json::nlohmann_json)

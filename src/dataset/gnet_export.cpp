@@ -171,6 +171,8 @@ struct Input {
   // /sequences
   std::vector<std::int64_t> kept, seq_scene, first_frame, num_frames, seq_object;
   std::vector<double> object_position, object_yaw, fps;
+  // /clips/betas of each sequence's clip (empty: the template shape, or a file without them)
+  std::vector<std::vector<double>> seq_betas;
 };
 
 template <class T>
@@ -236,6 +238,17 @@ Input read_input(const std::filesystem::path& path) {
     in.object_position = column<double>(seq, "object_position");
     in.object_yaw = column<double>(seq, "object_yaw");
     in.fps = column<double>(seq, "fps");
+    const auto clip = column<std::int64_t>(seq, "clip");
+    in.seq_betas.resize(in.kept.size());
+    if (root.has_dataset("clips/betas")) {
+      const auto betas = h5::read_all<double>(root.open_dataset("clips/betas"));
+      const auto b = static_cast<std::size_t>(betas.cols());
+      for (std::size_t q = 0; q < clip.size() && q < in.seq_betas.size(); ++q)
+        if (clip[q] >= 0 && clip[q] < betas.rows())
+          in.seq_betas[q].assign(
+              betas.values.begin() + static_cast<std::ptrdiff_t>(b * clip[q]),
+              betas.values.begin() + static_cast<std::ptrdiff_t>(b * (clip[q] + 1)));
+    }
   } catch (const h5::Error& e) {
     throw ExportError(name + ": unreadable mogras output: " + e.what());
   }
@@ -343,6 +356,7 @@ struct FrameRow {
   std::int64_t sequence_row = 0, frame = 0, frame_row = 0, segment = 0, scene_row = 0;
   std::int64_t scene_index = 0, split = 0, object = 0, crop = 0;
   std::vector<double> params;  // kPoseValues
+  std::vector<double> betas;   // the body model's count (zeros: the template shape)
   double object_yaw = 0, hand_speed = 0, inside_fraction = 0;
   std::array<double, 3> object_position{};
   std::int32_t hand_contacts = 0, fingertips = 0;
@@ -383,11 +397,16 @@ void process_sequence(const Input& in, std::size_t q, const FrameBlock& fb, cons
   const std::int64_t lo = in.first_frame[q], n = in.num_frames[q];
   const double fps = in.fps[q];
   const auto& hand = groups.hand[1];
+  const auto pose = [&](std::int64_t row) {  // with the shape of the sequence's clip
+    body::BodyPose p = fb.pose(row);
+    p.betas = in.seq_betas[q];
+    return p;
+  };
   std::map<std::int64_t, body::RowMatX3d> hand_at;  // posed right-hand vertices by frame
   auto hand_vertices = [&](std::int64_t f) -> const body::RowMatX3d& {
     auto it = hand_at.find(f);
     if (it == hand_at.end())
-      it = hand_at.emplace(f, body::pose_vertices(model, fb.pose(lo + f), hand)).first;
+      it = hand_at.emplace(f, body::pose_vertices(model, pose(lo + f), hand)).first;
     return it->second;
   };
   auto speed = [&](std::int64_t a, std::int64_t b) {
@@ -418,7 +437,7 @@ void process_sequence(const Input& in, std::size_t q, const FrameBlock& fb, cons
     std::vector<double> params = fb.params(row);
     double inside = last_inside;
     if (params != last_posed) {
-      const auto v = body::pose_vertices(model, fb.pose(row));
+      const auto v = body::pose_vertices(model, pose(row));
       const auto pts = as_points(v);
       inside = static_cast<double>(rs.fields.occupancy.count_occupied(pts)) /
                static_cast<double>(pts.size());
@@ -444,6 +463,9 @@ void process_sequence(const Input& in, std::size_t q, const FrameBlock& fb, cons
     fr.object = in.seq_object[q];
     fr.crop = static_cast<std::int64_t>(crop_index);
     fr.params = params;
+    fr.betas.assign(static_cast<std::size_t>(model.num_betas()), 0.0);
+    std::copy_n(in.seq_betas[q].begin(), std::min(in.seq_betas[q].size(), fr.betas.size()),
+                fr.betas.begin());
     fr.object_yaw = in.object_yaw[q];
     for (std::size_t k = 0; k < 3; ++k) fr.object_position[k] = in.object_position[3 * q + k];
     fr.hand_speed = hand_speed;
@@ -765,6 +787,15 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
                      f.params.begin() + static_cast<std::ptrdiff_t>(p.offset + p.count));
           h5::write_distributed(comm, g, p.name, v, static_cast<std::int64_t>(p.count),
                                 desc(p.units, p.what));
+        }
+        if (model.num_betas() > 0) {
+          std::vector<double> v;
+          for (const auto& f : local.frames) v.insert(v.end(), f.betas.begin(), f.betas.end());
+          h5::write_distributed(comm, g, "betas", v, model.num_betas(),
+                                desc("",
+                                     "SMPL-X shape coefficients of the frame's body (the "
+                                     "source's /clips/betas of its clip; zeros: the "
+                                     "template shape)"));
         }
       }
     }

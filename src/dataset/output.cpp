@@ -1043,6 +1043,12 @@ void write_libraries(OutputReport& rep, const parallel::Comm& comm, const h5::Gr
                      [](const R& r, auto& v) { v.push_back(r.duration); });
     t.column<std::int64_t>("frames", h5::one_dim, "", "number of frames",
                            [](const R& r, auto& v) { v.push_back(r.frames); });
+    if (info.body_betas > 0)
+      t.column<double>(
+          "betas", info.body_betas, "",
+          "SMPL-X shape coefficients the clip's frames (and its grasps and sequences) are "
+          "posed with, zero-padded to body_betas; zeros: the model's template shape",
+          [](const R& r, auto& v) { v.insert(v.end(), r.betas.begin(), r.betas.end()); });
   }
   {
     std::vector<const LibraryFailure*> failures;

@@ -115,7 +115,8 @@ RunSummary run_impl(const config::RunConfig& cfg, const parallel::Comm& comm,
 
   check_scene_inputs(cfg, comm);
   SceneCatalog cat = build_catalog_collective(cfg, comm);
-  const body::BodyModel body = load_run_body(cfg, comm);
+  const auto body_model = std::make_shared<const body::BodyModel>(load_run_body(cfg, comm));
+  const body::BodyModel& body = *body_model;
   info.body_source = body.source;
   info.body_vertices = body.num_vertices();
   info.body_joints = body.num_joints();
@@ -123,7 +124,10 @@ RunSummary run_impl(const config::RunConfig& cfg, const parallel::Comm& comm,
   const RunResources resources = build_run_resources(cfg, body, comm);
   for (std::size_t i = 0; i < resources.clips.clips.size(); ++i) {
     const auto& c = resources.clips.clips[i];
-    info.clips.push_back({c.id, c.source, c.file, c.fps, c.duration(), c.num_frames()});
+    std::vector<double> betas(static_cast<std::size_t>(body.num_betas()), 0.0);
+    std::copy_n(c.betas.begin(), std::min(c.betas.size(), betas.size()), betas.begin());
+    info.clips.push_back(
+        {c.id, c.source, c.file, c.fps, c.duration(), c.num_frames(), std::move(betas)});
   }
   for (const auto& o : resources.objects) {
     ObjectInfo oi;
@@ -454,6 +458,9 @@ RunSummary run_impl(const config::RunConfig& cfg, const parallel::Comm& comm,
   log::debug(report.collective, " of ", report.datasets, " datasets written collectively");
   sum.wall_seconds = wall.seconds();
   sum.output = out_path;
+  sum.report = cfg.run.report;
+  sum.body = body_model;
+  sum.report_previews = static_cast<int>(cfg.run.report_previews);
   return sum;
 }
 

@@ -20,10 +20,12 @@
 #include "mogras/io/mesh_io.hpp"
 #include "mogras/object/object_library.hpp"
 #include "mogras/parallel/comm.hpp"
+#include "mogras/scene/labels.hpp"
 #include "mogras/viz/camera.hpp"
 #include "mogras/viz/colormap.hpp"
 #include "mogras/viz/render.hpp"
 #include "mogras/viz/scene_render.hpp"
+#include "mogras/viz/xdmf.hpp"
 
 namespace mogras::dataset {
 
@@ -31,7 +33,7 @@ namespace fs = std::filesystem;
 namespace h5 = io::h5;
 
 void validate(const PreviewOptions& o) {
-  OptionCheck check("render option");
+  OptionCheck check("render");
   check.require(o.kind == "grasp" || o.kind == "sequence" || o.kind == "scene", "kind", o.kind,
                 "grasp, sequence or scene");
   check.require(o.row >= 0, "row", o.row, ">= 0");
@@ -39,6 +41,8 @@ void validate(const PreviewOptions& o) {
   check.require(o.height >= 32 && o.height <= 4096, "height", o.height, "32 .. 4096");
   check.require(o.frames >= 1 && o.frames <= 32, "frames", o.frames, "1 .. 32");
   check.require(o.samples >= 1 && o.samples <= 4, "samples", o.samples, "1 .. 4");
+  check.require(o.colours == "semantic" || o.colours == "scan", "colours", o.colours,
+                "semantic or scan");
 }
 
 namespace {
@@ -48,6 +52,14 @@ constexpr viz::Rgb kSkin{222, 184, 150}, kObject{240, 200, 40};
 template <class T>
 std::vector<T> rows(const h5::Group& g, const std::string& name, std::int64_t row, std::int64_t n) {
   return h5::read_rows<T>(g.open_dataset(name), row, n);
+}
+
+/// The shape a clip's samples are posed with (/clips/betas; empty in files without it).
+std::vector<double> clip_betas(const h5::Group& root, std::int64_t clip) {
+  if (clip < 0 || !root.has_dataset("clips/betas")) return {};
+  const h5::Dataset ds = root.open_dataset("clips/betas");
+  if (clip >= ds.rows()) return {};
+  return h5::read_rows<double>(ds, clip, 1);
 }
 
 body::BodyPose pose_at(const h5::Group& g, std::int64_t row) {
@@ -153,10 +165,29 @@ struct Sample {
   std::vector<geometry::TriMesh> bodies;
   geometry::TriMesh object;
   Vec3d object_position = Vec3d::Zero();
+  // Read only for the viewer files (`viewer`):
+  std::vector<double> times;                       ///< per body, s from the sequence's start
+  std::vector<std::vector<std::uint8_t>> contact;  ///< per body, per vertex: 0, 1 object, 2 floor
+  std::vector<float> floor_shift;                  ///< per scene vertex: refined - loaded z (m)
 };
 
-Sample load_sample(const fs::path& path, const PreviewOptions& opt, bool every_frame = false) {
-  validate(opt);
+/// Per-vertex contact codes of `n` vertices from a CSR block of a contacts table.
+std::vector<std::uint8_t> contact_codes(const h5::Group& contacts, std::int64_t first,
+                                        std::int64_t n_object, std::int64_t n_floor, std::size_t n,
+                                        const std::string& where) {
+  std::vector<std::uint8_t> code(n, 0);
+  const auto v = rows<std::int32_t>(contacts, "vertex", first, n_object + n_floor);
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (v[k] < 0 || static_cast<std::size_t>(v[k]) >= n)
+      throw Error(where + ": contact vertex " + std::to_string(v[k]) + " of a " +
+                  std::to_string(n) + "-vertex body");
+    auto& c = code[static_cast<std::size_t>(v[k])];
+    if (c == 0) c = static_cast<std::int64_t>(k) < n_object ? 1 : 2;
+  }
+  return code;
+}
+
+h5::File open_output(const fs::path& path) {
   const std::string name = path.string();
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw NotOutputError(name + ": not a regular file");
@@ -169,8 +200,20 @@ Sample load_sample(const fs::path& path, const PreviewOptions& opt, bool every_f
   const auto& root = file->root();
   if (!h5::has_attribute(root, "config") || !root.has_group("scenes"))
     throw NotOutputError(name + ": an HDF5 file but not a mogras output");
-  const config::RunConfig cfg =
-      config::parse_config(h5::read_string_attribute(root, "config"), name + ":/config");
+  return std::move(*file);
+}
+
+config::RunConfig stored_config(const h5::File& file, const std::string& name) {
+  return config::parse_config(h5::read_string_attribute(file.root(), "config"), name + ":/config");
+}
+
+Sample load_sample(const fs::path& path, const PreviewOptions& opt, const body::BodyModel* given,
+                   bool every_frame = false, bool viewer = false) {
+  validate(opt);
+  const std::string name = path.string();
+  const h5::File file = open_output(path);
+  const auto& root = file.root();
+  const config::RunConfig cfg = stored_config(file, name);
   const auto table = [&](const std::string& t) {
     if (!root.has_group(t))
       throw ConfigError(name + ": no /" + t + " table (a run without that stage)");
@@ -190,6 +233,12 @@ Sample load_sample(const fs::path& path, const PreviewOptions& opt, bool every_f
   std::vector<body::BodyPose> poses;
   std::vector<std::string> captions;
   std::string caption;
+  struct ContactRows {
+    std::string table;
+    std::int64_t first, n_object, n_floor;
+  };
+  std::vector<ContactRows> contact_rows;  // viewer: per pose
+  std::vector<double> times;              // viewer: per pose
   if (opt.kind == "grasp") {
     const h5::Group g = table("grasps");
     check_row(g, "grasps");
@@ -201,6 +250,11 @@ Sample load_sample(const fs::path& path, const PreviewOptions& opt, bool every_f
     object_position = Vec3d(p[0], p[1], p[2]);
     object_yaw = rows<double>(a, "object_yaw", ap, 1)[0];
     poses.push_back(pose_at(g, opt.row));
+    poses.back().betas = clip_betas(root, rows<std::int64_t>(a, "clip", ap, 1)[0]);
+    if (viewer && root.has_group("grasp_contacts"))
+      contact_rows.push_back({"grasp_contacts",
+                              rows<std::int64_t>(g, "first_contact", opt.row, 1)[0],
+                              rows<std::int64_t>(g, "num_contacts", opt.row, 1)[0], 0});
     const bool ok = rows<std::int64_t>(g, "success", opt.row, 1)[0] != 0;
     caption =
         "GRASP " + std::to_string(opt.row) + (ok ? " (MEETS EVERY LIMIT)" : " (FAILS A LIMIT)");
@@ -233,8 +287,18 @@ Sample load_sample(const fs::path& path, const PreviewOptions& opt, bool every_f
                    : static_cast<std::int64_t>(std::lround(double(i) * (n - 1.0) / double(k - 1))));
     }
     const char* seg_name[3] = {"WALK", "INFILL", "GRASP"};
+    const double fps = rows<double>(q, "fps", opt.row, 1)[0];
+    const std::vector<double> betas =
+        clip_betas(root, rows<std::int64_t>(q, "clip", opt.row, 1)[0]);
     for (const std::int64_t f : which) {
       poses.push_back(pose_at(fr, first + f));
+      poses.back().betas = betas;
+      times.push_back(fps > 0 ? double(f) / fps : double(f));
+      if (viewer && root.has_group("sequence_contacts"))
+        contact_rows.push_back({"sequence_contacts",
+                                rows<std::int64_t>(fr, "first_contact", first + f, 1)[0],
+                                rows<std::int64_t>(fr, "num_object_contacts", first + f, 1)[0],
+                                rows<std::int64_t>(fr, "num_floor_contacts", first + f, 1)[0]});
       const auto s = segments[static_cast<std::size_t>(f)];
       captions.push_back("FRAME " + std::to_string(f) + " " + (s >= 0 && s < 3 ? seg_name[s] : ""));
     }
@@ -269,13 +333,23 @@ Sample load_sample(const fs::path& path, const PreviewOptions& opt, bool every_f
     throw Error(name + ": scene " + stored.id +
                 " is not in the catalogue the run's configuration gives now");
   Sample out;
-  out.rs = rebuild_scene(cfg, cat.scenes[static_cast<std::size_t>(index)], stored,
-                         name + ": scene " + stored.id);
+  const SceneRef& ref = cat.scenes[static_cast<std::size_t>(index)];
+  out.rs = rebuild_scene(cfg, ref, stored, name + ": scene " + stored.id);
+  if (viewer) {
+    const scene::Scene loaded = load_scene(ref, cfg);
+    const auto& a = loaded.mesh.vertices;
+    const auto& b = out.rs.scene.mesh.vertices;
+    out.floor_shift.resize(b.size(), 0.0f);
+    for (std::size_t k = 0; k < b.size() && k < a.size(); ++k)
+      out.floor_shift[k] = b[k].z() - a[k].z();
+  }
 
   // The body and the object.
   std::vector<geometry::TriMesh> bodies;
   if (!poses.empty()) {
-    const body::BodyModel model = load_run_body(cfg, parallel::Comm::self());
+    std::optional<body::BodyModel> own;
+    if (!given) own.emplace(load_run_body(cfg, parallel::Comm::self()));
+    const body::BodyModel& model = given ? *given : *own;
     for (const auto& p : poses) bodies.push_back(posed_mesh(model, p));
   }
   geometry::TriMesh object_mesh;
@@ -290,15 +364,36 @@ Sample load_sample(const fs::path& path, const PreviewOptions& opt, bool every_f
   out.bodies = std::move(bodies);
   out.object = std::move(object_mesh);
   out.object_position = object_position;
+  out.times = std::move(times);
+  for (std::size_t k = 0; k < contact_rows.size() && k < out.bodies.size(); ++k) {
+    const auto& c = contact_rows[k];
+    out.contact.push_back(contact_codes(root.open_group(c.table), c.first, c.n_object, c.n_floor,
+                                        out.bodies[k].num_vertices(), name + ": /" + c.table));
+  }
   return out;
 }
 
 }  // namespace
 
-viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, PreviewInfo* info) {
-  Sample smp = load_sample(path, opt);
+body::BodyModel preview_body(const fs::path& path) {
+  const h5::File file = open_output(path);
+  return load_run_body(stored_config(file, path.string()), parallel::Comm::self());
+}
+
+viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, PreviewInfo* info,
+                          const body::BodyModel* body) {
+  Sample smp = load_sample(path, opt, body);
   const RebuiltScene& rs = smp.rs;
-  const viz::SceneMeshes parts = viz::scene_meshes(rs.scene);
+  std::vector<viz::Rgb> scan;  // the scan's vertex colours (--colours scan)
+  if (opt.colours == "scan") {
+    const auto& m = rs.scene.mesh;
+    if (m.colors.size() != m.num_vertices())
+      throw ConfigError(path.string() + ": scene " + smp.scene_id +
+                        " has no vertex colours (--colours scan); use semantic");
+    scan.reserve(m.colors.size());
+    for (const auto& c : m.colors) scan.push_back({c[0], c[1], c[2]});
+  }
+  const viz::SceneMeshes parts = viz::scene_meshes(rs.scene, scan);
   const std::vector<geometry::TriMesh>& bodies = smp.bodies;
   const geometry::TriMesh& object_mesh = smp.object;
   const Vec3d& object_position = smp.object_position;
@@ -328,11 +423,12 @@ viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, Previ
     if (d.norm() > 1e-6) facing = d.normalized();
   }
   std::vector<viz::Image> views;
-  const auto draw = [&](const viz::Camera& cam, const geometry::TriMesh* body) {
+  const auto draw = [&](const viz::Camera& cam, const geometry::TriMesh* person,
+                        const Box3d* around = nullptr) {
     std::vector<viz::RenderMesh> meshes = parts.meshes;
-    if (body) {
+    if (person) {
       viz::RenderMesh b;
-      b.mesh = body;
+      b.mesh = person;
       b.colour = kSkin;
       meshes.push_back(b);
     }
@@ -343,9 +439,10 @@ viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, Previ
       meshes.push_back(o);
     }
     viz::RenderOptions r = ro;
-    if (opt.cutaway && !focus.empty()) {
-      r.focus_centre = 0.5 * (focus.lo + focus.hi);
-      r.focus_radius = 0.5 * focus.size().norm() + 0.1;
+    const Box3d& f = around ? *around : focus;
+    if (opt.cutaway && !f.empty()) {
+      r.focus_centre = 0.5 * (f.lo + f.hi);
+      r.focus_radius = 0.5 * f.size().norm() + 0.1;
     }
     return viz::render(meshes, cam, r);
   };
@@ -366,8 +463,21 @@ viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, Previ
       captions.push_back(what + view_name[k]);
     }
   } else {
-    const viz::Camera cam = viz::three_views(focus, facing, opt.width, opt.height)[0];
-    for (const auto& b : bodies) views.push_back(draw(cam, &b));
+    // A strip: each frame framed around its body (and the object once the body is within
+    // reach of it), all from the same direction, so the body stays large along a long walk.
+    const Box3d ob = object_mesh.vertices.empty() ? Box3d() : bounds(object_mesh);
+    for (const auto& b : bodies) {
+      Box3d around = bounds(b);
+      if (!ob.empty()) {
+        const Vec3d c = 0.5 * (around.lo + around.hi), o = 0.5 * (ob.lo + ob.hi);
+        if (Vec2d(o.x() - c.x(), o.y() - c.y()).norm() < 1.5) {
+          around.extend(ob.lo);
+          around.extend(ob.hi);
+        }
+      }
+      const viz::Camera cam = viz::three_views(around, facing, opt.width, opt.height)[0];
+      views.push_back(draw(cam, &b, &around));
+    }
   }
   if (info) {
     info->scene_id = smp.scene_id;
@@ -377,14 +487,117 @@ viz::Image render_preview(const fs::path& path, const PreviewOptions& opt, Previ
   return tile(views, captions, smp.scene_id + ": " + caption);
 }
 
+namespace {
+
+/// `mogras render --export DIR --format xdmf`: DIR/sample.h5 + DIR/sample.xmf.
+PreviewInfo export_viewer(Sample& smp, const PreviewOptions& opt, const fs::path& dir) {
+  viz::ViewerFiles vf;
+  const geometry::TriMesh& scene = smp.rs.scene.mesh;
+  {
+    viz::ViewerMesh m;
+    m.name = "scene";
+    m.mesh.vertices = scene.vertices;
+    m.mesh.faces = scene.faces;
+    if (scene.colors.size() == scene.num_vertices()) {
+      viz::PointField c{"colour", 3, {}, {}};
+      c.u.reserve(3 * scene.num_vertices());
+      for (const auto& rgba : scene.colors) c.u.insert(c.u.end(), {rgba[0], rgba[1], rgba[2]});
+      m.fields.push_back(std::move(c));
+    }
+    const auto& labels = smp.rs.scene.labels;
+    if (labels.size() == scene.num_vertices()) {
+      viz::PointField l{"nyu40", 1, {}, {}};
+      l.u.assign(labels.begin(), labels.end());
+      m.fields.push_back(std::move(l));
+    }
+    vf.meshes.push_back(std::move(m));
+  }
+  {
+    // The refined floor: the faces whose three vertices are floor, with how far refinement moved
+    // each vertex (mm).
+    viz::ViewerMesh m;
+    m.name = "floor";
+    const auto& labels = smp.rs.scene.labels;
+    std::vector<std::uint32_t> map(scene.num_vertices(), geometry::kNoFace);
+    viz::PointField shift{"refinement_mm", 1, {}, {}};
+    for (const Face& f : scene.faces) {
+      bool floor = labels.size() == scene.num_vertices();
+      for (int k = 0; k < 3 && floor; ++k)
+        floor = scene::is_floor(labels[f[static_cast<std::size_t>(k)]]);
+      if (!floor) continue;
+      Face g;
+      for (int k = 0; k < 3; ++k) {
+        const auto v = f[static_cast<std::size_t>(k)];
+        if (map[v] == geometry::kNoFace) {
+          map[v] = static_cast<std::uint32_t>(m.mesh.vertices.size());
+          m.mesh.vertices.push_back(scene.vertices[v]);
+          shift.f.push_back(v < smp.floor_shift.size() ? 1000.0f * smp.floor_shift[v] : 0.0f);
+        }
+        g[static_cast<std::size_t>(k)] = map[v];
+      }
+      m.mesh.faces.push_back(g);
+    }
+    if (!m.mesh.vertices.empty()) m.fields.push_back(std::move(shift));
+    vf.meshes.push_back(std::move(m));
+  }
+  if (!smp.object.vertices.empty()) {
+    viz::ViewerMesh m;
+    m.name = "object";
+    m.mesh = smp.object;
+    vf.meshes.push_back(std::move(m));
+  }
+  const auto contact_field = [&](std::size_t k) {
+    std::vector<viz::PointField> f;
+    if (k < smp.contact.size()) f.push_back({"contact", 1, {}, smp.contact[k]});
+    return f;
+  };
+  if (opt.kind == "sequence" && opt.frame < 0) {
+    viz::ViewerSeries q;
+    q.name = "body";
+    q.triangles = smp.bodies.front().faces;
+    for (std::size_t k = 0; k < smp.bodies.size(); ++k) {
+      q.points.push_back(std::move(smp.bodies[k].vertices));
+      q.times.push_back(smp.times[k]);
+      if (!smp.contact.empty()) q.fields.push_back(contact_field(k));
+    }
+    vf.series.push_back(std::move(q));
+  } else if (!smp.bodies.empty()) {
+    viz::ViewerMesh m;
+    m.name = "body";
+    m.mesh = std::move(smp.bodies.front());
+    m.fields = contact_field(0);
+    vf.meshes.push_back(std::move(m));
+  }
+  fs::create_directories(dir);
+  viz::write_viewer_files(dir / "sample", vf);
+  PreviewInfo info;
+  info.scene_id = smp.scene_id;
+  info.caption = smp.caption + ": sample.xmf + sample.h5 (" + std::to_string(vf.meshes.size()) +
+                 " meshes" +
+                 (vf.series.empty()
+                      ? std::string()
+                      : ", " + std::to_string(vf.series.front().points.size()) + " body frames") +
+                 ")";
+  info.views = static_cast<int>(vf.meshes.size() + vf.series.size());
+  return info;
+}
+
+}  // namespace
+
 PreviewInfo export_sample(const fs::path& path, const PreviewOptions& opt, const fs::path& dir,
-                          const std::string& format, double scene_crop) {
-  if (format != "ply" && format != "obj")
-    throw ConfigError("render option format = \"" + format + "\": expected ply or obj");
+                          const std::string& format, double scene_crop,
+                          const body::BodyModel* body) {
+  if (format != "ply" && format != "obj" && format != "xdmf")
+    throw ConfigError("render option format = \"" + format + "\": expected ply, obj or xdmf");
   if (!(scene_crop >= 0.0))
     throw ConfigError("render option scene_crop = " + std::to_string(scene_crop) +
                       ": expected >= 0 (m)");
-  Sample smp = load_sample(path, opt, opt.kind == "sequence" && opt.frame < 0);
+  const bool every_frame = opt.kind == "sequence" && opt.frame < 0;
+  if (format == "xdmf") {
+    Sample smp = load_sample(path, opt, body, every_frame, true);
+    return export_viewer(smp, opt, dir);
+  }
+  Sample smp = load_sample(path, opt, body, every_frame);
   fs::create_directories(dir);
   const std::string ext = "." + format;
   std::vector<std::string> written;

@@ -12,7 +12,7 @@
 
 namespace mogras::viz {
 
-void write_png(const std::filesystem::path& path, const Image& image) {
+std::vector<std::uint8_t> encode_png(const Image& image) {
   png_image img;
   std::memset(&img, 0, sizeof img);
   img.version = PNG_IMAGE_VERSION;
@@ -22,11 +22,23 @@ void write_png(const std::filesystem::path& path, const Image& image) {
   const auto stride = static_cast<png_int_32>(3 * image.width());
   png_alloc_size_t size = 0;
   if (!png_image_write_to_memory(&img, nullptr, &size, 0, image.bytes().data(), stride, nullptr))
-    throw Error(path.string() + ": cannot encode the PNG: " + img.message);
+    throw Error(std::string("cannot encode the PNG: ") + img.message);
   std::vector<std::uint8_t> out(size);
   if (!png_image_write_to_memory(&img, out.data(), &size, 0, image.bytes().data(), stride, nullptr))
-    throw Error(path.string() + ": cannot encode the PNG: " + img.message);
-  io::write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(out.data()), size));
+    throw Error(std::string("cannot encode the PNG: ") + img.message);
+  out.resize(size);
+  return out;
+}
+
+void write_png(const std::filesystem::path& path, const Image& image) {
+  std::vector<std::uint8_t> out;
+  try {
+    out = encode_png(image);
+  } catch (const Error& e) {
+    throw Error(path.string() + ": " + e.what());
+  }
+  io::write_file_atomic(path,
+                        std::string_view(reinterpret_cast<const char*>(out.data()), out.size()));
 }
 
 Image read_png(const std::filesystem::path& path) {

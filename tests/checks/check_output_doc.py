@@ -140,8 +140,11 @@ def check(h5_path, doc_path):
             problems.append(f"{where}: {label(key)} is documented as {e['dtype']}, file has {kind}")
         if shape is not None and e["shape"]:
             dims = [d.strip() for d in e["shape"].split(" x ")]
-            trailing = tuple(int(d) for d in dims[1:] if d.isdigit())
-            if len(dims) != len(shape) or trailing != tuple(shape[1:]):
+            # Trailing dimensions given as numbers must match; a symbol (B: the body model's
+            # shape coefficients) stands for a size the file's attributes give.
+            same = len(dims) == len(shape) and all(
+                not d.isdigit() or int(d) == n for d, n in zip(dims[1:], shape[1:]))
+            if not same:
                 problems.append(f"{where}: {label(key)} is documented as {e['shape']}, file "
                                 f"has shape {shape}")
         if units is not None and e["unit"] is not None and e["unit"] != units:

@@ -44,6 +44,23 @@ add_test(NAME e2e.export_gnet
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_export)
 set_tests_properties(e2e.export_gnet PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2)
 
+# Viewer files and the run report (docs/pictures.md): the XDMF files of `mogras render --export
+# --format xdmf` loaded by ParaView's readers (pvbatch: Debian's paraview + python3-paraview),
+# the HTML run report loaded by headless Chromium (Debian's chromium).
+find_program(MOGRAS_PVBATCH NAMES pvbatch pvbatch3.11 pvbatch3)
+find_program(MOGRAS_CHROMIUM NAMES chromium chromium-browser)
+if(MOGRAS_PVBATCH AND MOGRAS_CHROMIUM)
+  add_test(NAME e2e.viewers
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_viewers.sh $<TARGET_FILE:mogras>
+                   ${MOGRAS_PVBATCH} ${MOGRAS_CHROMIUM} $<TARGET_FILE:png_probe>
+                   ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/test-scratch/e2e_viewers)
+  set_tests_properties(e2e.viewers PROPERTIES LABELS e2e TIMEOUT 600 PROCESSORS 2)
+else()
+  message(STATUS "pvbatch or chromium not found (Debian: paraview python3-paraview chromium): "
+                 "no e2e.viewers test")
+endif()
+
 # The hostile-input corpus (docs/robustness.md): every reader on broken and hostile files
 # (bad_input_probe), and `mogras run` on careless configurations; each case checks its exit
 # status, its message, a memory bound and a time bound.

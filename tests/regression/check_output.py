@@ -41,6 +41,28 @@ def text(v):
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
+def check_clip_betas(f):
+    """/clips/betas: C x body_betas; an AMASS clip's row is its file's betas (cut or zero-padded
+    to body_betas), every other clip's row zeros (the template shape)."""
+    c = f["clips"]
+    nb = int(f.attrs["body_betas"])
+    if nb == 0:
+        check("betas" not in c, "/clips/betas written for a body without shape coefficients")
+        return
+    check("betas" in c, "/clips/betas missing")
+    if "betas" not in c:
+        return
+    b = c["betas"][:]
+    check(b.shape == (c["id"].shape[0], nb), f"/clips/betas is {b.shape}, expected (C, {nb})")
+    for k in range(min(b.shape[0], c["id"].shape[0])):
+        src, path = text(c["source"][k]), text(c["file"][k])
+        want = np.zeros(nb)
+        if src == "amass":
+            own = np.asarray(np.load(path)["betas"], dtype=np.float64).ravel()[:nb]
+            want[:len(own)] = own
+        check(np.array_equal(b[k], want), f"/clips/betas row {k} ({src} {path}) is not its shape")
+
+
 def check_approaches(f, s, n):
     """The approach tables and the library tables they point into."""
     for g in ["approaches", "approach_frames", "clips", "objects"]:
@@ -58,6 +80,7 @@ def check_approaches(f, s, n):
     check(fr["body_pose"].shape[1:] == (63,), "body_pose is not (N, 63)")
     nclips = f["clips"]["id"].shape[0]
     nobj = f["objects"]["id"].shape[0]
+    check_clip_betas(f)
     if na == 0:
         check(nf == 0, "approach frames without approaches")
         return

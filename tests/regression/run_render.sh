@@ -27,14 +27,17 @@ print(ok[0], kept[0], drop[0] if len(drop) else -1, len(f['grasps/success']))")
 # Yellow object (240, 200, 40) and skin (222, 184, 150), shaded: generous tolerances.
 object=(--colour 235 195 40 45 15)
 skin=(--colour 205 170 138 40 300)
-skin_small=(--colour 205 170 138 40 60)  # a strip frames the whole walk: the body is small
+skin_small=(--colour 205 170 138 40 60)  # one frame in three small views
 
 "$mogras" render run.h5 --grasp "$grasp" -o grasp.png --width 200 --height 160
 "$probe" grasp.png --size $((3 * 206 + 6)) $((26 + 160 + 22 + 6)) "${object[@]}" "${skin[@]}"
 "$mogras" render run.h5 --sequence "$seq" --frames 4 -o strip.png --width 120 --height 160
-"$probe" strip.png --size $((4 * 126 + 6)) $((26 + 160 + 22 + 6)) "${skin_small[@]}"
+# each frame of a strip is framed around its body (~750 skin pixels; framing the whole walk: <100)
+"$probe" strip.png --size $((4 * 126 + 6)) $((26 + 160 + 22 + 6)) "${skin[@]}"
 "$mogras" render run.h5 --sequence "$seq" --frame 0 -o frame.png --width 120 --height 100
 "$probe" frame.png --size $((3 * 126 + 6)) $((26 + 100 + 22 + 6)) "${skin_small[@]}"
+"$mogras" render run.h5 --grasp "$grasp" --colours scan -o scan.png --width 120 --height 100
+"$probe" scan.png --size $((3 * 126 + 6)) $((26 + 100 + 22 + 6)) "${skin_small[@]}"
 "$mogras" render run.h5 --scene 0 -o scene.png --width 160 --height 120 --samples 2
 "$probe" scene.png --size $((2 * 166 + 6)) $((26 + 120 + 22 + 6))
 # Several pictures at once, shared among 2 ranks.
@@ -83,5 +86,6 @@ refused "no row $ngrasps" run.h5 --grasp "$ngrasps"
 [ "$dropped" -lt 0 ] || refused "was dropped" run.h5 --sequence "$dropped"
 refused "not an HDF5 file" body.npz --grasp 0
 refused "expected 32 .. 4096" run.h5 --grasp 0 --width 5
-refused "expected ply or obj" run.h5 --grasp 0 --export x --format stl
+refused "expected ply, obj or xdmf" run.h5 --grasp 0 --export x --format stl
+refused "expected semantic or scan" run.h5 --grasp 0 --colours rainbow
 echo "render refused: a missing row, a dropped sequence, not an output, a bad option"

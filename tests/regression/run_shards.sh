@@ -15,7 +15,7 @@ py=/usr/bin/python3
 "$mogras" -q make-body "$work/body.npz"
 small=(--set 'objects.builtin=["can", "box"]' --set clips.procedural=3 --set scenes.count=5
        --set alignment.max_receptacles=2 --set clips.per_receptacle=2
-       --set body.model="$work/body.npz" --set run.progress_interval=0)
+       --set body.model="$work/body.npz" --set run.progress_interval=0 --set run.report=false)
 run() {  # run NP THREADS OUTPUT [extra args...]
   local np=$1 th=$2 out=$work/$3
   shift 3

@@ -19,7 +19,7 @@ eval "$(bash "$src/cluster/slurm.sh" start "$cluster")"
 "$mogras" -q make-body "$work/body.npz"
 small=(--set 'objects.builtin=["can", "box"]' --set clips.procedural=3 --set scenes.count=4
        --set alignment.max_receptacles=2 --set clips.per_receptacle=2
-       --set body.model="$work/body.npz" --set run.progress_interval=0)
+       --set body.model="$work/body.npz" --set run.progress_interval=0 --set run.report=false)
 export MOGRAS=$mogras MPIRUN_FLAGS=$preflags
 # shellcheck disable=SC2086
 OMP_NUM_THREADS=1 $mpiexec -n 2 $preflags "$mogras" -q run "$src/input/demo.toml" "${small[@]}" \

@@ -20,6 +20,8 @@ struct RunConfig {
     bool checkpoint = true;                ///< commit finished scenes to <output>.checkpoint/
     std::string restart = "auto";          ///< "auto", "never" or "require" (checkpoint.hpp)
     std::string shard;                     ///< "I/N": compute shard I of N only (shard.hpp)
+    bool report = true;                    ///< write <output stem>.report.html at the end
+    std::int64_t report_previews = 2;      ///< rendered previews in that report
   } run;
 
   struct Scenes {

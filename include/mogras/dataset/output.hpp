@@ -27,6 +27,9 @@ struct ClipInfo {
   std::string id, source, file;
   double fps = 0, duration = 0;
   std::int64_t frames = 0;
+  /// The shape its frames are posed with: the clip's own betas, zero-padded to the body
+  /// model's count (all zeros: the model's template shape). One row of /clips/betas.
+  std::vector<double> betas;
 };
 /// An object of the run's object library (/objects; rows in library order).
 struct ObjectInfo {

@@ -4,9 +4,11 @@
 // HDF5 output -> summary (docs/architecture.md, "Data flow of `mogras run`").
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "mogras/body/lbs.hpp"
 #include "mogras/config/run_config.hpp"
 #include "mogras/dataset/scene_record.hpp"
 #include "mogras/dataset/statistics.hpp"
@@ -37,7 +39,10 @@ struct RunSummary {
   double scene_seconds = 0, max_rank_seconds = 0, min_rank_seconds = 0;
   double scene_phase_seconds = 0;  ///< wall time of the scene phase (the slowest rank)
   int ranks = 1;
-  bool shard = false;  ///< a shard run (run.shard): `output` is the shard file, no statistics
+  bool shard = false;       ///< a shard run (run.shard): `output` is the shard file, no statistics
+  bool report = false;      ///< run.report of the run (false for shards)
+  int report_previews = 0;  ///< run.report_previews
+  std::shared_ptr<const body::BodyModel> body;  ///< the run's body model (the report's previews)
   std::string output;
   DatasetStatistics statistics;  ///< as stored in /statistics
 };

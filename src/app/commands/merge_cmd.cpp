@@ -27,7 +27,9 @@ void add_merge_command(CLI::App& app, Context& ctx) {
   cmd->callback([&ctx, o] {
     ctx.action = [&ctx, o] {
       install_interrupt_handlers();
-      log_run_summary(dataset::merge_shards(o->output, o->shards, o->overrides, ctx.comm));
+      const auto s = dataset::merge_shards(o->output, o->shards, o->overrides, ctx.comm);
+      log_run_summary(s);
+      write_run_report(s, ctx.comm);
       return 0;
     };
   });

@@ -3,6 +3,7 @@
 // file; several: -o is a folder and each picture is <kind>-<row>.png. Pictures are shared
 // among the MPI ranks (round-robin), each rendered with the rank's OpenMP threads.
 #include <filesystem>
+#include <optional>
 
 #include "../command.hpp"
 #include "mogras/core/error.hpp"
@@ -40,7 +41,10 @@ void add_render_command(CLI::App& app, Context& ctx) {
                               "scene_crop (one row), or DIR/<kind>-<row>/ (several); a sequence "
                               "as body_0000, body_0001, ... of every frame");
   png->excludes(exp);
-  cmd->add_option("--format", o->format, "Mesh format of --export: ply (binary) or obj");
+  cmd->add_option("--format", o->format,
+                  "Mesh format of --export: ply (binary), obj, or xdmf (DIR/sample.xmf + "
+                  "sample.h5 for ParaView: scene, refined floor, object, body; a sequence as a "
+                  "time series)");
   cmd->add_option("--scene-crop", o->scene_crop,
                   "With --export: also the scene faces within this many metres of the body and "
                   "object (0: none)");
@@ -51,6 +55,9 @@ void add_render_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--samples", o->preview.samples, "n x n rays per pixel (1 .. 4)");
   cmd->add_flag("--no-cutaway", o->no_cutaway, "Keep the walls between the camera and the body");
   cmd->add_flag("--no-shadows", o->no_shadows, "No shadows");
+  cmd->add_option("--colours", o->preview.colours,
+                  "The scene's colours: semantic (by NYU40 class, the default) or scan (the "
+                  "scan's vertex colours)");
   cmd->footer("Example: mogras render output/demo.h5 --grasp 0 -o grasp0.png");
   cmd->callback([&ctx, o] {
     ctx.action = [&ctx, o] {
@@ -68,13 +75,14 @@ void add_render_command(CLI::App& app, Context& ctx) {
       if (o->out.empty() && o->export_dir.empty())
         throw ConfigError("mogras render: give -o FILE.png (a picture) or --export DIR (meshes)");
       const bool meshes = !o->export_dir.empty();
-      if (meshes && o->format != "ply" && o->format != "obj")
-        throw ConfigError("mogras render --format " + o->format + ": expected ply or obj");
+      if (meshes && o->format != "ply" && o->format != "obj" && o->format != "xdmf")
+        throw ConfigError("mogras render --format " + o->format + ": expected ply, obj or xdmf");
       const bool folder = rows.size() > 1;
       namespace fs = std::filesystem;
       if (folder && ctx.comm.is_root() && !meshes) fs::create_directories(o->out);
       ctx.comm.barrier();
       int failed = 0;
+      std::optional<body::BodyModel> body;  // built once per rank (seconds for the built-in one)
       for (std::size_t k = static_cast<std::size_t>(ctx.comm.rank()); k < rows.size();
            k += static_cast<std::size_t>(ctx.comm.size())) {
         opt.row = rows[k];
@@ -83,17 +91,20 @@ void add_render_command(CLI::App& app, Context& ctx) {
                    : fs::path(o->out);
         try {
           Stopwatch t;
+          if (!body && opt.kind != "scene") body.emplace(dataset::preview_body(o->file));
+          const body::BodyModel* model = body ? &*body : nullptr;
           if (meshes) {
             const fs::path dir =
                 folder ? fs::path(o->export_dir) / (opt.kind + "-" + std::to_string(opt.row))
                        : fs::path(o->export_dir);
-            const auto info = dataset::export_sample(o->file, opt, dir, o->format, o->scene_crop);
+            const auto info =
+                dataset::export_sample(o->file, opt, dir, o->format, o->scene_crop, model);
             log::info(dir.string(), ": ", info.scene_id, ", ", info.caption, " (", t.seconds(),
                       " s)");
             continue;
           }
           dataset::PreviewInfo info;
-          const viz::Image img = dataset::render_preview(o->file, opt, &info);
+          const viz::Image img = dataset::render_preview(o->file, opt, &info, model);
           viz::write_png(out, img);
           log::info(out.string(), ": ", info.scene_id, ", ", info.caption, " (", img.width(), " x ",
                     img.height(), ", ", t.seconds(), " s)");

@@ -117,6 +117,7 @@ void add_run_command(CLI::App& app, Context& ctx) {
         log::warn("received ", signal_name(interrupt_signal()),
                   " after the last scene; the output was completed anyway");
       log_run_summary(s);
+      write_run_report(s, ctx.comm);
       return 0;
     };
   });
