@@ -6,7 +6,7 @@ mogras_module(mogras_dataset
           approach_stage.cpp receptacle_filter.cpp clip_draw.cpp alignment_stage.cpp
           placement_stage.cpp grasp_stage.cpp sequence_stage.cpp augmentation_stage.cpp
           # `mogras info`: summary and consistency checks of an output file
-          output_info.cpp
+          output_file.cpp output_info.cpp
           # scenes rebuilt from an output's stored configuration (export, evaluate)
           scene_rebuild.cpp
           # `mogras export`: frames for learned grasp models (GNet++ data)

@@ -18,7 +18,7 @@
 #include "mogras/core/parallel_for.hpp"
 #include "mogras/core/timer.hpp"
 #include "mogras/dataset/body_stage.hpp"
-#include "mogras/dataset/output_info.hpp"
+#include "mogras/dataset/output_file.hpp"
 #include "mogras/dataset/predictions.hpp"
 #include "mogras/dataset/rank_errors.hpp"
 #include "mogras/dataset/run_resources.hpp"
@@ -49,31 +49,15 @@ void validate(const EvaluateOptions& o) {
 
 namespace {
 
-template <class T>
-std::vector<T> column(const h5::Group& g, const std::string& name) {
-  return h5::read_all<T>(g.open_dataset(name)).values;
-}
+using h5::read_column;
 
 }  // namespace
 
 Tables read_tables(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::error_code ec;
-  const auto st = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(st)) throw NotOutputError(name + ": no such file");
-  if (!std::filesystem::is_regular_file(st))
-    throw NotOutputError(name + ": not a regular file, not an output file");
-  std::optional<h5::File> file;
-  try {
-    file.emplace(h5::File::open_read(path));
-  } catch (const h5::Error&) {
-    throw NotOutputError(name + ": not an HDF5 file (or unreadable)");
-  }
-  const auto& root = file->root();
-  for (const char* a : {"schema_version", "config", "body_vertices"})
-    if (!h5::has_attribute(root, a))
-      throw NotOutputError(name + ": an HDF5 file but not a mogras output (no root attribute " +
-                           std::string(a) + ")");
+  const h5::File file =
+      open_output_file(path, {"schema_version", "mogras_version", "config", "body_vertices"});
+  const auto& root = file.root();
   for (const char* t :
        {"scenes", "objects", "sequences", "sequence_frames", "sequence_contacts", "grasps"})
     if (!root.has_group(t))
@@ -87,25 +71,25 @@ Tables read_tables(const std::filesystem::path& path) {
     t.body_vertices = h5::read_attribute<std::int64_t>(root, "body_vertices");
     const auto sc = root.open_group("scenes");
     t.scene_id = h5::read_strings(sc.open_dataset("id"));
-    t.scene_index = column<std::int64_t>(sc, "index");
-    t.scene_split = column<std::int64_t>(sc, "split");
-    t.num_vertices = column<std::int64_t>(sc, "num_vertices");
-    t.num_faces = column<std::int64_t>(sc, "num_faces");
-    t.occupied_voxels = column<std::int64_t>(sc, "occupied_voxels");
-    t.voxel_dims = column<std::int64_t>(sc, "voxel_dims");
-    t.voxel_size = column<double>(sc, "voxel_size");
-    t.voxel_origin = column<double>(sc, "voxel_origin");
+    t.scene_index = read_column<std::int64_t>(sc, "index");
+    t.scene_split = read_column<std::int64_t>(sc, "split");
+    t.num_vertices = read_column<std::int64_t>(sc, "num_vertices");
+    t.num_faces = read_column<std::int64_t>(sc, "num_faces");
+    t.occupied_voxels = read_column<std::int64_t>(sc, "occupied_voxels");
+    t.voxel_dims = read_column<std::int64_t>(sc, "voxel_dims");
+    t.voxel_size = read_column<double>(sc, "voxel_size");
+    t.voxel_origin = read_column<double>(sc, "voxel_origin");
     t.object_id = h5::read_strings(root.open_group("objects").open_dataset("id"));
     const auto seq = root.open_group("sequences");
-    t.kept = column<std::int64_t>(seq, "kept");
-    t.seq_scene = column<std::int64_t>(seq, "scene_row");
-    t.grasp_row = column<std::int64_t>(seq, "grasp_row");
-    t.seq_object = column<std::int64_t>(seq, "object");
-    t.clip = column<std::int64_t>(seq, "clip");
-    t.first_frame = column<std::int64_t>(seq, "first_frame");
-    t.num_frames = column<std::int64_t>(seq, "num_frames");
-    t.object_position = column<double>(seq, "object_position");
-    t.object_yaw = column<double>(seq, "object_yaw");
+    t.kept = read_column<std::int64_t>(seq, "kept");
+    t.seq_scene = read_column<std::int64_t>(seq, "scene_row");
+    t.grasp_row = read_column<std::int64_t>(seq, "grasp_row");
+    t.seq_object = read_column<std::int64_t>(seq, "object");
+    t.clip = read_column<std::int64_t>(seq, "clip");
+    t.first_frame = read_column<std::int64_t>(seq, "first_frame");
+    t.num_frames = read_column<std::int64_t>(seq, "num_frames");
+    t.object_position = read_column<double>(seq, "object_position");
+    t.object_yaw = read_column<double>(seq, "object_yaw");
     t.grasps = root.open_group("grasps").open_dataset("transl").rows();
   } catch (const h5::Error& e) {
     throw EvaluationError(name + ": unreadable mogras output: " + e.what());
@@ -195,9 +179,11 @@ MethodPredictions own_grasps(const std::filesystem::path& path, const Tables& t,
   m.description = "the dataset's own grasps (/grasps of each sample)";
   auto file = h5::File::open_read(path);
   const auto g = file.root().open_group("grasps");
-  const auto transl = column<double>(g, "transl"), orient = column<double>(g, "global_orient"),
-             body = column<double>(g, "body_pose"), left = column<double>(g, "left_hand_pose"),
-             right = column<double>(g, "right_hand_pose");
+  const auto transl = read_column<double>(g, "transl"),
+             orient = read_column<double>(g, "global_orient"),
+             body = read_column<double>(g, "body_pose"),
+             left = read_column<double>(g, "left_hand_pose"),
+             right = read_column<double>(g, "right_hand_pose");
   const auto G = static_cast<std::size_t>(t.grasps);
   if (transl.size() != 3 * G || orient.size() != 3 * G || body.size() != 63 * G ||
       left.size() != 45 * G || right.size() != 45 * G)

@@ -15,7 +15,7 @@
 #include "mogras/core/timer.hpp"
 #include "mogras/core/version.hpp"
 #include "mogras/dataset/body_stage.hpp"
-#include "mogras/dataset/output_info.hpp"
+#include "mogras/dataset/output_file.hpp"
 #include "mogras/dataset/rank_errors.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/dataset/scene_rebuild.hpp"
@@ -175,29 +175,12 @@ struct Input {
   std::vector<std::vector<double>> seq_betas;
 };
 
-template <class T>
-std::vector<T> column(const h5::Group& g, const std::string& name) {
-  return h5::read_all<T>(g.open_dataset(name)).values;
-}
+using h5::read_column;
 
 Input read_input(const std::filesystem::path& path) {
-  namespace fs = std::filesystem;
   const std::string name = path.string();
-  std::error_code ec;
-  const auto st = fs::status(path, ec);
-  if (!fs::exists(st)) throw NotOutputError(name + ": no such file");
-  if (fs::is_directory(st)) throw NotOutputError(name + ": is a directory, not an output file");
-  std::optional<h5::File> file;
-  try {
-    file.emplace(h5::File::open_read(path));
-  } catch (const h5::Error&) {
-    throw NotOutputError(name + ": not an HDF5 file (or unreadable)");
-  }
-  const auto& root = file->root();
-  for (const char* a : {"schema_version", "mogras_version", "config"})
-    if (!h5::has_attribute(root, a))
-      throw NotOutputError(name + ": an HDF5 file but not a mogras output (no root attribute " +
-                           std::string(a) + ")");
+  const h5::File file = open_output_file(path);
+  const auto& root = file.root();
   Input in;
   try {
     in.schema_version = h5::read_attribute<std::int64_t>(root, "schema_version");
@@ -221,24 +204,24 @@ Input read_input(const std::filesystem::path& path) {
         h5::has_attribute(seq, "version") ? h5::read_attribute<std::int64_t>(seq, "version") : 0;
     const auto sc = root.open_group("scenes");
     in.scene_id = h5::read_strings(sc.open_dataset("id"));
-    in.scene_index = column<std::int64_t>(sc, "index");
-    in.scene_split = column<std::int64_t>(sc, "split");
-    in.num_vertices = column<std::int64_t>(sc, "num_vertices");
-    in.num_faces = column<std::int64_t>(sc, "num_faces");
-    in.occupied_voxels = column<std::int64_t>(sc, "occupied_voxels");
-    in.voxel_dims = column<std::int64_t>(sc, "voxel_dims");
-    in.voxel_size = column<double>(sc, "voxel_size");
-    in.voxel_origin = column<double>(sc, "voxel_origin");
+    in.scene_index = read_column<std::int64_t>(sc, "index");
+    in.scene_split = read_column<std::int64_t>(sc, "split");
+    in.num_vertices = read_column<std::int64_t>(sc, "num_vertices");
+    in.num_faces = read_column<std::int64_t>(sc, "num_faces");
+    in.occupied_voxels = read_column<std::int64_t>(sc, "occupied_voxels");
+    in.voxel_dims = read_column<std::int64_t>(sc, "voxel_dims");
+    in.voxel_size = read_column<double>(sc, "voxel_size");
+    in.voxel_origin = read_column<double>(sc, "voxel_origin");
     in.object_id = h5::read_strings(root.open_group("objects").open_dataset("id"));
-    in.kept = column<std::int64_t>(seq, "kept");
-    in.seq_scene = column<std::int64_t>(seq, "scene_row");
-    in.first_frame = column<std::int64_t>(seq, "first_frame");
-    in.num_frames = column<std::int64_t>(seq, "num_frames");
-    in.seq_object = column<std::int64_t>(seq, "object");
-    in.object_position = column<double>(seq, "object_position");
-    in.object_yaw = column<double>(seq, "object_yaw");
-    in.fps = column<double>(seq, "fps");
-    const auto clip = column<std::int64_t>(seq, "clip");
+    in.kept = read_column<std::int64_t>(seq, "kept");
+    in.seq_scene = read_column<std::int64_t>(seq, "scene_row");
+    in.first_frame = read_column<std::int64_t>(seq, "first_frame");
+    in.num_frames = read_column<std::int64_t>(seq, "num_frames");
+    in.seq_object = read_column<std::int64_t>(seq, "object");
+    in.object_position = read_column<double>(seq, "object_position");
+    in.object_yaw = read_column<double>(seq, "object_yaw");
+    in.fps = read_column<double>(seq, "fps");
+    const auto clip = read_column<std::int64_t>(seq, "clip");
     in.seq_betas.resize(in.kept.size());
     if (root.has_dataset("clips/betas")) {
       const auto betas = h5::read_all<double>(root.open_dataset("clips/betas"));

@@ -538,37 +538,19 @@ ColumnStats summarise(std::string name, std::string units, std::vector<double> v
 }
 
 OutputInfo read_output_info(const std::filesystem::path& path) {
-  namespace fs = std::filesystem;
   const std::string name = path.string();
-  std::error_code ec;
-  const auto st = fs::status(path, ec);
-  if (!fs::exists(st)) throw NotOutputError(name + ": no such file");
-  if (fs::is_directory(st)) throw NotOutputError(name + ": is a directory, not an output file");
-  // Opening a FIFO would block in HDF5 (and a device is no output): regular files only.
-  if (!fs::is_regular_file(st))
-    throw NotOutputError(name +
-                         ": is not a regular file (a FIFO, a device or a socket), not an "
-                         "output file");
-  std::optional<h5::File> file;
-  try {
-    file.emplace(h5::File::open_read(path));
-  } catch (const h5::Error&) {
-    throw NotOutputError(name + ": not an HDF5 file (or unreadable)");
-  }
+  // (info describes outputs whose configuration attribute is damaged: not required here.)
+  const h5::File file = open_output_file(path, {"schema_version", "mogras_version"});
   OutputInfo info;
   info.file = name;
-  const auto& root = file->root();
-  for (const char* a : {"schema_version", "mogras_version"})
-    if (!h5::has_attribute(root, a))
-      throw NotOutputError(name + ": an HDF5 file but not a mogras output (no root attribute " +
-                           std::string(a) + ")");
+  const auto& root = file.root();
   try {
     info.schema_version = h5::read_attribute<std::int64_t>(root, "schema_version");
     info.mogras_version = h5::read_string_attribute(root, "mogras_version");
   } catch (const h5::Error& e) {
     throw NotOutputError(name + ": not a mogras output (bad version attributes: " + e.what() + ")");
   }
-  Reader r(*file, info);
+  Reader r(file, info);
   auto str = [&](const char* a, std::string& out) {
     if (h5::has_attribute(root, a)) {
       out = h5::read_string_attribute(root, a);

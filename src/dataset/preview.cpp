@@ -8,7 +8,7 @@
 #include "mogras/core/error.hpp"
 #include "mogras/core/option_check.hpp"
 #include "mogras/dataset/body_stage.hpp"
-#include "mogras/dataset/output_info.hpp"
+#include "mogras/dataset/output_file.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/dataset/scene_rebuild.hpp"
 #include "mogras/dataset/stage_options.hpp"
@@ -188,19 +188,10 @@ std::vector<std::uint8_t> contact_codes(const h5::Group& contacts, std::int64_t 
 }
 
 h5::File open_output(const fs::path& path) {
-  const std::string name = path.string();
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw NotOutputError(name + ": not a regular file");
-  std::optional<h5::File> file;
-  try {
-    file.emplace(h5::File::open_read(path));
-  } catch (const h5::Error&) {
-    throw NotOutputError(name + ": not an HDF5 file (or unreadable)");
-  }
-  const auto& root = file->root();
-  if (!h5::has_attribute(root, "config") || !root.has_group("scenes"))
-    throw NotOutputError(name + ": an HDF5 file but not a mogras output");
-  return std::move(*file);
+  h5::File file = open_output_file(path);
+  if (!file.root().has_group("scenes"))
+    throw NotOutputError(path.string() + ": a mogras output without a /scenes table");
+  return file;
 }
 
 config::RunConfig stored_config(const h5::File& file, const std::string& name) {

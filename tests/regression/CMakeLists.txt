@@ -88,10 +88,13 @@ add_test(NAME e2e.evaluate
                  ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR}/test-scratch/e2e_evaluate)
 set_tests_properties(e2e.evaluate PROPERTIES LABELS e2e TIMEOUT 900 PROCESSORS 2)
+# The kill -9 trials of e2e.restart (about 12 s each): 8 in the suite; the 20 of issue 16's
+# figures (docs/performance.md) with -DMOGRAS_RESTART_TRIALS=20.
+set(MOGRAS_RESTART_TRIALS 8 CACHE STRING "kill -9 trials of e2e.restart")
 add_test(NAME e2e.restart
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_restart.sh $<TARGET_FILE:mogras>
                  ${MPIEXEC_EXECUTABLE} "${_preflags}" ${PROJECT_SOURCE_DIR}
-                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_restart)
+                 ${PROJECT_BINARY_DIR}/test-scratch/e2e_restart ${MOGRAS_RESTART_TRIALS})
 set_tests_properties(e2e.restart PROPERTIES LABELS e2e TIMEOUT 1200 PROCESSORS 2)
 add_test(NAME e2e.shards
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_shards.sh $<TARGET_FILE:mogras>

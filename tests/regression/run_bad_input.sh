@@ -207,6 +207,15 @@ check run_body_millimetres 2 300 20 "in millimetres" -- "${R[@]}" --set "body.mo
 check run_control_char 2 300 20 "no ScanNet scenes found" -- "${R[@]}" --set "run.output=$scratch/out/a$(printf '\001')b.h5" \
   --set scenes.root=$scratch/empty_root
 check info_fifo 2 300 20 "config.fifo: is not a regular file" -- "$mogras" info "$scratch/config.fifo"
+# Every command that reads an output refuses a FIFO before HDF5 opens it (it would block).
+check export_fifo 2 300 20 "config.fifo: is not a regular file" -- \
+  "$mogras" export "$scratch/config.fifo" -o "$scratch/fifo_export.h5"
+check evaluate_fifo 2 300 20 "config.fifo: is not a regular file" -- \
+  "$mogras" evaluate "$scratch/config.fifo" --self
+check render_fifo 2 300 20 "config.fifo: is not a regular file" -- \
+  "$mogras" render "$scratch/config.fifo" --grasp 0 -o "$scratch/fifo.png"
+check report_fifo 2 300 20 "config.fifo: is not a regular file" -- \
+  "$mogras" report "$scratch/config.fifo" -o "$scratch/fifo.html"
 # Every scene skipped (the only scene's labels mesh is broken): exit 3, the output kept.
 mkdir -p "$scratch/broken_root/scene0000_00"
 printf 'ply\nformat ascii 1.0\nelement vertex 2\nend_header\n' \

@@ -13,15 +13,10 @@
 #include <vector>
 
 #include "mogras/core/error.hpp"
+#include "mogras/dataset/output_file.hpp"
 #include "mogras/dataset/statistics.hpp"
 
 namespace mogras::dataset {
-
-/// The file is missing, a directory, not HDF5, or an HDF5 file that is not a mogras output.
-class NotOutputError : public mogras::Error {
- public:
-  using mogras::Error::Error;
-};
 
 struct TableSummary {
   std::string name;          ///< group name without the leading '/'

@@ -2,10 +2,17 @@
 // lengths, TOML key counting and the min / median / max summary.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <unistd.h>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include "mogras/dataset/output_info.hpp"
+#include "mogras/io/h5/attribute.hpp"
+#include "mogras/io/h5/file.hpp"
 
 namespace mogras::dataset {
 namespace {
@@ -88,6 +95,46 @@ TEST(OutputInfoErrors, NotAnOutputIsNamed) {
         << e.what();
   }
   EXPECT_THROW((void)read_output_info("/tmp"), NotOutputError);
+}
+
+// open_output_file, shared by info, export, evaluate, render and report: what is not an
+// output is refused with a message naming the file, and a FIFO is refused without opening it
+// (HDF5 would block on it).
+TEST(OutputFile, WhatIsNotAnOutputIsRefusedByName) {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("mogras_output_file_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto message = [](const fs::path& p,
+                          std::initializer_list<const char*> attributes) -> std::string {
+    try {
+      (void)open_output_file(p, attributes);
+    } catch (const NotOutputError& e) {
+      return e.what();
+    }
+    return "opened";
+  };
+  const auto dflt = [&](const fs::path& p) {
+    return message(p, {"schema_version", "mogras_version", "config"});
+  };
+  EXPECT_EQ(dflt(dir / "none.h5"), (dir / "none.h5").string() + ": no such file");
+  EXPECT_NE(dflt(dir).find(dir.string() + ": is a directory"), std::string::npos);
+  ASSERT_EQ(mkfifo((dir / "fifo.h5").c_str(), 0600), 0);
+  EXPECT_NE(dflt(dir / "fifo.h5").find("fifo.h5: is not a regular file"), std::string::npos);
+  std::ofstream(dir / "text.h5") << "not HDF5\n";
+  EXPECT_NE(dflt(dir / "text.h5").find("text.h5: not an HDF5 file"), std::string::npos);
+  {
+    auto f = io::h5::File::create_serial(dir / "other.h5");
+    io::h5::write_attribute(f.root(), "schema_version", "2");
+  }
+  EXPECT_NE(dflt(dir / "other.h5")
+                .find("other.h5: an HDF5 file but not a mogras output (no root attribute "
+                      "mogras_version)"),
+            std::string::npos);
+  // With only the attributes it has, the same file opens.
+  EXPECT_EQ(message(dir / "other.h5", {"schema_version"}), "opened");
+  fs::remove_all(dir);
 }
 
 }  // namespace

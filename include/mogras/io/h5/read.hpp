@@ -42,6 +42,12 @@ Array<T> read_all(const Dataset& ds) {
   return Array<T>{read_rows<T>(ds, 0, ds.rows()), ds.dims()};
 }
 
+/// Every value of the dataset `name` of `group`, row-major (read_all's values).
+template <Numeric T>
+std::vector<T> read_column(const Group& group, const std::string& name) {
+  return read_all<T>(group.open_dataset(name)).values;
+}
+
 /// Every element of a 1-D string dataset (fixed- or variable-length), padding stripped.
 std::vector<std::string> read_strings(const Dataset& ds);
 
