@@ -167,16 +167,13 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   else
     s.scene.vertices = n;
 
-  // Floor: the plane figure over feet and lower legs, then the local surface figures.
-  std::size_t feet = 0, below = 0;
-  for (int side = 0; side < 2; ++side)
-    for (std::uint32_t i : groups.feet_lower_legs[side]) {
-      MOGRAS_CHECK(i < n, "score_sample: vertex group index out of range of the vertices");
-      ++feet;
-      below += vertices(i, 2) < 0.0 ? 1 : 0;
-    }
-  s.floor_penetration = feet ? static_cast<double>(below) / static_cast<double>(feet) : 0.0;
-  const FloorSurfaceMetrics fs = floor_surface_metrics(vertices, groups, floor_surface);
+  // Floor: the plane figure over feet and lower legs, the local surface figures and the floor
+  // contact labels, from one height look-up per vertex.
+  const FloorFigures floor =
+      floor_figures(vertices, groups, floor_surface, options.floor_contact_band);
+  s.floor_penetration =
+      floor.feet ? static_cast<double>(floor.plane_below) / static_cast<double>(floor.feet) : 0.0;
+  const FloorSurfaceMetrics& fs = floor.surface;
   s.surface_penetration = fs.surface_penetration;
   s.surface_depth = fs.surface_depth;
   s.feet_height = fs.feet_surface_height;
@@ -299,12 +296,8 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   for (const auto& tip : groups.fingertips[right]) s.fingertips += touches(tip) ? 1 : 0;
   s.palm = touches(groups.palm[right]);
 
-  FrameContactOptions co;
-  co.object_band = band;
-  co.floor_band = options.floor_contact_band;
-  const FrameContacts fc = frame_contacts(vertices, groups, nullptr, co, floor_surface);
   s.object_contact = contact_scores(contact, truth.object);
-  s.floor_contact = contact_scores(fc.floor, truth.floor);
+  s.floor_contact = contact_scores(floor.labels, truth.floor);
 
   const auto& l = options.limits;
   if (s.scene.offset_worst > l.max_scene_penetration) s.failed |= kFailScene;

@@ -104,6 +104,68 @@ FloorSurfaceMetrics floor_surface_metrics(const body::RowMatX3d& vertices,
   return m;
 }
 
+FloorFigures floor_figures(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
+                           const geometry::HeightMap* floor_surface, double band) {
+  const std::size_t n = static_cast<std::size_t>(vertices.rows());
+  for (int side = 0; side < 2; ++side) {
+    check_indices(groups.feet_lower_legs[side], n);
+    check_indices(groups.soles[side], n);
+  }
+  const geometry::HeightMap plane;
+  const geometry::HeightMap& surface = floor_surface ? *floor_surface : plane;
+  FloorFigures f;
+  FloorSurfaceMetrics& m = f.surface;
+  std::size_t first_of_side[3] = {0, 0, 0};
+  for (int side = 0; side < 2; ++side) {
+    const auto& feet = groups.feet_lower_legs[side];
+    const auto& soles = groups.soles[side];
+    // The soles are foot vertices: with both lists ascending (as make_vertex_groups builds
+    // them) each sole's height is the one looked up for it among the feet, in one walk.
+    const bool walk =
+        std::is_sorted(feet.begin(), feet.end()) && std::is_sorted(soles.begin(), soles.end());
+    std::size_t next_sole = 0;
+    double gap = std::numeric_limits<double>::infinity();
+    for (std::uint32_t i : feet) {
+      const double z = vertices(i, 2);
+      const double h = surface.height(vertices(i, 0), vertices(i, 1));
+      ++m.foot_vertices;
+      f.plane_below += z < 0.0 ? 1 : 0;
+      const double below = h - z;
+      if (below > 0.0) {
+        ++m.surface_below;
+        m.surface_depth = std::max(m.surface_depth, below);
+      }
+      if (z - h <= band) f.labels.push_back(i);
+      if (walk) {
+        while (next_sole < soles.size() && soles[next_sole] < i) {  // a sole that is no foot
+          const std::uint32_t s = soles[next_sole++];
+          gap = std::min(gap, vertices(s, 2) - surface.height(vertices(s, 0), vertices(s, 1)));
+        }
+        for (; next_sole < soles.size() && soles[next_sole] == i; ++next_sole)
+          gap = std::min(gap, z - h);
+      }
+    }
+    for (std::size_t k = walk ? next_sole : 0; k < soles.size(); ++k) {
+      const std::uint32_t s = soles[k];
+      gap = std::min(gap, vertices(s, 2) - surface.height(vertices(s, 0), vertices(s, 1)));
+    }
+    m.foot_surface_height[side] = gap;
+    first_of_side[side + 1] = f.labels.size();
+  }
+  f.feet = m.foot_vertices;
+  m.surface_penetration = m.foot_vertices ? double(m.surface_below) / double(m.foot_vertices) : 0.0;
+  m.feet_surface_height =
+      std::max(std::abs(m.foot_surface_height[0]), std::abs(m.foot_surface_height[1]));
+  // Each side's labels are ascending when its list is: merge them, else sort.
+  const auto mid = f.labels.begin() + static_cast<std::ptrdiff_t>(first_of_side[1]);
+  if (std::is_sorted(f.labels.begin(), mid) && std::is_sorted(mid, f.labels.end()))
+    std::inplace_merge(f.labels.begin(), mid, f.labels.end());
+  else
+    std::sort(f.labels.begin(), f.labels.end());
+  f.labels.erase(std::unique(f.labels.begin(), f.labels.end()), f.labels.end());
+  return f;
+}
+
 GraspMetrics grasp_metrics(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
                            const PlacedObject& object, const geometry::VoxelGrid* occupancy,
                            const MetricOptions& options, const geometry::HeightMap* floor_surface) {

@@ -3,7 +3,9 @@
 // grid and exactly; floor; hand-object; contacts and their scores), the scene penetration
 // alone, and posing + scoring. The scene: a table whose top is 1 cm below the right hand's
 // lowest vertex (so the hand sits on a surface, where the exact tests run), a wall behind the
-// body and a 4 x 4 x 2.5 m lattice of 2 cm voxels; a 4 cm sphere in the hand.
+// body and a 4 x 4 x 2.5 m lattice of 2 cm voxels; a 4 cm sphere in the hand. The floor figures
+// and labels use a local floor surface as a run's (a 4 x 4 m height map of 4 cm cells, a few mm
+// of tilt and waviness as in a refined scan), not the plane z = 0.
 //   build/bench_evaluate --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
@@ -14,6 +16,7 @@
 #include "mogras/eval/benchmark.hpp"
 #include "mogras/eval/frame_contacts.hpp"
 #include "mogras/eval/scene_penetration.hpp"
+#include "mogras/geometry/height_map.hpp"
 #include "mogras/geometry/ray_caster.hpp"
 #include "mogras/object/procedural_objects.hpp"
 
@@ -46,6 +49,7 @@ struct Setup {
   eval::PlacedObject object;
   eval::SampleTruth truth;
   std::unique_ptr<eval::ScenePenetrationField> field;
+  geometry::HeightMap floor_surface;
   // The built-in apple held in the right hand (its palm side touching it), with its mesh for
   // the exact distances, and its labels by the exact distance as the truth.
   object::Object apple;
@@ -92,7 +96,18 @@ const Setup& setup() {
     x->sdf = geometry::DistanceField(lo, h, {n, n, n}, v);
     x->object.sdf = &x->sdf;
     x->object.translation = mean;
-    const auto fc = eval::frame_contacts(x->vertices, b.groups, &x->object);
+    {
+      const int nc = 100;
+      std::vector<float> hs(std::size_t(nc) * nc);
+      for (int j = 0; j < nc; ++j)
+        for (int i = 0; i < nc; ++i) {
+          const double px = -2.0 + 0.04 * (i + 0.5), py = -2.0 + 0.04 * (j + 0.5);
+          hs[std::size_t(i) + std::size_t(nc) * std::size_t(j)] =
+              float(0.002 * px - 0.001 * py + 0.003 * std::sin(3.0 * px) * std::cos(2.0 * py));
+        }
+      x->floor_surface = geometry::HeightMap(Vec2d(-2.0, -2.0), 0.04, nc, nc, std::move(hs));
+    }
+    const auto fc = eval::frame_contacts(x->vertices, b.groups, &x->object, {}, &x->floor_surface);
     x->truth.object = fc.object;
     x->truth.floor = fc.floor;
     x->apple = object::make_builtin_object("apple");
@@ -115,7 +130,7 @@ const Setup& setup() {
       }
     }
     x->apple_mesh = std::make_unique<geometry::RayCaster>(x->apple.mesh);
-    const auto hc = eval::frame_contacts(x->vertices, b.groups, &x->held);
+    const auto hc = eval::frame_contacts(x->vertices, b.groups, &x->held, {}, &x->floor_surface);
     x->held_truth.object = hc.object;
     x->held_truth.floor = hc.floor;
     Box3d region;
@@ -133,7 +148,8 @@ void BM_ScoreSample(benchmark::State& state) {
   const eval::BenchmarkOptions opt;
   eval::SampleScore r;
   for (auto _ : state) {
-    r = eval::score_sample(s.vertices, b.groups, s.object, s.field.get(), nullptr, s.truth, opt);
+    r = eval::score_sample(s.vertices, b.groups, s.object, s.field.get(), &s.floor_surface, s.truth,
+                           opt);
     benchmark::DoNotOptimize(r.scene.exact_inside);
   }
   state.SetItemsProcessed(state.iterations());
@@ -153,8 +169,8 @@ void BM_ScoreSampleHeldObject(benchmark::State& state) {
   const eval::BenchmarkOptions opt;
   eval::SampleScore r;
   for (auto _ : state) {
-    r = eval::score_sample(s.vertices, b.groups, s.held, s.field.get(), nullptr, s.held_truth, opt,
-                           s.apple_mesh.get());
+    r = eval::score_sample(s.vertices, b.groups, s.held, s.field.get(), &s.floor_surface,
+                           s.held_truth, opt, s.apple_mesh.get());
     // Not DoNotOptimize(r.hand_sdf_mean): on a double it garbled the value (GCC 12, benchmark 1.7).
     benchmark::DoNotOptimize(r.object_contact.predicted);
   }
@@ -190,7 +206,8 @@ void BM_PoseAndScore(benchmark::State& state) {
   for (auto _ : state) {
     const auto v = body::pose_vertices(b.model, s.pose);
     benchmark::DoNotOptimize(
-        eval::score_sample(v, b.groups, s.object, s.field.get(), nullptr, s.truth, opt).failed);
+        eval::score_sample(v, b.groups, s.object, s.field.get(), &s.floor_surface, s.truth, opt)
+            .failed);
   }
   state.SetItemsProcessed(state.iterations());
 }

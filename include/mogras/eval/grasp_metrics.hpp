@@ -83,6 +83,19 @@ FloorSurfaceMetrics floor_surface_metrics(const body::RowMatX3d& vertices,
                                           const geometry::HeightMap* floor_surface,
                                           bool soles_only = false);
 
+/// Every floor figure of one body from one height look-up per foot and lower-leg vertex (the
+/// benchmark's per-sample floor terms): equal to the separate computations, to the bit.
+struct FloorFigures {
+  FloorSurfaceMetrics surface;  ///< floor_surface_metrics(vertices, groups, floor_surface)
+  std::size_t plane_below = 0;  ///< feet_lower_legs vertices of both sides with z < 0
+  std::size_t feet = 0;         ///< feet_lower_legs vertices of both sides (with repeats)
+  /// frame_contacts' floor labels at `band`: feet_lower_legs vertices with z - h(x, y) <= band,
+  /// ascending, once each.
+  std::vector<std::uint32_t> labels;
+};
+FloorFigures floor_figures(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
+                           const geometry::HeightMap* floor_surface, double band);
+
 struct ContactScores {
   std::size_t true_positives = 0, predicted = 0, truth = 0;
   double precision = 1.0;  ///< tp / predicted; 1 when nothing is predicted

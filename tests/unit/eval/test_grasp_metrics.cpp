@@ -8,7 +8,10 @@
 #include <cmath>
 #include <functional>
 
+#include <random>
+
 #include "mogras/core/error.hpp"
+#include "mogras/eval/frame_contacts.hpp"
 #include "mogras/eval/grasp_metrics.hpp"
 
 using namespace mogras;
@@ -245,3 +248,64 @@ TEST(GraspMetrics, ContactScores) {
 }
 
 }  // namespace
+
+// floor_figures (the benchmark's one pass) against the separate computations it replaces:
+// floor_surface_metrics, the plane count and frame_contacts' floor labels, to the bit; with
+// ascending groups whose soles are feet (the built-in body's), with soles that are no feet, and
+// with groups in any order with repeats; on a wavy height map with unknown samples and without.
+TEST(FloorFigures, EqualTheSeparateComputationsToTheBit) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> xy(-1.2, 1.2), z(-0.05, 0.3), u01(0, 1);
+  std::vector<float> hs(30 * 25);
+  for (std::size_t k = 0; k < hs.size(); ++k)
+    hs[k] = u01(rng) < 0.05 ? std::nanf("") : float(0.01 * std::sin(0.7 * double(k)) + 0.004);
+  const geometry::HeightMap wavy(Vec2d(-1.0, -0.9), 0.07, 30, 25, hs);
+  for (int trial = 0; trial < 60; ++trial) {
+    const std::size_t n = 400;
+    body::RowMatX3d v(n, 3);
+    for (std::size_t i = 0; i < n; ++i) v.row(Eigen::Index(i)) << xy(rng), xy(rng), z(rng);
+    body::VertexGroups g;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const double r = u01(rng);
+      const int side = r < 0.3 ? 0 : r < 0.6 ? 1 : -1;
+      if (side >= 0) {
+        g.feet_lower_legs[side].push_back(i);
+        if (u01(rng) < 0.3) g.soles[side].push_back(i);
+      } else if (trial % 3 == 1 && u01(rng) < 0.05) {
+        g.soles[i % 2].push_back(i);  // a sole that is no foot
+      }
+    }
+    if (trial % 3 == 2)  // any order, with repeats
+      for (int side = 0; side < 2; ++side) {
+        auto& f = g.feet_lower_legs[side];
+        f.push_back(f.front());
+        std::shuffle(f.begin(), f.end(), rng);
+        std::shuffle(g.soles[side].begin(), g.soles[side].end(), rng);
+      }
+    const geometry::HeightMap* floor = trial % 2 ? &wavy : nullptr;
+    const double band = 0.005 + 0.03 * u01(rng);
+    const FloorFigures f = floor_figures(v, g, floor, band);
+    const FloorSurfaceMetrics m = floor_surface_metrics(v, g, floor);
+    std::size_t below = 0, feet = 0;
+    for (int side = 0; side < 2; ++side)
+      for (std::uint32_t i : g.feet_lower_legs[side]) {
+        ++feet;
+        below += v(i, 2) < 0.0 ? 1 : 0;
+      }
+    FrameContactOptions co;
+    co.floor_band = band;
+    const auto labels = frame_contacts(v, g, nullptr, co, floor).floor;
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    EXPECT_EQ(f.feet, feet);
+    EXPECT_EQ(f.plane_below, below);
+    EXPECT_EQ(f.labels, labels);
+    EXPECT_FALSE(labels.empty());
+    EXPECT_EQ(f.surface.foot_vertices, m.foot_vertices);
+    EXPECT_EQ(f.surface.surface_below, m.surface_below);
+    EXPECT_EQ(f.surface.surface_penetration, m.surface_penetration);
+    EXPECT_EQ(f.surface.surface_depth, m.surface_depth);
+    EXPECT_EQ(f.surface.foot_surface_height[0], m.foot_surface_height[0]);
+    EXPECT_EQ(f.surface.foot_surface_height[1], m.foot_surface_height[1]);
+    EXPECT_EQ(f.surface.feet_surface_height, m.feet_surface_height);
+  }
+}
