@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 
+#include "box_scene.hpp"
 #include "builtin_body.hpp"
 #include "mogras/eval/benchmark.hpp"
 #include "mogras/eval/frame_contacts.hpp"
@@ -26,17 +27,7 @@ namespace {
 
 geometry::TriMesh boxes(const std::vector<std::array<Vec3d, 2>>& list) {
   geometry::TriMesh m;
-  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  for (const auto& [lo, hi] : list) {
-    const auto base = static_cast<std::uint32_t>(m.vertices.size());
-    for (int c = 0; c < 8; ++c)
-      m.vertices.push_back(Vec3f(float((c & 1) ? hi.x() : lo.x()), float((c & 2) ? hi.y() : lo.y()),
-                                 float((c & 4) ? hi.z() : lo.z())));
-    for (const auto& t : f)
-      m.faces.push_back(
-          Face{base + std::uint32_t(t[0]), base + std::uint32_t(t[1]), base + std::uint32_t(t[2])});
-  }
+  for (const auto& [lo, hi] : list) test::add_box(m, lo, hi);
   return m;
 }
 

@@ -11,6 +11,7 @@
 #include <random>
 #include <set>
 
+#include "box_scene.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/eval/benchmark.hpp"
@@ -24,18 +25,7 @@ using namespace mogras::eval;
 
 namespace {
 
-// An axis-aligned closed box (12 triangles, outward).
-geometry::TriMesh box_mesh(const Vec3d& lo, const Vec3d& hi) {
-  geometry::TriMesh m;
-  for (int c = 0; c < 8; ++c)
-    m.vertices.push_back(Vec3f(float((c & 1) ? hi.x() : lo.x()), float((c & 2) ? hi.y() : lo.y()),
-                               float((c & 4) ? hi.z() : lo.z())));
-  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  for (const auto& t : f)
-    m.faces.push_back(Face{std::uint32_t(t[0]), std::uint32_t(t[1]), std::uint32_t(t[2])});
-  return m;
-}
+using test::box_mesh;
 
 // Lattice of 1/32 m voxels (exact in float) over 2 m, and a table slab x, y in [0.5, 1.5],
 // z in [0.75, 0.8125].

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "box_scene.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/viz/camera.hpp"
 #include "mogras/viz/colormap.hpp"
@@ -218,18 +219,7 @@ TEST(FloorMap, ShowsTheBumpBeforeAndAFlatFloorAfter) {
 
 namespace {
 
-/// An axis-aligned box [lo, hi] as 12 outward triangles.
-geometry::TriMesh box_mesh(const Vec3d& lo, const Vec3d& hi) {
-  geometry::TriMesh m;
-  for (int c = 0; c < 8; ++c)
-    m.vertices.push_back(Vec3f(float((c & 1) ? hi.x() : lo.x()), float((c & 2) ? hi.y() : lo.y()),
-                               float((c & 4) ? hi.z() : lo.z())));
-  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  for (const auto& t : f)
-    m.faces.push_back(Face{std::uint32_t(t[0]), std::uint32_t(t[1]), std::uint32_t(t[2])});
-  return m;
-}
+using test::box_mesh;
 
 double brightness(Rgb c) {
   return double(c.r) + c.g + c.b;
