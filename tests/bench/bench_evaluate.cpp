@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cmath>
+#include <random>
 
 #include "box_scene.hpp"
 #include "builtin_body.hpp"
@@ -47,6 +48,17 @@ struct Setup {
   eval::PlacedObject held;
   std::unique_ptr<geometry::RayCaster> apple_mesh;
   eval::SampleTruth held_truth;
+  // 16 distinct grasps of the same kind (the body turned by up to 3 degrees and moved by up to
+  // 2 cm across and 3 mm up or down, the sphere up to 1 cm from its place in the hand, the
+  // apple moved by up to 1.5 mm and turned), scored in turn: one grasp scored over and over
+  // lets the branch predictors learn its every branch, which no dataset allows (the demo's
+  // grasps took about 100 us more than the same grasps repeated).
+  struct Variant {
+    body::RowMatX3d vertices;
+    eval::PlacedObject object, held;
+    eval::SampleTruth truth, held_truth;
+  };
+  std::vector<Variant> variants;
 };
 
 const Setup& setup() {
@@ -124,9 +136,43 @@ const Setup& setup() {
     const auto hc = eval::frame_contacts(x->vertices, b.groups, &x->held, {}, &x->floor_surface);
     x->held_truth.object = hc.object;
     x->held_truth.floor = hc.floor;
+    std::mt19937 rng(2026);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    Vec3d centre = Vec3d::Zero();
+    for (Eigen::Index i = 0; i < x->vertices.rows(); ++i) centre += x->vertices.row(i).transpose();
+    centre /= double(x->vertices.rows());
+    centre.z() = 0.0;
+    for (int n_variant = 0; n_variant < 16; ++n_variant) {
+      Setup::Variant var;
+      const Mat3d R = Eigen::AngleAxisd(0.05 * u(rng), Vec3d::UnitZ()).toRotationMatrix();
+      const Vec3d t(0.02 * u(rng), 0.02 * u(rng), 0.003 * u(rng));
+      const auto move = [&](const Vec3d& p) -> Vec3d { return R * (p - centre) + centre + t; };
+      var.vertices = x->vertices;
+      for (Eigen::Index i = 0; i < var.vertices.rows(); ++i)
+        var.vertices.row(i) = move(x->vertices.row(i).transpose()).transpose();
+      var.object = x->object;
+      var.object.translation = move(x->object.translation) + 0.01 * Vec3d(u(rng), u(rng), u(rng));
+      var.held = x->held;
+      var.held.rotation =
+          R * Eigen::AngleAxisd(0.3 * u(rng), Vec3d(u(rng), u(rng), 1.0).normalized())
+                  .toRotationMatrix();
+      var.held.translation = move(x->held.translation) + 0.0015 * Vec3d(u(rng), u(rng), u(rng));
+      const auto fo =
+          eval::frame_contacts(var.vertices, b.groups, &var.object, {}, &x->floor_surface);
+      var.truth.object = fo.object;
+      var.truth.floor = fo.floor;
+      const auto fh =
+          eval::frame_contacts(var.vertices, b.groups, &var.held, {}, &x->floor_surface);
+      var.held_truth.object = fh.object;
+      var.held_truth.floor = fh.floor;
+      x->variants.push_back(std::move(var));
+    }
     Box3d region;
     for (Eigen::Index i = 0; i < x->vertices.rows(); ++i)
       region.extend(x->vertices.row(i).transpose());
+    for (const auto& var : x->variants)
+      for (Eigen::Index i = 0; i < var.vertices.rows(); ++i)
+        region.extend(var.vertices.row(i).transpose());
     x->field = std::make_unique<eval::ScenePenetrationField>(x->obstacles, x->lattice, region);
     return x;
   }();
@@ -138,9 +184,16 @@ void BM_ScoreSample(benchmark::State& state) {
   const auto& b = test_support::builtin_body();
   const eval::BenchmarkOptions opt;
   eval::SampleScore r;
+  std::size_t k = 0;
   for (auto _ : state) {
-    r = eval::score_sample(s.vertices, b.groups, s.object, s.field.get(), &s.floor_surface, s.truth,
-                           opt);
+    if (state.range(0) == 0) {
+      r = eval::score_sample(s.vertices, b.groups, s.object, s.field.get(), &s.floor_surface,
+                             s.truth, opt);
+    } else {
+      const auto& v = s.variants[k++ % s.variants.size()];
+      r = eval::score_sample(v.vertices, b.groups, v.object, s.field.get(), &s.floor_surface,
+                             v.truth, opt);
+    }
     benchmark::DoNotOptimize(r.scene.exact_inside);
   }
   state.SetItemsProcessed(state.iterations());
@@ -150,7 +203,8 @@ void BM_ScoreSample(benchmark::State& state) {
   state.counters["exact_pct"] = 100 * r.scene.exact_fraction;
   state.counters["object_contacts"] = double(r.object_contact.predicted);
 }
-BENCHMARK(BM_ScoreSample)->Unit(benchmark::kMicrosecond);
+// Arg 0: one grasp over and over (flatters: the branch predictors learn it); 1: 16 in turn.
+BENCHMARK(BM_ScoreSample)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_ScoreSampleHeldObject(benchmark::State& state) {
   // As the demo's own grasps: an object in the hand, exact distances by Embree where the grid
@@ -159,9 +213,16 @@ void BM_ScoreSampleHeldObject(benchmark::State& state) {
   const auto& b = test_support::builtin_body();
   const eval::BenchmarkOptions opt;
   eval::SampleScore r;
+  std::size_t k = 0;
   for (auto _ : state) {
-    r = eval::score_sample(s.vertices, b.groups, s.held, s.field.get(), &s.floor_surface,
-                           s.held_truth, opt, s.apple_mesh.get());
+    if (state.range(0) == 0) {
+      r = eval::score_sample(s.vertices, b.groups, s.held, s.field.get(), &s.floor_surface,
+                             s.held_truth, opt, s.apple_mesh.get());
+    } else {
+      const auto& v = s.variants[k++ % s.variants.size()];
+      r = eval::score_sample(v.vertices, b.groups, v.held, s.field.get(), &s.floor_surface,
+                             v.held_truth, opt, s.apple_mesh.get());
+    }
     // Not DoNotOptimize(r.hand_sdf_mean): on a double it garbled the value (GCC 12, benchmark 1.7).
     benchmark::DoNotOptimize(r.object_contact.predicted);
   }
@@ -172,7 +233,7 @@ void BM_ScoreSampleHeldObject(benchmark::State& state) {
   state.counters["fingertips"] = r.fingertips;
   state.counters["hand_sdf_mm"] = 1e3 * r.hand_sdf_mean;
 }
-BENCHMARK(BM_ScoreSampleHeldObject)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ScoreSampleHeldObject)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_ScenePenetration(benchmark::State& state) {
   const Setup& s = setup();
