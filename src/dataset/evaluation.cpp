@@ -69,16 +69,7 @@ Tables read_tables(const std::filesystem::path& path) {
   try {
     config_text = h5::read_string_attribute(root, "config");
     t.body_vertices = h5::read_attribute<std::int64_t>(root, "body_vertices");
-    const auto sc = root.open_group("scenes");
-    t.scene_id = h5::read_strings(sc.open_dataset("id"));
-    t.scene_index = read_column<std::int64_t>(sc, "index");
-    t.scene_split = read_column<std::int64_t>(sc, "split");
-    t.num_vertices = read_column<std::int64_t>(sc, "num_vertices");
-    t.num_faces = read_column<std::int64_t>(sc, "num_faces");
-    t.occupied_voxels = read_column<std::int64_t>(sc, "occupied_voxels");
-    t.voxel_dims = read_column<std::int64_t>(sc, "voxel_dims");
-    t.voxel_size = read_column<double>(sc, "voxel_size");
-    t.voxel_origin = read_column<double>(sc, "voxel_origin");
+    t.scenes = read_scene_table(root);
     t.object_id = h5::read_strings(root.open_group("objects").open_dataset("id"));
     const auto seq = root.open_group("sequences");
     t.kept = read_column<std::int64_t>(seq, "kept");
@@ -94,9 +85,8 @@ Tables read_tables(const std::filesystem::path& path) {
   } catch (const h5::Error& e) {
     throw EvaluationError(name + ": unreadable mogras output: " + e.what());
   }
-  const std::size_t n = t.scene_id.size(), s = t.kept.size();
-  if (t.scene_split.size() != n || t.scene_index.size() != n || t.voxel_dims.size() != 3 * n ||
-      t.voxel_origin.size() != 3 * n || t.voxel_size.size() != n)
+  const std::size_t n = t.scenes.rows(), s = t.kept.size();
+  if (!t.scenes.consistent())
     throw EvaluationError(name + ": /scenes columns of unequal length (mogras info names them)");
   if (t.seq_scene.size() != s || t.grasp_row.size() != s || t.seq_object.size() != s ||
       t.clip.size() != s || t.first_frame.size() != s || t.num_frames.size() != s ||
@@ -113,20 +103,6 @@ Tables read_tables(const std::filesystem::path& path) {
   }
   t.cfg = config::parse_config(config_text, name + ":/config");
   return t;
-}
-
-StoredScene stored_scene(const Tables& t, std::size_t row) {
-  StoredScene s;
-  s.id = t.scene_id[row];
-  s.num_vertices = t.num_vertices[row];
-  s.num_faces = t.num_faces[row];
-  s.occupied_voxels = t.occupied_voxels[row];
-  s.voxel_size = t.voxel_size[row];
-  for (std::size_t k = 0; k < 3; ++k) {
-    s.voxel_origin[k] = t.voxel_origin[3 * row + k];
-    s.voxel_dims[k] = t.voxel_dims[3 * row + k];
-  }
-  return s;
 }
 
 void check_rebuilt_body(const Tables& t, const body::BodyModel& model, const std::string& file) {
@@ -148,7 +124,7 @@ std::vector<std::size_t> split_samples(const Tables& t, const std::string& split
   std::vector<std::size_t> samples;
   for (std::size_t q = 0; q < t.kept.size(); ++q)
     if (t.kept[q] == 1 &&
-        (code < 0 || t.scene_split[static_cast<std::size_t>(t.seq_scene[q])] == code))
+        (code < 0 || t.scenes.split[static_cast<std::size_t>(t.seq_scene[q])] == code))
       samples.push_back(q);
   return samples;
 }
@@ -457,18 +433,18 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
     for (std::size_t b = 0; b < scene_rows.size(); ++b) {
       if (owner[b] != comm.rank()) continue;
       const std::size_t row = scene_rows[b];
-      const auto index = static_cast<std::size_t>(t.scene_index[row]);
-      if (index >= cat.scenes.size() || cat.scenes[index].id != t.scene_id[row])
-        throw EvaluationError(file + ": scene " + t.scene_id[row] + " (catalogue index " +
+      const auto index = static_cast<std::size_t>(t.scenes.index[row]);
+      if (index >= cat.scenes.size() || cat.scenes[index].id != t.scenes.id[row])
+        throw EvaluationError(file + ": scene " + t.scenes.id[row] + " (catalogue index " +
                               std::to_string(index) +
                               ") is not in the catalogue the run's configuration gives now");
-      log::SceneScope scope(t.scene_id[row]);
+      log::SceneScope scope(t.scenes.id[row]);
       Stopwatch sw;
       RebuiltScene rs;
       try {
         rs = rebuild_scene(
-            t.cfg, cat.scenes[index], stored_scene(t, row),
-            file + ": scene " + t.scene_id[row] + " (row " + std::to_string(row) + ")");
+            t.cfg, cat.scenes[index], t.scenes.stored(row),
+            file + ": scene " + t.scenes.id[row] + " (row " + std::to_string(row) + ")");
       } catch (const SceneRebuildError& e) {
         throw EvaluationError(e.what());
       }
@@ -554,7 +530,7 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
         ScoredSample rec;
         rec.sequence_row = static_cast<std::int64_t>(q);
         rec.scene_row = t.seq_scene[q];
-        rec.scene_id = t.scene_id[static_cast<std::size_t>(rec.scene_row)];
+        rec.scene_id = t.scenes.id[static_cast<std::size_t>(rec.scene_row)];
         rec.object_id = t.object_id[static_cast<std::size_t>(t.seq_object[q])];
         rec.score = *by[m][s];
         scores.push_back(rec.score);

@@ -16,10 +16,8 @@ namespace mogras::dataset {
 struct Tables {
   config::RunConfig cfg;
   std::int64_t body_vertices = 0;
-  std::vector<std::string> scene_id, object_id;
-  std::vector<std::int64_t> scene_index, scene_split, num_vertices, num_faces, occupied_voxels,
-      voxel_dims;
-  std::vector<double> voxel_size, voxel_origin;
+  SceneTable scenes;
+  std::vector<std::string> object_id;
   std::vector<std::int64_t> kept, seq_scene, grasp_row, seq_object, clip, first_frame, num_frames;
   std::vector<double> object_position, object_yaw;
   std::int64_t grasps = 0;
@@ -28,9 +26,6 @@ struct Tables {
 /// Throws NotOutputError (not a mogras output) or EvaluationError (tables missing, of unequal
 /// length, or a kept sample referring to rows that do not exist).
 Tables read_tables(const std::filesystem::path& path);
-
-/// The /scenes facts of `row` for rebuild_scene.
-StoredScene stored_scene(const Tables& t, std::size_t row);
 
 /// The kept samples of `split` ("train", "val", "test", "all"), in row order.
 std::vector<std::size_t> split_samples(const Tables& t, const std::string& split);

@@ -161,11 +161,7 @@ struct Input {
   config::RunConfig cfg;
   std::string config_toml, mogras_version, mogras_commit, scene_source, body_model;
   std::int64_t schema_version = 0, sequences_version = 0, body_vertices = 0;
-  // /scenes
-  std::vector<std::string> scene_id;
-  std::vector<std::int64_t> scene_index, scene_split, num_vertices, num_faces, occupied_voxels;
-  std::vector<std::int64_t> voxel_dims;  // N x 3
-  std::vector<double> voxel_size, voxel_origin;
+  SceneTable scenes;
   // /objects
   std::vector<std::string> object_id;
   // /sequences
@@ -202,16 +198,7 @@ Input read_input(const std::filesystem::path& path) {
     const auto seq = root.open_group("sequences");
     in.sequences_version =
         h5::has_attribute(seq, "version") ? h5::read_attribute<std::int64_t>(seq, "version") : 0;
-    const auto sc = root.open_group("scenes");
-    in.scene_id = h5::read_strings(sc.open_dataset("id"));
-    in.scene_index = read_column<std::int64_t>(sc, "index");
-    in.scene_split = read_column<std::int64_t>(sc, "split");
-    in.num_vertices = read_column<std::int64_t>(sc, "num_vertices");
-    in.num_faces = read_column<std::int64_t>(sc, "num_faces");
-    in.occupied_voxels = read_column<std::int64_t>(sc, "occupied_voxels");
-    in.voxel_dims = read_column<std::int64_t>(sc, "voxel_dims");
-    in.voxel_size = read_column<double>(sc, "voxel_size");
-    in.voxel_origin = read_column<double>(sc, "voxel_origin");
+    in.scenes = read_scene_table(root);
     in.object_id = h5::read_strings(root.open_group("objects").open_dataset("id"));
     in.kept = read_column<std::int64_t>(seq, "kept");
     in.seq_scene = read_column<std::int64_t>(seq, "scene_row");
@@ -235,9 +222,8 @@ Input read_input(const std::filesystem::path& path) {
   } catch (const h5::Error& e) {
     throw ExportError(name + ": unreadable mogras output: " + e.what());
   }
-  const std::size_t n = in.scene_id.size();
-  if (in.scene_split.size() != n || in.num_vertices.size() != n || in.voxel_dims.size() != 3 * n ||
-      in.voxel_origin.size() != 3 * n)
+  const std::size_t n = in.scenes.rows();
+  if (!in.scenes.consistent())
     throw ExportError(name + ": /scenes columns of unequal length (mogras info names them)");
   const std::size_t s = in.kept.size();
   if (in.seq_scene.size() != s || in.first_frame.size() != s || in.num_frames.size() != s ||
@@ -251,20 +237,6 @@ Input read_input(const std::filesystem::path& path) {
                         " refers to a scene or object that does not exist");
   in.cfg = config::parse_config(in.config_toml, name + ":/config");
   return in;
-}
-
-StoredScene stored_scene(const Input& in, std::size_t row) {
-  StoredScene s;
-  s.id = in.scene_id[row];
-  s.num_vertices = in.num_vertices[row];
-  s.num_faces = in.num_faces[row];
-  s.occupied_voxels = in.occupied_voxels[row];
-  s.voxel_size = in.voxel_size[row];
-  for (std::size_t k = 0; k < 3; ++k) {
-    s.voxel_origin[k] = in.voxel_origin[3 * row + k];
-    s.voxel_dims[k] = in.voxel_dims[3 * row + k];
-  }
-  return s;
 }
 
 constexpr int kPoseValues = 3 + 3 + 63 + 45 + 45;
@@ -441,8 +413,8 @@ void process_sequence(const Input& in, std::size_t q, const FrameBlock& fb, cons
     fr.frame_row = row;
     fr.segment = segment;
     fr.scene_row = in.seq_scene[q];
-    fr.scene_index = in.scene_index[static_cast<std::size_t>(fr.scene_row)];
-    fr.split = in.scene_split[static_cast<std::size_t>(fr.scene_row)];
+    fr.scene_index = in.scenes.index[static_cast<std::size_t>(fr.scene_row)];
+    fr.split = in.scenes.split[static_cast<std::size_t>(fr.scene_row)];
     fr.object = in.seq_object[q];
     fr.crop = static_cast<std::int64_t>(crop_index);
     fr.params = params;
@@ -514,7 +486,7 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
   for (std::size_t q = 0; q < in.kept.size(); ++q) {
     if (in.kept[q] != 1 || in.num_frames[q] <= 0) continue;
     const auto row = static_cast<std::size_t>(in.seq_scene[q]);
-    if (split_filter >= 0 && in.scene_split[row] != split_filter) continue;
+    if (split_filter >= 0 && in.scenes.split[row] != split_filter) continue;
     if (by_scene.find(row) == by_scene.end()) scene_rows.push_back(row);
     by_scene[row].push_back(q);
     ++sum.candidate_sequences;
@@ -561,23 +533,23 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
     for (std::size_t k = 0; k < scene_rows.size(); ++k) {
       if (owner[k] != comm.rank()) continue;
       const std::size_t row = scene_rows[k];
-      const auto index = static_cast<std::size_t>(in.scene_index[row]);
-      if (index >= cat.scenes.size() || cat.scenes[index].id != in.scene_id[row])
-        throw ExportError(file + ": scene " + in.scene_id[row] + " (catalogue index " +
+      const auto index = static_cast<std::size_t>(in.scenes.index[row]);
+      if (index >= cat.scenes.size() || cat.scenes[index].id != in.scenes.id[row])
+        throw ExportError(file + ": scene " + in.scenes.id[row] + " (catalogue index " +
                           std::to_string(index) +
                           ") is not in the catalogue the run's configuration gives now");
       Stopwatch t;
-      log::SceneScope scope(in.scene_id[row]);
+      log::SceneScope scope(in.scenes.id[row]);
       RebuiltScene rs;
       try {
         rs = rebuild_scene(
-            in.cfg, cat.scenes[index], stored_scene(in, row),
-            file + ": scene " + in.scene_id[row] + " (row " + std::to_string(row) + ")");
+            in.cfg, cat.scenes[index], in.scenes.stored(row),
+            file + ": scene " + in.scenes.id[row] + " (row " + std::to_string(row) + ")");
       } catch (const SceneRebuildError& e) {
         throw ExportError(e.what());
       }
       const geometry::RayCaster obstacles(obstacle_mesh(rs.scene, collision_options(in.cfg)),
-                                          in.scene_id[row] + " obstacles");
+                                          in.scenes.id[row] + " obstacles");
       local.scene_seconds += t.seconds();
       ++local.scenes;
       for (std::size_t q : by_scene[row]) {
@@ -595,7 +567,7 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
   std::array<std::int64_t, 3> frames{0, 0, 0}, seqs{0, 0, 0};
   for (const auto& f : local.frames) ++frames[static_cast<std::size_t>(f.split)];
   for (const auto& c : local.crops)
-    ++seqs[static_cast<std::size_t>(in.scene_split[static_cast<std::size_t>(c.scene_row)])];
+    ++seqs[static_cast<std::size_t>(in.scenes.split[static_cast<std::size_t>(c.scene_row)])];
   for (int s = 0; s < 3; ++s) {
     sum.frames[static_cast<std::size_t>(s)] =
         comm.allreduce(frames[static_cast<std::size_t>(s)], parallel::Op::sum);
@@ -710,7 +682,7 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
         for (const auto& f : local.frames) {
           split.push_back(static_cast<std::uint8_t>(f.split));
           segment.push_back(static_cast<std::uint8_t>(f.segment));
-          scene_id.push_back(in.scene_id[static_cast<std::size_t>(f.scene_row)]);
+          scene_id.push_back(in.scenes.id[static_cast<std::size_t>(f.scene_row)]);
           object_id.push_back(in.object_id[static_cast<std::size_t>(f.object)]);
           contacts.push_back(f.hand_contacts);
           tips.push_back(f.fingertips);

@@ -4,9 +4,48 @@
 #include <cmath>
 
 #include "mogras/dataset/stage_options.hpp"
+#include "mogras/io/h5/dataset.hpp"
+#include "mogras/io/h5/read.hpp"
 #include "mogras/scene/floor_refine.hpp"
 
 namespace mogras::dataset {
+
+bool SceneTable::consistent() const {
+  const std::size_t n = rows();
+  return index.size() == n && split.size() == n && num_vertices.size() == n &&
+         num_faces.size() == n && occupied_voxels.size() == n && voxel_size.size() == n &&
+         voxel_dims.size() == 3 * n && voxel_origin.size() == 3 * n;
+}
+
+StoredScene SceneTable::stored(std::size_t row) const {
+  StoredScene s;
+  s.id = id.at(row);
+  s.num_vertices = num_vertices.at(row);
+  s.num_faces = num_faces.at(row);
+  s.occupied_voxels = occupied_voxels.at(row);
+  s.voxel_size = voxel_size.at(row);
+  for (std::size_t k = 0; k < 3; ++k) {
+    s.voxel_origin[k] = voxel_origin.at(3 * row + k);
+    s.voxel_dims[k] = voxel_dims.at(3 * row + k);
+  }
+  return s;
+}
+
+SceneTable read_scene_table(const io::h5::Group& root) {
+  namespace h5 = io::h5;
+  const auto sc = root.open_group("scenes");
+  SceneTable t;
+  t.id = h5::read_strings(sc.open_dataset("id"));
+  t.index = h5::read_column<std::int64_t>(sc, "index");
+  t.split = h5::read_column<std::int64_t>(sc, "split");
+  t.num_vertices = h5::read_column<std::int64_t>(sc, "num_vertices");
+  t.num_faces = h5::read_column<std::int64_t>(sc, "num_faces");
+  t.occupied_voxels = h5::read_column<std::int64_t>(sc, "occupied_voxels");
+  t.voxel_dims = h5::read_column<std::int64_t>(sc, "voxel_dims");
+  t.voxel_size = h5::read_column<double>(sc, "voxel_size");
+  t.voxel_origin = h5::read_column<double>(sc, "voxel_origin");
+  return t;
+}
 
 RebuiltScene rebuild_scene(const config::RunConfig& cfg, const SceneRef& ref,
                            const StoredScene& stored, const std::string& what,

@@ -189,7 +189,16 @@ echo "not hdf5" > notes.txt
 "$mogras" -q evaluate notes.txt --self 2> notmogras.err; rc_notmogras=$?
 "$mogras" -q evaluate run.h5 2> nomethod.err; rc_nomethod=$?
 "$mogras" -q evaluate run.h5 --self --split val 2> val.err; rc_val=$?
+cp run.h5 short.h5
+$py -c '
+import h5py
+f = h5py.File("short.h5", "a")
+v = f["scenes/occupied_voxels"][:-1]
+del f["scenes/occupied_voxels"]
+f["scenes/occupied_voxels"] = v'
+"$mogras" -q evaluate short.h5 --self 2> short.err; rc_short=$?
 set -e
+[ $rc_short -eq 1 ] && grep -q "/scenes columns of unequal length" short.err || { cat short.err; exit 1; }
 [ $rc_other -eq 1 ] && grep -q "predictions for another dataset" other.err || { cat other.err; exit 1; }
 [ $rc_nothdf -eq 1 ] && grep -q "not an HDF5 file" nothdf.err || { cat nothdf.err; exit 1; }
 [ $rc_notmogras -eq 2 ] && grep -q "not an HDF5 file" notmogras.err || { cat notmogras.err; exit 1; }

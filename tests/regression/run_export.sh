@@ -112,6 +112,15 @@ f = h5py.File("tampered.h5", "a")
 v = f["scenes/occupied_voxels"]
 v[:] = v[:] + 1'
 expect 1 "occupied voxels" tampered.h5 -o x.h5
+# A /scenes column one row short (it used to be read past its end): a clear error.
+cp run.h5 short.h5
+$py -c '
+import h5py
+f = h5py.File("short.h5", "a")
+v = f["scenes/num_faces"][:-1]
+del f["scenes/num_faces"]
+f["scenes/num_faces"] = v'
+expect 1 "/scenes columns of unequal length" short.h5 -o x.h5
 rm -rf rooms
 # shellcheck disable=SC2086
 $mpiexec -n 2 $preflags "$mogras" synth-scenes rooms --count 2 --seed 6

@@ -13,6 +13,7 @@
 #include "mogras/core/error.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/geometry/mesh.hpp"
+#include "mogras/io/h5/group.hpp"
 #include "mogras/scene/collision.hpp"
 #include "mogras/scene/scene.hpp"
 
@@ -26,6 +27,25 @@ struct StoredScene {
   std::array<double, 3> voxel_origin{};
   std::array<std::int64_t, 3> voxel_dims{};
 };
+
+/// The /scenes columns that export, evaluate and the baseline read whole: what rebuild_scene
+/// checks each scene against, and its catalogue index and split.
+struct SceneTable {
+  std::vector<std::string> id;
+  std::vector<std::int64_t> index, split, num_vertices, num_faces, occupied_voxels;
+  std::vector<std::int64_t> voxel_dims;  ///< 3 per row
+  std::vector<double> voxel_size;
+  std::vector<double> voxel_origin;  ///< 3 per row
+  std::size_t rows() const { return id.size(); }
+  /// Every column has a row per id (three values for voxel_dims and voxel_origin).
+  bool consistent() const;
+  /// Row `row` as rebuild_scene checks it (row < rows() of a consistent table).
+  StoredScene stored(std::size_t row) const;
+};
+
+/// Reads /scenes of an open output. Throws io::h5::Error for a missing or unreadable column;
+/// the caller checks consistent() and names the file.
+SceneTable read_scene_table(const io::h5::Group& root);
 
 /// The rebuilt scene does not match its row (the scene data or mogras changed since the run),
 /// or its floor refinement no longer applies.

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "mogras/dataset/output_info.hpp"
+#include "mogras/dataset/scene_rebuild.hpp"
 #include "mogras/io/h5/attribute.hpp"
 #include "mogras/io/h5/file.hpp"
 
@@ -135,6 +136,45 @@ TEST(OutputFile, WhatIsNotAnOutputIsRefusedByName) {
   // With only the attributes it has, the same file opens.
   EXPECT_EQ(message(dir / "other.h5", {"schema_version"}), "opened");
   fs::remove_all(dir);
+}
+
+// The /scenes table export and evaluate read whole: consistent only with a row per id in every
+// column (three for the grids), and a row as rebuild_scene checks it.
+TEST(SceneTable, ConsistencyAndStoredRows) {
+  SceneTable t;
+  t.id = {"a", "b"};
+  t.index = {3, 7};
+  t.split = {0, 2};
+  t.num_vertices = {10, 20};
+  t.num_faces = {11, 21};
+  t.occupied_voxels = {12, 22};
+  t.voxel_size = {0.02, 0.04};
+  t.voxel_dims = {1, 2, 3, 4, 5, 6};
+  t.voxel_origin = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  ASSERT_TRUE(t.consistent());
+  const StoredScene b = t.stored(1);
+  EXPECT_EQ(b.id, "b");
+  EXPECT_EQ(b.num_vertices, 20);
+  EXPECT_EQ(b.num_faces, 21);
+  EXPECT_EQ(b.occupied_voxels, 22);
+  EXPECT_EQ(b.voxel_size, 0.04);
+  EXPECT_EQ(b.voxel_dims, (std::array<std::int64_t, 3>{4, 5, 6}));
+  EXPECT_EQ(b.voxel_origin, (std::array<double, 3>{0.4, 0.5, 0.6}));
+  EXPECT_THROW((void)t.stored(2), std::out_of_range);
+  // Each column one row short (or one value short for the grids) is inconsistent.
+  const auto short_by_one = [&](auto member) {
+    SceneTable u = t;
+    (u.*member).pop_back();
+    return u.consistent();
+  };
+  EXPECT_FALSE(short_by_one(&SceneTable::index));
+  EXPECT_FALSE(short_by_one(&SceneTable::split));
+  EXPECT_FALSE(short_by_one(&SceneTable::num_vertices));
+  EXPECT_FALSE(short_by_one(&SceneTable::num_faces));
+  EXPECT_FALSE(short_by_one(&SceneTable::occupied_voxels));
+  EXPECT_FALSE(short_by_one(&SceneTable::voxel_dims));
+  EXPECT_FALSE(short_by_one(&SceneTable::voxel_size));
+  EXPECT_FALSE(short_by_one(&SceneTable::voxel_origin));
 }
 
 }  // namespace
