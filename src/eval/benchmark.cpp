@@ -106,7 +106,7 @@ class GridSample {
 /// score_sample's buffers, one set per thread, kept from call to call.
 struct ScoreScratch {
   std::vector<Vec3f> points;
-  std::vector<std::uint32_t> near_object, contact;
+  std::vector<std::uint32_t> near_object, contact, pending;
   std::vector<std::uint8_t> role;
   std::vector<double> phi;
 };
@@ -256,19 +256,44 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   };
   std::vector<double>& phi = scratch.phi;
   phi.assign(n, std::numeric_limits<double>::infinity());  // inf: culled, > band
-  std::vector<std::uint32_t>& contact = scratch.contact;
-  contact.clear();
+  // Two passes: the grid's value for every near vertex, with the test whether it decides all
+  // that vertex's labels as a flag, not a branch (which vertices it leaves open follows no
+  // pattern a branch predictor could learn); then `distance` for the few it leaves open. The
+  // same values as `distance` for every vertex.
+  const bool exact_available = object_mesh != nullptr || object.exact != nullptr;
+  std::vector<std::uint32_t>& pending = scratch.pending;
+  pending.resize(near_object.size());
+  std::size_t open = 0;
   for (std::uint32_t i : near_object) {
     const Vec3d q = local(i);
     if ((q.array() < box_lo.array()).any() || (q.array() > box_hi.array()).any()) continue;
     // Outside the box of the grid's centres a vertex is farther than the band for certain
     // (labels_decidable_outside, checked by the caller): only the hand needs its value there.
-    if (role[i] == 0 &&
+    const std::uint8_t what = role[i];
+    if (what == 0 &&
         ((q.array() < centres_lo.array()).any() || (q.array() > centres_hi.array()).any()))
       continue;
-    phi[i] = distance(q, role[i]);
-    if (phi[i] <= band) contact.push_back(i);
+    const double g = GridSample(sdf, q).value();
+    const bool maybe = (((what & kHand) != 0) & (g <= m0)) |
+                       (((what & kTouch) != 0) & (std::abs(g - touch) <= m_touch)) |
+                       (std::abs(g - band) <= m_band);
+    phi[i] = g;
+    pending[open] = i;
+    open += (maybe & exact_available) ? 1 : 0;
   }
+  for (std::size_t k = 0; k < open; ++k) {
+    const std::uint32_t i = pending[k];
+    phi[i] = distance(local(i), role[i]);
+  }
+  // The labels, ascending (near_object is): phi is infinite where no distance was taken.
+  std::vector<std::uint32_t>& contact = scratch.contact;
+  contact.resize(near_object.size());
+  std::size_t contacts = 0;
+  for (std::uint32_t i : near_object) {
+    contact[contacts] = i;
+    contacts += phi[i] <= band ? 1 : 0;
+  }
+  contact.resize(contacts);
   const auto& hand = groups.hand[right];
   double sum = 0.0, depth_sum = 0.0;
   std::size_t inside = 0;

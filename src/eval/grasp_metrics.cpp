@@ -116,6 +116,10 @@ FloorFigures floor_figures(const body::RowMatX3d& vertices, const body::VertexGr
   FloorFigures f;
   FloorSurfaceMetrics& m = f.surface;
   std::size_t first_of_side[3] = {0, 0, 0};
+  // The counts and the labels without branches (which vertices are below the surface or in the
+  // band follows no pattern a predictor could learn): labels appended at a running end.
+  f.labels.resize(groups.feet_lower_legs[0].size() + groups.feet_lower_legs[1].size());
+  std::size_t labels = 0;
   for (int side = 0; side < 2; ++side) {
     const auto& feet = groups.feet_lower_legs[side];
     const auto& soles = groups.soles[side];
@@ -131,11 +135,10 @@ FloorFigures floor_figures(const body::RowMatX3d& vertices, const body::VertexGr
       ++m.foot_vertices;
       f.plane_below += z < 0.0 ? 1 : 0;
       const double below = h - z;
-      if (below > 0.0) {
-        ++m.surface_below;
-        m.surface_depth = std::max(m.surface_depth, below);
-      }
-      if (z - h <= band) f.labels.push_back(i);
+      m.surface_below += below > 0.0 ? 1 : 0;
+      m.surface_depth = std::max(m.surface_depth, below);  // starts at 0: only a depth counts
+      f.labels[labels] = i;
+      labels += z - h <= band ? 1 : 0;
       if (walk) {
         while (next_sole < soles.size() && soles[next_sole] < i) {  // a sole that is no foot
           const std::uint32_t s = soles[next_sole++];
@@ -150,8 +153,9 @@ FloorFigures floor_figures(const body::RowMatX3d& vertices, const body::VertexGr
       gap = std::min(gap, vertices(s, 2) - surface.height(vertices(s, 0), vertices(s, 1)));
     }
     m.foot_surface_height[side] = gap;
-    first_of_side[side + 1] = f.labels.size();
+    first_of_side[side + 1] = labels;
   }
+  f.labels.resize(labels);
   f.feet = m.foot_vertices;
   m.surface_penetration = m.foot_vertices ? double(m.surface_below) / double(m.foot_vertices) : 0.0;
   m.feet_surface_height =
