@@ -1,6 +1,7 @@
 #include "mogras/eval/benchmark.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -264,8 +265,38 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   std::vector<std::uint32_t>& pending = scratch.pending;
   pending.resize(near_object.size());
   std::size_t open = 0;
-  for (std::uint32_t i : near_object) {
-    const Vec3d q = local(i);
+  // The grid's cells of the vertex a few places ahead, asked for early: the object's grid is
+  // seldom in the cache when a grasp is scored, and one iteration's work is too long for the
+  // processor to overlap the next ones' loads by itself.
+  const auto& dims = sdf.dims();
+  const std::size_t gx = static_cast<std::size_t>(dims[0]),
+                    gxy = gx * static_cast<std::size_t>(dims[1]);
+  const std::size_t cells = gxy * static_cast<std::size_t>(dims[2]);
+  const float* values = sdf.values().data();
+  const double inv_h = 1.0 / sdf.voxel_size();
+  const Vec3d grid_origin = sdf.origin() + Vec3d::Constant(0.5 * sdf.voxel_size());
+  // q of the vertices ahead in a ring (each transformed once), their cells prefetched.
+  constexpr std::size_t kAhead = 8, kRing = 16;
+  std::array<Vec3d, kRing> ring;
+  const auto fetch = [&](std::size_t k) {
+    const Vec3d q = local(near_object[k]);
+    ring[k % kRing] = q;
+    const Vec3d u = (q - grid_origin) * inv_h;
+    if (!((u.array() >= 0.0).all() && (u.array() < 1e9).all())) return;
+    const std::size_t c = static_cast<std::size_t>(u.x()) + gx * static_cast<std::size_t>(u.y()) +
+                          gxy * static_cast<std::size_t>(u.z());
+    if (c + gx + gxy + 1 >= cells) return;
+    __builtin_prefetch(values + c);
+    __builtin_prefetch(values + c + gx);
+    __builtin_prefetch(values + c + gxy);
+    __builtin_prefetch(values + c + gx + gxy);
+  };
+  const std::size_t nn = near_object.size();
+  for (std::size_t k = 0; k < std::min(kAhead, nn); ++k) fetch(k);
+  for (std::size_t k = 0; k < nn; ++k) {
+    if (k + kAhead < nn) fetch(k + kAhead);
+    const std::uint32_t i = near_object[k];
+    const Vec3d q = ring[k % kRing];
     if ((q.array() < box_lo.array()).any() || (q.array() > box_hi.array()).any()) continue;
     // Outside the box of the grid's centres a vertex is farther than the band for certain
     // (labels_decidable_outside, checked by the caller): only the hand needs its value there.
