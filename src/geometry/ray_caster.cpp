@@ -337,11 +337,26 @@ RTCPointQuery point_query(const Vec3d& p, double radius) {
   return q;
 }
 
+/// True when triangle (a, b, c) lies farther than `limit` from p for certain: its bounding
+/// box does, with a margin far above the rounding of either computation, so it rules out only
+/// what the exact test (closest_point_on_triangle) would rule out too. A few operations where
+/// the exact test takes dozens: Embree hands the callbacks every triangle of the leaves its
+/// search sphere touches, most of them beyond the limit.
+bool box_beyond(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c, double limit) {
+  const Vec3d lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+  const Vec3d gap = (lo - p).cwiseMax(p - hi).cwiseMax(0.0);
+  const double slack = 1e-9 + 1e-12 * (p.lpNorm<Eigen::Infinity>() + (hi - lo).maxCoeff());
+  const double r = limit + slack;
+  return gap.squaredNorm() > r * r;
+}
+
 bool point_query_callback(RTCPointQueryFunctionArguments* args) {
   auto* d = static_cast<PointQueryData*>(args->userPtr);
   const auto f = args->primID;
-  ClosestPoint c = closest_point_on_triangle(d->p, d->mesh->vertex(f, 0), d->mesh->vertex(f, 1),
-                                             d->mesh->vertex(f, 2));
+  const Vec3d a = d->mesh->vertex(f, 0), b = d->mesh->vertex(f, 1), v2 = d->mesh->vertex(f, 2);
+  // (Not closer than the best so far: it would not replace it.)
+  if (std::isfinite(d->best.distance) && box_beyond(d->p, a, b, v2, d->best.distance)) return false;
+  ClosestPoint c = closest_point_on_triangle(d->p, a, b, v2);
   if (!(c.distance < d->best.distance)) return false;
   c.face = f;
   d->best = c;
@@ -384,8 +399,9 @@ bool within_callback(RTCPointQueryFunctionArguments* args) {
   auto* d = static_cast<WithinData*>(args->userPtr);
   if (d->found) return false;
   const auto f = args->primID;
-  const ClosestPoint c = closest_point_on_triangle(d->p, d->mesh->vertex(f, 0),
-                                                   d->mesh->vertex(f, 1), d->mesh->vertex(f, 2));
+  const Vec3d a = d->mesh->vertex(f, 0), b = d->mesh->vertex(f, 1), v2 = d->mesh->vertex(f, 2);
+  if (box_beyond(d->p, a, b, v2, d->distance)) return false;
+  const ClosestPoint c = closest_point_on_triangle(d->p, a, b, v2);
   if (!(c.distance <= d->distance)) return false;
   d->found = true;
   args->query->radius = 0.0f;  // found: nothing else needs visiting
