@@ -35,3 +35,25 @@ void operator delete(void* p, std::size_t) noexcept {
 void operator delete[](void* p, std::size_t) noexcept {
   std::free(p);
 }
+// The nothrow forms too (std::get_temporary_buffer, behind std::inplace_merge and
+// std::stable_sort, allocates with them): else they would come from the default allocator and
+// be freed by the replaced delete, which AddressSanitizer reports as a mismatch.
+namespace {
+void* junk_alloc_nothrow(std::size_t n) noexcept {
+  void* p = std::malloc(n == 0 ? 1 : n);
+  if (p) std::memset(p, 0xFF, n);
+  return p;
+}
+}  // namespace
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  return junk_alloc_nothrow(n);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  return junk_alloc_nothrow(n);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
