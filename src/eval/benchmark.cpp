@@ -208,17 +208,23 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   const auto decided = [&](const DistanceBounds& b, double t) {
     return b.hi < t - eps || b.lo > t + eps;
   };
+  // The labels the grid's value g of a vertex leaves open (kOpen* bits), without branches:
+  // which vertices it leaves open follows no pattern a branch predictor could learn.
+  constexpr unsigned kOpenInside = 1, kOpenTouch = 2, kOpenBand = 4;
+  const auto open_labels = [&](double g, std::uint8_t what) -> unsigned {
+    return ((((what & kHand) != 0) & (g <= m0)) ? kOpenInside : 0u) |
+           ((((what & kTouch) != 0) & (std::abs(g - touch) <= m_touch)) ? kOpenTouch : 0u) |
+           (std::abs(g - band) <= m_band ? kOpenBand : 0u);
+  };
+  const bool exact_available = object_mesh != nullptr || object.exact != nullptr;
   const auto distance = [&](const Vec3d& q, std::uint8_t what) {
     const GridSample grid(sdf, q);
     const double g = grid.value();
-    const bool maybe_inside = (what & kHand) && g <= m0;
-    const bool maybe_touch = (what & kTouch) && std::abs(g - touch) <= m_touch;
-    const bool maybe_band = std::abs(g - band) <= m_band;
-    if (!(maybe_inside || maybe_touch || maybe_band) ||
-        (object_mesh == nullptr && object.exact == nullptr))
-      return g;
+    const unsigned left = open_labels(g, what);
+    if (left == 0 || !exact_available) return g;
     DistanceBounds b;
-    bool undecided_touch = maybe_touch, undecided_band = maybe_band, outside = g > m0;
+    bool undecided_touch = (left & kOpenTouch) != 0, undecided_band = (left & kOpenBand) != 0,
+         outside = g > m0;
     if (grid.bounds(b)) {
       // Hand vertices that may be inside get their exact distance: their depths are figures.
       const bool undecided_inside = (what & kHand) && b.lo <= eps;
@@ -257,11 +263,9 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   };
   std::vector<double>& phi = scratch.phi;
   phi.assign(n, std::numeric_limits<double>::infinity());  // inf: culled, > band
-  // Two passes: the grid's value for every near vertex, with the test whether it decides all
-  // that vertex's labels as a flag, not a branch (which vertices it leaves open follows no
-  // pattern a branch predictor could learn); then `distance` for the few it leaves open. The
-  // same values as `distance` for every vertex.
-  const bool exact_available = object_mesh != nullptr || object.exact != nullptr;
+  // Two passes: the grid's value for every near vertex, the ones whose labels it leaves open
+  // (open_labels) listed without a branch; then `distance` for those. The same values as
+  // `distance` for every vertex.
   std::vector<std::uint32_t>& pending = scratch.pending;
   pending.resize(near_object.size());
   std::size_t open = 0;
@@ -305,12 +309,9 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
         ((q.array() < centres_lo.array()).any() || (q.array() > centres_hi.array()).any()))
       continue;
     const double g = GridSample(sdf, q).value();
-    const bool maybe = (((what & kHand) != 0) & (g <= m0)) |
-                       (((what & kTouch) != 0) & (std::abs(g - touch) <= m_touch)) |
-                       (std::abs(g - band) <= m_band);
     phi[i] = g;
     pending[open] = i;
-    open += (maybe & exact_available) ? 1 : 0;
+    open += (open_labels(g, what) != 0) & exact_available ? 1 : 0;
   }
   for (std::size_t k = 0; k < open; ++k) {
     const std::uint32_t i = pending[k];
