@@ -538,9 +538,12 @@ ColumnStats summarise(std::string name, std::string units, std::vector<double> v
 }
 
 OutputInfo read_output_info(const std::filesystem::path& path) {
-  const std::string name = path.string();
   // (info describes outputs whose configuration attribute is damaged: not required here.)
-  const h5::File file = open_output_file(path, {"schema_version", "mogras_version"});
+  return read_output_info(open_output_file(path, {"schema_version", "mogras_version"}),
+                          path.string());
+}
+
+OutputInfo read_output_info(const io::h5::File& file, const std::string& name) {
   OutputInfo info;
   info.file = name;
   const auto& root = file.root();

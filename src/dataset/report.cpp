@@ -115,8 +115,9 @@ std::vector<T> column(const h5::Group& root, const std::string& path) {
 
 Data read_data(const fs::path& path, const ReportOptions& opt) {
   Data d;
-  d.info = read_output_info(path);  // NotOutputError for what is not an output
-  const h5::File file = h5::File::open_read(path);
+  // NotOutputError for what is not an output; the file is opened once for all that is read.
+  const h5::File file = open_output_file(path, {"schema_version", "mogras_version"});
+  d.info = read_output_info(file, path.string());
   const auto& root = file.root();
   const auto kept = column<std::int64_t>(root, "sequences/kept");
   d.quality.resize(quality_figures().size());

@@ -65,6 +65,8 @@ struct OutputInfo {
 /// HDF5 cannot open and an HDF5 file without the root attributes `schema_version` and
 /// `mogras_version`; every other defect is a line in `problems`.
 OutputInfo read_output_info(const std::filesystem::path& path);
+/// The same of a file already opened by open_output_file (`name` names it in messages).
+OutputInfo read_output_info(const io::h5::File& file, const std::string& name);
 
 /// The human-readable summary; `full_config` prints the whole configuration TOML.
 std::string format_output_info(const OutputInfo& info, bool full_config);
