@@ -25,6 +25,7 @@
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/dataset/scene_rebuild.hpp"
 #include "mogras/dataset/stage_options.hpp"
+#include "mogras/eval/object_distances.hpp"
 #include "mogras/io/h5/attribute.hpp"
 #include "mogras/io/h5/dataset.hpp"
 #include "mogras/io/h5/error.hpp"
@@ -415,12 +416,18 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
                             "the grid's error from the object; a smaller "
                             "objects.sdf_voxel_size reduces that error)");
   }
-  // Exact object distances by Embree (closed meshes only, as the dataset's exact labels).
-  std::vector<std::unique_ptr<const geometry::RayCaster>> casters(res.objects.size());
+  // Exact object distances by Embree, with their support planes (closed meshes only, as the
+  // dataset's exact labels), for the objects of this rank's scenes.
+  std::vector<char> used(res.objects.size(), 0);
+  for (std::size_t b = 0; b < scene_rows.size(); ++b)
+    if (owner[b] == comm.rank())
+      for (std::size_t j : jobs_of_scene[scene_rows[b]])
+        used[static_cast<std::size_t>(t.seq_object[samples[jobs[j].sample]])] = 1;
+  std::vector<std::unique_ptr<const eval::ObjectDistances>> distances(res.objects.size());
   for (std::size_t i = 0; i < res.objects.size(); ++i)
-    if (i < res.exact.size() && res.exact[i])
-      casters[i] =
-          std::make_unique<const geometry::RayCaster>(res.objects[i].mesh, res.objects[i].source);
+    if (used[i] && i < res.exact.size() && res.exact[i])
+      distances[i] = std::make_unique<const eval::ObjectDistances>(
+          res.objects[i].sdf, res.objects[i].mesh, res.objects[i].source);
   rep.setup_seconds = comm.allreduce(wall.seconds(), parallel::Op::max);
 
   // Score this rank's scenes.
@@ -485,9 +492,9 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
         placed.translation = Vec3d(t.object_position[3 * q], t.object_position[3 * q + 1],
                                    t.object_position[3 * q + 2]);
         placed.exact_band = std::max(placed.exact_band, rep.options.object_contact_band + 0.005);
-        scores[u] =
-            eval::score_sample(posed[u], res.groups, placed, &field, &rs.fields.floor_surface,
-                               truth[u], rep.options, placed.exact ? casters[obj].get() : nullptr);
+        scores[u] = eval::score_sample(posed[u], res.groups, placed, &field,
+                                       &rs.fields.floor_surface, truth[u], rep.options,
+                                       placed.exact ? distances[obj].get() : nullptr);
       });
       score_seconds += sw.seconds();
       for (std::size_t i = 0; i < list.size(); ++i) {

@@ -8,6 +8,7 @@
 #include "mogras/core/error.hpp"
 #include "mogras/core/option_check.hpp"
 #include "mogras/eval/frame_contacts.hpp"
+#include "mogras/eval/object_distances.hpp"
 
 namespace mogras::eval {
 
@@ -80,6 +81,19 @@ class GridSample {
     g_ = c0 + tz * (c1 - c0);
   }
   double value() const { return g_; }
+  /// The interpolant's gradient times the voxel size (a direction; zero outside the cells).
+  Vec3d scaled_gradient() const {
+    if (!in_cells_) return Vec3d::Zero();
+    const double tx = t_[0], ty = t_[1], tz = t_[2];
+    const double* v = v_;
+    const double x00 = v[1] - v[0], x10 = v[3] - v[2], x01 = v[5] - v[4], x11 = v[7] - v[6];
+    const double y00 = v[2] - v[0], y10 = v[3] - v[1], y01 = v[6] - v[4], y11 = v[7] - v[5];
+    const double z00 = v[4] - v[0], z10 = v[5] - v[1], z01 = v[6] - v[2], z11 = v[7] - v[3];
+    return Vec3d(
+        (x00 + ty * (x10 - x00)) + tz * ((x01 + ty * (x11 - x01)) - (x00 + ty * (x10 - x00))),
+        (y00 + tx * (y10 - y00)) + tz * ((y01 + tx * (y11 - y01)) - (y00 + tx * (y10 - y00))),
+        (z00 + tx * (z10 - z00)) + ty * ((z01 + tx * (z11 - z01)) - (z00 + tx * (z10 - z00))));
+  }
   /// False outside the box of the centres, or for inconsistent values (a wrong sign).
   bool bounds(DistanceBounds& b) const {
     if (!in_cells_) return false;
@@ -122,13 +136,16 @@ ScoreScratch& score_scratch() {
 SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
                          const PlacedObject& object, const ScenePenetrationField* field,
                          const geometry::HeightMap* floor_surface, const SampleTruth& truth,
-                         const BenchmarkOptions& options, const geometry::RayCaster* object_mesh) {
+                         const BenchmarkOptions& options, const ObjectDistances* distances) {
   constexpr int right = static_cast<int>(body::Side::right);
   const std::size_t n = static_cast<std::size_t>(vertices.rows());
   const double* xyz = vertices.data();  // row-major: x, y, z of each vertex in turn
   MOGRAS_CHECK(object.sdf != nullptr && !object.sdf->empty(),
                "score_sample: no object distance field");
   const geometry::DistanceField& sdf = *object.sdf;
+  MOGRAS_CHECK(distances == nullptr || &distances->sdf() == object.sdf,
+               "score_sample: the object distances were built for another distance grid");
+  const geometry::RayCaster* object_mesh = distances ? &distances->mesh() : nullptr;
   const double band = options.object_contact_band, touch = options.contact_distance;
   const Vec3d box_lo = sdf.origin() - Vec3d::Constant(band);
   const Vec3d box_hi = sdf.origin() +
@@ -245,6 +262,9 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
       // within the band decides the touch too).
       const double t = undecided_band ? band : touch;
       const double inner = std::clamp(g, b.lo, b.hi);
+      // The support planes often prove the surface farther than t: the query's own answer.
+      if (distances->lower_bound(q, grid.scaled_gradient()) > t + eps)
+        return std::max(inner, std::nextafter(t, 1.0));
       if (!undecided_touch) {
         // Only the band's label is open: whether any face lies within it is enough (the
         // value stays the grid's, moved to the decided side).
@@ -258,7 +278,9 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
     const double reach = std::max(std::abs(b.lo), std::abs(b.hi)) + 1e-6;
     geometry::ClosestPoint c = object_mesh->closest_point(q, reach);
     if (!std::isfinite(c.distance)) c = object_mesh->closest_point(q);
-    const bool in = b.hi < -eps || object_mesh->inside(q);
+    // The side from the closest face's normal where it decides, else by ray parity.
+    const int side = distances->side(q, c);
+    const bool in = b.hi < -eps || (side != 0 ? side < 0 : object_mesh->inside(q));
     return in ? -c.distance : c.distance;
   };
   std::vector<double>& phi = scratch.phi;

@@ -17,9 +17,9 @@
 #include "builtin_body.hpp"
 #include "mogras/eval/benchmark.hpp"
 #include "mogras/eval/frame_contacts.hpp"
+#include "mogras/eval/object_distances.hpp"
 #include "mogras/eval/scene_penetration.hpp"
 #include "mogras/geometry/height_map.hpp"
-#include "mogras/geometry/ray_caster.hpp"
 #include "mogras/object/procedural_objects.hpp"
 
 using namespace mogras;
@@ -46,7 +46,7 @@ struct Setup {
   // the exact distances, and its labels by the exact distance as the truth.
   object::Object apple;
   eval::PlacedObject held;
-  std::unique_ptr<geometry::RayCaster> apple_mesh;
+  std::unique_ptr<eval::ObjectDistances> apple_mesh;
   eval::SampleTruth held_truth;
   // 16 distinct grasps of the same kind (the body turned by up to 3 degrees and moved by up to
   // 2 cm across and 3 mm up or down, the sphere up to 1 cm from its place in the hand, the
@@ -132,7 +132,7 @@ const Setup& setup() {
         if (nearest >= 0.002) break;
       }
     }
-    x->apple_mesh = std::make_unique<geometry::RayCaster>(x->apple.mesh);
+    x->apple_mesh = std::make_unique<eval::ObjectDistances>(x->apple.sdf, x->apple.mesh, "apple");
     const auto hc = eval::frame_contacts(x->vertices, b.groups, &x->held, {}, &x->floor_surface);
     x->held_truth.object = hc.object;
     x->held_truth.floor = hc.floor;
@@ -275,6 +275,20 @@ void BM_BuildField(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BuildField)->Unit(benchmark::kMillisecond);
+
+// The distance queries of one built-in object (Embree scene, face normals, support table),
+// built once per object in `mogras evaluate`.
+void BM_ObjectDistances(benchmark::State& state) {
+  static const char* names[] = {"apple", "box", "mug"};
+  const object::Object obj = object::make_builtin_object(names[state.range(0)]);
+  for (auto _ : state) {
+    const eval::ObjectDistances d(obj.sdf, obj.mesh, "object");
+    benchmark::DoNotOptimize(&d);
+  }
+  state.counters["vertices"] = static_cast<double>(obj.mesh.num_vertices());
+  state.counters["faces"] = static_cast<double>(obj.mesh.num_faces());
+}
+BENCHMARK(BM_ObjectDistances)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -17,6 +17,8 @@
 
 namespace mogras::eval {
 
+class ObjectDistances;
+
 /// A sample passes when every limit holds (the grasp stage's hard limits, with the scene limit
 /// on the worst shifted grid so that it does not depend on the grid).
 struct BenchmarkLimits {
@@ -104,16 +106,17 @@ struct SampleScore {
 };
 
 /// Scores one body. `field` and `floor_surface` may be null (no scene: scene figures 0; the
-/// plane z = 0). `object_mesh` (optional; the object's closed mesh in its own frame) gives
-/// the exact distances by Embree closest-point queries (the sign from the grid where it is
-/// certain, else by ray parity) instead of object.exact's CGAL queries: the same values, an
-/// order of magnitude faster. Throws mogras::Error for a group index out of range or a
-/// non-finite vertex.
+/// plane z = 0). `distances` (optional; built for object.sdf from the object's closed mesh)
+/// gives the exact distances by Embree closest-point queries (the sign from the grid where it
+/// is certain, else by ray parity) instead of object.exact's CGAL queries, and its exact
+/// centre values certify most band labels without a query: the same values, an order of
+/// magnitude faster. Throws mogras::Error for a group index out of range, a non-finite vertex
+/// or distances built for another grid.
 SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
                          const PlacedObject& object, const ScenePenetrationField* field,
                          const geometry::HeightMap* floor_surface, const SampleTruth& truth,
                          const BenchmarkOptions& options,
-                         const geometry::RayCaster* object_mesh = nullptr);
+                         const ObjectDistances* distances = nullptr);
 
 /// Contact aggregate: micro = precision / recall / F1 of the summed true positives, predicted
 /// and true labels over all samples; macro = the means over samples of the per-sample figures.

@@ -8,13 +8,16 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <random>
 #include <set>
+#include <string>
 
 #include "box_scene.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/rng.hpp"
 #include "mogras/eval/benchmark.hpp"
+#include "mogras/eval/object_distances.hpp"
 #include "mogras/eval/scene_penetration.hpp"
 #include "mogras/geometry/mesh_predicates.hpp"
 #include "mogras/geometry/ray_caster.hpp"
@@ -410,7 +413,7 @@ TEST_P(GridDecidedLabels, EqualTheExactDistancesLabels) {
   const object::Object apple = object::make_builtin_object(GetParam());
   ASSERT_TRUE(apple.check.watertight);
   const geometry::MeshPredicates exact(apple.mesh, "apple");
-  const geometry::RayCaster mesh(apple.mesh, "apple");
+  const ObjectDistances mesh(apple.sdf, apple.mesh, "apple");
   PlacedObject o;
   o.sdf = &apple.sdf;
   o.rotation = Eigen::AngleAxisd(0.7, Vec3d(1, 2, 3).normalized()).toRotationMatrix();
@@ -477,3 +480,117 @@ TEST_P(GridDecidedLabels, EqualTheExactDistancesLabels) {
 
 INSTANTIATE_TEST_SUITE_P(BuiltinObjects, GridDecidedLabels,
                          ::testing::Values("apple", "box", "can"));
+
+TEST(ObjectDistances, LowerBoundsNeverExceedTheDistanceAndAreTightOnConvexObjects) {
+  // Random points around each object, at every distance up to 4 cm: the bound from any hint
+  // direction (random ones too) is below the exact distance (Embree) of every point; with the
+  // grid's gradient as the hint it is within 0.5 mm of it for 90 % of the points 1.5 - 2.5 cm
+  // from a convex object (the band's region; measured 91 - 98 %), and never above it for a
+  // concave one (the mug: 54 %).
+  for (const char* name : {"apple", "box", "can", "mug"}) {
+    const object::Object obj = object::make_builtin_object(name);
+    const ObjectDistances d(obj.sdf, obj.mesh, name);
+    const ObjectDistances off(obj.sdf, obj.mesh, name, false);
+    Rng rng(5);
+    int near_band = 0, tight = 0;
+    for (int n = 0; n < 3000; ++n) {
+      Vec3d p;
+      for (int a = 0; a < 3; ++a)
+        p[a] = rng.uniform(obj.bounds.lo[a] - 0.04, obj.bounds.hi[a] + 0.04);
+      const double exact = d.mesh().closest_point(p).distance;
+      const Vec3d hint(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+      ASSERT_LE(d.lower_bound(p, hint), exact) << name << " " << p.transpose();
+      ASSERT_LE(d.lower_bound(p, Vec3d::Zero()), exact) << name;
+      EXPECT_EQ(off.lower_bound(p, hint), -std::numeric_limits<double>::infinity());
+      Vec3d g;
+      const double phi = obj.sdf.value_and_gradient(p, g);
+      const double b = d.lower_bound(p, g);
+      ASSERT_LE(b, exact) << name << " " << p.transpose();
+      if (phi > 0 && exact > 0.015 && exact < 0.025) {
+        ++near_band;
+        tight += b > exact - 5e-4;
+      }
+    }
+    ASSERT_GT(near_band, 100) << name;
+    if (std::string(name) != "mug") {
+      EXPECT_GT(tight, 0.9 * near_band) << name;
+    }
+  }
+}
+
+TEST(ObjectDistances, SideFromTheClosestFaceAgreesWithTheRayParity) {
+  // Points within 3 mm of the surface of closed objects: where the closest face decides the
+  // side, it is the side of the ray parity; it decides for most of them.
+  for (const char* name : {"apple", "box", "mug"}) {
+    const object::Object obj = object::make_builtin_object(name);
+    const ObjectDistances d(obj.sdf, obj.mesh, name);
+    Rng rng(9);
+    int decided = 0, tried = 0;
+    while (tried < 2000) {
+      Vec3d p;
+      for (int a = 0; a < 3; ++a)
+        p[a] = rng.uniform(obj.bounds.lo[a] - 0.005, obj.bounds.hi[a] + 0.005);
+      const geometry::ClosestPoint c = d.mesh().closest_point(p);
+      if (c.distance > 0.003) continue;
+      ++tried;
+      const int side = d.side(p, c);
+      if (side == 0) continue;
+      ++decided;
+      ASSERT_EQ(side < 0, d.mesh().inside(p)) << name << " " << p.transpose();
+    }
+    EXPECT_GT(decided, 1500) << name;
+  }
+}
+
+TEST(ObjectDistances, CertificatesGiveTheScoresOfTheQueriesToTheBit) {
+  // Without the support table (every open label goes to Embree) and with it (most "no face
+  // within the band" answers proved by a support plane): 6,000 hand vertices scattered within
+  // 3 mm of the band or of the touch distance around a turned object. Every figure equal to the
+  // bit, and every label that of the exact distance.
+  for (const char* name : {"apple", "box", "mug"}) {
+    const object::Object obj = object::make_builtin_object(name);
+    const ObjectDistances queries_only(obj.sdf, obj.mesh, name, false);
+    const ObjectDistances certified(obj.sdf, obj.mesh, name);
+    const geometry::MeshPredicates exact(obj.mesh, name);
+    PlacedObject o;
+    o.sdf = &obj.sdf;
+    o.rotation = Eigen::AngleAxisd(-0.4, Vec3d(3, 1, 2).normalized()).toRotationMatrix();
+    o.translation = Vec3d(-0.3, 0.5, 0.8);
+    Rng rng(11);
+    const int R = int(body::Side::right);
+    body::VertexGroups groups;
+    body::RowMatX3d v(6000, 3);
+    SampleTruth truth;
+    for (std::uint32_t n = 0; n < 6000;) {
+      Vec3d q;
+      for (int a = 0; a < 3; ++a)
+        q[a] = rng.uniform(obj.bounds.lo[a] - 0.03, obj.bounds.hi[a] + 0.03);
+      const double phi = exact.signed_distance(q);
+      const double t = n % 5 == 0 ? 0.005 : 0.02;
+      if (std::abs(phi - t) > 0.003) continue;
+      v.row(n) = (o.rotation * q + o.translation).transpose();
+      groups.hand[R].push_back(n);
+      if (n % 5 == 0 && n < 1000) groups.fingertips[R][n / 200].push_back(n);
+      if (phi <= 0.02) truth.object.push_back(n);
+      ++n;
+    }
+    const BenchmarkOptions opt;
+    const SampleScore a = score_sample(v, groups, o, nullptr, nullptr, truth, opt, &queries_only);
+    const SampleScore b = score_sample(v, groups, o, nullptr, nullptr, truth, opt, &certified);
+    EXPECT_EQ(a.object_contact.true_positives, truth.object.size()) << name;
+    EXPECT_EQ(a.object_contact.predicted, truth.object.size()) << name;
+    EXPECT_EQ(b.object_contact.predicted, a.object_contact.predicted) << name;
+    EXPECT_EQ(b.object_contact.true_positives, a.object_contact.true_positives) << name;
+    EXPECT_EQ(b.hand_sdf_mean, a.hand_sdf_mean) << name;
+    EXPECT_EQ(b.hand_inside_fraction, a.hand_inside_fraction) << name;
+    EXPECT_EQ(b.hand_max_depth, a.hand_max_depth) << name;
+    EXPECT_EQ(b.fingertips, a.fingertips) << name;
+    EXPECT_EQ(b.palm, a.palm) << name;
+    // Built for another grid: refused.
+    const object::Object other = object::make_builtin_object(name);
+    PlacedObject elsewhere = o;
+    elsewhere.sdf = &other.sdf;
+    EXPECT_THROW(score_sample(v, groups, elsewhere, nullptr, nullptr, truth, opt, &certified),
+                 Error);
+  }
+}
