@@ -123,12 +123,6 @@ FloorFigures floor_figures(const body::RowMatX3d& vertices, const body::VertexGr
   for (int side = 0; side < 2; ++side) {
     const auto& feet = groups.feet_lower_legs[side];
     const auto& soles = groups.soles[side];
-    // The soles are foot vertices: with both lists ascending (as make_vertex_groups builds
-    // them) each sole's height is the one looked up for it among the feet, in one walk.
-    const bool walk =
-        std::is_sorted(feet.begin(), feet.end()) && std::is_sorted(soles.begin(), soles.end());
-    std::size_t next_sole = 0;
-    double gap = std::numeric_limits<double>::infinity();
     for (std::uint32_t i : feet) {
       const double z = vertices(i, 2);
       const double h = surface.height(vertices(i, 0), vertices(i, 1));
@@ -139,19 +133,12 @@ FloorFigures floor_figures(const body::RowMatX3d& vertices, const body::VertexGr
       m.surface_depth = std::max(m.surface_depth, below);  // starts at 0: only a depth counts
       f.labels[labels] = i;
       labels += z - h <= band ? 1 : 0;
-      if (walk) {
-        while (next_sole < soles.size() && soles[next_sole] < i) {  // a sole that is no foot
-          const std::uint32_t s = soles[next_sole++];
-          gap = std::min(gap, vertices(s, 2) - surface.height(vertices(s, 0), vertices(s, 1)));
-        }
-        for (; next_sole < soles.size() && soles[next_sole] == i; ++next_sole)
-          gap = std::min(gap, z - h);
-      }
     }
-    for (std::size_t k = walk ? next_sole : 0; k < soles.size(); ++k) {
-      const std::uint32_t s = soles[k];
+    // The soles' gaps in a pass of their own (their heights looked up again): merged into the
+    // pass above, the walk along the sole list cost more in branches than the look-ups.
+    double gap = std::numeric_limits<double>::infinity();
+    for (std::uint32_t s : soles)
       gap = std::min(gap, vertices(s, 2) - surface.height(vertices(s, 0), vertices(s, 1)));
-    }
     m.foot_surface_height[side] = gap;
     first_of_side[side + 1] = labels;
   }
