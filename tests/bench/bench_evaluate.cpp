@@ -9,6 +9,7 @@
 //   build/bench_evaluate --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
@@ -179,6 +180,19 @@ const Setup& setup() {
   return *s;
 }
 
+// As `mogras evaluate` meets a grasp: the object's grid and tree, the scene field and the floor
+// map out of the caches (64 MiB written over them, untimed), the body's vertices in (read
+// again, as posing them just wrote them).
+void evict_caches(const body::RowMatX3d& vertices) {
+  static std::vector<unsigned char> junk(std::size_t(64) << 20);
+  static unsigned char fill = 0;
+  std::fill(junk.begin(), junk.end(), ++fill);
+  benchmark::DoNotOptimize(junk.data());
+  double sum = 0;
+  for (Eigen::Index i = 0; i < vertices.size(); ++i) sum += vertices.data()[i];
+  benchmark::DoNotOptimize(sum);
+}
+
 void BM_ScoreSample(benchmark::State& state) {
   const Setup& s = setup();
   const auto& b = test_support::builtin_body();
@@ -191,6 +205,11 @@ void BM_ScoreSample(benchmark::State& state) {
                              s.truth, opt);
     } else {
       const auto& v = s.variants[k++ % s.variants.size()];
+      if (state.range(0) == 2) {
+        state.PauseTiming();
+        evict_caches(v.vertices);
+        state.ResumeTiming();
+      }
       r = eval::score_sample(v.vertices, b.groups, v.object, s.field.get(), &s.floor_surface,
                              v.truth, opt);
     }
@@ -203,8 +222,9 @@ void BM_ScoreSample(benchmark::State& state) {
   state.counters["exact_pct"] = 100 * r.scene.exact_fraction;
   state.counters["object_contacts"] = double(r.object_contact.predicted);
 }
-// Arg 0: one grasp over and over (flatters: the branch predictors learn it); 1: 16 in turn.
-BENCHMARK(BM_ScoreSample)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+// Arg 0: one grasp over and over (flatters: the branch predictors learn it); 1: 16 in turn;
+// 2: 16 in turn with the caches evicted before each (evict_caches).
+BENCHMARK(BM_ScoreSample)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 
 void BM_ScoreSampleHeldObject(benchmark::State& state) {
   // As the demo's own grasps: an object in the hand, exact distances by Embree where the grid
@@ -220,6 +240,11 @@ void BM_ScoreSampleHeldObject(benchmark::State& state) {
                              s.held_truth, opt, s.apple_mesh.get());
     } else {
       const auto& v = s.variants[k++ % s.variants.size()];
+      if (state.range(0) == 2) {
+        state.PauseTiming();
+        evict_caches(v.vertices);
+        state.ResumeTiming();
+      }
       r = eval::score_sample(v.vertices, b.groups, v.held, s.field.get(), &s.floor_surface,
                              v.held_truth, opt, s.apple_mesh.get());
     }
@@ -233,7 +258,7 @@ void BM_ScoreSampleHeldObject(benchmark::State& state) {
   state.counters["fingertips"] = r.fingertips;
   state.counters["hand_sdf_mm"] = 1e3 * r.hand_sdf_mean;
 }
-BENCHMARK(BM_ScoreSampleHeldObject)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ScoreSampleHeldObject)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 
 void BM_ScenePenetration(benchmark::State& state) {
   const Setup& s = setup();
