@@ -7,8 +7,9 @@ mogras_module(mogras_dataset
           placement_stage.cpp grasp_stage.cpp sequence_stage.cpp augmentation_stage.cpp
           # `mogras info`: summary and consistency checks of an output file
           output_file.cpp output_info.cpp
-          # scenes rebuilt from an output's stored configuration (export, evaluate)
-          scene_rebuild.cpp
+          # scenes rebuilt from an output's stored configuration and the /sequences columns
+          # read whole (export, evaluate)
+          scene_rebuild.cpp sequence_table.cpp
           # `mogras export`: frames for learned grasp models (GNet++ data)
           gnet_export.cpp
           # `mogras evaluate`: the grasp benchmark (Table 4) and its baseline predictions

@@ -81,12 +81,12 @@ BaselineSummary write_scene_agnostic_baseline(const std::filesystem::path& path,
       start.global_orient = Vec3d(orient.at(0), orient.at(1), orient.at(2));
       for (std::size_t j = 0; j < start.body.size(); ++j)
         start.body[j] = Vec3d(bodyp.at(3 * j), bodyp.at(3 * j + 1), bodyp.at(3 * j + 2));
-      const auto& betas = res.clips.clips.at(static_cast<std::size_t>(t.clip[q])).betas;
-      const auto obj = static_cast<std::size_t>(t.seq_object[q]);
+      const auto& betas = res.clips.clips.at(static_cast<std::size_t>(t.seq.clip[q])).betas;
+      const auto obj = static_cast<std::size_t>(t.seq.object[q]);
       const object::Object& o = res.objects[obj];
-      const Mat3d R = Eigen::AngleAxisd(t.object_yaw[q], Vec3d::UnitZ()).toRotationMatrix();
-      const Vec3d tr(t.object_position[3 * q], t.object_position[3 * q + 1],
-                     t.object_position[3 * q + 2]);
+      const Mat3d R = Eigen::AngleAxisd(t.seq.object_yaw[q], Vec3d::UnitZ()).toRotationMatrix();
+      const Vec3d tr(t.seq.object_position[3 * q], t.seq.object_position[3 * q + 1],
+                     t.seq.object_position[3 * q + 2]);
       grasp::GraspObject go = grasp::make_grasp_object(o.mesh, o.sdf, R, tr);
       go.exact = obj < res.exact.size() ? res.exact[obj].get() : nullptr;
       const grasp::SceneFieldsView blind;  // no scene: no residuals, no scene metric
@@ -105,7 +105,7 @@ BaselineSummary write_scene_agnostic_baseline(const std::filesystem::path& path,
   std::int64_t pid = comm.is_root() ? static_cast<std::int64_t>(::getpid()) : 0;
   comm.broadcast(pid);
   const std::string tmp = output.string() + ".tmp-" + std::to_string(pid);
-  write_predictions(tmp, {m}, dataset_fingerprint(t.object_position, t.object_yaw), comm);
+  write_predictions(tmp, {m}, dataset_fingerprint(t.seq.object_position, t.seq.object_yaw), comm);
   comm.barrier();
   if (comm.is_root()) std::filesystem::rename(tmp, output);
   comm.barrier();

@@ -72,33 +72,22 @@ Tables read_tables(const std::filesystem::path& path) {
     t.body_vertices = h5::read_attribute<std::int64_t>(root, "body_vertices");
     t.scenes = read_scene_table(root);
     t.object_id = h5::read_strings(root.open_group("objects").open_dataset("id"));
-    const auto seq = root.open_group("sequences");
-    t.kept = read_column<std::int64_t>(seq, "kept");
-    t.seq_scene = read_column<std::int64_t>(seq, "scene_row");
-    t.grasp_row = read_column<std::int64_t>(seq, "grasp_row");
-    t.seq_object = read_column<std::int64_t>(seq, "object");
-    t.clip = read_column<std::int64_t>(seq, "clip");
-    t.first_frame = read_column<std::int64_t>(seq, "first_frame");
-    t.num_frames = read_column<std::int64_t>(seq, "num_frames");
-    t.object_position = read_column<double>(seq, "object_position");
-    t.object_yaw = read_column<double>(seq, "object_yaw");
+    t.seq = read_sequence_table(root);
     t.grasps = root.open_group("grasps").open_dataset("transl").rows();
   } catch (const h5::Error& e) {
     throw EvaluationError(name + ": unreadable mogras output: " + e.what());
   }
-  const std::size_t n = t.scenes.rows(), s = t.kept.size();
+  const std::size_t n = t.scenes.rows(), s = t.seq.rows();
   if (!t.scenes.consistent())
     throw EvaluationError(name + ": /scenes columns of unequal length (mogras info names them)");
-  if (t.seq_scene.size() != s || t.grasp_row.size() != s || t.seq_object.size() != s ||
-      t.clip.size() != s || t.first_frame.size() != s || t.num_frames.size() != s ||
-      t.object_position.size() != 3 * s || t.object_yaw.size() != s)
-    throw EvaluationError(name + ": /sequences columns of unequal length (mogras info names them)");
+  if (const std::string bad = t.seq.short_column(); !bad.empty())
+    throw EvaluationError(name + ": " + bad + " (a damaged file)");
   for (std::size_t q = 0; q < s; ++q) {
-    if (t.kept[q] != 1) continue;
-    if (t.seq_scene[q] < 0 || t.seq_scene[q] >= static_cast<std::int64_t>(n) ||
-        t.seq_object[q] < 0 || t.seq_object[q] >= static_cast<std::int64_t>(t.object_id.size()) ||
-        t.grasp_row[q] < 0 || t.grasp_row[q] >= t.grasps || t.num_frames[q] < 1 ||
-        t.first_frame[q] < 0)
+    if (t.seq.kept[q] != 1) continue;
+    if (t.seq.scene_row[q] < 0 || t.seq.scene_row[q] >= static_cast<std::int64_t>(n) ||
+        t.seq.object[q] < 0 || t.seq.object[q] >= static_cast<std::int64_t>(t.object_id.size()) ||
+        t.seq.grasp_row[q] < 0 || t.seq.grasp_row[q] >= t.grasps || t.seq.num_frames[q] < 1 ||
+        t.seq.first_frame[q] < 0)
       throw EvaluationError(name + ": /sequences row " + std::to_string(q) +
                             " refers to a scene, object, grasp or frames that do not exist");
   }
@@ -123,9 +112,9 @@ void check_rebuilt_object_count(const Tables& t, const RunResources& res, const 
 std::vector<std::size_t> split_samples(const Tables& t, const std::string& split) {
   const int code = split == "train" ? 0 : split == "val" ? 1 : split == "test" ? 2 : -1;
   std::vector<std::size_t> samples;
-  for (std::size_t q = 0; q < t.kept.size(); ++q)
-    if (t.kept[q] == 1 &&
-        (code < 0 || t.scenes.split[static_cast<std::size_t>(t.seq_scene[q])] == code))
+  for (std::size_t q = 0; q < t.seq.kept.size(); ++q)
+    if (t.seq.kept[q] == 1 &&
+        (code < 0 || t.scenes.split[static_cast<std::size_t>(t.seq.scene_row[q])] == code))
       samples.push_back(q);
   return samples;
 }
@@ -166,7 +155,7 @@ MethodPredictions own_grasps(const std::filesystem::path& path, const Tables& t,
       left.size() != 45 * G || right.size() != 45 * G)
     throw EvaluationError(path.string() + ": /grasps pose columns of unequal length");
   for (std::size_t q : samples) {
-    const auto r = static_cast<std::size_t>(t.grasp_row[q]);
+    const auto r = static_cast<std::size_t>(t.seq.grasp_row[q]);
     m.sequence_row.push_back(static_cast<std::int64_t>(q));
     m.params.insert(m.params.end(), transl.begin() + 3 * r, transl.begin() + 3 * r + 3);
     m.params.insert(m.params.end(), orient.begin() + 3 * r, orient.begin() + 3 * r + 3);
@@ -196,8 +185,8 @@ std::string implausible(const MethodPredictions& m, std::size_t k, const Tables&
       return text;
     }
   }
-  const Vec3d object(t.object_position[3 * q], t.object_position[3 * q + 1],
-                     t.object_position[3 * q + 2]);
+  const Vec3d object(t.seq.object_position[3 * q], t.seq.object_position[3 * q + 1],
+                     t.seq.object_position[3 * q + 2]);
   const double d = (Vec3d(p[0], p[1], p[2]) - object).norm();
   if (d > o.max_root_distance) {
     char text[160];
@@ -284,7 +273,7 @@ eval::SampleScore get_score(ByteReader& r) {
 
 /// The ground-truth labels of sample q: those of its last frame (the held grasp).
 eval::SampleTruth read_truth(const h5::File& file, const Tables& t, std::size_t q) {
-  const std::int64_t last = t.first_frame[q] + t.num_frames[q] - 1;
+  const std::int64_t last = t.seq.first_frame[q] + t.seq.num_frames[q] - 1;
   const auto fr = file.root().open_group("sequence_frames");
   const auto first = h5::read_rows<std::int64_t>(fr.open_dataset("first_contact"), last, 1).at(0);
   const auto no =
@@ -317,7 +306,7 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
   rep.predictions = opt.predictions.string();
   rep.options = opt.benchmark ? *opt.benchmark : dataset_benchmark_options(t.cfg);
   validate(rep.options);
-  rep.fingerprint = dataset_fingerprint(t.object_position, t.object_yaw);
+  rep.fingerprint = dataset_fingerprint(t.seq.object_position, t.seq.object_yaw);
   // The samples of the split, in row order, and their index by row.
   const std::vector<std::size_t> samples = split_samples(t, opt.split);
   std::map<std::int64_t, std::size_t> sample_of;
@@ -332,7 +321,7 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
   if (opt.self) methods.push_back(own_grasps(path, t, samples));
   if (!opt.predictions.empty())
     for (auto& m : read_predictions(opt.predictions, rep.fingerprint,
-                                    static_cast<std::int64_t>(t.kept.size())))
+                                    static_cast<std::int64_t>(t.seq.kept.size())))
       methods.push_back(std::move(m));
   std::vector<Job> jobs;
   rep.methods.resize(methods.size());
@@ -347,9 +336,9 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
       const std::int64_t row = m.sequence_row[k];
       const auto it = sample_of.find(row);
       std::string why;
-      if (row < 0 || row >= static_cast<std::int64_t>(t.kept.size()))
+      if (row < 0 || row >= static_cast<std::int64_t>(t.seq.kept.size()))
         why = "row " + std::to_string(k) + " names sequence " + std::to_string(row) +
-              ", not a row of /sequences (" + std::to_string(t.kept.size()) + " rows)";
+              ", not a row of /sequences (" + std::to_string(t.seq.kept.size()) + " rows)";
       else if (it == sample_of.end())
         why = "sequence " + std::to_string(row) + " is not a kept sample of split " + opt.split;
       else if (seen[it->second] >= 0)
@@ -389,7 +378,7 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
   // Scenes with something to score, in order, shared in contiguous blocks.
   std::map<std::size_t, std::vector<std::size_t>> jobs_of_scene;  // scene row -> job indices
   for (std::size_t j = 0; j < jobs.size(); ++j)
-    jobs_of_scene[static_cast<std::size_t>(t.seq_scene[samples[jobs[j].sample]])].push_back(j);
+    jobs_of_scene[static_cast<std::size_t>(t.seq.scene_row[samples[jobs[j].sample]])].push_back(j);
   std::vector<std::size_t> scene_rows;
   std::vector<double> cost;
   for (const auto& [row, list] : jobs_of_scene) {
@@ -408,7 +397,7 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
       throw EvaluationError(file + ": object " + std::to_string(i) + " is now " +
                             res.objects[i].id + ", /objects says " + t.object_id[i]);
   for (std::size_t q : samples) {
-    const auto& o = res.objects[static_cast<std::size_t>(t.seq_object[q])];
+    const auto& o = res.objects[static_cast<std::size_t>(t.seq.object[q])];
     if (!eval::labels_decidable_outside(o.sdf, rep.options.object_contact_band))
       throw EvaluationError(file + ": object " + o.id +
                             ": its distance grid cannot decide the contact labels outside it "
@@ -422,7 +411,7 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
   for (std::size_t b = 0; b < scene_rows.size(); ++b)
     if (owner[b] == comm.rank())
       for (std::size_t j : jobs_of_scene[scene_rows[b]])
-        used[static_cast<std::size_t>(t.seq_object[samples[jobs[j].sample]])] = 1;
+        used[static_cast<std::size_t>(t.seq.object[samples[jobs[j].sample]])] = 1;
   std::vector<std::unique_ptr<const eval::ObjectDistances>> distances(res.objects.size());
   for (std::size_t i = 0; i < res.objects.size(); ++i)
     if (used[i] && i < res.exact.size() && res.exact[i])
@@ -463,7 +452,7 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
       parallel_for(static_cast<int>(list.size()), opt.threads, [&](int i) {
         const Job& j = jobs[list[static_cast<std::size_t>(i)]];
         const std::size_t q = samples[j.sample];
-        const auto& clip_betas = res.clips.clips.at(static_cast<std::size_t>(t.clip[q])).betas;
+        const auto& clip_betas = res.clips.clips.at(static_cast<std::size_t>(t.seq.clip[q])).betas;
         posed[static_cast<std::size_t>(i)] =
             body::pose_vertices(model, methods[j.method].pose(j.k, clip_betas));
       });
@@ -484,13 +473,13 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
       parallel_for(static_cast<int>(list.size()), opt.threads, [&](int i) {
         const auto u = static_cast<std::size_t>(i);
         const std::size_t q = samples[jobs[list[u]].sample];
-        const auto obj = static_cast<std::size_t>(t.seq_object[q]);
+        const auto obj = static_cast<std::size_t>(t.seq.object[q]);
         eval::PlacedObject placed;
         placed.sdf = &res.objects[obj].sdf;
         placed.exact = obj < res.exact.size() ? res.exact[obj].get() : nullptr;
-        placed.rotation = Eigen::AngleAxisd(t.object_yaw[q], Vec3d::UnitZ()).toRotationMatrix();
-        placed.translation = Vec3d(t.object_position[3 * q], t.object_position[3 * q + 1],
-                                   t.object_position[3 * q + 2]);
+        placed.rotation = Eigen::AngleAxisd(t.seq.object_yaw[q], Vec3d::UnitZ()).toRotationMatrix();
+        placed.translation = Vec3d(t.seq.object_position[3 * q], t.seq.object_position[3 * q + 1],
+                                   t.seq.object_position[3 * q + 2]);
         placed.exact_band = std::max(placed.exact_band, rep.options.object_contact_band + 0.005);
         scores[u] = eval::score_sample(posed[u], res.groups, placed, &field,
                                        &rs.fields.floor_surface, truth[u], rep.options,
@@ -536,9 +525,9 @@ EvaluationReport evaluate_grasps(const std::filesystem::path& path, const Evalua
         const std::size_t q = samples[s];
         ScoredSample rec;
         rec.sequence_row = static_cast<std::int64_t>(q);
-        rec.scene_row = t.seq_scene[q];
+        rec.scene_row = t.seq.scene_row[q];
         rec.scene_id = t.scenes.id[static_cast<std::size_t>(rec.scene_row)];
-        rec.object_id = t.object_id[static_cast<std::size_t>(t.seq_object[q])];
+        rec.object_id = t.object_id[static_cast<std::size_t>(t.seq.object[q])];
         rec.score = *by[m][s];
         scores.push_back(rec.score);
         rep.methods[m].samples.push_back(std::move(rec));

@@ -10,6 +10,7 @@
 #include "mogras/config/run_config.hpp"
 #include "mogras/dataset/run_resources.hpp"
 #include "mogras/dataset/scene_rebuild.hpp"
+#include "mogras/dataset/sequence_table.hpp"
 
 namespace mogras::dataset {
 
@@ -18,8 +19,7 @@ struct Tables {
   std::int64_t body_vertices = 0;
   SceneTable scenes;
   std::vector<std::string> object_id;
-  std::vector<std::int64_t> kept, seq_scene, grasp_row, seq_object, clip, first_frame, num_frames;
-  std::vector<double> object_position, object_yaw;
+  SequenceTable seq;
   std::int64_t grasps = 0;
 };
 

@@ -19,6 +19,7 @@
 #include "mogras/dataset/rank_errors.hpp"
 #include "mogras/dataset/scene_catalog.hpp"
 #include "mogras/dataset/scene_rebuild.hpp"
+#include "mogras/dataset/sequence_table.hpp"
 #include "mogras/dataset/stage_options.hpp"
 #include "mogras/io/h5/attribute.hpp"
 #include "mogras/io/h5/dataset.hpp"
@@ -164,14 +165,10 @@ struct Input {
   SceneTable scenes;
   // /objects
   std::vector<std::string> object_id;
-  // /sequences
-  std::vector<std::int64_t> kept, seq_scene, first_frame, num_frames, seq_object;
-  std::vector<double> object_position, object_yaw, fps;
+  SequenceTable seq;
   // /clips/betas of each sequence's clip (empty: the template shape, or a file without them)
   std::vector<std::vector<double>> seq_betas;
 };
-
-using h5::read_column;
 
 Input read_input(const std::filesystem::path& path) {
   const std::string name = path.string();
@@ -200,16 +197,9 @@ Input read_input(const std::filesystem::path& path) {
         h5::has_attribute(seq, "version") ? h5::read_attribute<std::int64_t>(seq, "version") : 0;
     in.scenes = read_scene_table(root);
     in.object_id = h5::read_strings(root.open_group("objects").open_dataset("id"));
-    in.kept = read_column<std::int64_t>(seq, "kept");
-    in.seq_scene = read_column<std::int64_t>(seq, "scene_row");
-    in.first_frame = read_column<std::int64_t>(seq, "first_frame");
-    in.num_frames = read_column<std::int64_t>(seq, "num_frames");
-    in.seq_object = read_column<std::int64_t>(seq, "object");
-    in.object_position = read_column<double>(seq, "object_position");
-    in.object_yaw = read_column<double>(seq, "object_yaw");
-    in.fps = read_column<double>(seq, "fps");
-    const auto clip = read_column<std::int64_t>(seq, "clip");
-    in.seq_betas.resize(in.kept.size());
+    in.seq = read_sequence_table(root);
+    const auto& clip = in.seq.clip;
+    in.seq_betas.resize(in.seq.rows());
     if (root.has_dataset("clips/betas")) {
       const auto betas = h5::read_all<double>(root.open_dataset("clips/betas"));
       const auto b = static_cast<std::size_t>(betas.cols());
@@ -225,14 +215,14 @@ Input read_input(const std::filesystem::path& path) {
   const std::size_t n = in.scenes.rows();
   if (!in.scenes.consistent())
     throw ExportError(name + ": /scenes columns of unequal length (mogras info names them)");
-  const std::size_t s = in.kept.size();
-  if (in.seq_scene.size() != s || in.first_frame.size() != s || in.num_frames.size() != s ||
-      in.object_position.size() != 3 * s || in.seq_object.size() != s)
-    throw ExportError(name + ": /sequences columns of unequal length (mogras info names them)");
+  const std::size_t s = in.seq.rows();
+  if (const std::string bad = in.seq.short_column(); !bad.empty())
+    throw ExportError(name + ": " + bad + " (a damaged file)");
   for (std::size_t q = 0; q < s; ++q)
-    if (in.seq_scene[q] < 0 || in.seq_scene[q] >= static_cast<std::int64_t>(n) ||
-        (in.kept[q] == 1 && (in.seq_object[q] < 0 ||
-                             in.seq_object[q] >= static_cast<std::int64_t>(in.object_id.size()))))
+    if (in.seq.scene_row[q] < 0 || in.seq.scene_row[q] >= static_cast<std::int64_t>(n) ||
+        (in.seq.kept[q] == 1 &&
+         (in.seq.object[q] < 0 ||
+          in.seq.object[q] >= static_cast<std::int64_t>(in.object_id.size()))))
       throw ExportError(name + ": /sequences row " + std::to_string(q) +
                         " refers to a scene or object that does not exist");
   in.cfg = config::parse_config(in.config_toml, name + ":/config");
@@ -349,8 +339,8 @@ void process_sequence(const Input& in, std::size_t q, const FrameBlock& fb, cons
                       const body::VertexGroups& groups, const ExportOptions& opt,
                       LocalResult& out) {
   const auto& rule = opt.rule;
-  const std::int64_t lo = in.first_frame[q], n = in.num_frames[q];
-  const double fps = in.fps[q];
+  const std::int64_t lo = in.seq.first_frame[q], n = in.seq.num_frames[q];
+  const double fps = in.seq.fps[q];
   const auto& hand = groups.hand[1];
   const auto pose = [&](std::int64_t row) {  // with the shape of the sequence's clip
     body::BodyPose p = fb.pose(row);
@@ -412,17 +402,17 @@ void process_sequence(const Input& in, std::size_t q, const FrameBlock& fb, cons
     fr.frame = f;
     fr.frame_row = row;
     fr.segment = segment;
-    fr.scene_row = in.seq_scene[q];
+    fr.scene_row = in.seq.scene_row[q];
     fr.scene_index = in.scenes.index[static_cast<std::size_t>(fr.scene_row)];
     fr.split = in.scenes.split[static_cast<std::size_t>(fr.scene_row)];
-    fr.object = in.seq_object[q];
+    fr.object = in.seq.object[q];
     fr.crop = static_cast<std::int64_t>(crop_index);
     fr.params = params;
     fr.betas.assign(static_cast<std::size_t>(model.num_betas()), 0.0);
     std::copy_n(in.seq_betas[q].begin(), std::min(in.seq_betas[q].size(), fr.betas.size()),
                 fr.betas.begin());
-    fr.object_yaw = in.object_yaw[q];
-    for (std::size_t k = 0; k < 3; ++k) fr.object_position[k] = in.object_position[3 * q + k];
+    fr.object_yaw = in.seq.object_yaw[q];
+    for (std::size_t k = 0; k < 3; ++k) fr.object_position[k] = in.seq.object_position[3 * q + k];
     fr.hand_speed = hand_speed;
     fr.inside_fraction = inside;
     fr.hand_contacts = hc.hand_contacts;
@@ -435,9 +425,9 @@ void process_sequence(const Input& in, std::size_t q, const FrameBlock& fb, cons
   if (!any) return;
   CropRow c;
   c.sequence_row = static_cast<std::int64_t>(q);
-  c.scene_row = in.seq_scene[q];
-  const Vec3d p(in.object_position[3 * q], in.object_position[3 * q + 1],
-                in.object_position[3 * q + 2]);
+  c.scene_row = in.seq.scene_row[q];
+  const Vec3d p(in.seq.object_position[3 * q], in.seq.object_position[3 * q + 1],
+                in.seq.object_position[3 * q + 2]);
   c.bev = bev_height_image(obstacles, p.x(), p.y(), opt.crop);
   c.bev_origin = bev_origin(p.x(), p.y(), opt.crop);
   VoxelCrop vc = voxel_crop(rs.fields.occupancy, p, opt.crop);
@@ -483,9 +473,9 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
   std::vector<std::size_t> scene_rows;  // scenes with candidates, ascending
   std::map<std::size_t, std::vector<std::size_t>> by_scene;
   ExportSummary sum;
-  for (std::size_t q = 0; q < in.kept.size(); ++q) {
-    if (in.kept[q] != 1 || in.num_frames[q] <= 0) continue;
-    const auto row = static_cast<std::size_t>(in.seq_scene[q]);
+  for (std::size_t q = 0; q < in.seq.kept.size(); ++q) {
+    if (in.seq.kept[q] != 1 || in.seq.num_frames[q] <= 0) continue;
+    const auto row = static_cast<std::size_t>(in.seq.scene_row[q]);
     if (split_filter >= 0 && in.scenes.split[row] != split_filter) continue;
     if (by_scene.find(row) == by_scene.end()) scene_rows.push_back(row);
     by_scene[row].push_back(q);
@@ -500,7 +490,7 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
   std::vector<double> cost;
   for (std::size_t row : scene_rows) {
     double c = 1;
-    for (std::size_t q : by_scene[row]) c += static_cast<double>(in.num_frames[q]);
+    for (std::size_t q : by_scene[row]) c += static_cast<double>(in.seq.num_frames[q]);
     cost.push_back(c);
   }
   const auto owner = contiguous_blocks(cost, comm.size());
@@ -523,7 +513,7 @@ ExportSummary export_grasp_frames(const std::filesystem::path& input,
     for (std::size_t k = 0; k < scene_rows.size(); ++k) {
       if (owner[k] != comm.rank()) continue;
       for (std::size_t q : by_scene[scene_rows[k]]) {
-        const std::int64_t a = in.first_frame[q], b = a + in.num_frames[q];
+        const std::int64_t a = in.seq.first_frame[q], b = a + in.seq.num_frames[q];
         frame_lo = first ? a : std::min(frame_lo, a);
         frame_hi = first ? b : std::max(frame_hi, b);
         first = false;

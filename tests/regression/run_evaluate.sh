@@ -197,8 +197,17 @@ v = f["scenes/occupied_voxels"][:-1]
 del f["scenes/occupied_voxels"]
 f["scenes/occupied_voxels"] = v'
 "$mogras" -q evaluate short.h5 --self 2> short.err; rc_short=$?
+cp run.h5 shortseq.h5
+$py -c '
+import h5py
+f = h5py.File("shortseq.h5", "a")
+v = f["sequences/object_yaw"][:-1]
+del f["sequences/object_yaw"]
+f["sequences/object_yaw"] = v'
+"$mogras" -q evaluate shortseq.h5 --self 2> shortseq.err; rc_shortseq=$?
 set -e
 [ $rc_short -eq 1 ] && grep -q "/scenes columns of unequal length" short.err || { cat short.err; exit 1; }
+[ $rc_shortseq -eq 1 ] && grep -q "/sequences/object_yaw has" shortseq.err || { cat shortseq.err; exit 1; }
 [ $rc_other -eq 1 ] && grep -q "predictions for another dataset" other.err || { cat other.err; exit 1; }
 [ $rc_nothdf -eq 1 ] && grep -q "not an HDF5 file" nothdf.err || { cat nothdf.err; exit 1; }
 [ $rc_notmogras -eq 2 ] && grep -q "not an HDF5 file" notmogras.err || { cat notmogras.err; exit 1; }

@@ -121,6 +121,18 @@ v = f["scenes/num_faces"][:-1]
 del f["scenes/num_faces"]
 f["scenes/num_faces"] = v'
 expect 1 "/scenes columns of unequal length" short.h5 -o x.h5
+# A /sequences column one row short (fps and object_yaw used to be read past their end).
+for col in fps object_yaw; do
+  cp run.h5 short.h5
+  $py -c '
+import sys, h5py
+f = h5py.File("short.h5", "a")
+c = "sequences/" + sys.argv[1]
+v = f[c][:-1]
+del f[c]
+f[c] = v' "$col"
+  expect 1 "/sequences/$col has" short.h5 -o x.h5
+done
 rm -rf rooms
 # shellcheck disable=SC2086
 $mpiexec -n 2 $preflags "$mogras" synth-scenes rooms --count 2 --seed 6

@@ -1,0 +1,42 @@
+#include "mogras/dataset/sequence_table.hpp"
+
+#include "mogras/io/h5/read.hpp"
+
+namespace mogras::dataset {
+
+std::string SequenceTable::short_column() const {
+  const std::size_t r = rows();
+  const auto check = [r](const char* name, std::size_t values, std::size_t per_row) {
+    return values == per_row * r
+               ? std::string()
+               : "/sequences/" + std::string(name) + " has " + std::to_string(values) +
+                     " values for " + std::to_string(r) + " sequences";
+  };
+  for (const std::string& s :
+       {check("scene_row", scene_row.size(), 1), check("grasp_row", grasp_row.size(), 1),
+        check("object", object.size(), 1), check("clip", clip.size(), 1),
+        check("first_frame", first_frame.size(), 1), check("num_frames", num_frames.size(), 1),
+        check("object_position", object_position.size(), 3),
+        check("object_yaw", object_yaw.size(), 1), check("fps", fps.size(), 1)})
+    if (!s.empty()) return s;
+  return {};
+}
+
+SequenceTable read_sequence_table(const io::h5::Group& root) {
+  namespace h5 = io::h5;
+  const auto seq = root.open_group("sequences");
+  SequenceTable t;
+  t.kept = h5::read_column<std::int64_t>(seq, "kept");
+  t.scene_row = h5::read_column<std::int64_t>(seq, "scene_row");
+  t.grasp_row = h5::read_column<std::int64_t>(seq, "grasp_row");
+  t.object = h5::read_column<std::int64_t>(seq, "object");
+  t.clip = h5::read_column<std::int64_t>(seq, "clip");
+  t.first_frame = h5::read_column<std::int64_t>(seq, "first_frame");
+  t.num_frames = h5::read_column<std::int64_t>(seq, "num_frames");
+  t.object_position = h5::read_column<double>(seq, "object_position");
+  t.object_yaw = h5::read_column<double>(seq, "object_yaw");
+  t.fps = h5::read_column<double>(seq, "fps");
+  return t;
+}
+
+}  // namespace mogras::dataset
