@@ -108,10 +108,11 @@ struct SampleScore {
 /// Scores one body. `field` and `floor_surface` may be null (no scene: scene figures 0; the
 /// plane z = 0). `distances` (optional; built for object.sdf from the object's closed mesh)
 /// gives the exact distances by Embree closest-point queries (the sign from the grid where it
-/// is certain, else by ray parity) instead of object.exact's CGAL queries, and its exact
-/// centre values certify most band labels without a query: the same values, an order of
-/// magnitude faster. Throws mogras::Error for a group index out of range, a non-finite vertex
-/// or distances built for another grid.
+/// is certain, else from the closest face's normal or by ray parity) instead of
+/// object.exact's CGAL queries, and its support planes prove most "no face within the band"
+/// answers without a query: the same values, an order of magnitude faster. Throws
+/// mogras::Error for a group index out of range, a non-finite vertex or distances built for
+/// another grid.
 SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGroups& groups,
                          const PlacedObject& object, const ScenePenetrationField* field,
                          const geometry::HeightMap* floor_surface, const SampleTruth& truth,

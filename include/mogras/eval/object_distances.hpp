@@ -29,7 +29,8 @@ namespace mogras::eval {
 
 class ObjectDistances {
  public:
-  /// Directions per cube-map face edge (6 kCells^2 directions in all).
+  /// Directions per cube-map face edge (6 kCells^2 directions in all; odd, so that the axes
+  /// are cell centres: exact for the faces of a box in the object's frame).
   static constexpr int kCells = 33;
 
   /// `sdf` is the object's distance grid (kept by reference: it must outlive this), `mesh`
