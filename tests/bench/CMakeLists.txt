@@ -35,8 +35,8 @@ target_link_libraries(infill_peer PRIVATE mogras_dataset benchmark::benchmark mo
 add_executable(free_space_report free_space_report.cpp)
 target_link_libraries(free_space_report PRIVATE mogras_dataset mogras_options mogras_test_support)
 add_executable(bench_evaluate bench_evaluate.cpp)
-target_link_libraries(bench_evaluate PRIVATE mogras_eval mogras_object benchmark::benchmark mogras_options
-                      mogras_test_support)
+target_link_libraries(bench_evaluate PRIVATE mogras_eval mogras_object mogras_grasp benchmark::benchmark
+                      mogras_options mogras_test_support)
 add_executable(bench_viz bench_viz.cpp)
 target_link_libraries(bench_viz PRIVATE mogras_viz mogras_body benchmark::benchmark mogras_options
                       mogras_test_support)

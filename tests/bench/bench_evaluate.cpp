@@ -12,15 +12,21 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <deque>
+#include <memory>
 #include <random>
 
 #include "box_scene.hpp"
 #include "builtin_body.hpp"
+#include "mogras/body/joint_limits.hpp"
 #include "mogras/eval/benchmark.hpp"
 #include "mogras/eval/frame_contacts.hpp"
 #include "mogras/eval/object_distances.hpp"
 #include "mogras/eval/scene_penetration.hpp"
 #include "mogras/geometry/height_map.hpp"
+#include "mogras/geometry/mesh_predicates.hpp"
+#include "mogras/grasp/grasp_body.hpp"
+#include "mogras/grasp/grasp_synthesis.hpp"
 #include "mogras/object/procedural_objects.hpp"
 
 using namespace mogras;
@@ -259,6 +265,110 @@ void BM_ScoreSampleHeldObject(benchmark::State& state) {
   state.counters["hand_sdf_mm"] = 1e3 * r.hand_sdf_mean;
 }
 BENCHMARK(BM_ScoreSampleHeldObject)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+
+// Grasps made by the dataset's own synthesis, as the demo's are: the built-in body standing
+// (the grasp tests' start: arms lowered, soles on z = 0), each built-in object in turn 25 cm
+// to the right and 35 cm in front at 1 m, grasp::synthesize_grasp without a scene (as
+// `mogras baseline` calls it), so the hand closes around the object. Scored in a room of its
+// own (a table top below the objects, a wall behind) with the bench's floor surface, the truth
+// by the exact distance (frame_contacts), every object's ObjectDistances. About 8 s to set up.
+struct Synthesized {
+  std::deque<object::Object> objects;
+  std::deque<eval::ObjectDistances> distances;
+  std::vector<body::RowMatX3d> vertices;
+  std::vector<eval::PlacedObject> placed;
+  std::vector<const eval::ObjectDistances*> queries;
+  std::vector<eval::SampleTruth> truth;
+  std::unique_ptr<eval::ScenePenetrationField> field;
+  int successes = 0;
+};
+
+const Synthesized& synthesized() {
+  static const Synthesized* s = [] {
+    auto* x = new Synthesized;
+    const Setup& base = setup();
+    const auto& b = test_support::builtin_body();
+    const grasp::GraspBody gb = grasp::make_grasp_body(b.model);
+    body::FullPose start;
+    start.rotations.assign(body::kNumJoints, Vec3d::Zero());
+    start.rotations[body::kPelvis] = Vec3d(M_PI / 2, 0, 0);
+    start.rotations[body::kLeftShoulder] = Vec3d(0, 0, -1.2);
+    start.rotations[body::kRightShoulder] = Vec3d(0, 0, 1.2);
+    start = body::clamp_to_limits(start);
+    start.transl.z() = -body::pose_vertices(b.model, body::body_pose(start)).col(2).minCoeff();
+    const Vec3d at(-0.25, -0.35, 1.0);
+    const grasp::SynthesisOptions so;
+    const grasp::SceneFieldsView blind;
+    for (const std::string& name : object::builtin_object_names()) {
+      x->objects.push_back(object::make_builtin_object(name));
+      const object::Object& o = x->objects.back();
+      x->distances.emplace_back(o.sdf, o.mesh, name);
+      const geometry::MeshPredicates exact(o.mesh, name);
+      for (const double yaw : {x->objects.size() % 2 ? 0.4 : 1.9}) {
+        eval::PlacedObject p;
+        p.sdf = &o.sdf;
+        p.exact = nullptr;
+        p.rotation = Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix();
+        p.translation = at - p.rotation * (0.5 * (o.bounds.lo + o.bounds.hi));
+        grasp::GraspObject go = grasp::make_grasp_object(o.mesh, o.sdf, p.rotation, p.translation);
+        go.exact = &exact;
+        const grasp::GraspResult g = grasp::synthesize_grasp(gb, start, go, blind, so);
+        x->successes += g.success ? 1 : 0;
+        x->vertices.push_back(body::pose_vertices(b.model, body::body_pose(g.pose)));
+        p.exact = &exact;
+        p.exact_band = 0.025;
+        const auto fc =
+            eval::frame_contacts(x->vertices.back(), b.groups, &p, {}, &base.floor_surface);
+        x->truth.push_back({fc.object, fc.floor});
+        p.exact = nullptr;  // scored with the Embree distances
+        x->placed.push_back(p);
+        x->queries.push_back(&x->distances.back());
+      }
+    }
+    // A table top 15 cm below the objects' centre, clear of the body (which stands at y ~ 0),
+    // and a wall behind it.
+    const double top = at.z() - 0.15;
+    const geometry::TriMesh room = boxes(
+        {{Vec3d(at.x() - 0.2, at.y() - 0.35, top - 0.04), Vec3d(at.x() + 0.2, at.y() + 0.1, top)},
+         {Vec3d(-2.0, at.y() - 0.6, 0.0), Vec3d(2.0, at.y() - 0.55, 2.4)}});
+    Box3d region;
+    for (const auto& v : x->vertices)
+      for (Eigen::Index i = 0; i < v.rows(); ++i) region.extend(v.row(i).transpose());
+    x->field = std::make_unique<eval::ScenePenetrationField>(room, base.lattice, region);
+    return x;
+  }();
+  return *s;
+}
+
+// Arg 0: the grasps in turn; 1: with the caches evicted before each (as evaluate meets them).
+void BM_ScoreSynthesizedGrasp(benchmark::State& state) {
+  const Synthesized& s = synthesized();
+  const Setup& base = setup();
+  const auto& b = test_support::builtin_body();
+  const eval::BenchmarkOptions opt;
+  eval::SampleScore r;
+  std::size_t k = 0, near = 0;
+  for (auto _ : state) {
+    const std::size_t i = k++ % s.vertices.size();
+    if (state.range(0) == 1) {
+      state.PauseTiming();
+      evict_caches(s.vertices[i]);
+      state.ResumeTiming();
+    }
+    r = eval::score_sample(s.vertices[i], b.groups, s.placed[i], s.field.get(), &base.floor_surface,
+                           s.truth[i], opt, s.queries[i]);
+    near += r.object_contact.predicted;
+    benchmark::DoNotOptimize(r.object_contact.predicted);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["grasps_per_s"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["object_contacts"] = double(near) / double(std::max<std::size_t>(1, k));
+  state.counters["successes"] = s.successes;
+  state.counters["hand_sdf_mm"] = 1e3 * r.hand_sdf_mean;
+  state.counters["f1"] = r.object_contact.f1;
+}
+BENCHMARK(BM_ScoreSynthesizedGrasp)->DenseRange(0, 1)->Unit(benchmark::kMicrosecond);
 
 void BM_ScenePenetration(benchmark::State& state) {
   const Setup& s = setup();
