@@ -189,7 +189,8 @@ const Setup& setup() {
 // As `mogras evaluate` meets a grasp: the object's grid and tree, the scene field and the floor
 // map out of the caches (64 MiB written over them, untimed), the body's vertices in (read
 // again, as posing them just wrote them).
-void evict_caches(const body::RowMatX3d& vertices) {
+void evict_caches(benchmark::State& state, const body::RowMatX3d& vertices) {
+  state.PauseTiming();
   static std::vector<unsigned char> junk(std::size_t(64) << 20);
   static unsigned char fill = 0;
   std::fill(junk.begin(), junk.end(), ++fill);
@@ -197,6 +198,7 @@ void evict_caches(const body::RowMatX3d& vertices) {
   double sum = 0;
   for (Eigen::Index i = 0; i < vertices.size(); ++i) sum += vertices.data()[i];
   benchmark::DoNotOptimize(sum);
+  state.ResumeTiming();
 }
 
 void BM_ScoreSample(benchmark::State& state) {
@@ -211,11 +213,7 @@ void BM_ScoreSample(benchmark::State& state) {
                              s.truth, opt);
     } else {
       const auto& v = s.variants[k++ % s.variants.size()];
-      if (state.range(0) == 2) {
-        state.PauseTiming();
-        evict_caches(v.vertices);
-        state.ResumeTiming();
-      }
+      if (state.range(0) == 2) evict_caches(state, v.vertices);
       r = eval::score_sample(v.vertices, b.groups, v.object, s.field.get(), &s.floor_surface,
                              v.truth, opt);
     }
@@ -246,11 +244,7 @@ void BM_ScoreSampleHeldObject(benchmark::State& state) {
                              s.held_truth, opt, s.apple_mesh.get());
     } else {
       const auto& v = s.variants[k++ % s.variants.size()];
-      if (state.range(0) == 2) {
-        state.PauseTiming();
-        evict_caches(v.vertices);
-        state.ResumeTiming();
-      }
+      if (state.range(0) == 2) evict_caches(state, v.vertices);
       r = eval::score_sample(v.vertices, b.groups, v.held, s.field.get(), &s.floor_surface,
                              v.held_truth, opt, s.apple_mesh.get());
     }
@@ -307,7 +301,6 @@ const Synthesized& synthesized() {
       for (const double yaw : {x->objects.size() % 2 ? 0.4 : 1.9}) {
         eval::PlacedObject p;
         p.sdf = &o.sdf;
-        p.exact = nullptr;
         p.rotation = Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix();
         p.translation = at - p.rotation * (0.5 * (o.bounds.lo + o.bounds.hi));
         grasp::GraspObject go = grasp::make_grasp_object(o.mesh, o.sdf, p.rotation, p.translation);
@@ -350,11 +343,7 @@ void BM_ScoreSynthesizedGrasp(benchmark::State& state) {
   std::size_t k = 0, near = 0;
   for (auto _ : state) {
     const std::size_t i = k++ % s.vertices.size();
-    if (state.range(0) == 1) {
-      state.PauseTiming();
-      evict_caches(s.vertices[i]);
-      state.ResumeTiming();
-    }
+    if (state.range(0) == 1) evict_caches(state, s.vertices[i]);
     r = eval::score_sample(s.vertices[i], b.groups, s.placed[i], s.field.get(), &base.floor_surface,
                            s.truth[i], opt, s.queries[i]);
     near += r.object_contact.predicted;

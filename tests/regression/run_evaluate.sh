@@ -189,21 +189,20 @@ echo "not hdf5" > notes.txt
 "$mogras" -q evaluate notes.txt --self 2> notmogras.err; rc_notmogras=$?
 "$mogras" -q evaluate run.h5 2> nomethod.err; rc_nomethod=$?
 "$mogras" -q evaluate run.h5 --self --split val 2> val.err; rc_val=$?
-cp run.h5 short.h5
-$py -c '
-import h5py
-f = h5py.File("short.h5", "a")
-v = f["scenes/occupied_voxels"][:-1]
-del f["scenes/occupied_voxels"]
-f["scenes/occupied_voxels"] = v'
+# shorten IN OUT COLUMN: a copy of IN whose COLUMN (a path in the file) is one row short.
+shorten() {
+  cp "$1" "$2"
+  $py -c '
+import sys, h5py
+f = h5py.File(sys.argv[1], "a")
+c = sys.argv[2]
+v = f[c][:-1]
+del f[c]
+f[c] = v' "$2" "$3"
+}
+shorten run.h5 short.h5 scenes/occupied_voxels
 "$mogras" -q evaluate short.h5 --self 2> short.err; rc_short=$?
-cp run.h5 shortseq.h5
-$py -c '
-import h5py
-f = h5py.File("shortseq.h5", "a")
-v = f["sequences/object_yaw"][:-1]
-del f["sequences/object_yaw"]
-f["sequences/object_yaw"] = v'
+shorten run.h5 shortseq.h5 sequences/object_yaw
 "$mogras" -q evaluate shortseq.h5 --self 2> shortseq.err; rc_shortseq=$?
 set -e
 [ $rc_short -eq 1 ] && grep -q "/scenes columns of unequal length" short.err || { cat short.err; exit 1; }

@@ -112,25 +112,23 @@ f = h5py.File("tampered.h5", "a")
 v = f["scenes/occupied_voxels"]
 v[:] = v[:] + 1'
 expect 1 "occupied voxels" tampered.h5 -o x.h5
+# shorten IN OUT COLUMN: a copy of IN whose COLUMN (a path in the file) is one row short.
+shorten() {
+  cp "$1" "$2"
+  $py -c '
+import sys, h5py
+f = h5py.File(sys.argv[1], "a")
+c = sys.argv[2]
+v = f[c][:-1]
+del f[c]
+f[c] = v' "$2" "$3"
+}
 # A /scenes column one row short (it used to be read past its end): a clear error.
-cp run.h5 short.h5
-$py -c '
-import h5py
-f = h5py.File("short.h5", "a")
-v = f["scenes/num_faces"][:-1]
-del f["scenes/num_faces"]
-f["scenes/num_faces"] = v'
+shorten run.h5 short.h5 scenes/num_faces
 expect 1 "/scenes columns of unequal length" short.h5 -o x.h5
 # A /sequences column one row short (fps and object_yaw used to be read past their end).
 for col in fps object_yaw; do
-  cp run.h5 short.h5
-  $py -c '
-import sys, h5py
-f = h5py.File("short.h5", "a")
-c = "sequences/" + sys.argv[1]
-v = f[c][:-1]
-del f[c]
-f[c] = v' "$col"
+  shorten run.h5 short.h5 "sequences/$col"
   expect 1 "/sequences/$col has" short.h5 -o x.h5
 done
 rm -rf rooms
