@@ -51,27 +51,55 @@ struct DistanceBounds {
 /// centre c_i with value v_i lies in [v_i / 1.025, v_i] (v_i >= 0; mirrored below 0), and at q
 /// within |q - c_i| of that interval: the tightest over the 8 corners. Outside the box of the
 /// centres (the grid's value is an extrapolation there) there are no bounds.
-class GridSample {
- public:
-  GridSample(const geometry::DistanceField& sdf, const Vec3d& q) : h_(sdf.voxel_size()) {
-    const double inv_h = 1.0 / h_;
+/// Where q lies in the grid's cells (DistanceField::value's arithmetic): the lowest corner's
+/// index and the cell coordinates t, or not in the box of the centres.
+struct CellLocation {
+  bool in_cells = false;
+  std::size_t index = 0;  ///< of the lowest corner (DistanceField::at's layout, x fastest)
+  double t[3] = {0, 0, 0};
+
+  CellLocation() = default;
+  CellLocation(const geometry::DistanceField& sdf, const Vec3d& q) {
+    const double inv_h = 1.0 / sdf.voxel_size();
     const auto& d = sdf.dims();
     std::size_t i0[3];
     for (int a = 0; a < 3; ++a) {
       const int n = d[static_cast<std::size_t>(a)];
       const double u = (q[a] - sdf.origin()[a]) * inv_h - 0.5;
-      if (!(n >= 2 && u >= 0.0 && u <= double(n - 1))) {
-        g_ = sdf.value(q);
-        return;
-      }
+      if (!(n >= 2 && u >= 0.0 && u <= double(n - 1))) return;
       const int i = std::min(static_cast<int>(u), n - 2);
       i0[a] = static_cast<std::size_t>(i);
-      t_[a] = u - double(i);
+      t[a] = u - double(i);
+    }
+    const auto nx = static_cast<std::size_t>(d[0]), nxy = nx * static_cast<std::size_t>(d[1]);
+    index = i0[0] + nx * i0[1] + nxy * i0[2];
+    in_cells = true;
+  }
+};
+
+/// The object's distance grid at one point q: the grid's value (DistanceField::value, the same
+/// arithmetic) and, on demand, bounds on the true signed distance from the 8 centre values
+/// around q. label_margin's assumptions: centre values exact or at most 2.5 % farther than the
+/// true distance, with the true sign, and the true distance 1-Lipschitz. So the true value at
+/// centre c_i with value v_i lies in [v_i / 1.025, v_i] (v_i >= 0; mirrored below 0), and at q
+/// within |q - c_i| of that interval: the tightest over the 8 corners. Outside the box of the
+/// centres (the grid's value is an extrapolation there) there are no bounds.
+class GridSample {
+ public:
+  GridSample(const geometry::DistanceField& sdf, const Vec3d& q)
+      : GridSample(sdf, q, CellLocation(sdf, q)) {}
+  /// With q's location in the cells already found.
+  GridSample(const geometry::DistanceField& sdf, const Vec3d& q, const CellLocation& at)
+      : h_(sdf.voxel_size()) {
+    if (!at.in_cells) {
+      g_ = sdf.value(q);
+      return;
     }
     in_cells_ = true;
-    // The 8 values from the lowest corner's index (DistanceField::at's layout, x fastest).
+    for (int a = 0; a < 3; ++a) t_[a] = at.t[a];
+    const auto& d = sdf.dims();
     const auto nx = static_cast<std::size_t>(d[0]), nxy = nx * static_cast<std::size_t>(d[1]);
-    const float* v = sdf.values().data() + i0[0] + nx * i0[1] + nxy * i0[2];
+    const float* v = sdf.values().data() + at.index;
     for (int c = 0; c < 8; ++c)
       v_[c] = v[static_cast<std::size_t>(c & 1) + (c & 2 ? nx : 0) + (c & 4 ? nxy : 0)];
     const double tx = t_[0], ty = t_[1], tz = t_[2];
@@ -293,36 +321,37 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   std::size_t open = 0;
   // The grid's cells of the vertex a few places ahead, asked for early: the object's grid is
   // seldom in the cache when a grasp is scored, and one iteration's work is too long for the
-  // processor to overlap the next ones' loads by itself.
+  // processor to overlap the next ones' loads by itself. Each vertex's q and cell location are
+  // found once, in a ring.
   const auto& dims = sdf.dims();
   const std::size_t gx = static_cast<std::size_t>(dims[0]),
                     gxy = gx * static_cast<std::size_t>(dims[1]);
-  const std::size_t cells = gxy * static_cast<std::size_t>(dims[2]);
   const float* values = sdf.values().data();
-  const double inv_h = 1.0 / sdf.voxel_size();
-  const Vec3d grid_origin = sdf.origin() + Vec3d::Constant(0.5 * sdf.voxel_size());
-  // q of the vertices ahead in a ring (each transformed once), their cells prefetched.
   constexpr std::size_t kAhead = 8, kRing = 16;
-  std::array<Vec3d, kRing> ring;
+  struct Ahead {
+    Vec3d q;
+    CellLocation at;
+  };
+  std::array<Ahead, kRing> ring;
   const auto fetch = [&](std::size_t k) {
     const Vec3d q = local(near_object[k]);
-    ring[k % kRing] = q;
-    const Vec3d u = (q - grid_origin) * inv_h;
-    if (!((u.array() >= 0.0).all() && (u.array() < 1e9).all())) return;
-    const std::size_t c = static_cast<std::size_t>(u.x()) + gx * static_cast<std::size_t>(u.y()) +
-                          gxy * static_cast<std::size_t>(u.z());
-    if (c + gx + gxy + 1 >= cells) return;
-    __builtin_prefetch(values + c);
-    __builtin_prefetch(values + c + gx);
-    __builtin_prefetch(values + c + gxy);
-    __builtin_prefetch(values + c + gx + gxy);
+    Ahead& a = ring[k % kRing];
+    a.q = q;
+    a.at = CellLocation(sdf, q);
+    if (!a.at.in_cells) return;
+    const float* c = values + a.at.index;
+    __builtin_prefetch(c);
+    __builtin_prefetch(c + gx);
+    __builtin_prefetch(c + gxy);
+    __builtin_prefetch(c + gx + gxy);
   };
   const std::size_t nn = near_object.size();
   for (std::size_t k = 0; k < std::min(kAhead, nn); ++k) fetch(k);
   for (std::size_t k = 0; k < nn; ++k) {
     if (k + kAhead < nn) fetch(k + kAhead);
     const std::uint32_t i = near_object[k];
-    const Vec3d q = ring[k % kRing];
+    const Ahead& a = ring[k % kRing];
+    const Vec3d& q = a.q;
     if ((q.array() < box_lo.array()).any() || (q.array() > box_hi.array()).any()) continue;
     // Outside the box of the grid's centres a vertex is farther than the band for certain
     // (labels_decidable_outside, checked by the caller): only the hand needs its value there.
@@ -330,7 +359,7 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
     if (what == 0 &&
         ((q.array() < centres_lo.array()).any() || (q.array() > centres_hi.array()).any()))
       continue;
-    const double g = GridSample(sdf, q).value();
+    const double g = GridSample(sdf, q, a.at).value();
     phi[i] = g;
     pending[open] = i;
     open += (open_labels(g, what) != 0) & exact_available ? 1 : 0;
