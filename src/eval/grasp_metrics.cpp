@@ -120,14 +120,21 @@ FloorFigures floor_figures(const body::RowMatX3d& vertices, const body::VertexGr
   // band follows no pattern a predictor could learn): labels appended at a running end.
   f.labels.resize(groups.feet_lower_legs[0].size() + groups.feet_lower_legs[1].size());
   std::size_t labels = 0;
+  // No height of the surface exceeds top (max_height's rounding allowed for): a vertex more
+  // than the band above it is neither below the surface nor in the band, whatever the height
+  // under it, and a sole at z cannot lower a gap below z - top. Such look-ups are skipped:
+  // most of the lower legs' vertices, which lie far above any floor.
+  const double top = surface.max_height() + 1e-9 * (1.0 + std::abs(surface.max_height()));
+  const double skip_above = top + band;
   for (int side = 0; side < 2; ++side) {
     const auto& feet = groups.feet_lower_legs[side];
     const auto& soles = groups.soles[side];
     for (std::uint32_t i : feet) {
       const double z = vertices(i, 2);
-      const double h = surface.height(vertices(i, 0), vertices(i, 1));
       ++m.foot_vertices;
       f.plane_below += z < 0.0 ? 1 : 0;
+      if (z > skip_above) continue;
+      const double h = surface.height(vertices(i, 0), vertices(i, 1));
       const double below = h - z;
       m.surface_below += below > 0.0 ? 1 : 0;
       m.surface_depth = std::max(m.surface_depth, below);  // starts at 0: only a depth counts
@@ -137,8 +144,11 @@ FloorFigures floor_figures(const body::RowMatX3d& vertices, const body::VertexGr
     // The soles' gaps in a pass of their own (their heights looked up again): merged into the
     // pass above, the walk along the sole list cost more in branches than the look-ups.
     double gap = std::numeric_limits<double>::infinity();
-    for (std::uint32_t s : soles)
-      gap = std::min(gap, vertices(s, 2) - surface.height(vertices(s, 0), vertices(s, 1)));
+    for (std::uint32_t s : soles) {
+      const double z = vertices(s, 2);
+      if (z - top >= gap) continue;  // z - height >= z - top >= gap
+      gap = std::min(gap, z - surface.height(vertices(s, 0), vertices(s, 1)));
+    }
     m.foot_surface_height[side] = gap;
     first_of_side[side + 1] = labels;
   }

@@ -19,7 +19,10 @@ HeightMap::HeightMap(const Vec2d& origin, double cell, int nx, int ny, std::vect
   MOGRAS_CHECK(nx >= 0 && ny >= 0, "HeightMap: negative dimensions");
   MOGRAS_CHECK(samples_.size() == std::size_t(nx) * std::size_t(ny),
                "HeightMap: " << samples_.size() << " samples for " << nx << " x " << ny);
-  for (float s : samples_) known_samples += std::isnan(s) ? 0 : 1;
+  for (float s : samples_) {
+    known_samples += std::isnan(s) ? 0 : 1;
+    if (s > max_height_) max_height_ = s;  // (false for NaN)
+  }
   if (samples_.empty()) return;
   const std::size_t w = std::size_t(nx) + 2;
   padded_.assign(w * (std::size_t(ny) + 2), 0.0f);

@@ -50,6 +50,11 @@ class HeightMap {
   /// True when every sample the bilinear query at (x, y) uses is known (false on an empty map).
   bool known(double x, double y) const;
 
+  /// No height() exceeds this by more than 1e-12 (1 + |max_height()|) (the bilinear weights'
+  /// rounding): the largest known sample, or 0 (the height of unknown samples and of points
+  /// outside) when that is larger. 0 for an empty map.
+  double max_height() const { return max_height_; }
+
   std::size_t known_samples = 0;  ///< samples that are not NaN
 
  private:
@@ -81,6 +86,7 @@ class HeightMap {
   double h_ = 1.0, inv_h_ = 1.0;
   int nx_ = 0, ny_ = 0;
   std::vector<float> samples_;
+  double max_height_ = 0.0;
   /// (nx + 2) x (ny + 2): the samples with unknown ones 0 and a border of zeros.
   std::vector<float> padded_;
 };

@@ -249,6 +249,55 @@ TEST(GraspMetrics, ContactScores) {
 
 }  // namespace
 
+// floor_figures skips the height look-ups of vertices more than the band above the surface's
+// highest point and of soles that cannot lower a gap: vertices right at that limit (over the
+// highest sample, where the surface reaches it) get the labels, depths and gaps of the separate
+// computations, which look every height up.
+TEST(FloorFigures, SkippedLookUpsChangeNothingAtTheSurfacesTop) {
+  std::vector<float> hs(6 * 5, 0.002f);
+  hs[13] = 0.031f;  // the highest sample, at (1, 2)
+  hs[7] = std::nanf("");
+  const geometry::HeightMap floor(Vec2d(0.0, 0.0), 0.05, 6, 5, hs);
+  ASSERT_EQ(floor.max_height(), double(0.031f));
+  const Vec2d top = floor.sample_point(1, 2);
+  const double band = 0.02, limit = double(0.031f) + band;
+  const std::vector<double> zs = {limit - 1e-12, limit,        limit + 1e-12, limit + 1e-9,
+                                  limit + 3e-9,  limit + 0.01, 0.0315,        0.030};
+  body::RowMatX3d v(Eigen::Index(zs.size() + 2), 3);
+  body::VertexGroups g;
+  for (std::size_t k = 0; k < zs.size(); ++k) {
+    v.row(Eigen::Index(k)) << top.x(), top.y(), zs[k];
+    g.feet_lower_legs[k % 2].push_back(std::uint32_t(k));
+  }
+  // Soles: one far above the other on each side (its look-up skipped once the lower one has
+  // set the gap), over the highest sample.
+  v.row(Eigen::Index(zs.size())) << top.x(), top.y(), 0.0312;
+  v.row(Eigen::Index(zs.size() + 1)) << top.x(), top.y(), 0.2;
+  for (int side = 0; side < 2; ++side) {
+    g.soles[side] = {std::uint32_t(zs.size()), std::uint32_t(zs.size() + 1)};
+    g.soles[side].push_back(std::uint32_t(side));  // and a foot vertex at the limit
+  }
+  const FloorFigures f = floor_figures(v, g, &floor, band);
+  const FloorSurfaceMetrics m = floor_surface_metrics(v, g, &floor);
+  FrameContactOptions co;
+  co.floor_band = band;
+  EXPECT_EQ(f.labels, frame_contacts(v, g, nullptr, co, &floor).floor);
+  std::vector<std::uint32_t> direct;  // z - h <= band, every height looked up
+  const double h_top = floor.height(top.x(), top.y());
+  for (std::size_t k = 0; k < zs.size(); ++k)
+    if (zs[k] - h_top <= band) direct.push_back(std::uint32_t(k));
+  EXPECT_EQ(f.labels, direct);
+  EXPECT_GE(direct.size(), 3u);  // both sides of the limit are in the list
+  EXPECT_LE(direct.size(), 5u);
+  EXPECT_EQ(f.surface.surface_below, m.surface_below);
+  EXPECT_EQ(f.surface.surface_below, 1u);  // 0.030 under 0.031
+  EXPECT_EQ(f.surface.surface_depth, m.surface_depth);
+  EXPECT_EQ(f.surface.foot_surface_height[0], m.foot_surface_height[0]);
+  EXPECT_EQ(f.surface.foot_surface_height[1], m.foot_surface_height[1]);
+  EXPECT_EQ(f.surface.foot_surface_height[0], 0.0312 - h_top);
+  EXPECT_EQ(f.feet, zs.size());
+}
+
 // floor_figures (the benchmark's one pass) against the separate computations it replaces:
 // floor_surface_metrics, the plane count and frame_contacts' floor labels, to the bit; with
 // ascending groups whose soles are feet (the built-in body's), with soles that are no feet, and

@@ -141,6 +141,41 @@ TEST(HeightMap, PaddedLookupEqualsTheSampleByReference) {
   EXPECT_EQ(m.height(1e30, -1e30), 0.0);
 }
 
+TEST(HeightMap, MaxHeightBoundsEveryQueryAndIsReached) {
+  // max_height is the largest known sample (or 0, the height of unknown samples and of points
+  // outside): reached at that sample's point, never exceeded (beyond 1e-12 (1 + |max|)) by a
+  // query anywhere; on a map of negative heights it is 0.
+  Rng rng(5);
+  const Vec2d o(-0.3, 0.2);
+  const double h = 0.04;
+  for (const double shift : {0.0, -0.5}) {
+    std::vector<float> s(9 * 6);
+    for (auto& v : s)
+      v = rng.uniform() < 0.15 ? std::nanf("") : float(shift + rng.uniform(-0.03, 0.04));
+    const geometry::HeightMap m(o, h, 9, 6, s);
+    float top = 0.0f;
+    int at = -1;
+    for (int k = 0; k < int(s.size()); ++k)
+      if (s[std::size_t(k)] > top) top = s[std::size_t(at = k)];
+    EXPECT_EQ(m.max_height(), double(top));
+    if (at >= 0) {
+      const Vec2d p = m.sample_point(at % 9, at / 9);
+      EXPECT_NEAR(m.height(p.x(), p.y()), m.max_height(), 1e-12);
+    } else {
+      EXPECT_EQ(m.max_height(), 0.0);  // every sample below 0 or unknown
+    }
+    double highest = -1.0;
+    for (int k = 0; k < 20000; ++k) {
+      const double x = o.x() + 9 * h * rng.uniform(-0.2, 1.2);
+      const double y = o.y() + 6 * h * rng.uniform(-0.2, 1.2);
+      highest = std::max(highest, m.height(x, y));
+    }
+    EXPECT_LE(highest, m.max_height() + 1e-12 * (1.0 + std::abs(m.max_height())));
+    EXPECT_GT(highest, m.max_height() - 0.03);  // the bound is reached, not merely held
+  }
+  EXPECT_EQ(geometry::HeightMap().max_height(), 0.0);
+}
+
 TEST(FloorSurface, MeasuredSamplesMatchBruteForce) {
   const Scene s = warped_room();
   FloorSurfaceOptions o;
