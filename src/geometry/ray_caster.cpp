@@ -123,7 +123,8 @@ struct RayCaster::Impl {
   RTCScene scene = nullptr;
   std::vector<Vec3d> vertices;  // double copies of the float vertices, for exact geometry
   std::vector<Face> faces;
-  double scale = 1.0;  // bounding-box diagonal, for the crossing-count step
+  double scale = 1.0;      // bounding-box diagonal, for the crossing-count step
+  double magnitude = 0.0;  // the largest |coordinate| of a vertex, for point-query margins
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -188,6 +189,8 @@ RayCaster::RayCaster(const TriMesh& mesh, const std::string& context)
   m.faces = mesh.faces;
   const Box3d box = mesh.bounds();
   m.scale = box.empty() ? 1.0 : std::max(box.size().norm(), 1e-3);
+  if (!box.empty())
+    m.magnitude = std::max(box.lo.cwiseAbs().maxCoeff(), box.hi.cwiseAbs().maxCoeff());
 
   m.device = rtcNewDevice("verbose=0");
   if (!m.device)
@@ -321,19 +324,34 @@ struct PointQueryData {
   const MeshView* mesh;
   Vec3d p;
   ClosestPoint best;
+  double slack;  // search_radius's
 };
 
-/// An Embree point query at p with a radius rounded up to float, so that float culling never
-/// drops a face at exactly `radius`.
-RTCPointQuery point_query(const Vec3d& p, double radius) {
+/// Embree's search radius for the double radius r: every face within r of the exact point p
+/// must lie within it of the float point Embree searches around, in Embree's float arithmetic.
+/// `slack` (query_slack) covers both; a relative margin and the rounding up to float the
+/// radius's own rounding. A larger sphere only hands the callbacks more faces, each tested
+/// exactly.
+float search_radius(double r, double slack) {
+  if (std::isinf(r)) return std::numeric_limits<float>::infinity();
+  return std::nextafter(static_cast<float>((r + slack) * (1.0 + 1e-6)),
+                        std::numeric_limits<float>::infinity());
+}
+
+/// An Embree point query at p (rounded to float) within `radius`. `slack` receives the margin
+/// its radius needs beyond the double one: how far the rounding moved p (without it a face
+/// within the radius by less than that is missed: RayCaster tests), and 4 float ulps of the
+/// largest coordinate involved, a margin for Embree's own float arithmetic.
+RTCPointQuery point_query(const Vec3d& p, double radius, double magnitude, double& slack) {
   RTCPointQuery q;
   q.x = static_cast<float>(p.x());
   q.y = static_cast<float>(p.y());
   q.z = static_cast<float>(p.z());
   q.time = 0.0f;
-  q.radius = std::isinf(radius) ? std::numeric_limits<float>::infinity()
-                                : std::nextafter(static_cast<float>(radius),
-                                                 std::numeric_limits<float>::infinity());
+  const Vec3d qd(q.x, q.y, q.z);
+  slack =
+      (p - qd).norm() + 4.0 * std::ldexp(std::max(qd.lpNorm<Eigen::Infinity>(), magnitude), -24);
+  q.radius = search_radius(radius, slack);
   return q;
 }
 
@@ -361,8 +379,7 @@ bool point_query_callback(RTCPointQueryFunctionArguments* args) {
   c.face = f;
   d->best = c;
   // Shrink the search sphere, rounded up so that float culling never drops an equal candidate.
-  const float r =
-      std::nextafter(static_cast<float>(c.distance), std::numeric_limits<float>::infinity());
+  const float r = search_radius(c.distance, d->slack);
   if (r < args->query->radius) {
     args->query->radius = r;
     return true;
@@ -376,9 +393,9 @@ ClosestPoint RayCaster::closest_point(const Vec3d& p, double max_distance) const
   MOGRAS_CHECK(p.allFinite(), "closest_point needs a finite query point, got " << p.transpose());
   MOGRAS_CHECK(max_distance >= 0, "closest_point needs max_distance >= 0, got " << max_distance);
   const MeshView view = impl_->view();
-  PointQueryData d{&view, p, ClosestPoint{}};
+  PointQueryData d{&view, p, ClosestPoint{}, 0.0};
   if (impl_->faces.empty()) return d.best;
-  RTCPointQuery q = point_query(p, max_distance);
+  RTCPointQuery q = point_query(p, max_distance, impl_->magnitude, d.slack);
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(impl_->scene, &q, &ctx, point_query_callback, &d);
@@ -416,7 +433,8 @@ bool RayCaster::any_within(const Vec3d& p, double distance) const {
   const MeshView view = impl_->view();
   WithinData d{&view, p, distance, false};
   if (impl_->faces.empty()) return false;
-  RTCPointQuery q = point_query(p, distance);
+  double slack = 0.0;
+  RTCPointQuery q = point_query(p, distance, impl_->magnitude, slack);
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(impl_->scene, &q, &ctx, within_callback, &d);

@@ -206,6 +206,44 @@ TEST(RayCaster, AnyWithinAgreesWithTheClosestPoint) {
   EXPECT_THROW((void)rc.any_within(Vec3d::Zero(), -1.0), Error);
 }
 
+TEST(RayCaster, PointQueriesAllowForTheQueryPointsFloatRounding) {
+  // Embree searches around the query point rounded to float, in float arithmetic. Far from the
+  // origin the rounding moves it by up to half a float ulp (3e-5 m at 1 km): a face within the
+  // radius of the exact point, by far less than that, must still be found by any_within and
+  // closest_point, at any distance from the origin.
+  for (const float x0 : {1.0f, 37.0f, 1000.0f, 30000.0f}) {
+    TriMesh m;
+    m.vertices = {Vec3f(x0, -1, -1), Vec3f(x0, 1, -1), Vec3f(x0, 0, 1)};  // the plane x = x0
+    m.faces = {{0, 1, 2}};
+    // Small faces elsewhere, so that the face lies in a leaf of a tree with inner nodes.
+    for (int k = 0; k < 400; ++k) {
+      const auto i = static_cast<std::uint32_t>(m.vertices.size());
+      const float y = -50.0f + 0.25f * float(k);
+      for (const float z : {5.0f, 5.01f, 5.02f}) m.vertices.emplace_back(x0 - 3.0f, y, z);
+      m.faces.push_back({i, i + 1, i + 2});
+    }
+    const RayCaster rc(m);
+    const double ulp = std::ldexp(1.0, std::ilogb(x0) - 23);
+    int checked = 0;
+    for (int k = 1; k < 400; ++k) {
+      // p a little beyond the plane, its float rounding farther still.
+      const double px = double(x0) + 0.01 + ulp * 0.013 * k;
+      const double moved = double(static_cast<float>(px)) - px;
+      if (moved < 0.2 * ulp) continue;
+      ++checked;
+      const Vec3d p(px, 0.1, 0.0);
+      const double d = px - double(x0);
+      const Vec3d a(x0, -1, -1), b(x0, 1, -1), c(x0, 0, 1);
+      ASSERT_EQ(closest_point_on_triangle(p, a, b, c).distance, d);
+      const double r = d * (1 + 1e-12);  // within, by far less than the rounding
+      EXPECT_TRUE(rc.any_within(p, r)) << "x0 " << x0 << " p.x " << px;
+      EXPECT_EQ(rc.closest_point(p, r).distance, d) << "x0 " << x0 << " p.x " << px;
+      EXPECT_FALSE(rc.any_within(p, d * (1 - 1e-12))) << "x0 " << x0 << " p.x " << px;
+    }
+    EXPECT_GT(checked, 20) << x0;
+  }
+}
+
 TEST(RayCaster, BatchedEqualsSingle) {
   const TriMesh mesh = sphere(1.0, 3);
   const RayCaster rc(mesh);
