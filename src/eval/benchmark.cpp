@@ -77,6 +77,12 @@ struct CellLocation {
   }
 };
 
+/// A vertex in the object's frame and where it lies in the grid's cells.
+struct NearVertex {
+  Vec3d q = Vec3d::Zero();
+  CellLocation at;
+};
+
 /// The object's distance grid at one point q: the grid's value (DistanceField::value, the same
 /// arithmetic) and, on demand, bounds on the true signed distance from the 8 centre values
 /// around q. label_margin's assumptions: centre values exact or at most 2.5 % farther than the
@@ -86,9 +92,7 @@ struct CellLocation {
 /// centres (the grid's value is an extrapolation there) there are no bounds.
 class GridSample {
  public:
-  GridSample(const geometry::DistanceField& sdf, const Vec3d& q)
-      : GridSample(sdf, q, CellLocation(sdf, q)) {}
-  /// With q's location in the cells already found.
+  /// `at`: q's location in the cells (CellLocation(sdf, q)).
   GridSample(const geometry::DistanceField& sdf, const Vec3d& q, const CellLocation& at)
       : h_(sdf.voxel_size()) {
     if (!at.in_cells) {
@@ -150,6 +154,7 @@ class GridSample {
 struct ScoreScratch {
   std::vector<Vec3f> points;
   std::vector<std::uint32_t> near_object, contact, pending;
+  std::vector<NearVertex> pending_at;  // pending's q and cell locations
   std::vector<std::uint8_t> role;
   std::vector<double> phi;
 };
@@ -262,8 +267,9 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
            (std::abs(g - band) <= m_band ? kOpenBand : 0u);
   };
   const bool exact_available = object_mesh != nullptr || object.exact != nullptr;
-  const auto distance = [&](const Vec3d& q, std::uint8_t what) {
-    const GridSample grid(sdf, q);
+  const auto distance = [&](const NearVertex& v, std::uint8_t what) {
+    const Vec3d& q = v.q;
+    const GridSample grid(sdf, q, v.at);
     const double g = grid.value();
     const unsigned left = open_labels(g, what);
     if (left == 0 || !exact_available) return g;
@@ -318,6 +324,8 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   // `distance` for every vertex.
   std::vector<std::uint32_t>& pending = scratch.pending;
   pending.resize(near_object.size());
+  std::vector<NearVertex>& pending_at = scratch.pending_at;
+  pending_at.resize(near_object.size());
   std::size_t open = 0;
   // The grid's cells of the vertex a few places ahead, asked for early: the object's grid is
   // seldom in the cache when a grasp is scored, and one iteration's work is too long for the
@@ -328,14 +336,10 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
                     gxy = gx * static_cast<std::size_t>(dims[1]);
   const float* values = sdf.values().data();
   constexpr std::size_t kAhead = 8, kRing = 16;
-  struct Ahead {
-    Vec3d q;
-    CellLocation at;
-  };
-  std::array<Ahead, kRing> ring;
+  std::array<NearVertex, kRing> ring;
   const auto fetch = [&](std::size_t k) {
     const Vec3d q = local(near_object[k]);
-    Ahead& a = ring[k % kRing];
+    NearVertex& a = ring[k % kRing];
     a.q = q;
     a.at = CellLocation(sdf, q);
     if (!a.at.in_cells) return;
@@ -350,7 +354,7 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   for (std::size_t k = 0; k < nn; ++k) {
     if (k + kAhead < nn) fetch(k + kAhead);
     const std::uint32_t i = near_object[k];
-    const Ahead& a = ring[k % kRing];
+    const NearVertex& a = ring[k % kRing];
     const Vec3d& q = a.q;
     if ((q.array() < box_lo.array()).any() || (q.array() > box_hi.array()).any()) continue;
     // Outside the box of the grid's centres a vertex is farther than the band for certain
@@ -362,11 +366,12 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
     const double g = GridSample(sdf, q, a.at).value();
     phi[i] = g;
     pending[open] = i;
+    pending_at[open] = a;
     open += (open_labels(g, what) != 0) & exact_available ? 1 : 0;
   }
   for (std::size_t k = 0; k < open; ++k) {
     const std::uint32_t i = pending[k];
-    phi[i] = distance(local(i), role[i]);
+    phi[i] = distance(pending_at[k], role[i]);
   }
   // The labels, ascending (near_object is): phi is infinite where no distance was taken.
   std::vector<std::uint32_t>& contact = scratch.contact;
@@ -380,13 +385,16 @@ SampleScore score_sample(const body::RowMatX3d& vertices, const body::VertexGrou
   const auto& hand = groups.hand[right];
   double sum = 0.0, depth_sum = 0.0;
   std::size_t inside = 0;
-  for (std::uint32_t i : hand) {
+  for (std::uint32_t i : hand)
     if (!std::isfinite(phi[i])) phi[i] = sdf.value(local(i));  // far: the grid's value
-    sum += phi[i];
-    if (phi[i] < 0.0) {
+  // (A loop of its own, without calls: the sum stays in a register.)
+  for (std::uint32_t i : hand) {
+    const double v = phi[i];
+    sum += v;
+    if (v < 0.0) {
       ++inside;
-      depth_sum += -phi[i];
-      s.hand_max_depth = std::max(s.hand_max_depth, -phi[i]);
+      depth_sum += -v;
+      s.hand_max_depth = std::max(s.hand_max_depth, -v);
     }
   }
   if (!hand.empty()) {
