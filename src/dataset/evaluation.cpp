@@ -78,8 +78,8 @@ Tables read_tables(const std::filesystem::path& path) {
     throw EvaluationError(name + ": unreadable mogras output: " + e.what());
   }
   const std::size_t n = t.scenes.rows(), s = t.seq.rows();
-  if (!t.scenes.consistent())
-    throw EvaluationError(name + ": /scenes columns of unequal length (mogras info names them)");
+  if (const std::string bad = t.scenes.short_column(); !bad.empty())
+    throw EvaluationError(name + ": " + bad + " (a damaged file)");
   if (const std::string bad = t.seq.short_column(); !bad.empty())
     throw EvaluationError(name + ": " + bad + " (a damaged file)");
   for (std::size_t q = 0; q < s; ++q) {

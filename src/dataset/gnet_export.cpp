@@ -213,8 +213,8 @@ Input read_input(const std::filesystem::path& path) {
     throw ExportError(name + ": unreadable mogras output: " + e.what());
   }
   const std::size_t n = in.scenes.rows();
-  if (!in.scenes.consistent())
-    throw ExportError(name + ": /scenes columns of unequal length (mogras info names them)");
+  if (const std::string bad = in.scenes.short_column(); !bad.empty())
+    throw ExportError(name + ": " + bad + " (a damaged file)");
   const std::size_t s = in.seq.rows();
   if (const std::string bad = in.seq.short_column(); !bad.empty())
     throw ExportError(name + ": " + bad + " (a damaged file)");

@@ -7,14 +7,23 @@
 #include "mogras/io/h5/dataset.hpp"
 #include "mogras/io/h5/read.hpp"
 #include "mogras/scene/floor_refine.hpp"
+#include "short_column.hpp"
 
 namespace mogras::dataset {
 
-bool SceneTable::consistent() const {
-  const std::size_t n = rows();
-  return index.size() == n && split.size() == n && num_vertices.size() == n &&
-         num_faces.size() == n && occupied_voxels.size() == n && voxel_size.size() == n &&
-         voxel_dims.size() == 3 * n && voxel_origin.size() == 3 * n;
+std::string SceneTable::short_column() const {
+  const std::size_t r = rows();
+  const auto check = [r](const char* name, std::size_t values, std::size_t per_row) {
+    return short_column_message("scenes", name, values, per_row, r, "scenes");
+  };
+  for (const std::string& s :
+       {check("index", index.size(), 1), check("split", split.size(), 1),
+        check("num_vertices", num_vertices.size(), 1), check("num_faces", num_faces.size(), 1),
+        check("occupied_voxels", occupied_voxels.size(), 1),
+        check("voxel_size", voxel_size.size(), 1), check("voxel_dims", voxel_dims.size(), 3),
+        check("voxel_origin", voxel_origin.size(), 3)})
+    if (!s.empty()) return s;
+  return {};
 }
 
 StoredScene SceneTable::stored(std::size_t row) const {

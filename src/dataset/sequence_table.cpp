@@ -1,16 +1,14 @@
 #include "mogras/dataset/sequence_table.hpp"
 
 #include "mogras/io/h5/read.hpp"
+#include "short_column.hpp"
 
 namespace mogras::dataset {
 
 std::string SequenceTable::short_column() const {
   const std::size_t r = rows();
   const auto check = [r](const char* name, std::size_t values, std::size_t per_row) {
-    return values == per_row * r
-               ? std::string()
-               : "/sequences/" + std::string(name) + " has " + std::to_string(values) +
-                     " values for " + std::to_string(r) + " sequences";
+    return short_column_message("sequences", name, values, per_row, r, "sequences");
   };
   for (const std::string& s :
        {check("scene_row", scene_row.size(), 1), check("grasp_row", grasp_row.size(), 1),

@@ -205,7 +205,7 @@ shorten run.h5 short.h5 scenes/occupied_voxels
 shorten run.h5 shortseq.h5 sequences/object_yaw
 "$mogras" -q evaluate shortseq.h5 --self 2> shortseq.err; rc_shortseq=$?
 set -e
-[ $rc_short -eq 1 ] && grep -q "/scenes columns of unequal length" short.err || { cat short.err; exit 1; }
+[ $rc_short -eq 1 ] && grep -q "/scenes/occupied_voxels has" short.err || { cat short.err; exit 1; }
 [ $rc_shortseq -eq 1 ] && grep -q "/sequences/object_yaw has" shortseq.err || { cat shortseq.err; exit 1; }
 [ $rc_other -eq 1 ] && grep -q "predictions for another dataset" other.err || { cat other.err; exit 1; }
 [ $rc_nothdf -eq 1 ] && grep -q "not an HDF5 file" nothdf.err || { cat nothdf.err; exit 1; }

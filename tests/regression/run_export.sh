@@ -125,7 +125,7 @@ f[c] = v' "$2" "$3"
 }
 # A /scenes column one row short (it used to be read past its end): a clear error.
 shorten run.h5 short.h5 scenes/num_faces
-expect 1 "/scenes columns of unequal length" short.h5 -o x.h5
+expect 1 "/scenes/num_faces has" short.h5 -o x.h5
 # A /sequences column one row short (fps and object_yaw used to be read past their end).
 for col in fps object_yaw; do
   shorten run.h5 short.h5 "sequences/$col"

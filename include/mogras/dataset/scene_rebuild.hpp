@@ -37,14 +37,15 @@ struct SceneTable {
   std::vector<double> voxel_size;
   std::vector<double> voxel_origin;  ///< 3 per row
   std::size_t rows() const { return id.size(); }
-  /// Every column has a row per id (three values for voxel_dims and voxel_origin).
-  bool consistent() const;
-  /// Row `row` as rebuild_scene checks it (row < rows() of a consistent table).
+  /// "" when every column has a row per id (three values for voxel_dims and voxel_origin),
+  /// else "/scenes/NAME has N values for R scenes" of the first column that has not.
+  std::string short_column() const;
+  /// Row `row` as rebuild_scene checks it (row < rows() of a table without a short column).
   StoredScene stored(std::size_t row) const;
 };
 
 /// Reads /scenes of an open output. Throws io::h5::Error for a missing or unreadable column;
-/// the caller checks consistent() and names the file.
+/// the caller checks short_column() and names the file.
 SceneTable read_scene_table(const io::h5::Group& root);
 
 /// The rebuilt scene does not match its row (the scene data or mogras changed since the run),

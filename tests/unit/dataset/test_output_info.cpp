@@ -138,8 +138,8 @@ TEST(OutputFile, WhatIsNotAnOutputIsRefusedByName) {
   fs::remove_all(dir);
 }
 
-// The /scenes table export and evaluate read whole: consistent only with a row per id in every
-// column (three for the grids), and a row as rebuild_scene checks it.
+// The /scenes table export and evaluate read whole: no short column only with a row per id in
+// every column (three for the grids), a short one named; and a row as rebuild_scene checks it.
 TEST(SceneTable, ConsistencyAndStoredRows) {
   SceneTable t;
   t.id = {"a", "b"};
@@ -151,7 +151,7 @@ TEST(SceneTable, ConsistencyAndStoredRows) {
   t.voxel_size = {0.02, 0.04};
   t.voxel_dims = {1, 2, 3, 4, 5, 6};
   t.voxel_origin = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
-  ASSERT_TRUE(t.consistent());
+  ASSERT_EQ(t.short_column(), "");
   const StoredScene b = t.stored(1);
   EXPECT_EQ(b.id, "b");
   EXPECT_EQ(b.num_vertices, 20);
@@ -161,20 +161,23 @@ TEST(SceneTable, ConsistencyAndStoredRows) {
   EXPECT_EQ(b.voxel_dims, (std::array<std::int64_t, 3>{4, 5, 6}));
   EXPECT_EQ(b.voxel_origin, (std::array<double, 3>{0.4, 0.5, 0.6}));
   EXPECT_THROW((void)t.stored(2), std::out_of_range);
-  // Each column one row short (or one value short for the grids) is inconsistent.
+  // Each column one row short (or one value short for the grids) is named.
   const auto short_by_one = [&](auto member) {
     SceneTable u = t;
     (u.*member).pop_back();
-    return u.consistent();
+    return u.short_column();
   };
-  EXPECT_FALSE(short_by_one(&SceneTable::index));
-  EXPECT_FALSE(short_by_one(&SceneTable::split));
-  EXPECT_FALSE(short_by_one(&SceneTable::num_vertices));
-  EXPECT_FALSE(short_by_one(&SceneTable::num_faces));
-  EXPECT_FALSE(short_by_one(&SceneTable::occupied_voxels));
-  EXPECT_FALSE(short_by_one(&SceneTable::voxel_dims));
-  EXPECT_FALSE(short_by_one(&SceneTable::voxel_size));
-  EXPECT_FALSE(short_by_one(&SceneTable::voxel_origin));
+  EXPECT_EQ(short_by_one(&SceneTable::index), "/scenes/index has 1 values for 2 scenes");
+  EXPECT_EQ(short_by_one(&SceneTable::split), "/scenes/split has 1 values for 2 scenes");
+  EXPECT_EQ(short_by_one(&SceneTable::num_vertices),
+            "/scenes/num_vertices has 1 values for 2 scenes");
+  EXPECT_EQ(short_by_one(&SceneTable::num_faces), "/scenes/num_faces has 1 values for 2 scenes");
+  EXPECT_EQ(short_by_one(&SceneTable::occupied_voxels),
+            "/scenes/occupied_voxels has 1 values for 2 scenes");
+  EXPECT_EQ(short_by_one(&SceneTable::voxel_dims), "/scenes/voxel_dims has 5 values for 2 scenes");
+  EXPECT_EQ(short_by_one(&SceneTable::voxel_size), "/scenes/voxel_size has 1 values for 2 scenes");
+  EXPECT_EQ(short_by_one(&SceneTable::voxel_origin),
+            "/scenes/voxel_origin has 5 values for 2 scenes");
 }
 
 }  // namespace
