@@ -44,13 +44,6 @@ struct DistanceBounds {
   double lo = 0.0, hi = 0.0;
 };
 
-/// The object's distance grid at one point q: the grid's value (DistanceField::value, the same
-/// arithmetic) and, on demand, bounds on the true signed distance from the 8 centre values
-/// around q. label_margin's assumptions: centre values exact or at most 2.5 % farther than the
-/// true distance, with the true sign, and the true distance 1-Lipschitz. So the true value at
-/// centre c_i with value v_i lies in [v_i / 1.025, v_i] (v_i >= 0; mirrored below 0), and at q
-/// within |q - c_i| of that interval: the tightest over the 8 corners. Outside the box of the
-/// centres (the grid's value is an extrapolation there) there are no bounds.
 /// Where q lies in the grid's cells (DistanceField::value's arithmetic): the lowest corner's
 /// index and the cell coordinates t, or not in the box of the centres.
 struct CellLocation {
