@@ -189,17 +189,8 @@ echo "not hdf5" > notes.txt
 "$mogras" -q evaluate notes.txt --self 2> notmogras.err; rc_notmogras=$?
 "$mogras" -q evaluate run.h5 2> nomethod.err; rc_nomethod=$?
 "$mogras" -q evaluate run.h5 --self --split val 2> val.err; rc_val=$?
-# shorten IN OUT COLUMN: a copy of IN whose COLUMN (a path in the file) is one row short.
-shorten() {
-  cp "$1" "$2"
-  $py -c '
-import sys, h5py
-f = h5py.File(sys.argv[1], "a")
-c = sys.argv[2]
-v = f[c][:-1]
-del f[c]
-f[c] = v' "$2" "$3"
-}
+# shorten IN OUT COLUMN (h5_edit.sh): a copy of IN with COLUMN one row short.
+source "$(dirname "${BASH_SOURCE[0]}")/h5_edit.sh"
 shorten run.h5 short.h5 scenes/occupied_voxels
 "$mogras" -q evaluate short.h5 --self 2> short.err; rc_short=$?
 shorten run.h5 shortseq.h5 sequences/object_yaw

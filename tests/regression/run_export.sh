@@ -112,17 +112,8 @@ f = h5py.File("tampered.h5", "a")
 v = f["scenes/occupied_voxels"]
 v[:] = v[:] + 1'
 expect 1 "occupied voxels" tampered.h5 -o x.h5
-# shorten IN OUT COLUMN: a copy of IN whose COLUMN (a path in the file) is one row short.
-shorten() {
-  cp "$1" "$2"
-  $py -c '
-import sys, h5py
-f = h5py.File(sys.argv[1], "a")
-c = sys.argv[2]
-v = f[c][:-1]
-del f[c]
-f[c] = v' "$2" "$3"
-}
+# shorten IN OUT COLUMN (h5_edit.sh): a copy of IN with COLUMN one row short.
+source "$(dirname "${BASH_SOURCE[0]}")/h5_edit.sh"
 # A /scenes column one row short (it used to be read past its end): a clear error.
 shorten run.h5 short.h5 scenes/num_faces
 expect 1 "/scenes/num_faces has" short.h5 -o x.h5
