@@ -12,18 +12,15 @@
 namespace mogras::dataset {
 
 std::string SceneTable::short_column() const {
-  const std::size_t r = rows();
-  const auto check = [r](const char* name, std::size_t values, std::size_t per_row) {
-    return short_column_message("scenes", name, values, per_row, r, "scenes");
-  };
-  for (const std::string& s :
-       {check("index", index.size(), 1), check("split", split.size(), 1),
-        check("num_vertices", num_vertices.size(), 1), check("num_faces", num_faces.size(), 1),
-        check("occupied_voxels", occupied_voxels.size(), 1),
-        check("voxel_size", voxel_size.size(), 1), check("voxel_dims", voxel_dims.size(), 3),
-        check("voxel_origin", voxel_origin.size(), 3)})
-    if (!s.empty()) return s;
-  return {};
+  return short_column_message("scenes", rows(), "scenes",
+                              {{"index", index.size(), 1},
+                               {"split", split.size(), 1},
+                               {"num_vertices", num_vertices.size(), 1},
+                               {"num_faces", num_faces.size(), 1},
+                               {"occupied_voxels", occupied_voxels.size(), 1},
+                               {"voxel_size", voxel_size.size(), 1},
+                               {"voxel_dims", voxel_dims.size(), 3},
+                               {"voxel_origin", voxel_origin.size(), 3}});
 }
 
 StoredScene SceneTable::stored(std::size_t row) const {

@@ -6,18 +6,16 @@
 namespace mogras::dataset {
 
 std::string SequenceTable::short_column() const {
-  const std::size_t r = rows();
-  const auto check = [r](const char* name, std::size_t values, std::size_t per_row) {
-    return short_column_message("sequences", name, values, per_row, r, "sequences");
-  };
-  for (const std::string& s :
-       {check("scene_row", scene_row.size(), 1), check("grasp_row", grasp_row.size(), 1),
-        check("object", object.size(), 1), check("clip", clip.size(), 1),
-        check("first_frame", first_frame.size(), 1), check("num_frames", num_frames.size(), 1),
-        check("object_position", object_position.size(), 3),
-        check("object_yaw", object_yaw.size(), 1), check("fps", fps.size(), 1)})
-    if (!s.empty()) return s;
-  return {};
+  return short_column_message("sequences", rows(), "sequences",
+                              {{"scene_row", scene_row.size(), 1},
+                               {"grasp_row", grasp_row.size(), 1},
+                               {"object", object.size(), 1},
+                               {"clip", clip.size(), 1},
+                               {"first_frame", first_frame.size(), 1},
+                               {"num_frames", num_frames.size(), 1},
+                               {"object_position", object_position.size(), 3},
+                               {"object_yaw", object_yaw.size(), 1},
+                               {"fps", fps.size(), 1}});
 }
 
 SequenceTable read_sequence_table(const io::h5::Group& root) {
