@@ -253,21 +253,16 @@ void vertex_jacobian(const BodyModel& model, const ShapedBody& shaped, const Kin
 }
 
 PosedPoints joints_with_jacobian(const BodyModel& model, const BodyPose& pose) {
-  const ShapedBody s = shape_body(model, pose.betas, pose.expression);
-  Kinematics k;
-  forward_kinematics(model, s, full_pose(pose), k);
   PosedPoints out;
-  joint_jacobian(model, k, out);
+  joint_jacobian(model, pose_kinematics(model, pose).kin, out);
   return out;
 }
 
 PosedPoints vertices_with_jacobian(const BodyModel& model, const BodyPose& pose,
                                    std::span<const std::uint32_t> indices) {
-  const ShapedBody s = shape_body(model, pose.betas, pose.expression);
-  Kinematics k;
-  forward_kinematics(model, s, full_pose(pose), k);
+  const PoseKinematics p = pose_kinematics(model, pose);
   PosedPoints out;
-  vertex_jacobian(model, s, k, indices, out);
+  vertex_jacobian(model, p.shaped, p.kin, indices, out);
   return out;
 }
 

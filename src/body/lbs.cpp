@@ -304,11 +304,15 @@ void forward_kinematics(const BodyModel& m, const ShapedBody& shaped, const Full
   }
 }
 
+PoseKinematics pose_kinematics(const BodyModel& model, const BodyPose& pose) {
+  PoseKinematics p;
+  p.shaped = shape_body(model, pose.betas, pose.expression);
+  forward_kinematics(model, p.shaped, full_pose(pose), p.kin);
+  return p;
+}
+
 std::vector<Vec3d> pose_joints(const BodyModel& model, const BodyPose& pose) {
-  const ShapedBody s = shape_body(model, pose.betas, pose.expression);
-  Kinematics k;
-  forward_kinematics(model, s, full_pose(pose), k);
-  return k.positions;
+  return pose_kinematics(model, pose).kin.positions;
 }
 
 namespace {
@@ -430,21 +434,17 @@ void pose_vertices(const BodyModel& m, const ShapedBody& s, const Kinematics& k,
 }
 
 RowMatX3d pose_vertices(const BodyModel& model, const BodyPose& pose) {
-  const ShapedBody s = shape_body(model, pose.betas, pose.expression);
-  Kinematics k;
-  forward_kinematics(model, s, full_pose(pose), k);
+  const PoseKinematics p = pose_kinematics(model, pose);
   RowMatX3d out;
-  pose_vertices(model, s, k, out);
+  pose_vertices(model, p.shaped, p.kin, out);
   return out;
 }
 
 RowMatX3d pose_vertices(const BodyModel& model, const BodyPose& pose,
                         std::span<const std::uint32_t> indices) {
-  const ShapedBody s = shape_body(model, pose.betas, pose.expression);
-  Kinematics k;
-  forward_kinematics(model, s, full_pose(pose), k);
+  const PoseKinematics p = pose_kinematics(model, pose);
   RowMatX3d out;
-  pose_vertices(model, s, k, indices, out);
+  pose_vertices(model, p.shaped, p.kin, indices, out);
   return out;
 }
 

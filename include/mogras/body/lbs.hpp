@@ -135,6 +135,14 @@ struct Kinematics {
 void forward_kinematics(const BodyModel& model, const ShapedBody& shaped, const FullPose& pose,
                         Kinematics& out);
 
+/// One pose's shaped body and its kinematics: the first two steps of every convenience
+/// function below and of vertices_with_jacobian / joints_with_jacobian.
+struct PoseKinematics {
+  ShapedBody shaped;
+  Kinematics kin;
+};
+PoseKinematics pose_kinematics(const BodyModel& model, const BodyPose& pose);
+
 /// Posed joints (p_k + transl).
 std::vector<Vec3d> pose_joints(const BodyModel& model, const BodyPose& pose);
 /// All posed vertices (V, 3).
