@@ -264,14 +264,17 @@ RayHit RayCaster::intersect(const Ray& ray) const {
   return from_embree(impl_->view(), e);
 }
 
-std::vector<RayHit> RayCaster::intersect(std::span<const Ray> rays) const {
-  for (const auto& r : rays) check_ray(r);  // before the parallel region: no throw inside
-  std::vector<RayHit> out(rays.size());
-  const std::size_t nb = (rays.size() + kBatch - 1) / kBatch;
-  const auto nbatches = static_cast<std::ptrdiff_t>(nb);
+namespace {
+
+/// Rays already accepted by check_ray, in batches of kBatch over the threads: each batch
+/// converted to Embree's `Entry` (RTCRay or RTCRayHit), traced by one stream call
+/// `trace(ctx, entries, count)`, and each entry handed back as `read(ray index, entry)`.
+template <typename Entry, typename Trace, typename Read>
+void trace_in_batches(std::span<const Ray> rays, const Trace& trace, const Read& read) {
+  const auto nbatches = static_cast<std::ptrdiff_t>((rays.size() + kBatch - 1) / kBatch);
 #pragma omp parallel
   {
-    std::vector<RTCRayHit> buf(kBatch);
+    std::vector<Entry> buf(kBatch);
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
 #pragma omp for schedule(dynamic)
@@ -279,10 +282,24 @@ std::vector<RayHit> RayCaster::intersect(std::span<const Ray> rays) const {
       const std::size_t lo = static_cast<std::size_t>(b) * kBatch;
       const std::size_t n = std::min(kBatch, rays.size() - lo);
       for (std::size_t i = 0; i < n; ++i) to_embree(rays[lo + i], buf[i]);
-      rtcIntersect1M(impl_->scene, &ctx, buf.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
-      for (std::size_t i = 0; i < n; ++i) out[lo + i] = from_embree(impl_->view(), buf[i]);
+      trace(ctx, buf.data(), static_cast<unsigned>(n));
+      for (std::size_t i = 0; i < n; ++i) read(lo + i, buf[i]);
     }
   }
+}
+
+}  // namespace
+
+std::vector<RayHit> RayCaster::intersect(std::span<const Ray> rays) const {
+  for (const auto& r : rays) check_ray(r);  // before the parallel region: no throw inside
+  std::vector<RayHit> out(rays.size());
+  const MeshView view = impl_->view();
+  trace_in_batches<RTCRayHit>(
+      rays,
+      [&](RTCIntersectContext& ctx, RTCRayHit* e, unsigned n) {
+        rtcIntersect1M(impl_->scene, &ctx, e, n, sizeof(RTCRayHit));
+      },
+      [&](std::size_t i, const RTCRayHit& e) { out[i] = from_embree(view, e); });
   return out;
 }
 
@@ -299,22 +316,14 @@ bool RayCaster::occluded(const Ray& ray) const {
 std::vector<std::uint8_t> RayCaster::occluded(std::span<const Ray> rays) const {
   for (const auto& r : rays) check_ray(r);
   std::vector<std::uint8_t> out(rays.size());
-  const auto nbatches = static_cast<std::ptrdiff_t>((rays.size() + kBatch - 1) / kBatch);
-#pragma omp parallel
-  {
-    std::vector<RTCRay> buf(kBatch);
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-#pragma omp for schedule(dynamic)
-    for (std::ptrdiff_t b = 0; b < nbatches; ++b) {
-      const std::size_t lo = static_cast<std::size_t>(b) * kBatch;
-      const std::size_t n = std::min(kBatch, rays.size() - lo);
-      for (std::size_t i = 0; i < n; ++i) to_embree(rays[lo + i], buf[i]);
-      rtcOccluded1M(impl_->scene, &ctx, buf.data(), static_cast<unsigned>(n), sizeof(RTCRay));
-      for (std::size_t i = 0; i < n; ++i)
-        out[lo + i] = buf[i].tfar == -std::numeric_limits<float>::infinity() ? 1 : 0;
-    }
-  }
+  trace_in_batches<RTCRay>(
+      rays,
+      [&](RTCIntersectContext& ctx, RTCRay* e, unsigned n) {
+        rtcOccluded1M(impl_->scene, &ctx, e, n, sizeof(RTCRay));
+      },
+      [&](std::size_t i, const RTCRay& e) {
+        out[i] = e.tfar == -std::numeric_limits<float>::infinity() ? 1 : 0;
+      });
   return out;
 }
 
