@@ -177,6 +177,25 @@ WriteReport write_rows_raw(const parallel::Comm& comm, const Dataset& ds, DType 
   return write_block(ds, memory_type(type), data, row_offset, nrows_local);
 }
 
+namespace {
+
+/// The collective part of a distributed write, its values already agreed on: each rank's
+/// rows (n values, per_row a row) counted over the ranks, the dataset made by
+/// `create(total rows)`, and the rank's rows written at its offset (the ranks' order).
+template <typename Create>
+DistributedWrite write_rows_collectively(const parallel::Comm& comm, DType type, const void* data,
+                                         std::size_t n, std::int64_t per_row,
+                                         const Create& create) {
+  const auto nrows = static_cast<std::int64_t>(n) / per_row;
+  const std::int64_t total = comm.allreduce(nrows, parallel::Op::sum);
+  const std::int64_t offset = comm.exscan(nrows);
+  Dataset ds = create(total);
+  WriteReport r = write_rows_raw(comm, ds, type, data, n, offset, nrows, per_row);
+  return {std::move(ds), r, offset, total};
+}
+
+}  // namespace
+
 DistributedWrite write_distributed_raw(const parallel::Comm& comm, const Group& parent,
                                        const std::string& name, DType type, const void* data,
                                        std::size_t n, std::int64_t ncols,
@@ -190,12 +209,9 @@ DistributedWrite write_distributed_raw(const parallel::Comm& comm, const Group& 
   else if (n % static_cast<std::size_t>(per_row) != 0)
     reason = std::to_string(n) + " values are not whole rows of " + std::to_string(per_row);
   agree(comm, reason, "write dataset", full, parent.file().name);
-  const auto nrows = static_cast<std::int64_t>(n) / per_row;
-  const std::int64_t total = comm.allreduce(nrows, parallel::Op::sum);
-  const std::int64_t offset = comm.exscan(nrows);
-  Dataset ds = create_dataset(parent, name, type, total, ncols, options);
-  WriteReport r = write_rows_raw(comm, ds, type, data, n, offset, nrows, per_row);
-  return {std::move(ds), r, offset, total};
+  return write_rows_collectively(comm, type, data, n, per_row, [&](std::int64_t total) {
+    return create_dataset(parent, name, type, total, ncols, options);
+  });
 }
 
 DistributedWrite write_distributed_shaped_raw(const parallel::Comm& comm, const Group& parent,
@@ -214,12 +230,9 @@ DistributedWrite write_distributed_shaped_raw(const parallel::Comm& comm, const 
   if (reason.empty() && n % static_cast<std::size_t>(per_row) != 0)
     reason = std::to_string(n) + " values are not whole rows of " + std::to_string(per_row);
   agree(comm, reason, "write dataset", full, parent.file().name);
-  const auto nrows = static_cast<std::int64_t>(n) / per_row;
-  const std::int64_t total = comm.allreduce(nrows, parallel::Op::sum);
-  const std::int64_t offset = comm.exscan(nrows);
-  Dataset ds = create_dataset_shaped(parent, name, type, total, row_shape, options);
-  WriteReport r = write_rows_raw(comm, ds, type, data, n, offset, nrows, per_row);
-  return {std::move(ds), r, offset, total};
+  return write_rows_collectively(comm, type, data, n, per_row, [&](std::int64_t total) {
+    return create_dataset_shaped(parent, name, type, total, row_shape, options);
+  });
 }
 
 }  // namespace detail
