@@ -29,6 +29,7 @@
 #include "mogras/object/procedural_objects.hpp"
 #include "mogras/scene/collision.hpp"
 #include "mogras/scene/receptacles.hpp"
+#include "table_approach.hpp"
 
 namespace mogras::dataset {
 namespace {
@@ -37,61 +38,20 @@ using test::add_box;
 
 constexpr std::int32_t kApproach = 3, kGraspRow = 5, kSequenceRow = 4;  // stored as given
 
-struct Fixture {
-  scene::Scene scene;
-  scene::CollisionFields fields;
-  std::vector<scene::Receptacle> receptacles;
+struct Fixture : test::TableApproach {
   motion::ReceptacleFootprint footprint;
-  RunResources res;
-  motion::Alignment a;
-  ApproachRow row;
-  grasp::GraspResult g;
 };
 
 /// A floor, a table 0.8 m x 1 m x 0.75 m and a wall behind it; built once (a few seconds).
 const Fixture& fixture() {
   static const Fixture* f = [] {
     auto* x = new Fixture;
-    const auto& bb = test_support::builtin_body();
     x->scene.id = "augmentation_table";
     add_box(x->scene, Vec3d(-1.5, -2, -0.2), Vec3d(4.5, 2, 0), scene::nyu40::floor);
     add_box(x->scene, Vec3d(2.8, -0.5, 0), Vec3d(3.6, 0.5, 0.75), scene::nyu40::table);
     add_box(x->scene, Vec3d(3.9, -2, 0), Vec3d(4.1, 2, 2.2), scene::nyu40::wall);
-    scene::CollisionOptions co;
-    co.voxel_size = 0.03;
-    x->fields = scene::build_collision_fields(x->scene, co);
-    x->receptacles = scene::extract_receptacles(x->scene, {});
-    EXPECT_EQ(x->receptacles.size(), 1u);
+    test::build_table_approach(*x);
     x->footprint = motion::make_footprint(x->scene, x->receptacles.at(0));
-    RunResources& res = x->res;
-    res.body = &bb.model;
-    res.groups = bb.groups;
-    motion::GaitOptions go;
-    go.duration = 2.0;
-    motion::AlignmentOptions ao;
-    ao.pool_size = 1;
-    ao.max_alignments = 1;
-    ao.refine = false;
-    res.prepared.push_back(
-        motion::prepare_clip(bb.model, bb.groups, motion::make_walk(bb.model, go), 0, ao));
-    const motion::AlignmentScene as =
-        motion::prepare_scene(x->scene, x->fields, x->receptacles, ao);
-    motion::PairAlignment pa = motion::align_clip(as, 0, res.prepared[0], ao);
-    EXPECT_EQ(pa.alignments.size(), 1u);
-    x->a = pa.alignments.at(0);
-    res.objects.push_back(object::make_builtin_object("can"));
-    res.exact.push_back(
-        std::make_unique<const geometry::MeshPredicates>(res.objects[0].mesh, "can"));
-    res.grasp_body = grasp::make_grasp_body(bb.model);
-    const object::PlacementScene ps(x->scene, &x->fields);
-    x->row = approach_row(x->a, 0);
-    AlignmentCounts c;
-    place_approach_object(ps, x->receptacles[0], 0, 0, x->a.end_pelvis.head<2>(), res.objects, {},
-                          7, hash_string(x->scene.id), x->row, c);
-    EXPECT_EQ(x->row.object, 0);
-    const grasp::SynthesisOptions so;  // the defaults
-    x->g = synthesize_approach_grasp(x->a, x->row, x->fields, res, so);
-    EXPECT_TRUE(x->g.success);
     return x;
   }();
   return *f;

@@ -33,6 +33,7 @@
 #include "mogras/object/procedural_objects.hpp"
 #include "mogras/scene/collision.hpp"
 #include "mogras/scene/receptacles.hpp"
+#include "table_approach.hpp"
 
 namespace mogras::dataset {
 namespace {
@@ -59,57 +60,14 @@ scene::CollisionFields fields_of(const scene::Scene& s) {
   return scene::build_collision_fields(s, co);
 }
 
-struct Fixture {
-  scene::Scene scene;
-  scene::CollisionFields fields;
-  std::vector<scene::Receptacle> receptacles;
-  RunResources res;
-  motion::Alignment a;
-  ApproachRow row;
-  grasp::GraspResult g;  ///< as synthesised (build_sequence gets copies)
-};
+using Fixture = test::TableApproach;  // g as synthesised (build_sequence gets copies)
 
 /// Built once (about 3.5 s, the body model most of it).
 const Fixture& fixture() {
   static const Fixture* f = [] {
     auto* x = new Fixture;
-    const auto& bb = test_support::builtin_body();
     x->scene = table_scene();
-    x->fields = fields_of(x->scene);
-    x->receptacles = scene::extract_receptacles(x->scene, {});
-    EXPECT_EQ(x->receptacles.size(), 1u);
-    RunResources& res = x->res;
-    res.body = &bb.model;
-    res.groups = bb.groups;
-    // A 2 s straight walk (2.4 m), aligned to end facing the table: the first valid candidate
-    // of the search.
-    motion::GaitOptions go;
-    go.duration = 2.0;
-    motion::AlignmentOptions ao;
-    ao.pool_size = 1;
-    ao.max_alignments = 1;
-    ao.refine = false;
-    res.prepared.push_back(
-        motion::prepare_clip(bb.model, bb.groups, motion::make_walk(bb.model, go), 0, ao));
-    const motion::AlignmentScene as =
-        motion::prepare_scene(x->scene, x->fields, x->receptacles, ao);
-    motion::PairAlignment pa = motion::align_clip(as, 0, res.prepared[0], ao);
-    EXPECT_EQ(pa.alignments.size(), 1u);
-    x->a = pa.alignments.at(0);
-    // One built-in object (a can) with its exact distances, the mean-shape grasp body.
-    res.objects.push_back(object::make_builtin_object("can"));
-    res.exact.push_back(
-        std::make_unique<const geometry::MeshPredicates>(res.objects[0].mesh, "can"));
-    res.grasp_body = grasp::make_grasp_body(bb.model);
-    const object::PlacementScene ps(x->scene, &x->fields);
-    x->row = approach_row(x->a, 0);
-    AlignmentCounts c;
-    place_approach_object(ps, x->receptacles[0], 0, 0, x->a.end_pelvis.head<2>(), res.objects, {},
-                          7, hash_string(x->scene.id), x->row, c);
-    EXPECT_EQ(x->row.object, 0);
-    const grasp::SynthesisOptions so;  // the defaults: 6 starts (stand, lean; 3 approaches)
-    x->g = synthesize_approach_grasp(x->a, x->row, x->fields, res, so);
-    EXPECT_TRUE(x->g.success);
+    test::build_table_approach(*x);
     return x;
   }();
   return *f;
