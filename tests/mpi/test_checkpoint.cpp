@@ -12,6 +12,7 @@
 #include <functional>
 #include <set>
 
+#include "expect_error.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/dataset/checkpoint.hpp"
 #include "mogras/dataset/scene_store.hpp"
@@ -47,15 +48,6 @@ dataset::SceneResult fake(std::int64_t i) {
 
 dataset::CheckpointIdentity identity() {
   return {"1.2.3", "abc123", "run.seed = 1\ngrasp.scene_margin = 0.015\n", 42};
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace
@@ -220,19 +212,22 @@ TEST(Checkpoint, ContinuesOnlyWhatTheSameConfigurationAndBuildMade) {
   // inputs; a catalogue too small for what was committed.
   auto other = identity();
   other.config = "run.seed = 1\ngrasp.scene_margin = 0.005\n";
-  const auto e1 = error_of([&] { dataset::Checkpoint(dir, other, "auto", n, comm); });
+  const auto e1 =
+      test::config_error_message([&] { dataset::Checkpoint(dir, other, "auto", n, comm); });
   EXPECT_NE(e1.find("grasp.scene_margin (checkpoint 0.015, now 0.005)"), std::string::npos) << e1;
   EXPECT_NE(e1.find("--fresh"), std::string::npos) << e1;
   other = identity();
   other.commit = "def456";
-  const auto e2 = error_of([&] { dataset::Checkpoint(dir, other, "auto", n, comm); });
+  const auto e2 =
+      test::config_error_message([&] { dataset::Checkpoint(dir, other, "auto", n, comm); });
   EXPECT_NE(e2.find("commit abc123"), std::string::npos) << e2;
   other = identity();
   other.inputs = 43;
-  EXPECT_NE(
-      error_of([&] { dataset::Checkpoint(dir, other, "auto", n, comm); }).find("other inputs"),
-      std::string::npos);
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(test::config_error_message([&] {
+              dataset::Checkpoint(dir, other, "auto", n, comm);
+            }).find("other inputs"),
+            std::string::npos);
+  EXPECT_NE(test::config_error_message([&] {
               dataset::Checkpoint(dir, identity(), "auto", 5, comm);
             }).find("catalogue entry"),
             std::string::npos);
@@ -262,7 +257,7 @@ TEST(Checkpoint, ContinuesOnlyWhatTheSameConfigurationAndBuildMade) {
   }
   EXPECT_FALSE(fs::exists(dir));
   // require without a checkpoint; a folder that is not a checkpoint.
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(test::config_error_message([&] {
               dataset::Checkpoint(dir, identity(), "require", n, comm);
             }).find("no checkpoint to restart from"),
             std::string::npos);
@@ -272,7 +267,7 @@ TEST(Checkpoint, ContinuesOnlyWhatTheSameConfigurationAndBuildMade) {
     std::ofstream(dir / "thesis.tex") << "precious";
   }
   comm.barrier();
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(test::config_error_message([&] {
               dataset::Checkpoint(dir, identity(), "auto", n, comm);
             }).find("not a mogras checkpoint"),
             std::string::npos);

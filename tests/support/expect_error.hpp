@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <initializer_list>
 #include <string>
 
@@ -35,6 +36,17 @@ void expect_input_error(F&& f, const std::filesystem::path& file, const std::str
     EXPECT_EQ(std::filesystem::path(e.file()), file) << e.what();
     EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
   }
+}
+
+/// The message of the ConfigError that f throws, or "" when it throws none (other exceptions
+/// pass through).
+inline std::string config_error_message(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 /// Default-constructs an options struct, applies `edit` to it, and expects the stage's

@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "expect_error.hpp"
 #include "mogras/core/angles.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/core/option_check.hpp"
@@ -38,28 +39,18 @@ TEST(Angles, WrapIsIntoMinusPiPi) {
   }
 }
 
-namespace {
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
-}  // namespace
-
 TEST(OptionCheck, MessagesNameStageKeyValueAndExpectation) {
   const OptionCheck check("floor refinement");
-  EXPECT_EQ(message_of([&] { check.in_left_open("max_tilt", 1.5, 0, 1.4, "rad"); }),
+  EXPECT_EQ(test::config_error_message([&] { check.in_left_open("max_tilt", 1.5, 0, 1.4, "rad"); }),
             "floor refinement option max_tilt = 1.5: expected (0, 1.4] rad");
-  EXPECT_EQ(message_of([&] { check.in_right_open("phase", 1.0, 0, 1); }),
+  EXPECT_EQ(test::config_error_message([&] { check.in_right_open("phase", 1.0, 0, 1); }),
             "floor refinement option phase = 1: expected [0, 1)");
-  EXPECT_EQ(message_of([&] { check.in_closed("x", 0.2 + 0.1, 0, 0.25); }),
+  EXPECT_EQ(test::config_error_message([&] { check.in_closed("x", 0.2 + 0.1, 0, 0.25); }),
             "floor refinement option x = 0.30000000000000004: expected [0, 0.25]");
-  EXPECT_EQ(message_of([&] { check.require(false, "blend", std::string_view("twist"), "a or b"); }),
+  EXPECT_EQ(test::config_error_message(
+                [&] { check.require(false, "blend", std::string_view("twist"), "a or b"); }),
             "floor refinement option blend = \"twist\": expected a or b");
-  EXPECT_EQ(message_of([&] { check.at_least("max_iterations", 0, 1); }),
+  EXPECT_EQ(test::config_error_message([&] { check.at_least("max_iterations", 0, 1); }),
             "floor refinement option max_iterations = 0: expected >= 1");
 }
 

@@ -10,6 +10,7 @@
 #include <functional>
 #include <numeric>
 
+#include "expect_error.hpp"
 #include "mogras/config/load.hpp"
 #include "mogras/core/error.hpp"
 #include "mogras/dataset/scene_store.hpp"
@@ -87,15 +88,6 @@ std::vector<fs::path> write_shards(const fs::path& dir, std::size_t n, int count
     write_shard_file(out.back(), h, mine, true);
   }
   return out;
-}
-
-std::string config_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace
@@ -218,30 +210,36 @@ TEST(Shard, MergeRefusesSetsThatAreNotOneRun) {
     for (const int k : which) s.push_back(read_shard_file(files[static_cast<std::size_t>(k)]));
     return s;
   };
-  EXPECT_NE(config_error([&] { merge_units(read({0, 2})); }).find("shard 1"), std::string::npos);
-  EXPECT_NE(config_error([&] {
+  EXPECT_NE(test::config_error_message([&] {
+              merge_units(read({0, 2}));
+            }).find("shard 1"),
+            std::string::npos);
+  EXPECT_NE(test::config_error_message([&] {
               merge_units(read({0, 1, 1, 2}));
             }).find("given twice"),
             std::string::npos);
-  EXPECT_NE(config_error([&] { merge_units({}); }).find("no shard"), std::string::npos);
+  EXPECT_NE(test::config_error_message([&] { merge_units({}); }).find("no shard"),
+            std::string::npos);
   auto s = read({0, 1, 2});
   s[1].header.identity.config = "run.seed = 2\n";
-  EXPECT_NE(config_error([&] { merge_units(s); }).find("configurations"), std::string::npos);
+  EXPECT_NE(test::config_error_message([&] { merge_units(s); }).find("configurations"),
+            std::string::npos);
   s = read({0, 1, 2});
   s[2].header.identity.commit = "other";
-  EXPECT_NE(config_error([&] { merge_units(s); }).find("builds"), std::string::npos);
+  EXPECT_NE(test::config_error_message([&] { merge_units(s); }).find("builds"), std::string::npos);
   s = read({0, 1, 2});
   s[0].header.identity.inputs = 7;
-  EXPECT_NE(config_error([&] { merge_units(s); }).find("inputs"), std::string::npos);
+  EXPECT_NE(test::config_error_message([&] { merge_units(s); }).find("inputs"), std::string::npos);
   s = read({0, 1, 2});
   s[0].header.shard.count = 4;
-  EXPECT_NE(config_error([&] { merge_units(s); }).find("shard 0/4"), std::string::npos);
+  EXPECT_NE(test::config_error_message([&] { merge_units(s); }).find("shard 0/4"),
+            std::string::npos);
   s = read({0, 1, 2});
   s[1].units.push_back(s[0].units.front());  // overlapping shards
-  EXPECT_NE(config_error([&] { merge_units(s); }).find("overlap"), std::string::npos);
+  EXPECT_NE(test::config_error_message([&] { merge_units(s); }).find("overlap"), std::string::npos);
   s = read({0, 1, 2});
   s[2].units.pop_back();  // a scene in no shard
-  EXPECT_NE(config_error([&] { merge_units(s); }).find("missing"), std::string::npos);
+  EXPECT_NE(test::config_error_message([&] { merge_units(s); }).find("missing"), std::string::npos);
   EXPECT_EQ(merge_units(read({2, 0, 1})).size(), 7u);
 }
 
