@@ -16,6 +16,11 @@ if(MOGRAS_SANITIZE)
   target_compile_options(mogras_options INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(mogras_options INTERFACE -fsanitize=address,undefined)
+  # GCC 12's -Wmaybe-uninitialized misfires on the sanitizers' instrumented code (empty
+  # boost::optional in CGAL's edge collapse and vertical ray cast, std::function inside
+  # std::regex); the default build keeps the warning and the poisoned build checks at run time.
+  target_compile_options(mogras_options INTERFACE
+    $<$<AND:$<COMPILE_LANGUAGE:CXX>,$<CXX_COMPILER_ID:GNU>>:-Wno-maybe-uninitialized>)
 endif()
 if(MOGRAS_GLIBCXX_ASSERTIONS)
   # libstdc++ checks operator[] bounds, front()/back() on empty containers, etc. (cheap).

@@ -1,13 +1,5 @@
 #include "mogras/geometry/mesh_predicates.hpp"
 
-// GCC 12 with the sanitizers (only) takes the empty boost::optional<Bounded_side> that CGAL's
-// vertical ray cast returns for "indeterminate" for a read of uninitialised storage
-// (-Wmaybe-uninitialized, a known false positive of boost::optional); silenced for CGAL's
-// headers alone.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
@@ -17,9 +9,6 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
 
 #include <algorithm>
 #include <array>
