@@ -78,8 +78,9 @@ TEST(CollisionFields, FaceRuleIsTwoOfThreeVertices) {
 
 TEST(CollisionFields, UnlabelledPartsAboveTheFloorAreObstacles) {
   // Three faces, all vertices unlabelled: a table top at 0.7 m, a chair-leg side standing on
-  // the floor, a floor patch at z = 0.01; and one face with two unlabelled and one floor
-  // vertex at 0.4 m (a mislabelled table edge).
+  // the floor, a floor patch at z = 0.01; one face with two unlabelled and one floor vertex at
+  // 0.4 m (a mislabelled table edge), one with a single unlabelled vertex; and an unlabelled
+  // ceiling patch at 2.5 m, above head height.
   Scene s;
   auto tri = [&](Vec3f a, Vec3f b, Vec3f c, Label la, Label lb, Label lc) {
     const auto k = std::uint32_t(s.mesh.vertices.size());
@@ -94,12 +95,17 @@ TEST(CollisionFields, UnlabelledPartsAboveTheFloorAreObstacles) {
   tri({0, 0, 0.01f}, {1, 0, 0.01f}, {0, 1, 0.01f}, u, u, u);  // floor patch
   tri({0, 0, 0.4f}, {1, 0, 0.4f}, {0, 1, 0.4f}, u, u, fl);    // table edge
   tri({0, 0, 0.4f}, {1, 0, 0.4f}, {0, 1, 0.4f}, u, fl, fl);   // mostly floor-labelled
+  tri({0, 0, 2.5f}, {1, 0, 2.5f}, {0, 1, 2.5f}, u, u, u);     // ceiling patch
+  ASSERT_EQ(s.mesh.faces.size(), 6u);
   CollisionOptions o;
   EXPECT_TRUE(is_collision_face(s, 0, o));
   EXPECT_TRUE(is_collision_face(s, 1, o));
   EXPECT_FALSE(is_collision_face(s, 2, o));
   EXPECT_TRUE(is_collision_face(s, 3, o));
   EXPECT_FALSE(is_collision_face(s, 4, o));
+  EXPECT_FALSE(is_collision_face(s, 5, o));  // above unlabelled_max_height
+  o.unlabelled_max_height = 3.0;
+  EXPECT_TRUE(is_collision_face(s, 5, o));
   o.unlabelled_floor_band = 0.005;  // the patch is now above the band
   EXPECT_TRUE(is_collision_face(s, 2, o));
   o.unlabelled_obstacles = false;  // labels only, as before
