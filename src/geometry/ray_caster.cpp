@@ -338,8 +338,8 @@ struct PointQueryData {
 
 /// Embree's search radius for the double radius r: every face within r of the exact point p
 /// must lie within it of the float point Embree searches around, in Embree's float arithmetic.
-/// `slack` (query_slack) covers both; a relative margin and the rounding up to float the
-/// radius's own rounding. A larger sphere only hands the callbacks more faces, each tested
+/// `slack` (from point_query) covers both; a relative margin and the rounding up to float cover
+/// the radius's own rounding. A larger sphere only hands the callbacks more faces, each tested
 /// exactly.
 float search_radius(double r, double slack) {
   if (std::isinf(r)) return std::numeric_limits<float>::infinity();
